@@ -1,0 +1,2 @@
+//! forcenav-control — what runs on the robot.
+pub mod math;

@@ -1,0 +1,2 @@
+//! forcenav-sim — the world and the plant.
+pub mod shapes;
