@@ -1,0 +1,88 @@
+//! The controller a robot's loop calls: supervisor + navigation field + robot model.
+//!
+//! [`Controller::step`] takes (time, own state, force-sensor reading) and returns the
+//! actuator command. Everything it needs is allocated when it is built; a step allocates
+//! nothing. It never sees the world's geometry.
+
+use crate::field::NavigationField;
+use crate::math::Vec2;
+use crate::robot::{PointMass, Robot, TaskState};
+use crate::supervisor::{StepInfo, Supervisor, SupervisorConfig};
+
+/// The hybrid velocity/force controller of Palejiya & Tanner, for robot `R` over field `F`.
+///
+/// ```
+/// use forcenav_control::controller::Controller;
+/// use forcenav_control::field::Field;
+/// use forcenav_control::math::vec2;
+/// use forcenav_control::robot::{PointMass, TaskState};
+/// use forcenav_control::supervisor::SupervisorConfig;
+///
+/// let field = Field::quadratic(vec2(0.37, 0.6), 1.0);
+/// let mut ctl = Controller::new(PointMass { mass: 1.0 }, field, SupervisorConfig::example());
+/// let state = TaskState { x: vec2(0.6, 0.25), v: vec2(0.0, 0.0) };
+/// let u = ctl.step(0.0, &state, vec2(0.0, 0.0)); // force command (N)
+/// assert!(u.x < 0.0 && u.y > 0.0); // toward the goal
+/// ```
+#[derive(Clone, Debug)]
+pub struct Controller<R: Robot, F: NavigationField> {
+    robot: R,
+    field: F,
+    supervisor: Supervisor,
+}
+
+impl<R: Robot, F: NavigationField> Controller<R, F> {
+    /// Builds a controller; the supervisor's inertia bounds are taken from the robot model.
+    pub fn new(robot: R, field: F, mut cfg: SupervisorConfig) -> Self {
+        cfg.inertia_bounds = robot.inertia_bounds();
+        Controller {
+            robot,
+            field,
+            supervisor: Supervisor::new(cfg),
+        }
+    }
+
+    /// One control sample: own state and the force-sensor reading `f` (the force the robot
+    /// exerts on the obstacle, world frame, N). Returns the actuator command.
+    pub fn step(&mut self, t: f64, state: &R::State, f: Vec2) -> R::Command {
+        let TaskState { x, v } = self.robot.task_state(state);
+        let info = self.supervisor.step(t, x, v, f, &self.field);
+        self.robot.command(t, state, &info, f)
+    }
+
+    /// What the last step decided (mode, guard terms, φ, η, τ, u_s).
+    pub fn info(&self) -> Option<&StepInfo> {
+        self.supervisor.last()
+    }
+
+    /// The supervisor (mode, current episode).
+    pub fn supervisor(&self) -> &Supervisor {
+        &self.supervisor
+    }
+
+    /// The navigation field.
+    pub fn field(&self) -> &F {
+        &self.field
+    }
+
+    /// The robot model.
+    pub fn robot(&self) -> &R {
+        &self.robot
+    }
+
+    /// Back to the initial state for a new run.
+    pub fn reset(&mut self) {
+        self.supervisor.reset();
+        self.robot.reset();
+    }
+}
+
+/// The mobile robot's controller.
+pub type MobileController<F> = Controller<PointMass, F>;
+
+impl<F: NavigationField> Controller<PointMass, F> {
+    /// Convenience for the point mass: step with position and velocity directly.
+    pub fn step_xy(&mut self, t: f64, x: Vec2, v: Vec2, f: Vec2) -> Vec2 {
+        self.step(t, &TaskState { x, v }, f)
+    }
+}

@@ -1,0 +1,341 @@
+//! Navigation functions φ over the *known* workspace (paper Sec. 3.1, eq. 4–5).
+//!
+//! This module is what the free-motion law (6) descends and what the exit guard (33b)
+//! compares. It knows only the robot's prior map (known obstacles and the workspace
+//! boundary), never the simulator's true world. It is not a planner: it evaluates φ and its
+//! analytic gradient at a point, nothing else, and allocates nothing per query.
+//!
+//! Three fields share one trait, [`NavigationField`]:
+//! - [`FieldKind::Quadratic`]: φ = c‖x − x_D‖², the field of every mobile experiment of
+//!   Section 6 ("no prior knowledge about obstacles").
+//! - [`FieldKind::KoditschekRimon`]: φ = γ / (γ^κ + β)^{1/κ}, the classical navigation function
+//!   the paper cites (ref. 36), with γ = ‖x − x_D‖².
+//! - [`FieldKind::PaperEq4`]: φ = γ / exp(β^{1/κ}), eq. (4) as printed. As paper-notes
+//!   item 5 explains, this is a bounded bump field, not a navigation function; it is offered
+//!   for the literal reading.
+//!
+//! The obstacle function β of (5) is a product of terms β_co (a known point felt within a
+//! distance d), their disk generalisation (‖x − x_o‖² replaced by ‖x − x_o‖² − r², felt within
+//! √(r² + d²) of the centre) and the *corrected* boundary term β_c0 (paper-notes, misprint 1):
+//! with b = R² − ‖x‖², s = (b − d²)⁴, β_c0 = 1 − λ s/(s + 1) where b < d², else 1, and
+//! λ = (1 + d⁸)/d⁸. It is 0 on ‖x‖ = R with a non-zero gradient and < 0 outside.
+
+use crate::math::Vec2;
+
+/// A navigation function: a scalar field with an analytic gradient.
+pub trait NavigationField {
+    /// φ(x) and ∇φ(x) together (cheaper than two calls).
+    fn eval(&self, x: Vec2) -> (f64, Vec2);
+    /// φ(x).
+    fn phi(&self, x: Vec2) -> f64 {
+        self.eval(x).0
+    }
+    /// ∇φ(x).
+    fn grad(&self, x: Vec2) -> Vec2 {
+        self.eval(x).1
+    }
+}
+
+/// One known obstacle term of β (eq. 5).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum KnownObstacle {
+    /// The paper's β_co: a point x_o felt within distance `d`.
+    Point {
+        /// Obstacle point x_o (m).
+        center: Vec2,
+        /// Influence distance d (m), > 0.
+        d: f64,
+    },
+    /// A known disk: the paper's formula with ‖x − x_o‖² − r² in place of ‖x − x_o‖²
+    /// (paper-notes, decided choices). β = 0 on the circle, < 0 inside.
+    Disk {
+        /// Centre (m).
+        center: Vec2,
+        /// Radius r (m), > 0.
+        radius: f64,
+        /// Influence parameter d (m), > 0: felt within √(r² + d²) of the centre.
+        d: f64,
+    },
+}
+
+/// The workspace boundary as obstacle 0: the disk ‖x‖ ≤ R centred at the origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Boundary {
+    /// Workspace radius R (m).
+    pub radius: f64,
+    /// Influence parameter d (m): the term is active where R² − ‖x‖² < d².
+    pub d: f64,
+}
+
+/// One factor of β, the common form 1 − λ s/(s + 1) with s = (b − d²)⁴ where b < d², else 1.
+///
+/// `b` is the "squared clearance" (‖x − x_o‖², ‖x − x_o‖² − r² or R² − ‖x‖²) and `db` its
+/// gradient. Returns (β_term, ∇β_term).
+#[inline]
+fn beta_term(b: f64, db: Vec2, d: f64) -> (f64, Vec2) {
+    let d2 = d * d;
+    if b >= d2 {
+        return (1.0, Vec2::zeros());
+    }
+    let d8 = d2 * d2 * d2 * d2;
+    let lambda = (1.0 + d8) / d8;
+    let e = b - d2;
+    let e2 = e * e;
+    let s = e2 * e2;
+    let ds = 4.0 * e2 * e;
+    let beta = 1.0 - lambda * s / (s + 1.0);
+    let dbeta = -lambda * ds / ((s + 1.0) * (s + 1.0));
+    (beta, db * dbeta)
+}
+
+impl KnownObstacle {
+    /// This obstacle's factor of β and its gradient at `x`.
+    pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
+        match *self {
+            KnownObstacle::Point { center, d } => {
+                let r = x - center;
+                beta_term(r.norm_squared(), 2.0 * r, d)
+            }
+            KnownObstacle::Disk { center, radius, d } => {
+                let r = x - center;
+                beta_term(r.norm_squared() - radius * radius, 2.0 * r, d)
+            }
+        }
+    }
+}
+
+impl Boundary {
+    /// β_c0 (corrected, paper-notes misprint 1) and its gradient at `x`.
+    pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
+        beta_term(self.radius * self.radius - x.norm_squared(), -2.0 * x, self.d)
+    }
+}
+
+/// Which formula combines γ and β into φ.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldKind {
+    /// φ = c‖x − x_D‖²; ignores β.
+    Quadratic,
+    /// φ = c·γ / (γ^κ + β)^{1/κ} (Koditschek–Rimon).
+    KoditschekRimon,
+    /// φ = c·γ / exp(β^{1/κ}) (eq. 4 as printed; β clamped at 0 inside obstacles).
+    PaperEq4,
+}
+
+/// A navigation function over the known map: goal, kind, scale, κ and the known obstacles.
+///
+/// The obstacle set is fixed when the field is built (paper-notes: φ's obstacle set stays
+/// fixed during a run, so that φ(x_e) < φ(x_h) of (11) compares like with like).
+///
+/// ```
+/// use forcenav_control::field::{Field, NavigationField};
+/// use forcenav_control::math::vec2;
+/// let f = Field::quadratic(vec2(0.37, 0.6), 1.0);
+/// let (phi, grad) = f.eval(vec2(0.37, 0.5));
+/// assert!((phi - 0.01).abs() < 1e-15);
+/// assert!((grad.y + 0.2).abs() < 1e-15);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// Destination x_D (m).
+    pub goal: Vec2,
+    /// Formula.
+    pub kind: FieldKind,
+    /// Scale c multiplying φ (dimensionless; φ is then in m² for the quadratic field).
+    pub scale: f64,
+    /// Tuning constant κ of (4) (> 0); unused by the quadratic field.
+    pub kappa: f64,
+    /// Known obstacles (terms β_co of (5)).
+    pub obstacles: Vec<KnownObstacle>,
+    /// Workspace boundary β_c0, if the field uses it.
+    pub boundary: Option<Boundary>,
+}
+
+impl Field {
+    /// The quadratic field c‖x − x_D‖² (no prior knowledge).
+    pub fn quadratic(goal: Vec2, scale: f64) -> Self {
+        Field {
+            goal,
+            kind: FieldKind::Quadratic,
+            scale,
+            kappa: 1.0,
+            obstacles: Vec::new(),
+            boundary: None,
+        }
+    }
+
+    /// β of (5): the product of every known obstacle term and the boundary term, with its
+    /// gradient (product rule).
+    pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
+        let mut beta = 1.0;
+        let mut grad = Vec2::zeros();
+        let mut mul = |(b, g): (f64, Vec2)| {
+            grad = grad * b + g * beta;
+            beta *= b;
+        };
+        for o in &self.obstacles {
+            mul(o.beta(x));
+        }
+        if let Some(bd) = &self.boundary {
+            mul(bd.beta(x));
+        }
+        (beta, grad)
+    }
+}
+
+impl NavigationField for Field {
+    fn eval(&self, x: Vec2) -> (f64, Vec2) {
+        let r = x - self.goal;
+        let gamma = r.norm_squared();
+        let dgamma = 2.0 * r;
+        let c = self.scale;
+        match self.kind {
+            FieldKind::Quadratic => (c * gamma, c * dgamma),
+            FieldKind::KoditschekRimon => {
+                let (beta, dbeta) = self.beta(x);
+                let k = self.kappa;
+                let gk = gamma.powf(k);
+                // d/dx γ^κ = κ γ^{κ−1} ∇γ; written as κ γ^κ/γ·∇γ avoids 0^{negative} at the goal.
+                let dgk = if gamma > 0.0 {
+                    dgamma * (k * gk / gamma)
+                } else {
+                    Vec2::zeros()
+                };
+                let base = gk + beta;
+                if base <= 0.0 {
+                    // Inside an obstacle of the known map: φ is not defined there; saturate.
+                    return (c, Vec2::zeros());
+                }
+                let p = base.powf(-1.0 / k);
+                let phi = gamma * p;
+                let dp = (dgk + dbeta) * (-(1.0 / k) * p / base);
+                (c * phi, c * (dgamma * p + dp * gamma))
+            }
+            FieldKind::PaperEq4 => {
+                let (beta, dbeta) = self.beta(x);
+                if beta <= 0.0 {
+                    return (c * gamma, c * dgamma);
+                }
+                let k = self.kappa;
+                let bk = beta.powf(1.0 / k);
+                let e = (-bk).exp();
+                let dbk = dbeta * (bk / (k * beta));
+                (c * gamma * e, c * (dgamma * e - dbk * (gamma * e)))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::vec2;
+    use proptest::prelude::*;
+
+    fn numeric_grad(f: &Field, x: Vec2) -> Vec2 {
+        let h = 1e-6;
+        let dx = vec2(h, 0.0);
+        let dy = vec2(0.0, h);
+        vec2(
+            (f.phi(x + dx) - f.phi(x - dx)) / (2.0 * h),
+            (f.phi(x + dy) - f.phi(x - dy)) / (2.0 * h),
+        )
+    }
+
+    fn numeric_beta_grad(f: &Field, x: Vec2) -> Vec2 {
+        let h = 1e-6;
+        let dx = vec2(h, 0.0);
+        let dy = vec2(0.0, h);
+        vec2(
+            (f.beta(x + dx).0 - f.beta(x - dx).0) / (2.0 * h),
+            (f.beta(x + dy).0 - f.beta(x - dy).0) / (2.0 * h),
+        )
+    }
+
+    fn world(kind: FieldKind) -> Field {
+        Field {
+            goal: vec2(0.37, 0.6),
+            kind,
+            scale: 1.0,
+            kappa: 3.0,
+            obstacles: vec![
+                KnownObstacle::Disk {
+                    center: vec2(0.535, 0.36),
+                    radius: 0.035,
+                    d: 0.1,
+                },
+                KnownObstacle::Point {
+                    center: vec2(0.2, -0.3),
+                    d: 0.15,
+                },
+            ],
+            boundary: Some(Boundary {
+                radius: 1.0,
+                d: 0.3,
+            }),
+        }
+    }
+
+    #[test]
+    fn boundary_term_is_zero_on_the_boundary_and_negative_outside() {
+        let b = Boundary {
+            radius: 1.0,
+            d: 0.3,
+        };
+        for k in 0..16 {
+            let a = k as f64 * 0.4;
+            let u = vec2(a.cos(), a.sin());
+            let (on, g) = b.beta(u);
+            assert!(on.abs() < 1e-12, "β_c0 on the boundary = {on}");
+            assert!(g.norm() > 1e-3, "gradient vanishes on the boundary");
+            assert!(b.beta(u * 1.01).0 < 0.0);
+            assert!(b.beta(u * 1.5).0 < 0.0);
+            assert_eq!(b.beta(u * 0.5).0, 1.0);
+        }
+    }
+
+    #[test]
+    fn point_term_is_zero_at_the_point_and_one_beyond_d() {
+        let o = KnownObstacle::Point {
+            center: vec2(0.1, 0.2),
+            d: 0.05,
+        };
+        assert!(o.beta(vec2(0.1, 0.2)).0.abs() < 1e-12);
+        assert_eq!(o.beta(vec2(0.1, 0.2 + 0.0501)).0, 1.0);
+        assert_eq!(o.beta(vec2(0.5, 0.5)).0, 1.0);
+        let mid = o.beta(vec2(0.1, 0.22)).0;
+        assert!(mid > 0.0 && mid < 1.0);
+    }
+
+    #[test]
+    fn disk_term_vanishes_on_the_circle() {
+        let o = KnownObstacle::Disk {
+            center: vec2(0.0, 0.0),
+            radius: 0.2,
+            d: 0.1,
+        };
+        let (b, g) = o.beta(vec2(0.2, 0.0));
+        assert!(b.abs() < 1e-12);
+        assert!(g.x > 0.0);
+        assert!(o.beta(vec2(0.1, 0.0)).0 < 0.0);
+    }
+
+    proptest! {
+        #[test]
+        fn analytic_gradients_match_central_differences(x in -0.9f64..0.9, y in -0.9f64..0.9,
+                                                        kind in 0usize..3) {
+            let kind = [FieldKind::Quadratic, FieldKind::KoditschekRimon, FieldKind::PaperEq4][kind];
+            let f = world(kind);
+            let p = vec2(x, y);
+            let (beta, _) = f.beta(p);
+            prop_assume!(beta > 1e-3);
+            prop_assume!(p.norm() < 0.95);
+            let (_, g) = f.eval(p);
+            let n = numeric_grad(&f, p);
+            prop_assert!((g - n).norm() <= 1e-6 * n.norm().max(1.0), "{g:?} vs {n:?}");
+            let (_, gb) = f.beta(p);
+            let nb = numeric_beta_grad(&f, p);
+            prop_assert!((gb - nb).norm() <= 1e-6 * nb.norm().max(1.0), "β: {gb:?} vs {nb:?}");
+        }
+    }
+}

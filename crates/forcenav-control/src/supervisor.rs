@@ -1,0 +1,646 @@
+//! The hybrid supervisor: modes, guards (33a)/(33b), reset maps, and the two laws.
+//!
+//! This is the automaton of the paper's Fig. 2 and Sec. 5.4, run at the control rate over
+//! task-space quantities (a position x, a velocity ẋ and a measured contact force f in the
+//! plane), so that the point-mass robot and the manipulator's tip share it unchanged. It
+//! decides the mode and returns the task-space input u_s of (2); the robot model turns that
+//! into actuator commands. It sees only what a robot sees: its own state, the force-sensor
+//! reading and φ of its known map — never the obstacles' geometry.
+//!
+//! Guards are witness functions (like Drake's `WitnessFunction`): every term of (33a) and
+//! (33b) is a named value with a crossing direction ([`GuardTerms::witnesses`]), logged at
+//! every sample, so that every switch can be explained from the log.
+//!
+//! What it is not: it does not integrate the plant, detect Zeno behaviour or decide that a
+//! run is over (the simulator does that); it allocates nothing per step.
+
+use crate::field::NavigationField;
+use crate::laws::{contact_law, free_law, ContactTerms};
+use crate::math::{rot90, Vec2};
+
+/// Discrete state of the automaton (paper Sec. 5.4: Q = {c, nc}).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Mode {
+    /// No-contact mode: law (6).
+    Free,
+    /// Contact mode: law (10).
+    Contact,
+}
+
+impl Mode {
+    /// `"free"` or `"contact"`, as logged.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Free => "free",
+            Mode::Contact => "contact",
+        }
+    }
+}
+
+/// Which velocity condition the exit guard (33b) applies (paper-notes, misprint 6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpeedTest {
+    /// ‖ẋ(t_e)‖ < max(‖ẋ(t_h)‖, v_min/ratio): what the paper's simulations used (default).
+    Simplified,
+    /// ‖ẋ(t_e)‖/‖ẋ(t_h)‖ < √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K: the bound of
+    /// (30)/(33b) re-derived from (31)–(32).
+    Strict,
+    /// ½‖ẋ_e‖² + φ(x_e) < ½‖ẋ_h‖² + φ(x_h): what Prop. 5 actually needs.
+    Lyapunov,
+}
+
+/// When the contact detector G_nc (33a) is armed again after an exit (paper-notes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ReArm {
+    /// At once (the literal reading): re-enters contact within a sample while still pressed.
+    Immediate,
+    /// Once ‖f‖ ≤ f_on has been seen after the exit (default).
+    AfterRelease,
+    /// After a minimum time (s) in free mode.
+    Dwell(f64),
+}
+
+/// What the contact law does when the surface is lost (paper-notes, "Contact loss").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactRecovery {
+    /// The literal law (10): stay in contact mode whatever happens.
+    None,
+    /// Anti-windup on the force integral, a re-approach velocity along the last η while
+    /// ‖f‖ ≤ f_on, and an exit with cause `contact_lost` after `lost_timeout`.
+    Robust {
+        /// Re-approach speed along η while the force is lost (m/s).
+        approach_speed: f64,
+        /// Time without force after which the episode ends as `contact_lost` (s).
+        lost_timeout: f64,
+        /// Upper bound on the integral action K_I ∫Δf (m/s²); its lower bound is −½K_F f_d,
+        /// so that the integral can never cancel the proportional push toward the surface.
+        integral_limit: f64,
+    },
+}
+
+/// Every parameter of the supervisor and its laws. Gains act on a unit task-space mass (the
+/// robot model multiplies u_s by M, eq. 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SupervisorConfig {
+    /// Control period T (s): the supervisor integrates its states (∫Δf) at this rate.
+    pub period: f64,
+    /// K_D of the free law (6) (1/s).
+    pub k_d_free: f64,
+    /// K_D of the contact law (10) (1/s); must meet (23).
+    pub k_d_contact: f64,
+    /// K_F of (10).
+    pub k_f: f64,
+    /// K_I of (10).
+    pub k_i: f64,
+    /// Desired contact force f_d (N).
+    pub f_d: f64,
+    /// v_d = max(ratio × ‖ẋ(t_h)‖, v_min); ratio in (0, 1).
+    pub v_d_ratio: f64,
+    /// Floor of v_d (m/s).
+    pub v_min: f64,
+    /// Contact-detection threshold f_on of G_nc (N): 0 literally, kσ with the dead-zone.
+    pub f_on: f64,
+    /// Velocity condition of the exit guard.
+    pub speed_test: SpeedTest,
+    /// Re-arm policy of the contact detector.
+    pub re_arm: ReArm,
+    /// Contact-loss policy.
+    pub contact_recovery: ContactRecovery,
+    /// Relative tolerance of the slide-direction tie: |−∇φ·R(90°)η| ≤ tol·‖∇φ‖.
+    pub tie_tol: f64,
+    /// Slide sign s used on a tie (+1 or −1).
+    pub default_slide_sign: f64,
+    /// Obstacle stiffness K the gains were designed for (N/m): enters the strict bound.
+    pub stiffness: f64,
+    /// Lower and upper bounds on the eigenvalues of the task-space inertia M (kg).
+    pub inertia_bounds: (f64, f64),
+}
+
+impl SupervisorConfig {
+    /// The strict speed-ratio bound √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K
+    /// (paper-notes item 6, from (31)–(32)).
+    pub fn strict_bound(&self) -> f64 {
+        let (lmin, lmax) = self.inertia_bounds;
+        let k = self.stiffness;
+        let a = (self.k_d_contact + self.k_f * k - 1.0) * lmax / k;
+        (3.0 * lmin / k).sqrt() / (1.0 + a.max(0.0).sqrt())
+    }
+}
+
+/// Crossing direction of a witness: which sign of the value makes its condition hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Crossing {
+    /// The condition holds when the value is > 0 (it fires on a negative-to-positive crossing).
+    Positive,
+    /// The condition holds when the value is < 0.
+    Negative,
+}
+
+/// One named guard term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Witness {
+    /// Name as logged (`g_force`, `g_phi`, `g_dir`, `g_speed`).
+    pub name: &'static str,
+    /// Current value.
+    pub value: f64,
+    /// Which sign satisfies it.
+    pub direction: Crossing,
+}
+
+impl Witness {
+    /// True when the condition holds.
+    pub fn holds(&self) -> bool {
+        match self.direction {
+            Crossing::Positive => self.value > 0.0,
+            Crossing::Negative => self.value < 0.0,
+        }
+    }
+}
+
+/// The terms of the guards at one sample, all as values whose sign decides.
+///
+/// G_nc (33a, corrected): `g_force = ‖f‖ − f_on > 0`. G_c (33b): `g_phi = φ(x) − φ(x_h) < 0`,
+/// `g_dir = −∇φ(x)ᵀη < 0`, `g_speed < 0` (the configured speed test, as a margin). In free
+/// mode the contact terms are NaN.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuardTerms {
+    /// ‖f‖ − f_on (N).
+    pub g_force: f64,
+    /// φ(x) − φ(x_h).
+    pub g_phi: f64,
+    /// −∇φ(x)ᵀη.
+    pub g_dir: f64,
+    /// Speed-test margin (m/s for simplified and strict, φ units for lyapunov).
+    pub g_speed: f64,
+}
+
+impl GuardTerms {
+    /// The four terms as named witnesses.
+    pub fn witnesses(&self) -> [Witness; 4] {
+        [
+            Witness {
+                name: "g_force",
+                value: self.g_force,
+                direction: Crossing::Positive,
+            },
+            Witness {
+                name: "g_phi",
+                value: self.g_phi,
+                direction: Crossing::Negative,
+            },
+            Witness {
+                name: "g_dir",
+                value: self.g_dir,
+                direction: Crossing::Negative,
+            },
+            Witness {
+                name: "g_speed",
+                value: self.g_speed,
+                direction: Crossing::Negative,
+            },
+        ]
+    }
+
+    /// True when every term of G_c (33b) holds.
+    pub fn exit_holds(&self) -> bool {
+        self.g_phi < 0.0 && self.g_dir < 0.0 && self.g_speed < 0.0
+    }
+}
+
+/// Why a contact episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExitCause {
+    /// G_c (33b) held.
+    Guard,
+    /// Robust recovery gave up: no force for `lost_timeout`.
+    ContactLost,
+}
+
+impl ExitCause {
+    /// `"guard"` or `"contact_lost"`, as logged.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ExitCause::Guard => "guard",
+            ExitCause::ContactLost => "contact_lost",
+        }
+    }
+}
+
+/// A mode switch made at this sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Transition {
+    /// Free → contact (G_nc held).
+    Hit,
+    /// Contact → free.
+    Exit(ExitCause),
+}
+
+/// The memory of one contact episode, set by the reset map (nc → c) at the hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Episode {
+    /// Hit time t_h (s).
+    pub t_hit: f64,
+    /// Hit position x_h (the sampled, already penetrated position).
+    pub x_hit: Vec2,
+    /// ‖ẋ(t_h)‖ (m/s).
+    pub speed_hit: f64,
+    /// φ(x_h).
+    pub phi_hit: f64,
+    /// Slide sign s: τ = s·R(90°)η.
+    pub slide_sign: f64,
+    /// True when s came from the tie-break.
+    pub tie_break: bool,
+    /// Reference sliding speed v_d (m/s).
+    pub v_d: f64,
+    /// Reference of the simplified speed test, max(‖ẋ_h‖, v_min/ratio) (m/s).
+    pub speed_ref: f64,
+    /// Time spent with ‖f‖ ≤ f_on since the force was last seen (s).
+    pub lost_time: f64,
+}
+
+/// What the supervisor decided at one sample: everything a log row needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Mode after this sample's update (the mode whose law produced u_s).
+    pub mode: Mode,
+    /// Switch made at this sample, if any.
+    pub transition: Option<Transition>,
+    /// φ(x) as the controller evaluated it.
+    pub phi: f64,
+    /// ∇φ(x).
+    pub grad: Vec2,
+    /// Measured force norm ‖f‖ (N).
+    pub force: f64,
+    /// Constraint-frame normal η in use (held while ‖f‖ = 0); NaN before the first hit.
+    pub eta: Vec2,
+    /// Tangent τ in use (zero in free mode).
+    pub tau: Vec2,
+    /// Force-error integral ∫Δf (N·s); 0 in free mode (reset map).
+    pub integral: f64,
+    /// Guard terms at this sample (evaluated before the switch).
+    pub guards: GuardTerms,
+    /// Task-space input u_s (m/s²).
+    pub u_s: Vec2,
+    /// Whether the contact detector is armed.
+    pub armed: bool,
+}
+
+/// The hybrid automaton over task-space quantities.
+///
+/// ```
+/// use forcenav_control::field::Field;
+/// use forcenav_control::math::vec2;
+/// use forcenav_control::supervisor::{Mode, Supervisor, SupervisorConfig};
+/// let field = Field::quadratic(vec2(0.0, 0.0), 1.0);
+/// let mut sup = Supervisor::new(SupervisorConfig::example());
+/// // Free motion, no force: law (6).
+/// let info = sup.step(0.0, vec2(0.1, 0.0), vec2(0.0, 0.0), vec2(0.0, 0.0), &field);
+/// assert_eq!(info.mode, Mode::Free);
+/// // A force is sensed: G_nc fires and the contact law runs at the same sample.
+/// let info = sup.step(0.001, vec2(0.1, 0.0), vec2(-0.01, 0.0), vec2(-0.5, 0.0), &field);
+/// assert_eq!(info.mode, Mode::Contact);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Supervisor {
+    cfg: SupervisorConfig,
+    mode: Mode,
+    armed: bool,
+    t_free: f64,
+    eta: Vec2,
+    integral: f64,
+    episode: Option<Episode>,
+    last: Option<StepInfo>,
+}
+
+impl SupervisorConfig {
+    /// A configuration that meets (23) for K = 1e4 N/m (fig05's defaults), for examples.
+    pub fn example() -> Self {
+        SupervisorConfig {
+            period: 1e-3,
+            k_d_free: 10.0,
+            k_d_contact: 30.0,
+            k_f: 0.05,
+            k_i: 0.01,
+            f_d: 0.1,
+            v_d_ratio: 0.5,
+            v_min: 1e-3,
+            f_on: 0.0,
+            speed_test: SpeedTest::Simplified,
+            re_arm: ReArm::AfterRelease,
+            contact_recovery: ContactRecovery::Robust {
+                approach_speed: 5e-3,
+                lost_timeout: 2.0,
+                integral_limit: 1.0,
+            },
+            tie_tol: 1e-9,
+            default_slide_sign: 1.0,
+            stiffness: 1e4,
+            inertia_bounds: (1.0, 1.0),
+        }
+    }
+}
+
+impl Supervisor {
+    /// A supervisor in free mode with the detector armed (Init of Sec. 5.4).
+    pub fn new(cfg: SupervisorConfig) -> Self {
+        Supervisor {
+            cfg,
+            mode: Mode::Free,
+            armed: true,
+            t_free: 0.0,
+            eta: Vec2::new(f64::NAN, f64::NAN),
+            integral: 0.0,
+            episode: None,
+            last: None,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SupervisorConfig {
+        &self.cfg
+    }
+
+    /// Current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The current contact episode (None in free mode).
+    pub fn episode(&self) -> Option<&Episode> {
+        self.episode.as_ref()
+    }
+
+    /// What the last [`Supervisor::step`] decided.
+    pub fn last(&self) -> Option<&StepInfo> {
+        self.last.as_ref()
+    }
+
+    /// Back to the initial state (free mode, armed, no episode).
+    pub fn reset(&mut self) {
+        *self = Supervisor::new(self.cfg.clone());
+    }
+
+    fn speed_margin(&self, ep: &Episode, speed: f64, phi: f64) -> f64 {
+        match self.cfg.speed_test {
+            SpeedTest::Simplified => speed - ep.speed_ref,
+            SpeedTest::Strict => speed - self.cfg.strict_bound() * ep.speed_hit,
+            SpeedTest::Lyapunov => {
+                (0.5 * speed * speed + phi) - (0.5 * ep.speed_hit * ep.speed_hit + ep.phi_hit)
+            }
+        }
+    }
+
+    /// One control sample at time `t`: task position `x`, velocity `v`, measured force `f`
+    /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
+    /// including u_s.
+    pub fn step<F: NavigationField + ?Sized>(
+        &mut self,
+        t: f64,
+        x: Vec2,
+        v: Vec2,
+        f: Vec2,
+        field: &F,
+    ) -> StepInfo {
+        let cfg = &self.cfg;
+        let (phi, grad) = field.eval(x);
+        let fnorm = f.norm();
+        let sensing = fnorm > cfg.f_on;
+        if sensing && fnorm > 0.0 {
+            self.eta = f / fnorm;
+        }
+        let speed = v.norm();
+        let mut transition = None;
+        let mut guards = GuardTerms {
+            g_force: fnorm - cfg.f_on,
+            g_phi: f64::NAN,
+            g_dir: f64::NAN,
+            g_speed: f64::NAN,
+        };
+
+        match self.mode {
+            Mode::Free => {
+                // Re-arm policy of G_nc.
+                if !self.armed {
+                    self.armed = match cfg.re_arm {
+                        ReArm::Immediate => true,
+                        ReArm::AfterRelease => !sensing,
+                        ReArm::Dwell(d) => t - self.t_free >= d - 1e-12,
+                    };
+                }
+                if self.armed && sensing {
+                    // Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0).
+                    let n = rot90(self.eta);
+                    let downhill = -grad.dot(&n);
+                    let (sign, tie) = if downhill.abs() <= cfg.tie_tol * grad.norm() {
+                        (cfg.default_slide_sign, true)
+                    } else {
+                        (downhill.signum(), false)
+                    };
+                    let v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
+                    self.episode = Some(Episode {
+                        t_hit: t,
+                        x_hit: x,
+                        speed_hit: speed,
+                        phi_hit: phi,
+                        slide_sign: sign,
+                        tie_break: tie,
+                        v_d,
+                        speed_ref: speed.max(cfg.v_min / cfg.v_d_ratio),
+                        lost_time: 0.0,
+                    });
+                    self.integral = 0.0;
+                    self.mode = Mode::Contact;
+                    transition = Some(Transition::Hit);
+                }
+            }
+            Mode::Contact => {
+                let ep = self.episode.as_mut().expect("contact mode always has an episode");
+                if sensing {
+                    ep.lost_time = 0.0;
+                } else {
+                    ep.lost_time += cfg.period;
+                }
+                let ep = *ep;
+                guards.g_phi = phi - ep.phi_hit;
+                guards.g_dir = -grad.dot(&self.eta);
+                guards.g_speed = self.speed_margin(&ep, speed, phi);
+                let lost = match cfg.contact_recovery {
+                    ContactRecovery::Robust { lost_timeout, .. } => {
+                        ep.lost_time >= lost_timeout - 1e-12
+                    }
+                    ContactRecovery::None => false,
+                };
+                let cause = if guards.exit_holds() {
+                    Some(ExitCause::Guard)
+                } else if lost {
+                    Some(ExitCause::ContactLost)
+                } else {
+                    None
+                };
+                if let Some(cause) = cause {
+                    // Reset map c → nc: x₁ = x₃ = 0.
+                    self.mode = Mode::Free;
+                    self.episode = None;
+                    self.integral = 0.0;
+                    self.t_free = t;
+                    self.armed = matches!(self.cfg.re_arm, ReArm::Immediate);
+                    transition = Some(Transition::Exit(cause));
+                }
+            }
+        }
+
+        let cfg = &self.cfg;
+        let integral_used = self.integral;
+        let (u_s, tau) = match (self.mode, self.episode.as_ref()) {
+            (Mode::Contact, Some(ep)) => {
+                let tau = ep.slide_sign * rot90(self.eta);
+                let delta_f = cfg.f_d - fnorm;
+                let (approach, lim) = match cfg.contact_recovery {
+                    ContactRecovery::Robust {
+                        approach_speed,
+                        integral_limit,
+                        ..
+                    } => (
+                        if sensing { 0.0 } else { approach_speed },
+                        Some(integral_limit),
+                    ),
+                    ContactRecovery::None => (0.0, None),
+                };
+                let terms = ContactTerms {
+                    k_d: cfg.k_d_contact,
+                    k_f: cfg.k_f,
+                    k_i: cfg.k_i,
+                    v_d: ep.v_d,
+                    eta: self.eta,
+                    tau,
+                    delta_f,
+                    integral: self.integral,
+                    approach,
+                };
+                let u = contact_law(v, &terms);
+                // x₃ integrated at the control rate (forward Euler), after use.
+                let robust_lost = lim.is_some() && !sensing;
+                if !robust_lost {
+                    self.integral += delta_f * cfg.period;
+                }
+                if let Some(lim) = lim {
+                    if cfg.k_i > 0.0 {
+                        let lo = -0.5 * cfg.k_f * cfg.f_d / cfg.k_i;
+                        let hi = lim / cfg.k_i;
+                        self.integral = self.integral.clamp(lo, hi);
+                    }
+                }
+                (u, tau)
+            }
+            _ => (free_law(cfg.k_d_free, v, grad), Vec2::zeros()),
+        };
+        let info = StepInfo {
+            mode: self.mode,
+            transition,
+            phi,
+            grad,
+            force: fnorm,
+            eta: self.eta,
+            tau,
+            integral: if self.mode == Mode::Contact {
+                integral_used
+            } else {
+                0.0
+            },
+            guards,
+            u_s,
+            armed: self.armed,
+        };
+        self.last = Some(info);
+        info
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::Field;
+    use crate::math::vec2;
+
+    fn hit(sup: &mut Supervisor, field: &Field) -> StepInfo {
+        sup.step(0.0, vec2(0.5, 0.0), vec2(-0.1, 0.0), vec2(-1.0, 0.0), field)
+    }
+
+    #[test]
+    fn hit_sets_the_reset_map_and_slides_downhill() {
+        let field = Field::quadratic(vec2(0.0, 0.3), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        let info = hit(&mut sup, &field);
+        assert_eq!(info.transition, Some(Transition::Hit));
+        let ep = *sup.episode().unwrap();
+        assert_eq!(ep.speed_hit, 0.1);
+        assert!((ep.v_d - 0.05).abs() < 1e-15);
+        assert!(!ep.tie_break);
+        // Goal is above: τ must point up (−∇φ·τ > 0).
+        assert!(info.tau.y > 0.0, "τ = {:?}", info.tau);
+        assert_eq!(info.integral, 0.0);
+    }
+
+    #[test]
+    fn normal_hit_uses_the_tie_break() {
+        let field = Field::quadratic(vec2(-1.0, 0.0), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        hit(&mut sup, &field);
+        let ep = sup.episode().unwrap();
+        assert!(ep.tie_break);
+        assert_eq!(ep.slide_sign, 1.0);
+    }
+
+    #[test]
+    fn exit_needs_every_guard_term() {
+        let field = Field::quadratic(vec2(0.0, 0.3), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        hit(&mut sup, &field);
+        // Closer to the goal, slower, but −∇φ points into the obstacle: stay.
+        let i = sup.step(0.001, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(-1.0, 0.0), &field);
+        assert!(i.guards.g_phi < 0.0 && i.guards.g_speed < 0.0 && i.guards.g_dir > 0.0);
+        assert_eq!(i.mode, Mode::Contact);
+        // Force now along +y... −∇φ·η < 0 when η points away from the goal.
+        let i = sup.step(0.002, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.3, -1.0), &field);
+        assert!(i.guards.exit_holds(), "{:?}", i.guards);
+        assert_eq!(i.transition, Some(Transition::Exit(ExitCause::Guard)));
+        // after_release: still pressed, not re-armed.
+        let i = sup.step(0.003, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.3, -1.0), &field);
+        assert_eq!(i.mode, Mode::Free);
+        assert!(!i.armed);
+        let i = sup.step(0.004, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.0, 0.0), &field);
+        assert!(i.armed);
+    }
+
+    #[test]
+    fn robust_recovery_gives_up_after_the_timeout() {
+        let field = Field::quadratic(vec2(0.0, 0.3), 1.0);
+        let mut cfg = SupervisorConfig::example();
+        cfg.contact_recovery = ContactRecovery::Robust {
+            approach_speed: 5e-3,
+            lost_timeout: 0.01,
+            integral_limit: 1.0,
+        };
+        let mut sup = Supervisor::new(cfg);
+        hit(&mut sup, &field);
+        let mut cause = None;
+        for k in 1..20 {
+            let i = sup.step(k as f64 * 1e-3, vec2(0.5, 0.0), vec2(0.0, 0.0), Vec2::zeros(), &field);
+            if let Some(Transition::Exit(c)) = i.transition {
+                cause = Some((k, c));
+                break;
+            }
+            // While lost, the law re-approaches along the held η (−x).
+            assert!(i.u_s.x < 0.0);
+        }
+        assert_eq!(cause, Some((10, ExitCause::ContactLost)));
+    }
+
+    #[test]
+    fn strict_bound_matches_paper_notes() {
+        let cfg = SupervisorConfig::example();
+        // K = 1e4, M = 1, K_D = 30, K_F = 0.05: about 0.014.
+        let b = cfg.strict_bound();
+        assert!((b - 0.014).abs() < 0.001, "{b}");
+    }
+}
