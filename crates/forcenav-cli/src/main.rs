@@ -1,1 +1,345 @@
-fn main(){}
+//! `forcenav`: run touch-based navigation scenarios and write the paper's Section 6 report.
+//!
+//! Exit codes: 0 success (a run that converged, a written report); 1 completed but not
+//! successful (a run whose termination is not `converged`); 2 invalid input or usage;
+//! 3 I/O or internal error.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use forcenav_sim::output::{run_to_dir, OutputError, Summary};
+use forcenav_sim::scenario::{self, apply_overrides, field_span, gain_warnings, ScenarioError};
+use forcenav_sim::{Model, Spec};
+use miette::{Diagnostic, NamedSource, SourceSpan};
+
+#[derive(Parser)]
+#[command(
+    name = "forcenav",
+    version,
+    about = "Touch-based robot navigation: the hybrid velocity/force control of Palejiya & Tanner",
+    after_help = "Exit codes: 0 success, 1 completed but not successful, 2 invalid input or usage, 3 I/O or internal error."
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// List the built-in scenarios.
+    List,
+    /// Print the fully resolved scenario as TOML (every default written out).
+    Show {
+        /// Built-in name or path to a .toml file.
+        scenario: String,
+        /// Override a field: --set controller.k_d_contact=40 (TOML value; bare words are strings).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run one scenario and write trajectory.csv, events.csv and summary.json.
+    Run {
+        /// Built-in name or path to a .toml file.
+        scenario: String,
+        /// Output directory (default runs/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a field: --set controller.k_d_contact=40.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Keep every N-th row of trajectory.csv (switch rows are always kept).
+        #[arg(long, default_value_t = 1)]
+        every: u64,
+        /// Replace an existing output directory even if forcenav did not write it.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run every built-in scenario and write the Section 6 report.
+    Paper {
+        /// Output directory.
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Replace an existing output directory even if forcenav did not write it.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// A scenario error rendered with its TOML source and span.
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("invalid scenario {file}: {message}")]
+#[diagnostic(code(forcenav::scenario))]
+struct SourceDiag {
+    file: String,
+    message: String,
+    #[source_code]
+    src: NamedSource<String>,
+    #[label("{label}")]
+    span: Option<SourceSpan>,
+    label: String,
+    #[help]
+    help: Option<String>,
+}
+
+/// A failure with its exit code.
+struct Failure {
+    code: u8,
+    report: miette::Report,
+}
+
+impl Failure {
+    fn usage(msg: impl std::fmt::Display) -> Self {
+        Failure {
+            code: 2,
+            report: miette::miette!("{msg}"),
+        }
+    }
+    fn io(e: OutputError) -> Self {
+        Failure {
+            code: 3,
+            report: miette::miette!("{e}"),
+        }
+    }
+}
+
+/// Where a scenario came from.
+struct Source {
+    file: String,
+    text: String,
+}
+
+fn load_source(name: &str) -> Result<Source, Failure> {
+    if let Some(text) = scenario::builtin(name) {
+        return Ok(Source {
+            file: format!("<built-in {name}>"),
+            text: text.to_string(),
+        });
+    }
+    let p = Path::new(name);
+    if p.exists() {
+        let text = std::fs::read_to_string(p).map_err(|e| Failure {
+            code: 3,
+            report: miette::miette!("cannot read {}: {e}", p.display()),
+        })?;
+        return Ok(Source {
+            file: p.display().to_string(),
+            text,
+        });
+    }
+    Err(Failure::usage(ScenarioError::Unknown {
+        name: name.to_string(),
+    }))
+}
+
+fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
+    let (message, span, label, help) = match &err {
+        ScenarioError::Parse { message, span } => {
+            let line = span
+                .as_ref()
+                .map(|s| line_col(&src.text, s.start))
+                .map(|(l, c)| format!(" (line {l}, column {c})"))
+                .unwrap_or_default();
+            (
+                format!("{}{line}", message.trim()),
+                span.clone(),
+                "here".to_string(),
+                None,
+            )
+        }
+        ScenarioError::Invalid { field, message } => {
+            let span = field_span(&src.text, field);
+            let line = span
+                .as_ref()
+                .map(|s| line_col(&src.text, s.start))
+                .map(|(l, c)| format!(" (line {l}, column {c})"))
+                .unwrap_or_default();
+            (
+                format!("field `{field}`{line}: {message}"),
+                span,
+                format!("`{field}`"),
+                None,
+            )
+        }
+        ScenarioError::Override { .. } => (
+            err.to_string(),
+            None,
+            String::new(),
+            Some("--set takes KEY=VALUE with a dotted key, e.g. --set controller.k_d_contact=40".into()),
+        ),
+        ScenarioError::Unknown { .. } => (err.to_string(), None, String::new(), None),
+    };
+    Failure {
+        code: 2,
+        report: miette::Report::new(SourceDiag {
+            file: src.file.clone(),
+            message,
+            src: NamedSource::new(src.file.clone(), src.text.clone()),
+            span: span.map(|s| SourceSpan::new(s.start.into(), s.end - s.start)),
+            label,
+            help,
+        }),
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map(|i| offset - i).unwrap_or(offset + 1);
+    (line, col)
+}
+
+fn load_model(name: &str, set: &[String]) -> Result<(Source, Spec, Model), Failure> {
+    let src = load_source(name)?;
+    let spec = apply_overrides(&src.text, set).map_err(|e| scenario_failure(&src, e))?;
+    let model = spec.compile().map_err(|e| scenario_failure(&src, e))?;
+    Ok((src, spec, model))
+}
+
+fn print_summary(s: &Summary, dir: &Path) {
+    println!(
+        "{}: {} — {} | final distance {:.3e} m | {} episodes, {} switches | peak force {:.3} N, penetration {:.3e} m | {} steps in {:.2} s",
+        s.scenario,
+        s.termination,
+        s.termination_detail,
+        s.final_distance,
+        s.episodes,
+        s.mode_switches,
+        s.max_force,
+        s.max_penetration,
+        s.steps,
+        s.wall_time_s
+    );
+    for w in &s.gain_warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("wrote {}", dir.display());
+}
+
+fn cmd_run(
+    name: &str,
+    out: Option<PathBuf>,
+    set: &[String],
+    every: u64,
+    force: bool,
+) -> Result<ExitCode, Failure> {
+    let (_, _, model) = load_model(name, set)?;
+    if every == 0 {
+        return Err(Failure::usage("--every must be at least 1"));
+    }
+    let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&model.spec.name));
+    let (_, summary) = run_to_dir(&model, &dir, every, force).map_err(|e| match e {
+        OutputError::Exists { .. } => Failure::usage(e),
+        e => Failure::io(e),
+    })?;
+    print_summary(&summary, &dir);
+    Ok(if summary.termination == "converged" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
+    use rayon::prelude::*;
+    let models: Vec<Model> = scenario::BUILTIN
+        .iter()
+        .map(|(name, _)| load_model(name, &[]).map(|(_, _, m)| m))
+        .collect::<Result<_, _>>()?;
+    let result = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {
+        let results: Vec<Result<Summary, OutputError>> = models
+            .par_iter()
+            .map(|m| {
+                let dir = tmp.join("runs").join(&m.spec.name);
+                run_to_dir(m, &dir, 1, false).map(|(_, s)| s)
+            })
+            .collect();
+        let summaries: Vec<Summary> = results.into_iter().collect::<Result<_, _>>()?;
+        let md = report_md(&summaries);
+        let p = tmp.join("report.md");
+        std::fs::write(&p, md).map_err(|source| OutputError::Io { path: p, source })?;
+        Ok(summaries)
+    });
+    let summaries = result.map_err(|e| match e {
+        OutputError::Exists { .. } => Failure::usage(e),
+        e => Failure::io(e),
+    })?;
+    for s in &summaries {
+        println!(
+            "{:<20} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
+            s.scenario, s.termination, s.final_distance, s.episodes, s.max_force
+        );
+    }
+    println!("wrote {}", out.join("report.md").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report_md(summaries: &[Summary]) -> String {
+    let mut s = String::from(
+        "# forcenav — Section 6 report\n\nEvery built-in scenario, run to its termination. \
+         Each run's files are under `runs/<name>/`.\n\n\
+         | scenario | termination | final distance (m) | t converged (s) | episodes | mode switches | peak force (N) | peak penetration (m) |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for r in summaries {
+        s.push_str(&format!(
+            "| [{0}](runs/{0}/summary.json) | {1} | {2:.3e} | {3} | {4} | {5} | {6:.3} | {7:.3e} |\n",
+            r.scenario,
+            r.termination,
+            r.final_distance,
+            r.t_converged.map(|t| format!("{t:.3}")).unwrap_or_else(|| "—".into()),
+            r.episodes,
+            r.mode_switches,
+            r.max_force,
+            r.max_penetration
+        ));
+    }
+    s
+}
+
+fn real_main() -> Result<ExitCode, Failure> {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return Ok(ExitCode::from(code));
+        }
+    };
+    match cli.cmd {
+        Cmd::List => {
+            for (name, text) in scenario::BUILTIN {
+                let desc = Spec::from_toml(text)
+                    .map(|s| s.description)
+                    .unwrap_or_else(|e| format!("(invalid: {e})"));
+                println!("{name:<22} {desc}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Show { scenario, set } => {
+            let (_, spec, model) = load_model(&scenario, &set)?;
+            print!("{}", spec.to_toml());
+            for w in gain_warnings(&model.supervisor) {
+                eprintln!("warning: {w}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Run {
+            scenario,
+            out,
+            set,
+            every,
+            force,
+        } => cmd_run(&scenario, out, &set, every, force),
+        Cmd::Paper { out, force } => cmd_paper(&out, force),
+    }
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(code) => code,
+        Err(f) => {
+            eprintln!("{:?}", f.report);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -320,7 +320,7 @@ impl SupervisorConfig {
             k_d_free: 10.0,
             k_d_contact: 30.0,
             k_f: 0.05,
-            k_i: 0.01,
+            k_i: 0.04,
             f_d: 0.1,
             v_d_ratio: 0.5,
             v_min: 1e-3,

@@ -1,0 +1,78 @@
+//! Compliant, frictionless, *unilateral* contact (eq. 7 made one-sided).
+//!
+//! Each obstacle pushes the robot with K δ n, where δ = max(0, −sdf(x)) is the penetration and
+//! n the outward normal; it never pulls (paper-notes, "Contact physics is unilateral"). The
+//! paper's analysis assumes a bilateral linear spring; real surfaces only push. Optional
+//! Hunt–Crossley damping f_n = K δ (1 + c δ̇) (clamped at 0) and regularised Coulomb friction
+//! are off by default.
+//!
+//! This is the simulator's truth: the controller never calls it.
+
+use forcenav_control::math::Vec2;
+
+use crate::shapes::{PointQuery, Shape};
+
+/// Speed (m/s) below which Coulomb friction is regularised linearly.
+pub const FRICTION_REGULARISATION: f64 = 1e-4;
+
+/// The true world: obstacles and contact parameters.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// Obstacles (a smooth-union group is one obstacle).
+    pub obstacles: Vec<Shape>,
+    /// Stiffness K (N/m).
+    pub stiffness: f64,
+    /// Hunt–Crossley damping c (s/m).
+    pub damping: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Workspace radius (m).
+    pub workspace_radius: f64,
+}
+
+/// The contact state of a point at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactSample {
+    /// Total force the obstacles exert on the robot (N).
+    pub force_on_robot: Vec2,
+    /// Largest penetration over the obstacles (m), 0 when free.
+    pub penetration: f64,
+    /// Number of obstacles in contact.
+    pub touching: u32,
+}
+
+impl World {
+    /// Contact force on a point robot at `x` moving with `v`.
+    #[inline]
+    pub fn contact(&self, x: Vec2, v: Vec2) -> ContactSample {
+        let mut out = ContactSample::default();
+        for o in &self.obstacles {
+            let pr = o.project(x);
+            if pr.signed_distance >= 0.0 {
+                continue;
+            }
+            let delta = -pr.signed_distance;
+            let n = pr.normal;
+            let mut fn_ = self.stiffness * delta;
+            if self.damping > 0.0 {
+                let delta_dot = -v.dot(&n);
+                fn_ = (fn_ * (1.0 + self.damping * delta_dot)).max(0.0);
+            }
+            let mut f = fn_ * n;
+            if self.friction > 0.0 {
+                let vt = v - v.dot(&n) * n;
+                let s = vt.norm();
+                let scale = if s > FRICTION_REGULARISATION {
+                    1.0 / s
+                } else {
+                    1.0 / FRICTION_REGULARISATION
+                };
+                f -= self.friction * fn_ * scale * vt;
+            }
+            out.force_on_robot += f;
+            out.penetration = out.penetration.max(delta);
+            out.touching += 1;
+        }
+        out
+    }
+}

@@ -1,0 +1,328 @@
+//! Run outputs: trajectory.csv, events.csv, summary.json, written atomically.
+//!
+//! Numbers are written in the shortest form that reads back to the same f64 (Rust's `{}`),
+//! never rounded, so the same scenario and seed give byte-identical CSVs. A run directory is
+//! written into a temporary sibling and renamed into place at the end; a directory that
+//! forcenav wrote (it holds [`MARKER`]) is replaced, any other existing directory is refused
+//! unless forced.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::scenario::{gain_warnings, Model};
+use crate::sim::{run, EventRow, Observer, Outcome, Row};
+
+/// File that marks a directory as written by forcenav (safe to replace).
+pub const MARKER: &str = ".forcenav-run";
+
+/// The first columns of trajectory.csv, fixed by the interface.
+pub const TRAJECTORY_HEADER: &str =
+    "t,mode,x,y,vx,vy,fx,fy,f,f_true,penetration,phi,grad_x,grad_y,v_nc";
+
+/// Further documented columns of trajectory.csv.
+pub const TRAJECTORY_EXTRA: &str =
+    "x3,force_integral,eta_x,eta_y,tau_x,tau_y,ux,uy,g_force,g_phi,g_dir,g_speed,armed,episode";
+
+/// Header of events.csv.
+pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
+
+/// Streams rows to a CSV writer, keeping every `every`-th row and every switch row.
+pub struct CsvObserver<W: Write> {
+    out: W,
+    every: u64,
+    n: u64,
+    line: String,
+    stiffness: f64,
+    /// First write error, if any (rows after it are dropped).
+    pub error: Option<io::Error>,
+    /// Rows written.
+    pub written: u64,
+}
+
+impl<W: Write> CsvObserver<W> {
+    /// A writer keeping every `every`-th row (≥ 1); `stiffness` converts ∫Δf to x₃.
+    pub fn new(mut out: W, every: u64, stiffness: f64) -> Self {
+        let error = writeln!(out, "{TRAJECTORY_HEADER},{TRAJECTORY_EXTRA}").err();
+        CsvObserver {
+            out,
+            every: every.max(1),
+            n: 0,
+            line: String::with_capacity(512),
+            stiffness,
+            error,
+            written: 0,
+        }
+    }
+
+    /// Flushes and returns the writer or the first error.
+    pub fn finish(mut self) -> io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// Formats one trajectory row (no newline) into `s`.
+pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
+    s.clear();
+    let speed2 = r.v.norm_squared();
+    let v_nc = 0.5 * speed2 + r.phi;
+    let _ = write!(
+        s,
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        r.t,
+        r.mode.as_str(),
+        r.x.x,
+        r.x.y,
+        r.v.x,
+        r.v.y,
+        r.f.x,
+        r.f.y,
+        r.f.norm(),
+        r.f_true,
+        r.penetration,
+        r.phi,
+        r.grad.x,
+        r.grad.y,
+        v_nc
+    );
+    let _ = write!(
+        s,
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        r.force_integral / stiffness,
+        r.force_integral,
+        r.eta.x,
+        r.eta.y,
+        r.tau.x,
+        r.tau.y,
+        r.u.x,
+        r.u.y,
+        r.guards.g_force,
+        r.guards.g_phi,
+        r.guards.g_dir,
+        r.guards.g_speed,
+        r.armed as u8,
+        r.episode
+    );
+}
+
+impl<W: Write> Observer for CsvObserver<W> {
+    fn row(&mut self, r: &Row) {
+        let keep = self.n.is_multiple_of(self.every) || r.switched;
+        self.n += 1;
+        if !keep || self.error.is_some() {
+            return;
+        }
+        format_row(&mut self.line, r, self.stiffness);
+        self.line.push('\n');
+        if let Err(e) = self.out.write_all(self.line.as_bytes()) {
+            self.error = Some(e);
+        } else {
+            self.written += 1;
+        }
+    }
+}
+
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// events.csv as text.
+pub fn events_csv(events: &[EventRow]) -> String {
+    let mut s = String::new();
+    s.push_str(EVENTS_HEADER);
+    s.push('\n');
+    for e in events {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            e.episode,
+            e.t_hit,
+            e.x_hit.x,
+            e.x_hit.y,
+            e.speed_hit,
+            e.phi_hit,
+            opt(e.t_exit),
+            opt(e.x_exit.map(|p| p.x)),
+            opt(e.x_exit.map(|p| p.y)),
+            opt(e.speed_exit),
+            opt(e.phi_exit),
+            opt(e.neg_grad_dot_eta_exit),
+            opt(e.eta_exit.map(|p| p.x)),
+            opt(e.eta_exit.map(|p| p.y)),
+            e.slide_sign,
+            e.tie_break,
+            e.exit_cause
+        );
+    }
+    s
+}
+
+/// summary.json's content.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Termination cause.
+    pub termination: String,
+    /// When and why it ended.
+    pub termination_detail: String,
+    /// First time the convergence condition held (s).
+    pub t_converged: Option<f64>,
+    /// ‖x − x_D‖ at the end (m).
+    pub final_distance: f64,
+    /// Contact episodes.
+    pub episodes: usize,
+    /// Mode switches.
+    pub mode_switches: u64,
+    /// Peak penetration over plant substeps (m).
+    pub max_penetration: f64,
+    /// Peak true contact force over plant substeps (N).
+    pub max_force: f64,
+    /// Simulated time (s).
+    pub sim_time: f64,
+    /// Control steps taken.
+    pub steps: u64,
+    /// Wall time of the simulation (s); the only field that differs between identical runs.
+    pub wall_time_s: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+    /// Gain conditions (23) that fail for the model stiffness (warnings).
+    pub gain_warnings: Vec<String>,
+    /// The resolved scenario.
+    pub options: serde_json::Value,
+}
+
+impl Summary {
+    /// Builds the summary of a finished run.
+    pub fn new(model: &Model, out: &Outcome, wall_time_s: f64) -> Summary {
+        let s = &out.state;
+        Summary {
+            scenario: model.spec.name.clone(),
+            termination: out.termination.as_str().into(),
+            termination_detail: out.detail.clone(),
+            t_converged: s.t_converged,
+            final_distance: (s.x - model.goal).norm(),
+            episodes: s.events.len(),
+            mode_switches: s.mode_switches,
+            max_penetration: s.max_penetration,
+            max_force: s.max_force,
+            sim_time: s.time(model),
+            steps: s.k,
+            wall_time_s,
+            seed: model.seed,
+            gain_warnings: gain_warnings(&model.supervisor),
+            options: serde_json::to_value(&model.spec).expect("a spec serialises to JSON"),
+        }
+    }
+}
+
+/// Errors writing a run directory.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The target exists and was not written by forcenav.
+    #[error("{path} exists and was not written by forcenav (no {MARKER} in it); pass --force to replace it")]
+    Exists {
+        /// The directory.
+        path: PathBuf,
+    },
+    /// An I/O error.
+    #[error("{path}: {source}")]
+    Io {
+        /// Where.
+        path: PathBuf,
+        /// What.
+        source: io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes into a fresh temporary sibling of `dir` with `fill`, then moves it into place,
+/// replacing an old forcenav directory (or any directory when `force`).
+pub fn write_dir_atomically<T>(
+    dir: &Path,
+    force: bool,
+    fill: impl FnOnce(&Path) -> Result<T, OutputError>,
+) -> Result<T, OutputError> {
+    if dir.exists() && !force && !dir.join(MARKER).exists() {
+        return Err(OutputError::Exists {
+            path: dir.to_path_buf(),
+        });
+    }
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(io_err(parent))?;
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into());
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    if tmp.exists() {
+        fs::remove_dir_all(&tmp).map_err(io_err(&tmp))?;
+    }
+    fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
+    let result = fill(&tmp).and_then(|v| {
+        fs::write(tmp.join(MARKER), "written by forcenav\n").map_err(io_err(&tmp))?;
+        Ok(v)
+    });
+    let value = match result {
+        Ok(v) => v,
+        Err(e) => {
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    if dir.exists() {
+        // Swap: move the old directory aside, the new one in, then delete the old one.
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        fs::rename(dir, &old).map_err(io_err(dir))?;
+        fs::rename(&tmp, dir).map_err(io_err(dir))?;
+        let _ = fs::remove_dir_all(&old);
+    } else {
+        fs::rename(&tmp, dir).map_err(io_err(dir))?;
+    }
+    Ok(value)
+}
+
+/// Runs `model` and writes trajectory.csv, events.csv and summary.json into `dir`.
+pub fn run_to_dir(
+    model: &Model,
+    dir: &Path,
+    every: u64,
+    force: bool,
+) -> Result<(Outcome, Summary), OutputError> {
+    write_dir_atomically(dir, force, |tmp| {
+        let path = tmp.join("trajectory.csv");
+        let file = fs::File::create(&path).map_err(io_err(&path))?;
+        let mut obs = CsvObserver::new(
+            BufWriter::with_capacity(1 << 16, file),
+            every,
+            model.supervisor.stiffness,
+        );
+        let t0 = std::time::Instant::now();
+        let out = run(model, &mut obs);
+        let wall = t0.elapsed().as_secs_f64();
+        obs.finish().map_err(io_err(&path))?;
+        let ev = tmp.join("events.csv");
+        fs::write(&ev, events_csv(&out.state.events)).map_err(io_err(&ev))?;
+        let summary = Summary::new(model, &out, wall);
+        let sp = tmp.join("summary.json");
+        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+        fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
+        Ok((out, summary))
+    })
+}

@@ -1,0 +1,1088 @@
+//! Scenario files: serde spec → validated, immutable [`Model`].
+//!
+//! A scenario is a TOML file (keys snake_case, grouped `[robot]`, `[world]`, `[field]`,
+//! `[controller]`, `[sensor]`, `[sim]`). [`Spec`] is its serde image, every optional key with
+//! its default; [`Spec::compile`] validates it and builds the [`Model`] that the simulator
+//! steps. Errors name the field by its dotted path (`world.stiffness`) so that a front end can
+//! point at the TOML span ([`field_span`]). `--set key=value` overrides go through
+//! [`apply_overrides`] with the same validation.
+//!
+//! What it is not: it runs nothing; the simulator is [`crate::sim`].
+
+use std::ops::Range;
+
+use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
+use forcenav_control::math::{vec2, Vec2};
+use forcenav_control::supervisor::{ContactRecovery, ReArm, SpeedTest, SupervisorConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::shapes::{PointQuery, Shape};
+
+/// Errors from reading, overriding or validating a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// TOML syntax, a wrong type, an unknown or missing key: from the TOML parser.
+    #[error("{message}")]
+    Parse {
+        /// The parser's message.
+        message: String,
+        /// Byte span in the source, when known.
+        span: Option<Range<usize>>,
+    },
+    /// A value that parses but is not acceptable.
+    #[error("`{field}`: {message}")]
+    Invalid {
+        /// Dotted path of the offending key (e.g. `world.stiffness`).
+        field: String,
+        /// What was expected.
+        message: String,
+    },
+    /// A `--set` argument that cannot be applied.
+    #[error("--set {arg}: {message}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A name that is neither a built-in scenario nor a readable file.
+    #[error("unknown scenario `{name}` (not a built-in name and no such file); `forcenav list` shows the built-ins")]
+    Unknown {
+        /// The name given.
+        name: String,
+    },
+}
+
+impl ScenarioError {
+    fn invalid(field: &str, message: impl Into<String>) -> Self {
+        ScenarioError::Invalid {
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+fn d_zero() -> f64 {
+    0.0
+}
+fn d_one() -> f64 {
+    1.0
+}
+fn d_true() -> bool {
+    true
+}
+
+/// The whole scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Scenario name (used for the default output directory).
+    pub name: String,
+    /// One line saying what the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Start position [x, y] (m); the robot starts at rest.
+    pub start: [f64; 2],
+    /// Goal x_D [x, y] (m).
+    pub goal: [f64; 2],
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotSpec,
+    /// The true world (only the simulator sees it).
+    pub world: WorldSpec,
+    /// The navigation function (the robot's known map).
+    #[serde(default)]
+    pub field: FieldSpec,
+    /// Gains and supervisor options.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// The force sensor.
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    /// Sampling, integration and termination.
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+/// `[robot]`: the point-mass mobile robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Robot kind; `"point_mass"` (the manipulator comes with its own kind).
+    #[serde(default = "RobotSpec::d_kind")]
+    pub kind: String,
+    /// True mass (kg).
+    #[serde(default = "d_one")]
+    pub mass: f64,
+    /// Mass the controller's model (3) uses (kg); defaults to `mass`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_mass: Option<f64>,
+}
+
+impl RobotSpec {
+    fn d_kind() -> String {
+        "point_mass".into()
+    }
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        RobotSpec {
+            kind: Self::d_kind(),
+            mass: 1.0,
+            model_mass: None,
+        }
+    }
+}
+
+/// `[world]`: contact model, workspace and obstacles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// Obstacle stiffness K (N/m), eq. (7).
+    #[serde(default = "WorldSpec::d_stiffness")]
+    pub stiffness: f64,
+    /// Hunt–Crossley damping coefficient c (s/m): f_n = K δ (1 + c δ̇), 0 by default.
+    #[serde(default = "d_zero")]
+    pub damping: f64,
+    /// Coulomb friction coefficient μ (regularised), 0 by default (frictionless, as the paper).
+    #[serde(default = "d_zero")]
+    pub friction: f64,
+    /// The workspace disk.
+    #[serde(default)]
+    pub workspace: WorkspaceSpec,
+    /// The obstacles (each one compact, smooth).
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+impl WorldSpec {
+    fn d_stiffness() -> f64 {
+        1e4
+    }
+}
+
+/// `[world.workspace]`: the disk of radius R centred at the origin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorkspaceSpec {
+    /// Radius R (m): a run that goes beyond it ends `left_workspace`.
+    #[serde(default = "d_one")]
+    pub radius: f64,
+}
+
+impl Default for WorkspaceSpec {
+    fn default() -> Self {
+        WorkspaceSpec { radius: 1.0 }
+    }
+}
+
+/// One obstacle shape of a scenario file (`kind = "disk" | "capsule" | "rounded_box" | "group"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// A disk.
+    Disk {
+        /// Centre [x, y] (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A segment a–b with rounded ends.
+    Capsule {
+        /// End a (m).
+        a: [f64; 2],
+        /// End b (m).
+        b: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A box with rounded corners.
+    RoundedBox {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Half extents of the inner box (m).
+        half_extents: [f64; 2],
+        /// Rotation (rad).
+        #[serde(default)]
+        angle: f64,
+        /// Corner radius (m).
+        radius: f64,
+    },
+    /// Several shapes forming one obstacle by polynomial smooth union.
+    Group {
+        /// Blend k (m) of the smooth minimum.
+        #[serde(default = "ObstacleSpec::d_blend")]
+        blend: f64,
+        /// Member shapes.
+        members: Vec<ObstacleSpec>,
+    },
+}
+
+impl ObstacleSpec {
+    fn d_blend() -> f64 {
+        0.01
+    }
+
+    fn to_shape(&self) -> Shape {
+        match self {
+            ObstacleSpec::Disk { center, radius } => Shape::Disk {
+                center: v(*center),
+                radius: *radius,
+            },
+            ObstacleSpec::Capsule { a, b, radius } => Shape::Capsule {
+                a: v(*a),
+                b: v(*b),
+                radius: *radius,
+            },
+            ObstacleSpec::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            } => Shape::RoundedBox {
+                center: v(*center),
+                half_extents: v(*half_extents),
+                angle: *angle,
+                radius: *radius,
+            },
+            ObstacleSpec::Group { blend, members } => Shape::SmoothUnion {
+                members: members.iter().map(|m| m.to_shape()).collect(),
+                blend: *blend,
+            },
+        }
+    }
+
+    fn validate(&self, path: &str) -> Result<(), ScenarioError> {
+        match self {
+            ObstacleSpec::Disk { center, radius } => {
+                finite_pair(&format!("{path}.center"), center)?;
+                positive(&format!("{path}.radius"), *radius)
+            }
+            ObstacleSpec::Capsule { a, b, radius } => {
+                finite_pair(&format!("{path}.a"), a)?;
+                finite_pair(&format!("{path}.b"), b)?;
+                positive(&format!("{path}.radius"), *radius)
+            }
+            ObstacleSpec::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            } => {
+                finite_pair(&format!("{path}.center"), center)?;
+                finite_pair(&format!("{path}.half_extents"), half_extents)?;
+                if half_extents[0] < 0.0 || half_extents[1] < 0.0 {
+                    return Err(ScenarioError::invalid(
+                        &format!("{path}.half_extents"),
+                        "half extents must be ≥ 0",
+                    ));
+                }
+                finite(&format!("{path}.angle"), *angle)?;
+                non_negative(&format!("{path}.radius"), *radius)
+            }
+            ObstacleSpec::Group { blend, members } => {
+                non_negative(&format!("{path}.blend"), *blend)?;
+                if members.is_empty() {
+                    return Err(ScenarioError::invalid(
+                        &format!("{path}.members"),
+                        "a group needs at least one member",
+                    ));
+                }
+                for (i, m) in members.iter().enumerate() {
+                    if matches!(m, ObstacleSpec::Group { .. }) {
+                        return Err(ScenarioError::invalid(
+                            &format!("{path}.members[{i}]"),
+                            "groups do not nest",
+                        ));
+                    }
+                    m.validate(&format!("{path}.members[{i}]"))?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// One obstacle of the robot's *known* map (used by `koditschek_rimon` and `paper_eq4`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum KnownSpec {
+    /// A point felt within distance d (the paper's β_co).
+    Point {
+        /// Position (m).
+        center: [f64; 2],
+        /// Influence distance d (m).
+        d: f64,
+    },
+    /// A disk (β = 0 on its circle).
+    Disk {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+        /// Influence parameter d (m).
+        d: f64,
+    },
+}
+
+/// `[field]`: the navigation function.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldSpec {
+    /// `"quadratic"` (default), `"koditschek_rimon"` or `"paper_eq4"`.
+    #[serde(default = "FieldSpec::d_kind")]
+    pub kind: String,
+    /// Scale c of φ.
+    #[serde(default = "d_one")]
+    pub scale: f64,
+    /// κ of (4).
+    #[serde(default = "FieldSpec::d_kappa")]
+    pub kappa: f64,
+    /// Whether the workspace boundary enters β (β_c0, corrected).
+    #[serde(default)]
+    pub boundary: bool,
+    /// d of the boundary term (m).
+    #[serde(default = "FieldSpec::d_boundary_d")]
+    pub boundary_d: f64,
+    /// Known obstacles.
+    #[serde(default)]
+    pub known: Vec<KnownSpec>,
+}
+
+impl FieldSpec {
+    fn d_kind() -> String {
+        "quadratic".into()
+    }
+    fn d_kappa() -> f64 {
+        2.0
+    }
+    fn d_boundary_d() -> f64 {
+        0.2
+    }
+}
+
+impl Default for FieldSpec {
+    fn default() -> Self {
+        FieldSpec {
+            kind: Self::d_kind(),
+            scale: 1.0,
+            kappa: Self::d_kappa(),
+            boundary: false,
+            boundary_d: Self::d_boundary_d(),
+            known: Vec::new(),
+        }
+    }
+}
+
+/// `[controller]`: gains of (6) and (10) and the supervisor's options.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// K_D of the free law (6) (1/s).
+    #[serde(default = "ControllerSpec::d_kd_free")]
+    pub k_d_free: f64,
+    /// K_D of the contact law (10) (1/s).
+    #[serde(default = "ControllerSpec::d_kd_contact")]
+    pub k_d_contact: f64,
+    /// K_F of (10).
+    #[serde(default = "ControllerSpec::d_kf")]
+    pub k_f: f64,
+    /// K_I of (10).
+    #[serde(default = "ControllerSpec::d_ki")]
+    pub k_i: f64,
+    /// Desired contact force f_d (N).
+    #[serde(default = "ControllerSpec::d_fd")]
+    pub f_d: f64,
+    /// v_d = max(v_d_ratio ‖ẋ(t_h)‖, v_min).
+    #[serde(default = "ControllerSpec::d_ratio")]
+    pub v_d_ratio: f64,
+    /// Floor of v_d (m/s).
+    #[serde(default = "ControllerSpec::d_vmin")]
+    pub v_min: f64,
+    /// `"simplified"` (default), `"strict"` or `"lyapunov"`.
+    #[serde(default = "ControllerSpec::d_speed_test")]
+    pub speed_test: String,
+    /// `"after_release"` (default), `"immediate"` or `"dwell"`.
+    #[serde(default = "ControllerSpec::d_re_arm")]
+    pub re_arm: String,
+    /// Minimum free-mode time before re-arming with `re_arm = "dwell"` (s).
+    #[serde(default = "ControllerSpec::d_dwell")]
+    pub dwell_time: f64,
+    /// `"robust"` (default) or `"none"` (the literal law).
+    #[serde(default = "ControllerSpec::d_recovery")]
+    pub contact_recovery: String,
+    /// Robust recovery: re-approach speed along η while the force is lost (m/s).
+    #[serde(default = "ControllerSpec::d_approach")]
+    pub approach_speed: f64,
+    /// Robust recovery: time without force before the exit `contact_lost` (s).
+    #[serde(default = "ControllerSpec::d_lost")]
+    pub lost_timeout: f64,
+    /// Robust recovery: upper bound of the integral action K_I∫Δf (m/s²).
+    #[serde(default = "d_one")]
+    pub integral_limit: f64,
+    /// Relative tolerance of the slide-direction tie.
+    #[serde(default = "ControllerSpec::d_tie")]
+    pub tie_tol: f64,
+    /// Slide sign on a tie: +1 (counter-clockwise of η) or −1.
+    #[serde(default = "d_one")]
+    pub default_slide_sign: f64,
+    /// Stiffness K the controller assumes (N/m); defaults to `world.stiffness`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_stiffness: Option<f64>,
+}
+
+impl ControllerSpec {
+    fn d_kd_free() -> f64 {
+        10.0
+    }
+    fn d_kd_contact() -> f64 {
+        30.0
+    }
+    fn d_kf() -> f64 {
+        0.05
+    }
+    fn d_ki() -> f64 {
+        0.04
+    }
+    fn d_fd() -> f64 {
+        0.1
+    }
+    fn d_ratio() -> f64 {
+        0.5
+    }
+    fn d_vmin() -> f64 {
+        1e-3
+    }
+    fn d_speed_test() -> String {
+        "simplified".into()
+    }
+    fn d_re_arm() -> String {
+        "after_release".into()
+    }
+    fn d_dwell() -> f64 {
+        0.05
+    }
+    fn d_recovery() -> String {
+        "robust".into()
+    }
+    fn d_approach() -> f64 {
+        5e-3
+    }
+    fn d_lost() -> f64 {
+        2.0
+    }
+    fn d_tie() -> f64 {
+        1e-9
+    }
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every controller key has a default")
+    }
+}
+
+/// `[sensor]`: the force sensor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// σ of the Gaussian noise on each force component (N).
+    #[serde(default = "d_zero")]
+    pub noise_sigma: f64,
+    /// Contact-detection threshold f_on (N); 0 by default (the literal G_nc).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_on: Option<f64>,
+    /// Dead-zone of Sec. 5.3.2: f_on = k σ (k = 3 in the paper). Exclusive with `f_on`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dead_zone_k: Option<f64>,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        SensorSpec {
+            noise_sigma: 0.0,
+            f_on: None,
+            dead_zone_k: None,
+        }
+    }
+}
+
+/// `[sim]`: sampling, integration, termination.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// Control and sensing rate (Hz).
+    #[serde(default = "SimSpec::d_rate")]
+    pub control_rate: f64,
+    /// RK4 plant substeps per control period.
+    #[serde(default = "SimSpec::d_substeps")]
+    pub plant_substeps: u32,
+    /// Simulated time limit (s).
+    #[serde(default = "SimSpec::d_horizon")]
+    pub horizon: f64,
+    /// Seed of the sensor-noise stream.
+    #[serde(default = "SimSpec::d_seed")]
+    pub seed: u64,
+    /// Stop the run when it has converged.
+    #[serde(default = "d_true")]
+    pub stop_at_convergence: bool,
+    /// Mode switches per second, sustained over `zeno_window`, that end the run as `zeno`;
+    /// defaults to half the control rate; 0 turns the check off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zeno_rate: Option<f64>,
+    /// Window of the Zeno check (s).
+    #[serde(default = "d_one")]
+    pub zeno_window: f64,
+    /// Convergence: ‖x − x_D‖ below this (m), in free mode.
+    #[serde(default = "SimSpec::d_tol")]
+    pub converge_tol: f64,
+    /// Convergence: ‖ẋ‖ below this (m/s).
+    #[serde(default = "SimSpec::d_tol")]
+    pub converge_speed: f64,
+    /// Refuse scenarios needing more control steps than this.
+    #[serde(default = "SimSpec::d_max_steps")]
+    pub max_steps: u64,
+}
+
+impl SimSpec {
+    fn d_rate() -> f64 {
+        1000.0
+    }
+    fn d_substeps() -> u32 {
+        10
+    }
+    fn d_horizon() -> f64 {
+        100.0
+    }
+    fn d_seed() -> u64 {
+        1
+    }
+    fn d_tol() -> f64 {
+        1e-4
+    }
+    fn d_max_steps() -> u64 {
+        100_000_000
+    }
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every sim key has a default")
+    }
+}
+
+fn v(p: [f64; 2]) -> Vec2 {
+    vec2(p[0], p[1])
+}
+
+fn finite(field: &str, x: f64) -> Result<(), ScenarioError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("expected a finite number, found {x}"),
+        ))
+    }
+}
+
+fn finite_pair(field: &str, p: &[f64; 2]) -> Result<(), ScenarioError> {
+    finite(field, p[0]).and_then(|_| finite(field, p[1]))
+}
+
+fn positive(field: &str, x: f64) -> Result<(), ScenarioError> {
+    finite(field, x)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("expected a positive number, found {x}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), ScenarioError> {
+    finite(field, x)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("expected a number ≥ 0, found {x}"),
+        ))
+    }
+}
+
+fn one_of<'a>(field: &str, value: &'a str, options: &[&str]) -> Result<&'a str, ScenarioError> {
+    if options.contains(&value) {
+        Ok(value)
+    } else {
+        Err(ScenarioError::invalid(
+            field,
+            format!("expected one of {options:?}, found \"{value}\""),
+        ))
+    }
+}
+
+/// The compiled, validated scenario: everything the simulator needs, immutable during a run.
+/// One `&Model` can be shared by many runs on many threads.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The spec with every default resolved (what `forcenav show` prints).
+    pub spec: Spec,
+    /// Start position (m).
+    pub start: Vec2,
+    /// Goal (m).
+    pub goal: Vec2,
+    /// True mass (kg).
+    pub mass: f64,
+    /// Mass the controller's model uses (kg).
+    pub model_mass: f64,
+    /// The true world.
+    pub world: crate::contact::World,
+    /// The robot's navigation function.
+    pub field: Field,
+    /// Supervisor configuration.
+    pub supervisor: SupervisorConfig,
+    /// Sensor noise σ per component (N).
+    pub noise_sigma: f64,
+    /// Control period T = 1/control_rate (s).
+    pub period: f64,
+    /// Control rate (Hz); t_k = k / rate exactly.
+    pub rate: f64,
+    /// Plant substeps per control period.
+    pub substeps: u32,
+    /// Number of control steps to the horizon.
+    pub steps: u64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+    /// Stop at convergence.
+    pub stop_at_convergence: bool,
+    /// Zeno threshold: switches per second (0 = off).
+    pub zeno_rate: f64,
+    /// Zeno window (s).
+    pub zeno_window: f64,
+    /// Convergence distance (m).
+    pub converge_tol: f64,
+    /// Convergence speed (m/s).
+    pub converge_speed: f64,
+}
+
+impl Spec {
+    /// Parses a scenario from TOML text.
+    pub fn from_toml(src: &str) -> Result<Spec, ScenarioError> {
+        toml::from_str(src).map_err(|e| ScenarioError::Parse {
+            message: e.message().to_string(),
+            span: e.span(),
+        })
+    }
+
+    /// The spec with every default written out (`zeno_rate`, `f_on`, model parameters).
+    pub fn resolved(&self) -> Spec {
+        let mut s = self.clone();
+        if s.robot.model_mass.is_none() {
+            s.robot.model_mass = Some(s.robot.mass);
+        }
+        if s.controller.model_stiffness.is_none() {
+            s.controller.model_stiffness = Some(s.world.stiffness);
+        }
+        if s.sensor.f_on.is_none() {
+            s.sensor.f_on = Some(match s.sensor.dead_zone_k {
+                Some(k) => k * s.sensor.noise_sigma,
+                None => 0.0,
+            });
+        }
+        if s.sim.zeno_rate.is_none() {
+            s.sim.zeno_rate = Some(s.sim.control_rate / 2.0);
+        }
+        s
+    }
+
+    /// The resolved spec as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.resolved()).expect("a spec always serialises")
+    }
+
+    /// Validates the spec and builds the [`Model`].
+    pub fn compile(&self) -> Result<Model, ScenarioError> {
+        if self.sensor.f_on.is_some() && self.sensor.dead_zone_k.is_some() {
+            if let (Some(f_on), Some(k)) = (self.sensor.f_on, self.sensor.dead_zone_k) {
+                if (f_on - k * self.sensor.noise_sigma).abs() > 1e-15 * f_on.abs().max(1.0) {
+                    return Err(ScenarioError::invalid(
+                        "sensor.dead_zone_k",
+                        "set either sensor.f_on or sensor.dead_zone_k (f_on = k·σ), not both",
+                    ));
+                }
+            }
+        }
+        let s = self.resolved();
+        finite_pair("start", &s.start)?;
+        finite_pair("goal", &s.goal)?;
+        if s.robot.kind != "point_mass" {
+            return Err(ScenarioError::invalid(
+                "robot.kind",
+                format!("expected \"point_mass\", found \"{}\"", s.robot.kind),
+            ));
+        }
+        positive("robot.mass", s.robot.mass)?;
+        positive("robot.model_mass", s.robot.model_mass.unwrap_or(s.robot.mass))?;
+        let w = &s.world;
+        positive("world.stiffness", w.stiffness)?;
+        non_negative("world.damping", w.damping)?;
+        non_negative("world.friction", w.friction)?;
+        positive("world.workspace.radius", w.workspace.radius)?;
+        for (i, o) in w.obstacles.iter().enumerate() {
+            o.validate(&format!("world.obstacles[{i}]"))?;
+        }
+        let f = &s.field;
+        let kind = match one_of(
+            "field.kind",
+            &f.kind,
+            &["quadratic", "koditschek_rimon", "paper_eq4"],
+        )? {
+            "quadratic" => FieldKind::Quadratic,
+            "koditschek_rimon" => FieldKind::KoditschekRimon,
+            _ => FieldKind::PaperEq4,
+        };
+        positive("field.scale", f.scale)?;
+        positive("field.kappa", f.kappa)?;
+        positive("field.boundary_d", f.boundary_d)?;
+        let mut known = Vec::with_capacity(f.known.len());
+        for (i, k) in f.known.iter().enumerate() {
+            let p = format!("field.known[{i}]");
+            known.push(match k {
+                KnownSpec::Point { center, d } => {
+                    finite_pair(&format!("{p}.center"), center)?;
+                    positive(&format!("{p}.d"), *d)?;
+                    KnownObstacle::Point {
+                        center: v(*center),
+                        d: *d,
+                    }
+                }
+                KnownSpec::Disk { center, radius, d } => {
+                    finite_pair(&format!("{p}.center"), center)?;
+                    positive(&format!("{p}.radius"), *radius)?;
+                    positive(&format!("{p}.d"), *d)?;
+                    KnownObstacle::Disk {
+                        center: v(*center),
+                        radius: *radius,
+                        d: *d,
+                    }
+                }
+            });
+        }
+        let c = &s.controller;
+        for (name, x) in [
+            ("controller.k_d_free", c.k_d_free),
+            ("controller.k_d_contact", c.k_d_contact),
+            ("controller.k_f", c.k_f),
+            ("controller.f_d", c.f_d),
+        ] {
+            positive(name, x)?;
+        }
+        non_negative("controller.k_i", c.k_i)?;
+        positive("controller.v_d_ratio", c.v_d_ratio)?;
+        if c.v_d_ratio >= 1.0 {
+            return Err(ScenarioError::invalid(
+                "controller.v_d_ratio",
+                format!("expected a ratio in (0, 1), found {}", c.v_d_ratio),
+            ));
+        }
+        non_negative("controller.v_min", c.v_min)?;
+        non_negative("controller.dwell_time", c.dwell_time)?;
+        non_negative("controller.approach_speed", c.approach_speed)?;
+        positive("controller.lost_timeout", c.lost_timeout)?;
+        positive("controller.integral_limit", c.integral_limit)?;
+        non_negative("controller.tie_tol", c.tie_tol)?;
+        if c.default_slide_sign != 1.0 && c.default_slide_sign != -1.0 {
+            return Err(ScenarioError::invalid(
+                "controller.default_slide_sign",
+                format!("expected 1 or -1, found {}", c.default_slide_sign),
+            ));
+        }
+        let model_k = c.model_stiffness.unwrap_or(w.stiffness);
+        positive("controller.model_stiffness", model_k)?;
+        let speed_test = match one_of(
+            "controller.speed_test",
+            &c.speed_test,
+            &["simplified", "strict", "lyapunov"],
+        )? {
+            "simplified" => SpeedTest::Simplified,
+            "strict" => SpeedTest::Strict,
+            _ => SpeedTest::Lyapunov,
+        };
+        let re_arm = match one_of(
+            "controller.re_arm",
+            &c.re_arm,
+            &["after_release", "immediate", "dwell"],
+        )? {
+            "after_release" => ReArm::AfterRelease,
+            "immediate" => ReArm::Immediate,
+            _ => ReArm::Dwell(c.dwell_time),
+        };
+        let contact_recovery = match one_of(
+            "controller.contact_recovery",
+            &c.contact_recovery,
+            &["robust", "none"],
+        )? {
+            "robust" => ContactRecovery::Robust {
+                approach_speed: c.approach_speed,
+                lost_timeout: c.lost_timeout,
+                integral_limit: c.integral_limit,
+            },
+            _ => ContactRecovery::None,
+        };
+        let se = &s.sensor;
+        non_negative("sensor.noise_sigma", se.noise_sigma)?;
+        if let Some(k) = se.dead_zone_k {
+            non_negative("sensor.dead_zone_k", k)?;
+        }
+        let f_on = se.f_on.unwrap_or(0.0);
+        non_negative("sensor.f_on", f_on)?;
+        let sim = &s.sim;
+        positive("sim.control_rate", sim.control_rate)?;
+        if sim.plant_substeps == 0 {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                "expected at least 1 substep",
+            ));
+        }
+        positive("sim.horizon", sim.horizon)?;
+        positive("sim.converge_tol", sim.converge_tol)?;
+        non_negative("sim.converge_speed", sim.converge_speed)?;
+        let zeno_rate = sim.zeno_rate.unwrap_or(sim.control_rate / 2.0);
+        non_negative("sim.zeno_rate", zeno_rate)?;
+        positive("sim.zeno_window", sim.zeno_window)?;
+        let period = 1.0 / sim.control_rate;
+        let steps_f = (sim.horizon * sim.control_rate).ceil();
+        if steps_f > sim.max_steps as f64 {
+            return Err(ScenarioError::invalid(
+                "sim.horizon",
+                format!(
+                    "horizon × control_rate = {steps_f} control steps exceeds sim.max_steps = {}",
+                    sim.max_steps
+                ),
+            ));
+        }
+        let world = crate::contact::World {
+            obstacles: w.obstacles.iter().map(|o| o.to_shape()).collect(),
+            stiffness: w.stiffness,
+            damping: w.damping,
+            friction: w.friction,
+            workspace_radius: w.workspace.radius,
+        };
+        let start = v(s.start);
+        let goal = v(s.goal);
+        for (name, p) in [("start", start), ("goal", goal)] {
+            if p.norm() >= w.workspace.radius {
+                return Err(ScenarioError::invalid(
+                    name,
+                    format!(
+                        "{name} ({}, {}) is outside the workspace of radius {}",
+                        p.x, p.y, w.workspace.radius
+                    ),
+                ));
+            }
+            for (i, o) in world.obstacles.iter().enumerate() {
+                let d = o.signed_distance(p);
+                if d <= 0.0 {
+                    return Err(ScenarioError::invalid(
+                        name,
+                        format!(
+                            "{name} ({}, {}) is inside or on obstacle world.obstacles[{i}] ({}; signed distance {d} m)",
+                            p.x, p.y, o.kind()
+                        ),
+                    ));
+                }
+            }
+        }
+        let field = Field {
+            goal,
+            kind,
+            scale: f.scale,
+            kappa: f.kappa,
+            obstacles: known,
+            boundary: f.boundary.then_some(Boundary {
+                radius: w.workspace.radius,
+                d: f.boundary_d,
+            }),
+        };
+        let model_mass = s.robot.model_mass.unwrap_or(s.robot.mass);
+        let supervisor = SupervisorConfig {
+            period,
+            k_d_free: c.k_d_free,
+            k_d_contact: c.k_d_contact,
+            k_f: c.k_f,
+            k_i: c.k_i,
+            f_d: c.f_d,
+            v_d_ratio: c.v_d_ratio,
+            v_min: c.v_min,
+            f_on,
+            speed_test,
+            re_arm,
+            contact_recovery,
+            tie_tol: c.tie_tol,
+            default_slide_sign: c.default_slide_sign,
+            stiffness: model_k,
+            inertia_bounds: (model_mass, model_mass),
+        };
+        Ok(Model {
+            start,
+            goal,
+            mass: s.robot.mass,
+            model_mass,
+            world,
+            field,
+            supervisor,
+            noise_sigma: se.noise_sigma,
+            period,
+            rate: sim.control_rate,
+            substeps: sim.plant_substeps,
+            steps: steps_f as u64,
+            seed: sim.seed,
+            stop_at_convergence: sim.stop_at_convergence,
+            zeno_rate,
+            zeno_window: sim.zeno_window,
+            converge_tol: sim.converge_tol,
+            converge_speed: sim.converge_speed,
+            spec: s,
+        })
+    }
+}
+
+/// Checks of the gains against the conditions (23) of Prop. 2, for the contact K_D.
+/// Returns one message per violated inequality (empty when all hold).
+pub fn gain_warnings(c: &SupervisorConfig) -> Vec<String> {
+    let k = c.stiffness;
+    let mut w = Vec::new();
+    if c.k_d_contact <= 3.0 {
+        w.push(format!(
+            "(23) K_D > 3 fails: k_d_contact = {}",
+            c.k_d_contact
+        ));
+    }
+    if c.k_f <= c.k_i + c.k_d_contact / k {
+        w.push(format!(
+            "(23) K_F > K_I + K_D/K fails: {} ≤ {} + {}/{} = {}",
+            c.k_f,
+            c.k_i,
+            c.k_d_contact,
+            k,
+            c.k_i + c.k_d_contact / k
+        ));
+    }
+    if c.k_f <= 2.0 / k {
+        w.push(format!(
+            "(23) K_F > 2/K fails: {} ≤ {}",
+            c.k_f,
+            2.0 / k
+        ));
+    }
+    w
+}
+
+/// Applies `--set key=value` overrides to TOML source `src` and parses the result.
+/// Values parse as TOML values; a bare word that is not a TOML value is taken as a string.
+pub fn apply_overrides(src: &str, overrides: &[String]) -> Result<Spec, ScenarioError> {
+    if overrides.is_empty() {
+        return Spec::from_toml(src);
+    }
+    // Parse the file first so that its own errors keep their spans.
+    Spec::from_toml(src)?;
+    let mut table: toml::Table = toml::from_str(src).map_err(|e| ScenarioError::Parse {
+        message: e.message().to_string(),
+        span: e.span(),
+    })?;
+    for arg in overrides {
+        let (key, value) = arg.split_once('=').ok_or_else(|| ScenarioError::Override {
+            arg: arg.clone(),
+            message: "expected key=value, e.g. controller.k_d_contact=40".into(),
+        })?;
+        let key = key.trim();
+        let value = value.trim();
+        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+            Ok(mut t) => t.remove("v").expect("the key v was just written"),
+            Err(_) => toml::Value::String(value.to_string()),
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(ScenarioError::Override {
+                arg: arg.clone(),
+                message: format!("`{key}` is not a dotted key path"),
+            });
+        }
+        let mut cur = &mut table;
+        for p in &parts[..parts.len() - 1] {
+            let entry = cur
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            cur = match entry {
+                toml::Value::Table(t) => t,
+                _ => {
+                    return Err(ScenarioError::Override {
+                        arg: arg.clone(),
+                        message: format!("`{p}` is not a table"),
+                    })
+                }
+            };
+        }
+        cur.insert(parts[parts.len() - 1].to_string(), parsed);
+    }
+    toml::Value::Table(table)
+        .try_into::<Spec>()
+        .map_err(|e| ScenarioError::Override {
+            arg: overrides.join(" "),
+            message: e.message().to_string(),
+        })
+}
+
+/// Byte span of the value at dotted `path` (`world.obstacles[1].radius`) in TOML `src`,
+/// for pointing at the offending field; falls back to the nearest enclosing key.
+pub fn field_span(src: &str, path: &str) -> Option<Range<usize>> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(src).ok()?;
+    let mut table = doc.get_ref();
+    let mut best: Option<Range<usize>> = None;
+    let segs: Vec<&str> = path.split('.').collect();
+    for (n, seg) in segs.iter().enumerate() {
+        let (name, index) = match seg.find('[') {
+            Some(i) => (&seg[..i], seg[i + 1..seg.len() - 1].parse::<usize>().ok()),
+            None => (*seg, None),
+        };
+        let (key, val) = table.iter().find(|(k, _)| k.get_ref().as_ref() == name)?;
+        best = Some(key.span());
+        let mut val = val;
+        if let Some(i) = index {
+            if let DeValue::Array(a) = val.get_ref() {
+                val = a.get(i)?;
+                best = Some(val.span());
+            }
+        }
+        if n + 1 == segs.len() {
+            return Some(val.span());
+        }
+        match val.get_ref() {
+            DeValue::Table(t) => table = t,
+            _ => return best,
+        }
+    }
+    best
+}
+
+macro_rules! builtin {
+    ($($name:literal),* $(,)?) => {
+        /// The built-in scenarios: (name, TOML source), embedded in the binary.
+        pub const BUILTIN: &[(&str, &str)] = &[
+            $(($name, include_str!(concat!("../../../scenarios/paper/", $name, ".toml")))),*
+        ];
+    };
+}
+
+builtin!("fig05-disk-pi", "fig11-normal-hit", "trap-pi");
+
+/// The TOML source of a built-in scenario.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
