@@ -1,0 +1,39 @@
+//! Issue: the other built-in mobile scenarios (fig11-normal-hit, trap-pi) and the CLI list.
+mod common;
+
+use common::*;
+use forcenav_sim::Termination;
+
+#[test]
+fn fig11_normal_hit_uses_the_tie_break_and_converges() {
+    let m = model("fig11-normal-hit", &[]);
+    let (out, _) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    assert!(!out.state.events.is_empty());
+    let ev = &out.state.events[0];
+    assert!(ev.tie_break, "first episode's slide sign did not come from the tie-break");
+    assert_eq!(ev.slide_sign, 1.0);
+    assert_eq!(ev.exit_cause, "guard");
+}
+
+#[test]
+fn trap_pi_converges() {
+    let m = model("trap-pi", &[]);
+    let (out, _) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    assert!((out.state.x - m.goal).norm() < 1e-3);
+    assert!(out.state.events.iter().all(|e| e.exit_cause == "guard"));
+}
+
+#[test]
+fn every_builtin_parses_and_compiles() {
+    for (name, src) in forcenav_sim::scenario::BUILTIN {
+        let spec = forcenav_sim::Spec::from_toml(src).unwrap();
+        assert_eq!(&spec.name, name);
+        let m = spec.compile().unwrap();
+        assert!(forcenav_sim::scenario::gain_warnings(&m.supervisor).is_empty(), "{name}: gains break (23)");
+        // `show` output reads back to the same resolved spec.
+        let again = forcenav_sim::Spec::from_toml(&spec.to_toml()).unwrap();
+        assert_eq!(again.resolved(), spec.resolved());
+    }
+}
