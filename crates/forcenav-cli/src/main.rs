@@ -139,8 +139,13 @@ fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
                 .map(|s| line_col(&src.text, s.start))
                 .map(|(l, c)| format!(" (line {l}, column {c})"))
                 .unwrap_or_default();
+            let field = span
+                .as_ref()
+                .and_then(|s| scenario::key_at(&src.text, s.start))
+                .map(|k| format!("field `{k}`: "))
+                .unwrap_or_default();
             (
-                format!("{}{line}", message.trim()),
+                format!("{field}{}{line}", message.trim()),
                 span.clone(),
                 "here".to_string(),
                 None,
@@ -335,6 +340,10 @@ fn real_main() -> Result<ExitCode, Failure> {
 }
 
 fn main() -> ExitCode {
+    // Long messages stay on one line: they name file, line and field, and scripts grep them.
+    let _ = miette::set_hook(Box::new(|_| {
+        Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())
+    }));
     match real_main() {
         Ok(code) => code,
         Err(f) => {

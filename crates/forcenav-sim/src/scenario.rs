@@ -1071,6 +1071,74 @@ pub fn field_span(src: &str, path: &str) -> Option<Range<usize>> {
     best
 }
 
+/// Dotted path of the innermost key whose key or value span contains byte `offset` of TOML
+/// `src` (e.g. `sim.horizon`), for naming the field of a parser error.
+pub fn key_at(src: &str, offset: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    fn walk(t: &DeTable<'_>, offset: usize, prefix: &str) -> Option<String> {
+        for (k, v) in t.iter() {
+            let name = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            let ks = k.span();
+            let vs = v.span();
+            let inside = |r: &Range<usize>| r.start <= offset && offset < r.end.max(r.start + 1);
+            if inside(&ks) {
+                return Some(name);
+            }
+            if inside(&vs) || (ks.end <= offset && offset < vs.end) {
+                return match v.get_ref() {
+                    DeValue::Table(t) => walk(t, offset, &name).or(Some(name)),
+                    DeValue::Array(a) => {
+                        for (i, item) in a.iter().enumerate() {
+                            if inside(&item.span()) {
+                                let n = format!("{name}[{i}]");
+                                if let DeValue::Table(t) = item.get_ref() {
+                                    return walk(t, offset, &n).or(Some(n));
+                                }
+                                return Some(n);
+                            }
+                        }
+                        Some(name)
+                    }
+                    _ => Some(name),
+                };
+            }
+        }
+        // Array-of-tables headers ([[world.obstacles]]) nest their tables under arrays whose
+        // spans may not cover the body: search them too.
+        for (k, v) in t.iter() {
+            let name = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            match v.get_ref() {
+                DeValue::Table(t) => {
+                    if let Some(n) = walk(t, offset, &name) {
+                        return Some(n);
+                    }
+                }
+                DeValue::Array(a) => {
+                    for (i, item) in a.iter().enumerate() {
+                        if let DeValue::Table(t) = item.get_ref() {
+                            if let Some(n) = walk(t, offset, &format!("{name}[{i}]")) {
+                                return Some(n);
+                            }
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        None
+    }
+    let doc = DeTable::parse(src).ok()?;
+    walk(doc.get_ref(), offset, "")
+}
+
 macro_rules! builtin {
     ($($name:literal),* $(,)?) => {
         /// The built-in scenarios: (name, TOML source), embedded in the binary.
