@@ -33,10 +33,25 @@ fn list_names_every_builtin() {
 
 #[test]
 fn show_writes_every_default_and_applies_set() {
-    let o = forcenav(&["show", "fig05-disk-pi", "--set", "controller.k_d_contact=40"], &tmp("show"));
+    let o = forcenav(
+        &[
+            "show",
+            "fig05-disk-pi",
+            "--set",
+            "controller.k_d_contact=40",
+        ],
+        &tmp("show"),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let s = String::from_utf8_lossy(&o.stdout);
-    for key in ["k_d_contact = 40", "zeno_rate = 500", "f_on = 0", "model_mass = 1", "lost_timeout", "plant_substeps = 10"] {
+    for key in [
+        "k_d_contact = 40",
+        "zeno_rate = 500",
+        "f_on = 0",
+        "model_mass = 1",
+        "lost_timeout",
+        "plant_substeps = 10",
+    ] {
         assert!(s.contains(key), "`{key}` not in show output:\n{s}");
     }
 }
@@ -44,30 +59,66 @@ fn show_writes_every_default_and_applies_set() {
 #[test]
 fn run_writes_the_three_files_and_exits_0_on_convergence() {
     let d = tmp("run");
-    let o = forcenav(&["run", "fig11-normal-hit", "--out", "r", "--every", "10"], &d);
+    let o = forcenav(
+        &["run", "fig11-normal-hit", "--out", "r", "--every", "10"],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let traj = std::fs::read_to_string(d.join("r/trajectory.csv")).unwrap();
     assert!(traj.starts_with("t,mode,x,y,vx,vy,fx,fy,f,f_true,penetration,phi,grad_x,grad_y,v_nc"));
     let ev = std::fs::read_to_string(d.join("r/events.csv")).unwrap();
     assert!(ev.starts_with("episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause"));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("r/summary.json")).unwrap()).unwrap();
-    for k in ["scenario", "termination", "t_converged", "final_distance", "episodes", "mode_switches", "max_penetration", "max_force", "sim_time", "steps", "wall_time_s", "seed", "options"] {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("r/summary.json")).unwrap()).unwrap();
+    for k in [
+        "scenario",
+        "termination",
+        "t_converged",
+        "final_distance",
+        "episodes",
+        "mode_switches",
+        "max_penetration",
+        "max_force",
+        "sim_time",
+        "steps",
+        "wall_time_s",
+        "seed",
+        "options",
+    ] {
         assert!(s.get(k).is_some(), "summary.json lacks {k}");
     }
     assert_eq!(s["termination"], "converged");
     // --every 10 keeps every 10th row plus the switch rows.
     let n = traj.lines().count() - 1;
     let steps = s["steps"].as_u64().unwrap() as usize + 1;
-    assert!(n >= steps / 10 && n <= steps / 10 + 6, "{n} rows for {steps} samples");
+    assert!(
+        n >= steps / 10 && n <= steps / 10 + 6,
+        "{n} rows for {steps} samples"
+    );
     // A rerun replaces the directory forcenav wrote.
-    let o = forcenav(&["run", "fig11-normal-hit", "--out", "r", "--every", "100"], &d);
+    let o = forcenav(
+        &["run", "fig11-normal-hit", "--out", "r", "--every", "100"],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
 #[test]
 fn a_run_that_does_not_converge_exits_1() {
     let d = tmp("lit");
-    let o = forcenav(&["run", "fig05-disk-pi", "--out", "r", "--every", "100", "--set", "controller.contact_recovery=none"], &d);
+    let o = forcenav(
+        &[
+            "run",
+            "fig05-disk-pi",
+            "--out",
+            "r",
+            "--every",
+            "100",
+            "--set",
+            "controller.contact_recovery=none",
+        ],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let s = std::fs::read_to_string(d.join("r/summary.json")).unwrap();
     assert!(s.contains("\"left_workspace\""));
@@ -84,8 +135,14 @@ fn refused(name: &str, body: &str, expect: &[&str]) {
     for x in expect {
         assert!(e.contains(x), "{name}: `{x}` not in\n{e}");
     }
-    assert!(!d.join("out").exists(), "{name}: a run directory was written");
-    let left: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(
+        !d.join("out").exists(),
+        "{name}: a run directory was written"
+    );
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(left.len(), 1, "{name}: stray files {left:?}");
 }
 
@@ -104,37 +161,65 @@ horizon = 1.0
 
 #[test]
 fn unknown_key_is_refused_with_file_line_and_field() {
-    refused("unknown", &GOOD.replace("stiffness = 1e4", "stifness = 1e4"), &["bad.toml", "line 5", "stifness"]);
+    refused(
+        "unknown",
+        &GOOD.replace("stiffness = 1e4", "stifness = 1e4"),
+        &["bad.toml", "line 5", "stifness"],
+    );
 }
 
 #[test]
 fn wrong_type_is_refused() {
-    refused("type", &GOOD.replace("horizon = 1.0", "horizon = \"long\""), &["bad.toml", "line 11", "horizon"]);
+    refused(
+        "type",
+        &GOOD.replace("horizon = 1.0", "horizon = \"long\""),
+        &["bad.toml", "line 11", "horizon"],
+    );
 }
 
 #[test]
 fn negative_stiffness_is_refused() {
-    refused("stiff", &GOOD.replace("stiffness = 1e4", "stiffness = -1e4"), &["bad.toml", "line 5", "world.stiffness", "positive"]);
+    refused(
+        "stiff",
+        &GOOD.replace("stiffness = 1e4", "stiffness = -1e4"),
+        &["bad.toml", "line 5", "world.stiffness", "positive"],
+    );
 }
 
 #[test]
 fn start_inside_an_obstacle_is_refused() {
-    refused("inside", &GOOD.replace("start = [0.6, 0.25]", "start = [0.535, 0.36]"), &["bad.toml", "line 2", "start", "inside"]);
+    refused(
+        "inside",
+        &GOOD.replace("start = [0.6, 0.25]", "start = [0.535, 0.36]"),
+        &["bad.toml", "line 2", "start", "inside"],
+    );
 }
 
 #[test]
 fn non_finite_number_is_refused() {
-    refused("nan", &GOOD.replace("radius = 0.035", "radius = nan"), &["bad.toml", "line 9", "radius", "finite"]);
+    refused(
+        "nan",
+        &GOOD.replace("radius = 0.035", "radius = nan"),
+        &["bad.toml", "line 9", "radius", "finite"],
+    );
 }
 
 #[test]
 fn non_positive_horizon_is_refused() {
-    refused("horizon", &GOOD.replace("horizon = 1.0", "horizon = 0.0"), &["bad.toml", "line 11", "sim.horizon"]);
+    refused(
+        "horizon",
+        &GOOD.replace("horizon = 1.0", "horizon = 0.0"),
+        &["bad.toml", "line 11", "sim.horizon"],
+    );
 }
 
 #[test]
 fn syntax_error_is_refused() {
-    refused("syntax", &GOOD.replace("goal = [0.37, 0.6]", "goal = [0.37, 0.6"), &["bad.toml", "line"]);
+    refused(
+        "syntax",
+        &GOOD.replace("goal = [0.37, 0.6]", "goal = [0.37, 0.6"),
+        &["bad.toml", "line"],
+    );
 }
 
 #[test]
@@ -143,10 +228,27 @@ fn unknown_scenario_and_bad_set_exit_2() {
     let o = forcenav(&["run", "no-such-scenario"], &d);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no-such-scenario"));
-    let o = forcenav(&["run", "fig05-disk-pi", "--set", "controller.k_d_contact=-1", "--out", "x"], &d);
+    let o = forcenav(
+        &[
+            "run",
+            "fig05-disk-pi",
+            "--set",
+            "controller.k_d_contact=-1",
+            "--out",
+            "x",
+        ],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("controller.k_d_contact"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("controller.k_d_contact"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!d.join("x").exists());
-    let o = forcenav(&["run", "fig05-disk-pi", "--set", "nonsense", "--out", "x"], &d);
+    let o = forcenav(
+        &["run", "fig05-disk-pi", "--set", "nonsense", "--out", "x"],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(2));
 }

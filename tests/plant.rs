@@ -10,18 +10,18 @@ use forcenav_sim::{run, Spec};
 
 fn flat_wall() -> World {
     // Half-plane y < 0 (surface y = 0) as a large box.
-    World {
-        obstacles: vec![Shape::RoundedBox {
+    World::new(
+        vec![Shape::RoundedBox {
             center: vec2(0.0, -0.5),
             half_extents: vec2(5.0, 0.5),
             angle: 0.0,
             radius: 0.0,
         }],
-        stiffness: 1e4,
-        damping: 0.0,
-        friction: 0.0,
-        workspace_radius: 10.0,
-    }
+        1e4,
+        0.0,
+        0.0,
+        10.0,
+    )
 }
 
 #[test]
@@ -78,7 +78,10 @@ fn rk4_error_drops_sixteenfold_when_the_substep_halves() {
     };
     let (e1, e2) = (err(10), err(20));
     let ratio = e1 / e2;
-    assert!((14.0..18.5).contains(&ratio), "errors {e1:e} → {e2:e}, ratio {ratio}");
+    assert!(
+        (14.0..18.5).contains(&ratio),
+        "errors {e1:e} → {e2:e}, ratio {ratio}"
+    );
 }
 
 /// Largest |x₁_sim − x₁_(17)| over a 3 s flat-wall slide at control rate `rate`, and x₁(0).
@@ -113,13 +116,15 @@ control_rate = {rate}
     state.v = v0;
     let mut rows: Vec<Row> = Vec::new();
     while forcenav_sim::step(&m, &mut state, &mut rows).is_none() {}
-    assert!(rows.iter().all(|r| r.mode == forcenav_control::Mode::Contact));
+    assert!(rows
+        .iter()
+        .all(|r| r.mode == forcenav_control::Mode::Contact));
 
     let c = &m.supervisor;
     let v_d = c.v_d_ratio * v0.norm();
     let eta = vec2(0.0, -1.0);
     let tau = vec2(1.0, 0.0); // downhill toward the goal at +x
-    // y = (x₁, x₂ ∈ R², x₃) of (17)
+                              // y = (x₁, x₂ ∈ R², x₃) of (17)
     let f = |y: &[f64; 4]| -> [f64; 4] {
         let x2 = vec2(y[1], y[2]);
         let dx1 = -eta.dot(&x2);
@@ -159,22 +164,37 @@ fn flat_wall_slide_matches_the_linear_model_17() {
     // period while the true force moves, an O(T) effect (≈ 7 % of x₁(0) at 1 kHz).
     let (e1k, x1_0) = flat_wall_deviation(1000.0);
     let (e10k, _) = flat_wall_deviation(10000.0);
-    assert!(e10k <= 0.015 * x1_0, "10 kHz: max |Δx₁| = {e10k:e} m vs x₁(0) = {x1_0:e} m");
-    assert!(e1k <= 0.10 * x1_0, "1 kHz: max |Δx₁| = {e1k:e} m vs x₁(0) = {x1_0:e} m");
+    assert!(
+        e10k <= 0.015 * x1_0,
+        "10 kHz: max |Δx₁| = {e10k:e} m vs x₁(0) = {x1_0:e} m"
+    );
+    assert!(
+        e1k <= 0.10 * x1_0,
+        "1 kHz: max |Δx₁| = {e1k:e} m vs x₁(0) = {x1_0:e} m"
+    );
     let order = e1k / e10k;
-    assert!(order > 5.0, "deviation shrinks only {order}× for a 10× faster loop");
+    assert!(
+        order > 5.0,
+        "deviation shrinks only {order}× for a 10× faster loop"
+    );
 }
 
 #[test]
 fn same_scenario_and_seed_give_identical_outputs() {
-    let m = common::model("fig05-disk-pi", &["sensor.noise_sigma=0.001", "sim.horizon=20"]);
+    let m = common::model(
+        "fig05-disk-pi",
+        &["sensor.noise_sigma=0.001", "sim.horizon=20"],
+    );
     let base = std::env::temp_dir().join(format!("forcenav-det-{}", std::process::id()));
     let a = base.join("a");
     let b = base.join("b");
     forcenav_sim::output::run_to_dir(&m, &a, 1, true).unwrap();
     forcenav_sim::output::run_to_dir(&m, &b, 1, true).unwrap();
     for f in ["trajectory.csv", "events.csv"] {
-        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
         assert!(x == y, "{f} differs");
     }
     let strip = |p: std::path::PathBuf| {

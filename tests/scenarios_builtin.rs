@@ -11,7 +11,10 @@ fn fig11_normal_hit_uses_the_tie_break_and_converges() {
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
     assert!(!out.state.events.is_empty());
     let ev = &out.state.events[0];
-    assert!(ev.tie_break, "first episode's slide sign did not come from the tie-break");
+    assert!(
+        ev.tie_break,
+        "first episode's slide sign did not come from the tie-break"
+    );
     assert_eq!(ev.slide_sign, 1.0);
     assert_eq!(ev.exit_cause, "guard");
 }
@@ -31,7 +34,10 @@ fn every_builtin_parses_and_compiles() {
         let spec = forcenav_sim::Spec::from_toml(src).unwrap();
         assert_eq!(&spec.name, name);
         let m = spec.compile().unwrap();
-        assert!(forcenav_sim::scenario::gain_warnings(&m.supervisor).is_empty(), "{name}: gains break (23)");
+        assert!(
+            forcenav_sim::scenario::gain_warnings(&m.supervisor).is_empty(),
+            "{name}: gains break (23)"
+        );
         // `show` output reads back to the same resolved spec.
         let again = forcenav_sim::Spec::from_toml(&spec.to_toml()).unwrap();
         assert_eq!(again.resolved(), spec.resolved());

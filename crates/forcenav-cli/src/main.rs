@@ -41,7 +41,7 @@ enum Cmd {
     Run {
         /// Built-in name or path to a .toml file.
         scenario: String,
-        /// Output directory (default runs/<name>).
+        /// Output directory (default `runs/<name>`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override a field: --set controller.k_d_contact=40.
@@ -169,7 +169,10 @@ fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
             err.to_string(),
             None,
             String::new(),
-            Some("--set takes KEY=VALUE with a dotted key, e.g. --set controller.k_d_contact=40".into()),
+            Some(
+                "--set takes KEY=VALUE with a dotted key, e.g. --set controller.k_d_contact=40"
+                    .into(),
+            ),
         ),
         ScenarioError::Unknown { .. } => (err.to_string(), None, String::new(), None),
     };

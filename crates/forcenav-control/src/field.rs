@@ -107,7 +107,11 @@ impl KnownObstacle {
 impl Boundary {
     /// β_c0 (corrected, paper-notes misprint 1) and its gradient at `x`.
     pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
-        beta_term(self.radius * self.radius - x.norm_squared(), -2.0 * x, self.d)
+        beta_term(
+            self.radius * self.radius - x.norm_squared(),
+            -2.0 * x,
+            self.d,
+        )
     }
 }
 

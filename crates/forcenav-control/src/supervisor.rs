@@ -454,7 +454,10 @@ impl Supervisor {
                 }
             }
             Mode::Contact => {
-                let ep = self.episode.as_mut().expect("contact mode always has an episode");
+                let ep = self
+                    .episode
+                    .as_mut()
+                    .expect("contact mode always has an episode");
                 if sensing {
                     ep.lost_time = 0.0;
                 } else {
@@ -597,18 +600,42 @@ mod tests {
         let mut sup = Supervisor::new(SupervisorConfig::example());
         hit(&mut sup, &field);
         // Closer to the goal, slower, but −∇φ points into the obstacle: stay.
-        let i = sup.step(0.001, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(-1.0, 0.0), &field);
+        let i = sup.step(
+            0.001,
+            vec2(0.5, 0.1),
+            vec2(0.0, 0.05),
+            vec2(-1.0, 0.0),
+            &field,
+        );
         assert!(i.guards.g_phi < 0.0 && i.guards.g_speed < 0.0 && i.guards.g_dir > 0.0);
         assert_eq!(i.mode, Mode::Contact);
         // Force now along +y... −∇φ·η < 0 when η points away from the goal.
-        let i = sup.step(0.002, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.3, -1.0), &field);
+        let i = sup.step(
+            0.002,
+            vec2(0.5, 0.1),
+            vec2(0.0, 0.05),
+            vec2(0.3, -1.0),
+            &field,
+        );
         assert!(i.guards.exit_holds(), "{:?}", i.guards);
         assert_eq!(i.transition, Some(Transition::Exit(ExitCause::Guard)));
         // after_release: still pressed, not re-armed.
-        let i = sup.step(0.003, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.3, -1.0), &field);
+        let i = sup.step(
+            0.003,
+            vec2(0.5, 0.1),
+            vec2(0.0, 0.05),
+            vec2(0.3, -1.0),
+            &field,
+        );
         assert_eq!(i.mode, Mode::Free);
         assert!(!i.armed);
-        let i = sup.step(0.004, vec2(0.5, 0.1), vec2(0.0, 0.05), vec2(0.0, 0.0), &field);
+        let i = sup.step(
+            0.004,
+            vec2(0.5, 0.1),
+            vec2(0.0, 0.05),
+            vec2(0.0, 0.0),
+            &field,
+        );
         assert!(i.armed);
     }
 
@@ -625,7 +652,13 @@ mod tests {
         hit(&mut sup, &field);
         let mut cause = None;
         for k in 1..20 {
-            let i = sup.step(k as f64 * 1e-3, vec2(0.5, 0.0), vec2(0.0, 0.0), Vec2::zeros(), &field);
+            let i = sup.step(
+                k as f64 * 1e-3,
+                vec2(0.5, 0.0),
+                vec2(0.0, 0.0),
+                Vec2::zeros(),
+                &field,
+            );
             if let Some(Transition::Exit(c)) = i.transition {
                 cause = Some((k, c));
                 break;

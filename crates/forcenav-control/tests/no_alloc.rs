@@ -40,7 +40,10 @@ fn a_step_allocates_nothing() {
             radius: 0.035,
             d: 0.1,
         }],
-        boundary: Some(Boundary { radius: 1.0, d: 0.2 }),
+        boundary: Some(Boundary {
+            radius: 1.0,
+            d: 0.2,
+        }),
     };
     let mut ctl = Controller::new(PointMass { mass: 1.0 }, field, SupervisorConfig::example());
     let before = ALLOCS.load(Ordering::Relaxed);
@@ -48,10 +51,19 @@ fn a_step_allocates_nothing() {
     let v = vec2(-0.02, 0.03);
     // Free steps, a hit, contact steps with and without force, an exit attempt.
     for k in 0..2000 {
-        let f = if (500..1500).contains(&k) && k % 7 != 0 { vec2(-0.1, -0.05) } else { vec2(0.0, 0.0) };
+        let f = if (500..1500).contains(&k) && k % 7 != 0 {
+            vec2(-0.1, -0.05)
+        } else {
+            vec2(0.0, 0.0)
+        };
         let u = ctl.step(k as f64 * 1e-3, &TaskState { x, v }, f);
         x += 1e-6 * u;
     }
     let after = ALLOCS.load(Ordering::Relaxed);
-    assert_eq!(after - before, 0, "controller steps allocated {} times", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "controller steps allocated {} times",
+        after - before
+    );
 }

@@ -28,6 +28,8 @@ pub struct World {
     pub friction: f64,
     /// Workspace radius (m).
     pub workspace_radius: f64,
+    /// Bounding box of each obstacle: a point outside it cannot touch that obstacle.
+    aabbs: Vec<(Vec2, Vec2)>,
 }
 
 /// The contact state of a point at one instant.
@@ -42,11 +44,34 @@ pub struct ContactSample {
 }
 
 impl World {
+    /// A world of `obstacles` with contact stiffness K (N/m), Hunt–Crossley damping c (s/m),
+    /// Coulomb friction μ and workspace radius (m).
+    pub fn new(
+        obstacles: Vec<Shape>,
+        stiffness: f64,
+        damping: f64,
+        friction: f64,
+        workspace_radius: f64,
+    ) -> World {
+        let aabbs = obstacles.iter().map(|o| o.aabb()).collect();
+        World {
+            obstacles,
+            stiffness,
+            damping,
+            friction,
+            workspace_radius,
+            aabbs,
+        }
+    }
+
     /// Contact force on a point robot at `x` moving with `v`.
     #[inline]
     pub fn contact(&self, x: Vec2, v: Vec2) -> ContactSample {
         let mut out = ContactSample::default();
-        for o in &self.obstacles {
+        for (o, (lo, hi)) in self.obstacles.iter().zip(&self.aabbs) {
+            if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
+                continue;
+            }
             let pr = o.project(x);
             if pr.signed_distance >= 0.0 {
                 continue;

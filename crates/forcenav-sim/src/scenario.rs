@@ -727,7 +727,10 @@ impl Spec {
             ));
         }
         positive("robot.mass", s.robot.mass)?;
-        positive("robot.model_mass", s.robot.model_mass.unwrap_or(s.robot.mass))?;
+        positive(
+            "robot.model_mass",
+            s.robot.model_mass.unwrap_or(s.robot.mass),
+        )?;
         let w = &s.world;
         positive("world.stiffness", w.stiffness)?;
         non_negative("world.damping", w.damping)?;
@@ -866,13 +869,13 @@ impl Spec {
                 ),
             ));
         }
-        let world = crate::contact::World {
-            obstacles: w.obstacles.iter().map(|o| o.to_shape()).collect(),
-            stiffness: w.stiffness,
-            damping: w.damping,
-            friction: w.friction,
-            workspace_radius: w.workspace.radius,
-        };
+        let world = crate::contact::World::new(
+            w.obstacles.iter().map(|o| o.to_shape()).collect(),
+            w.stiffness,
+            w.damping,
+            w.friction,
+            w.workspace.radius,
+        );
         let start = v(s.start);
         let goal = v(s.goal);
         for (name, p) in [("start", start), ("goal", goal)] {
@@ -974,11 +977,7 @@ pub fn gain_warnings(c: &SupervisorConfig) -> Vec<String> {
         ));
     }
     if c.k_f <= 2.0 / k {
-        w.push(format!(
-            "(23) K_F > 2/K fails: {} ≤ {}",
-            c.k_f,
-            2.0 / k
-        ));
+        w.push(format!("(23) K_F > 2/K fails: {} ≤ {}", c.k_f, 2.0 / k));
     }
     w
 }
