@@ -217,6 +217,7 @@ fn print_summary(s: &Summary, dir: &Path) {
         s.steps,
         s.wall_time_s
     );
+    println!("{}", s.stability);
     for w in &s.gain_warnings {
         eprintln!("warning: {w}");
     }

@@ -17,6 +17,7 @@
 //! - [`controller`]: the API a control loop calls.
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod controller;
 pub mod field;
 pub mod laws;

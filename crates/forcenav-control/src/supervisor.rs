@@ -54,7 +54,8 @@ pub enum SpeedTest {
 pub enum ReArm {
     /// At once (the literal reading): re-enters contact within a sample while still pressed.
     Immediate,
-    /// Once ‖f‖ ≤ f_on has been seen after the exit (default).
+    /// Once ‖f‖ ≤ f_on has been seen after the exit (default), or once ‖f‖ rises above
+    /// 2·max(‖f(t_e)‖, f_d) + f_on (a new, harder contact).
     AfterRelease,
     /// After a minimum time (s) in free mode.
     Dwell(f64),
@@ -100,6 +101,9 @@ pub struct SupervisorConfig {
     pub v_min: f64,
     /// Contact-detection threshold f_on of G_nc (N): 0 literally, kσ with the dead-zone.
     pub f_on: f64,
+    /// Consecutive samples with ‖f‖ > f_on needed to detect a contact (1 = the literal G_nc;
+    /// 2 debounces isolated noise samples at the cost of one sample of latency).
+    pub detect_samples: u32,
     /// Velocity condition of the exit guard.
     pub speed_test: SpeedTest,
     /// Re-arm policy of the contact detector.
@@ -305,6 +309,8 @@ pub struct Supervisor {
     cfg: SupervisorConfig,
     mode: Mode,
     armed: bool,
+    f_exit: f64,
+    above: u32,
     t_free: f64,
     eta: Vec2,
     integral: f64,
@@ -325,6 +331,7 @@ impl SupervisorConfig {
             v_d_ratio: 0.5,
             v_min: 1e-3,
             f_on: 0.0,
+            detect_samples: 1,
             speed_test: SpeedTest::Simplified,
             re_arm: ReArm::AfterRelease,
             contact_recovery: ContactRecovery::Robust {
@@ -347,6 +354,8 @@ impl Supervisor {
             cfg,
             mode: Mode::Free,
             armed: true,
+            f_exit: 0.0,
+            above: 0,
             t_free: 0.0,
             eta: Vec2::new(f64::NAN, f64::NAN),
             integral: 0.0,
@@ -423,11 +432,23 @@ impl Supervisor {
                 if !self.armed {
                     self.armed = match cfg.re_arm {
                         ReArm::Immediate => true,
-                        ReArm::AfterRelease => !sensing,
+                        // Re-arm on release — or when the force *rises* above twice the larger
+                        // of its value at the exit and f_d: that is a new contact, not the
+                        // residual press of a grazing exit (an exit decided on a
+                        // noise-dominated η must not let the free law plow on undetected).
+                        ReArm::AfterRelease => {
+                            !sensing || fnorm > 2.0 * self.f_exit.max(cfg.f_d) + cfg.f_on
+                        }
                         ReArm::Dwell(d) => t - self.t_free >= d - 1e-12,
                     };
                 }
-                if self.armed && sensing {
+                self.above = if self.armed && sensing {
+                    self.above.saturating_add(1)
+                } else {
+                    0
+                };
+                if self.above >= cfg.detect_samples.max(1) {
+                    self.above = 0;
                     // Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0).
                     let n = rot90(self.eta);
                     let downhill = -grad.dot(&n);
@@ -486,7 +507,12 @@ impl Supervisor {
                     self.episode = None;
                     self.integral = 0.0;
                     self.t_free = t;
-                    self.armed = matches!(self.cfg.re_arm, ReArm::Immediate);
+                    self.f_exit = fnorm;
+                    // A contact_lost exit happens because no force was sensed for
+                    // lost_timeout: the release has been seen, so the detector re-arms at once
+                    // (otherwise a re-touch at the exit sample would never be detected).
+                    self.armed = matches!(self.cfg.re_arm, ReArm::Immediate)
+                        || cause == ExitCause::ContactLost;
                     transition = Some(Transition::Exit(cause));
                 }
             }

@@ -1,4 +1,4 @@
-//! Run outputs: trajectory.csv, events.csv, summary.json, written atomically.
+//! Run outputs: trajectory.csv, events.csv, summary.json, stability.json, written atomically.
 //!
 //! Numbers are written in the shortest form that reads back to the same f64 (Rust's `{}`),
 //! never rounded, so the same scenario and seed give byte-identical CSVs. A run directory is
@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::monitor::{analyse, StabilityReport};
 use crate::scenario::{gain_warnings, Model};
 use crate::sim::{run, EventRow, Observer, Outcome, Row};
 
@@ -193,6 +194,22 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// Seed of the noise stream.
     pub seed: u64,
+    /// Contact detections while the true force was zero.
+    pub false_triggers: u64,
+    /// False triggers per armed free-mode sample with zero true force.
+    pub false_trigger_rate: f64,
+    /// False triggers per second of simulated time (1/s).
+    pub false_triggers_per_s: f64,
+    /// Mode switches at samples where the true force was zero (free-motion chatter).
+    pub free_space_switches: u64,
+    /// Time spent in contact mode while the true force was zero (s).
+    pub spurious_contact_time: f64,
+    /// Speed test of the exit guard.
+    pub speed_test: String,
+    /// Contact-loss policy.
+    pub contact_recovery: String,
+    /// The stability monitor's one-line verdict (details in stability.json).
+    pub stability: String,
     /// Gain conditions (23) that fail for the model stiffness (warnings).
     pub gain_warnings: Vec<String>,
     /// The resolved scenario.
@@ -201,8 +218,14 @@ pub struct Summary {
 
 impl Summary {
     /// Builds the summary of a finished run.
-    pub fn new(model: &Model, out: &Outcome, wall_time_s: f64) -> Summary {
+    pub fn new(
+        model: &Model,
+        out: &Outcome,
+        stability: &StabilityReport,
+        wall_time_s: f64,
+    ) -> Summary {
         let s = &out.state;
+        let sim_time = s.time(model);
         Summary {
             scenario: model.spec.name.clone(),
             termination: out.termination.as_str().into(),
@@ -213,10 +236,26 @@ impl Summary {
             mode_switches: s.mode_switches,
             max_penetration: s.max_penetration,
             max_force: s.max_force,
-            sim_time: s.time(model),
+            sim_time,
             steps: s.k,
             wall_time_s,
             seed: model.seed,
+            false_triggers: s.false_triggers,
+            false_trigger_rate: if s.armed_free_samples > 0 {
+                s.false_triggers as f64 / s.armed_free_samples as f64
+            } else {
+                0.0
+            },
+            false_triggers_per_s: if sim_time > 0.0 {
+                s.false_triggers as f64 / sim_time
+            } else {
+                0.0
+            },
+            free_space_switches: s.free_space_switches,
+            spurious_contact_time: s.spurious_contact_samples as f64 * model.period,
+            speed_test: model.spec.controller.speed_test.clone(),
+            contact_recovery: model.spec.controller.contact_recovery.clone(),
+            stability: stability.verdict.clone(),
             gain_warnings: gain_warnings(&model.supervisor),
             options: serde_json::to_value(&model.spec).expect("a spec serialises to JSON"),
         }
@@ -319,7 +358,11 @@ pub fn run_to_dir(
         obs.finish().map_err(io_err(&path))?;
         let ev = tmp.join("events.csv");
         fs::write(&ev, events_csv(&out.state.events)).map_err(io_err(&ev))?;
-        let summary = Summary::new(model, &out, wall);
+        let stability = analyse(&out.state.switches, &model.monitor_params());
+        let st = tmp.join("stability.json");
+        let json = serde_json::to_string_pretty(&stability).expect("report serialises");
+        fs::write(&st, json + "\n").map_err(io_err(&st))?;
+        let summary = Summary::new(model, &out, &stability, wall);
         let sp = tmp.join("summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
         fs::write(&sp, json + "\n").map_err(io_err(&sp))?;

@@ -493,18 +493,38 @@ pub struct SensorSpec {
     /// Contact-detection threshold f_on (N); 0 by default (the literal G_nc).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_on: Option<f64>,
+    /// Consecutive samples above f_on that detect a contact (1 = the literal G_nc).
+    #[serde(default = "SensorSpec::d_detect")]
+    pub detect_samples: u32,
     /// Dead-zone of Sec. 5.3.2: f_on = k σ (k = 3 in the paper). Exclusive with `f_on`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dead_zone_k: Option<f64>,
+    /// Constant bias [bx, by] (N).
+    #[serde(default)]
+    pub bias: [f64; 2],
+    /// Random-walk drift density (N/√s); 0 = none.
+    #[serde(default = "d_zero")]
+    pub drift_sigma: f64,
+    /// First-order low-pass cut-off (Hz); 0 = none.
+    #[serde(default = "d_zero")]
+    pub lowpass_hz: f64,
+    /// Saturation per component (N); 0 = none.
+    #[serde(default = "d_zero")]
+    pub saturation: f64,
+    /// Quantization step per component (N); 0 = none.
+    #[serde(default = "d_zero")]
+    pub quantization: f64,
+}
+
+impl SensorSpec {
+    fn d_detect() -> u32 {
+        1
+    }
 }
 
 impl Default for SensorSpec {
     fn default() -> Self {
-        SensorSpec {
-            noise_sigma: 0.0,
-            f_on: None,
-            dead_zone_k: None,
-        }
+        toml::from_str("").expect("every sensor key has a default")
     }
 }
 
@@ -540,6 +560,9 @@ pub struct SimSpec {
     /// Convergence: ‖ẋ‖ below this (m/s).
     #[serde(default = "SimSpec::d_tol")]
     pub converge_speed: f64,
+    /// Loop-closure distance of the `unreachable` test (m); 0 turns it off.
+    #[serde(default = "SimSpec::d_loop")]
+    pub loop_tol: f64,
     /// Refuse scenarios needing more control steps than this.
     #[serde(default = "SimSpec::d_max_steps")]
     pub max_steps: u64,
@@ -560,6 +583,9 @@ impl SimSpec {
     }
     fn d_tol() -> f64 {
         1e-4
+    }
+    fn d_loop() -> f64 {
+        2e-3
     }
     fn d_max_steps() -> u64 {
         100_000_000
@@ -646,8 +672,8 @@ pub struct Model {
     pub field: Field,
     /// Supervisor configuration.
     pub supervisor: SupervisorConfig,
-    /// Sensor noise σ per component (N).
-    pub noise_sigma: f64,
+    /// Sensor model.
+    pub sensor: crate::sensor::SensorParams,
     /// Control period T = 1/control_rate (s).
     pub period: f64,
     /// Control rate (Hz); t_k = k / rate exactly.
@@ -666,8 +692,24 @@ pub struct Model {
     pub zeno_window: f64,
     /// Convergence distance (m).
     pub converge_tol: f64,
+    /// Loop-closure distance (m), 0 = off.
+    pub loop_tol: f64,
     /// Convergence speed (m/s).
     pub converge_speed: f64,
+}
+
+impl Model {
+    /// The constants of the stability monitor for this scenario (true stiffness K).
+    pub fn monitor_params(&self) -> crate::monitor::MonitorParams {
+        crate::monitor::MonitorParams {
+            k_d: self.supervisor.k_d_contact,
+            k_f: self.supervisor.k_f,
+            k_i: self.supervisor.k_i,
+            stiffness: self.world.stiffness,
+            f_d: self.supervisor.f_d,
+            inertia_bounds: self.supervisor.inertia_bounds,
+        }
+    }
 }
 
 impl Spec {
@@ -844,6 +886,17 @@ impl Spec {
         }
         let f_on = se.f_on.unwrap_or(0.0);
         non_negative("sensor.f_on", f_on)?;
+        finite_pair("sensor.bias", &se.bias)?;
+        if se.detect_samples == 0 {
+            return Err(ScenarioError::invalid(
+                "sensor.detect_samples",
+                "expected at least 1 sample",
+            ));
+        }
+        non_negative("sensor.drift_sigma", se.drift_sigma)?;
+        non_negative("sensor.lowpass_hz", se.lowpass_hz)?;
+        non_negative("sensor.saturation", se.saturation)?;
+        non_negative("sensor.quantization", se.quantization)?;
         let sim = &s.sim;
         positive("sim.control_rate", sim.control_rate)?;
         if sim.plant_substeps == 0 {
@@ -858,6 +911,7 @@ impl Spec {
         let zeno_rate = sim.zeno_rate.unwrap_or(sim.control_rate / 2.0);
         non_negative("sim.zeno_rate", zeno_rate)?;
         positive("sim.zeno_window", sim.zeno_window)?;
+        non_negative("sim.loop_tol", sim.loop_tol)?;
         let period = 1.0 / sim.control_rate;
         let steps_f = (sim.horizon * sim.control_rate).ceil();
         if steps_f > sim.max_steps as f64 {
@@ -923,6 +977,7 @@ impl Spec {
             v_d_ratio: c.v_d_ratio,
             v_min: c.v_min,
             f_on,
+            detect_samples: se.detect_samples,
             speed_test,
             re_arm,
             contact_recovery,
@@ -939,7 +994,14 @@ impl Spec {
             world,
             field,
             supervisor,
-            noise_sigma: se.noise_sigma,
+            sensor: crate::sensor::SensorParams {
+                noise_sigma: se.noise_sigma,
+                bias: v(se.bias),
+                drift_sigma: se.drift_sigma,
+                lowpass_hz: se.lowpass_hz,
+                saturation: se.saturation,
+                quantization: se.quantization,
+            },
             period,
             rate: sim.control_rate,
             substeps: sim.plant_substeps,
@@ -949,6 +1011,7 @@ impl Spec {
             zeno_rate,
             zeno_window: sim.zeno_window,
             converge_tol: sim.converge_tol,
+            loop_tol: sim.loop_tol,
             converge_speed: sim.converge_speed,
             spec: s,
         })
@@ -1147,7 +1210,20 @@ macro_rules! builtin {
     };
 }
 
-builtin!("fig05-disk-pi", "fig11-normal-hit", "trap-pi");
+builtin!(
+    "fig05-disk-pi",
+    "fig08-noise-1mN",
+    "fig08-noise-5mN",
+    "fig08-noise-1mN-deadzone",
+    "fig08-noise-5mN-deadzone",
+    "fig09-maze",
+    "fig11-normal-hit",
+    "trap-pi",
+    "stiffness-1e3",
+    "stiffness-1e4",
+    "stiffness-1e5",
+    "stiffness-1e6",
+);
 
 /// The TOML source of a built-in scenario.
 pub fn builtin(name: &str) -> Option<&'static str> {

@@ -37,6 +37,9 @@ pub enum Termination {
     LeftWorkspace,
     /// Mode switches exceeded the configured rate over the Zeno window.
     Zeno,
+    /// Loop closure (as Bug1): during one contact episode the robot came back to its hit
+    /// point after a full circuit without meeting G_c — the goal is enclosed.
+    Unreachable,
 }
 
 impl Termination {
@@ -48,6 +51,7 @@ impl Termination {
             Termination::Diverged => "diverged",
             Termination::LeftWorkspace => "left_workspace",
             Termination::Zeno => "zeno",
+            Termination::Unreachable => "unreachable",
         }
     }
 }
@@ -142,6 +146,29 @@ pub struct EventRow {
     pub exit_cause: String,
 }
 
+/// The state at one mode switch, for the multiple-Lyapunov monitor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwitchRecord {
+    /// Time (s).
+    pub t: f64,
+    /// Mode entered.
+    pub to: Mode,
+    /// Position (m).
+    pub x: Vec2,
+    /// Velocity (m/s).
+    pub v: Vec2,
+    /// φ(x).
+    pub phi: f64,
+    /// True contact force norm (N).
+    pub f_true: f64,
+    /// η in use.
+    pub eta: Vec2,
+    /// τ in use (contact entries).
+    pub tau: Vec2,
+    /// v_d of the episode (contact entries; 0 otherwise).
+    pub v_d: f64,
+}
+
 /// Everything that changes during a run.
 #[derive(Clone, Debug)]
 pub struct State {
@@ -167,6 +194,20 @@ pub struct State {
     pub t_converged: Option<f64>,
     /// Termination cause and a sentence explaining it, once the run has ended.
     pub termination: Option<(Termination, String)>,
+    /// Every mode switch (and the initial free entry at t = 0).
+    pub switches: Vec<SwitchRecord>,
+    /// Contact detections while the true force was zero.
+    pub false_triggers: u64,
+    /// Mode switches at samples where the true force was zero.
+    pub free_space_switches: u64,
+    /// Samples in free mode, detector armed, true force zero (where a false trigger can occur).
+    pub armed_free_samples: u64,
+    /// Samples spent in contact mode while the true force was zero.
+    pub spurious_contact_samples: u64,
+    /// Path length travelled since the current episode's hit (m).
+    pub episode_path: f64,
+    /// Farthest distance from the current episode's hit point (m).
+    pub episode_reach: f64,
 }
 
 impl State {
@@ -189,7 +230,7 @@ impl State {
             x: model.start,
             v: Vec2::zeros(),
             controller,
-            sensor: ForceSensor::new(model.noise_sigma, model.seed),
+            sensor: ForceSensor::with_params(model.sensor, model.period, model.seed),
             zeno: VecDeque::with_capacity(cap.min(1 << 20)),
             events: Vec::with_capacity(64),
             mode_switches: 0,
@@ -197,6 +238,23 @@ impl State {
             max_force: 0.0,
             t_converged: None,
             termination: None,
+            switches: vec![SwitchRecord {
+                t: 0.0,
+                to: Mode::Free,
+                x: model.start,
+                v: Vec2::zeros(),
+                phi: forcenav_control::NavigationField::phi(&model.field, model.start),
+                f_true: 0.0,
+                eta: Vec2::zeros(),
+                tau: Vec2::zeros(),
+                v_d: 0.0,
+            }],
+            false_triggers: 0,
+            free_space_switches: 0,
+            armed_free_samples: 0,
+            spurious_contact_samples: 0,
+            episode_path: 0.0,
+            episode_reach: 0.0,
         }
     }
 
@@ -317,8 +375,47 @@ pub fn step<O: Observer + ?Sized>(
         }
         None => {}
     }
+    let f_true = contact.force_on_robot.norm();
     if switched {
         state.mode_switches += 1;
+        if f_true == 0.0 {
+            state.free_space_switches += 1;
+            if info.transition == Some(Transition::Hit) {
+                state.false_triggers += 1;
+            }
+        }
+        let v_d = state
+            .controller
+            .supervisor()
+            .episode()
+            .map(|e| e.v_d)
+            .unwrap_or(0.0);
+        state.switches.push(SwitchRecord {
+            t,
+            to: info.mode,
+            x,
+            v,
+            phi: info.phi,
+            f_true,
+            eta: info.eta,
+            tau: info.tau,
+            v_d,
+        });
+        state.episode_path = 0.0;
+        state.episode_reach = 0.0;
+    }
+    if f_true == 0.0 && info.mode == Mode::Contact {
+        state.spurious_contact_samples += 1;
+    }
+    // Samples at which G_nc was evaluated armed with no true contact (the exit sample itself
+    // does not evaluate it: one switch per sample).
+    let detector_ran = match info.transition {
+        Some(Transition::Hit) => true,
+        Some(Transition::Exit(_)) => false,
+        None => info.mode == Mode::Free && info.armed,
+    };
+    if f_true == 0.0 && detector_ran {
+        state.armed_free_samples += 1;
     }
     let row = Row {
         t,
@@ -326,7 +423,7 @@ pub fn step<O: Observer + ?Sized>(
         x,
         v,
         f: f_meas,
-        f_true: contact.force_on_robot.norm(),
+        f_true,
         penetration: contact.penetration,
         phi: info.phi,
         grad: info.grad,
@@ -392,6 +489,26 @@ pub fn step<O: Observer + ?Sized>(
             );
         }
     }
+    if info.mode == Mode::Contact && model.loop_tol > 0.0 {
+        // Loop closure (Bug1): back within loop_tol of x_h after having gone round.
+        let x_h = state.events.last().map(|e| e.x_hit).unwrap_or(x);
+        let d = (x - x_h).norm();
+        state.episode_reach = state.episode_reach.max(d);
+        if !switched
+            && state.episode_reach > 4.0 * model.loop_tol
+            && state.episode_path > 10.0 * model.loop_tol
+            && d < model.loop_tol
+        {
+            return end(
+                state,
+                Termination::Unreachable,
+                format!(
+                    "loop closed at t = {t} s: back within {} m of the hit point ({}, {}) after {:.3} m of sliding without meeting G_c",
+                    model.loop_tol, x_h.x, x_h.y, state.episode_path
+                ),
+            );
+        }
+    }
     if x.norm() > model.world.workspace_radius {
         return end(
             state,
@@ -423,6 +540,9 @@ pub fn step<O: Observer + ?Sized>(
     );
     state.max_force = state.max_force.max(fmax);
     state.max_penetration = state.max_penetration.max(pmax);
+    if info.mode == Mode::Contact {
+        state.episode_path += (xn - x).norm();
+    }
     state.x = xn;
     state.v = vn;
     state.k += 1;

@@ -1,0 +1,357 @@
+//! The multiple-Lyapunov stability monitor (Sec. 5, Theorem 4, Props. 5–6), run on every run.
+//!
+//! From the state at each mode switch it evaluates
+//! - V_nc = ½‖ẋ‖² + φ (Prop. 3, corrected) at each entry into free mode (t₀ and every exit);
+//! - V_c = ½ yᵀ P y of (20) with P of (21) at each contact entry, where y = (x₁, x₂, x₃) with
+//!   x₃ = 0 (reset map), x₁ = (f_d − f_true)/K (paper-notes) and x₂ = ẋ − v_d τ;
+//!
+//! and checks what Theorem 4 needs — each sequence strictly decreasing over successive entries
+//! into its mode — plus, per exit, the conditions of Prop. 5 (φ and ‖x₂‖ both lower than at the
+//! hit) and the strict speed bound of paper-notes item 6, at the exit against its hit (as
+//! (33b)) and between successive hits (as Prop. 6). A violated condition is reported, never
+//! hidden; it does not stop the run.
+//!
+//! It reads only logged quantities; it is an analysis, not part of the controller.
+
+use forcenav_control::math::Vec2;
+use forcenav_control::supervisor::Mode;
+use nalgebra::{Matrix4, Vector4};
+use serde::Serialize;
+
+use crate::sim::SwitchRecord;
+
+/// Gains and constants the monitor needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonitorParams {
+    /// Contact K_D.
+    pub k_d: f64,
+    /// K_F.
+    pub k_f: f64,
+    /// K_I.
+    pub k_i: f64,
+    /// Stiffness K (N/m).
+    pub stiffness: f64,
+    /// f_d (N).
+    pub f_d: f64,
+    /// Inertia eigenvalue bounds (kg).
+    pub inertia_bounds: (f64, f64),
+}
+
+impl MonitorParams {
+    /// The strict speed-ratio bound √(3λ/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄/K.
+    pub fn strict_bound(&self) -> f64 {
+        let (lmin, lmax) = self.inertia_bounds;
+        let k = self.stiffness;
+        let a = (self.k_d + self.k_f * k - 1.0) * lmax / k;
+        (3.0 * lmin / k).sqrt() / (1.0 + a.max(0.0).sqrt())
+    }
+
+    /// P of (21) for the normal η, in the plane: rows/columns (x₁, x₂ₓ, x₂ᵧ, x₃).
+    pub fn p_matrix(&self, eta: Vec2) -> Matrix4<f64> {
+        let (kd, kf, ki, k) = (self.k_d, self.k_f, self.k_i, self.stiffness);
+        let a = kd + kf * k - 1.0;
+        let b = ki * k + kd;
+        let c = ki * k + kf * k;
+        Matrix4::new(
+            a, -eta.x, -eta.y, b, //
+            -eta.x, 1.0, 0.0, -eta.x, //
+            -eta.y, 0.0, 1.0, -eta.y, //
+            b, -eta.x, -eta.y, c,
+        )
+    }
+
+    /// V_c = ½ yᵀ P y at a contact entry.
+    pub fn v_c(&self, x1: f64, x2: Vec2, x3: f64, eta: Vec2) -> f64 {
+        let y = Vector4::new(x1, x2.x, x2.y, x3);
+        0.5 * (y.transpose() * self.p_matrix(eta) * y)[(0, 0)]
+    }
+}
+
+/// One value of a Lyapunov sequence.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Entry {
+    /// Switch time (s).
+    pub t: f64,
+    /// Value.
+    pub value: f64,
+    /// Strictly below the previous entry of the same mode (true for the first).
+    pub decreased: bool,
+}
+
+/// Checks at one exit against its hit.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExitCheck {
+    /// Episode (1-based).
+    pub episode: usize,
+    /// Hit time (s).
+    pub t_hit: f64,
+    /// Exit time (s).
+    pub t_exit: f64,
+    /// φ(x_h).
+    pub phi_hit: f64,
+    /// φ(x_e).
+    pub phi_exit: f64,
+    /// ‖ẋ(t_h)‖.
+    pub speed_hit: f64,
+    /// ‖ẋ(t_e)‖.
+    pub speed_exit: f64,
+    /// V_nc at the hit.
+    pub v_nc_hit: f64,
+    /// V_nc at the exit.
+    pub v_nc_exit: f64,
+    /// Prop. 5's conditions (φ and ‖x₂‖ lower at the exit).
+    pub prop5_conditions: bool,
+    /// V_nc(exit) < V_nc(hit).
+    pub v_nc_decreased: bool,
+    /// ‖ẋ_e‖/‖ẋ_h‖.
+    pub speed_ratio: f64,
+    /// Whether the ratio is below the strict bound.
+    pub strict_bound_held: bool,
+}
+
+/// Prop. 6 between two successive hits.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HitPair {
+    /// Earlier episode.
+    pub from: usize,
+    /// Later episode.
+    pub to: usize,
+    /// ‖x₂(t_k)‖/‖x₂(t_j)‖ with x₂ = ẋ at the hit.
+    pub speed_ratio: f64,
+    /// Below the strict bound.
+    pub strict_bound_held: bool,
+}
+
+/// stability.json.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StabilityReport {
+    /// V_nc at each free-mode entry.
+    pub v_nc_entries: Vec<Entry>,
+    /// V_c at each contact entry.
+    pub v_c_entries: Vec<Entry>,
+    /// Every V_nc entry below its predecessor (Theorem 4 for the free mode).
+    pub v_nc_decreasing: bool,
+    /// Every V_c entry below its predecessor (Theorem 4 for the contact mode).
+    pub v_c_decreasing: bool,
+    /// Per-exit checks.
+    pub exits: Vec<ExitCheck>,
+    /// Successive-hit checks (Prop. 6).
+    pub successive_hits: Vec<HitPair>,
+    /// The strict bound √(3λ/K)/(1 + √a).
+    pub strict_bound: f64,
+    /// P of (21) positive definite for these gains (checked at η = (1, 0); P's spectrum does
+    /// not depend on the direction of η).
+    pub p_positive_definite: bool,
+    /// Theorem 4's sequence conditions both hold.
+    pub theorem4_holds: bool,
+    /// One-line verdict.
+    pub verdict: String,
+}
+
+fn mark(values: Vec<(f64, f64)>) -> (Vec<Entry>, bool) {
+    let mut all = true;
+    let mut prev: Option<f64> = None;
+    let out = values
+        .into_iter()
+        .map(|(t, v)| {
+            let d = prev.is_none_or(|p| v < p);
+            all &= d;
+            prev = Some(v);
+            Entry {
+                t,
+                value: v,
+                decreased: d,
+            }
+        })
+        .collect();
+    (out, all)
+}
+
+/// Analyses the switch records of a run (the first record is the initial free entry).
+pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
+    let v_nc = |r: &SwitchRecord| 0.5 * r.v.norm_squared() + r.phi;
+    let (v_nc_entries, v_nc_decreasing) = mark(
+        records
+            .iter()
+            .filter(|r| r.to == Mode::Free)
+            .map(|r| (r.t, v_nc(r)))
+            .collect(),
+    );
+    let hits: Vec<&SwitchRecord> = records.iter().filter(|r| r.to == Mode::Contact).collect();
+    let (v_c_entries, v_c_decreasing) = mark(
+        hits.iter()
+            .map(|r| {
+                let x1 = (p.f_d - r.f_true) / p.stiffness;
+                let x2 = r.v - r.v_d * r.tau;
+                (r.t, p.v_c(x1, x2, 0.0, r.eta))
+            })
+            .collect(),
+    );
+    let bound = p.strict_bound();
+    let mut exits = Vec::new();
+    let mut episode = 0;
+    for w in records.windows(2) {
+        if w[0].to == Mode::Contact {
+            episode += 1;
+            if w[1].to == Mode::Free {
+                let (h, e) = (&w[0], &w[1]);
+                let (sh, se) = (h.v.norm(), e.v.norm());
+                let ratio = if sh > 0.0 { se / sh } else { f64::INFINITY };
+                exits.push(ExitCheck {
+                    episode,
+                    t_hit: h.t,
+                    t_exit: e.t,
+                    phi_hit: h.phi,
+                    phi_exit: e.phi,
+                    speed_hit: sh,
+                    speed_exit: se,
+                    v_nc_hit: v_nc(h),
+                    v_nc_exit: v_nc(e),
+                    prop5_conditions: e.phi < h.phi && se < sh,
+                    v_nc_decreased: v_nc(e) < v_nc(h),
+                    speed_ratio: ratio,
+                    strict_bound_held: ratio < bound,
+                });
+            }
+        }
+    }
+    let successive_hits = hits
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let (a, b) = (w[0].v.norm(), w[1].v.norm());
+            let ratio = if a > 0.0 { b / a } else { f64::INFINITY };
+            HitPair {
+                from: i + 1,
+                to: i + 2,
+                speed_ratio: ratio,
+                strict_bound_held: ratio < bound,
+            }
+        })
+        .collect::<Vec<_>>();
+    let p_pd = p
+        .p_matrix(Vec2::new(1.0, 0.0))
+        .symmetric_eigenvalues()
+        .iter()
+        .all(|&l| l > 0.0);
+    let theorem4_holds = v_nc_decreasing && v_c_decreasing;
+    let count = |v: &[Entry]| v.iter().filter(|e| e.decreased).count();
+    let n5 = exits.iter().filter(|e| e.prop5_conditions).count();
+    let ns = exits.iter().filter(|e| e.strict_bound_held).count();
+    let nh = successive_hits.iter().filter(|h| h.strict_bound_held).count();
+    let verdict = format!(
+        "{}: V_nc decreased at {}/{} free entries, V_c at {}/{} contact entries; Prop. 5 conditions held at {}/{} exits; strict bound {:.3e} held at {}/{} exits and {}/{} successive hits; P {}",
+        if theorem4_holds {
+            "Theorem 4 conditions hold"
+        } else {
+            "Theorem 4 conditions VIOLATED"
+        },
+        count(&v_nc_entries),
+        v_nc_entries.len(),
+        count(&v_c_entries),
+        v_c_entries.len(),
+        n5,
+        exits.len(),
+        bound,
+        ns,
+        exits.len(),
+        nh,
+        successive_hits.len(),
+        if p_pd {
+            "positive definite"
+        } else {
+            "NOT positive definite"
+        }
+    );
+    StabilityReport {
+        v_nc_entries,
+        v_c_entries,
+        v_nc_decreasing,
+        v_c_decreasing,
+        exits,
+        successive_hits,
+        strict_bound: bound,
+        p_positive_definite: p_pd,
+        theorem4_holds,
+        verdict,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use forcenav_control::math::vec2;
+
+    fn params() -> MonitorParams {
+        MonitorParams {
+            k_d: 30.0,
+            k_f: 0.05,
+            k_i: 0.04,
+            stiffness: 1e4,
+            f_d: 0.1,
+            inertia_bounds: (1.0, 1.0),
+        }
+    }
+
+    fn rec(t: f64, to: Mode, speed: f64, phi: f64) -> SwitchRecord {
+        SwitchRecord {
+            t,
+            to,
+            x: vec2(0.0, 0.0),
+            v: vec2(speed, 0.0),
+            phi,
+            f_true: if to == Mode::Contact { 0.5 } else { 0.0 },
+            eta: vec2(0.0, -1.0),
+            tau: vec2(1.0, 0.0),
+            v_d: 0.5 * speed,
+        }
+    }
+
+    #[test]
+    fn a_decreasing_sequence_passes() {
+        let r = [
+            rec(0.0, Mode::Free, 0.0, 1.0),
+            rec(1.0, Mode::Contact, 0.06, 0.5),
+            rec(2.0, Mode::Free, 0.03, 0.4),
+            rec(3.0, Mode::Contact, 0.02, 0.1),
+            rec(4.0, Mode::Free, 0.01, 0.05),
+        ];
+        let rep = analyse(&r, &params());
+        assert!(rep.theorem4_holds, "{}", rep.verdict);
+        assert_eq!(rep.exits.len(), 2);
+        assert!(rep.exits.iter().all(|e| e.prop5_conditions && e.v_nc_decreased));
+        assert!(rep.p_positive_definite);
+    }
+
+    #[test]
+    fn a_sequence_that_violates_theorem_4_is_flagged() {
+        // The second exit leaves with a higher V_nc than the first (faster, higher φ), and the
+        // second hit is faster than the first: both sequences increase.
+        let r = [
+            rec(0.0, Mode::Free, 0.0, 1.0),
+            rec(1.0, Mode::Contact, 0.02, 0.5),
+            rec(2.0, Mode::Free, 0.01, 0.3),
+            rec(3.0, Mode::Contact, 0.08, 0.6),
+            rec(4.0, Mode::Free, 0.09, 0.7),
+        ];
+        let rep = analyse(&r, &params());
+        assert!(!rep.theorem4_holds);
+        assert!(!rep.v_nc_decreasing);
+        assert!(!rep.v_c_decreasing);
+        assert!(!rep.v_nc_entries[2].decreased);
+        assert!(!rep.exits[1].prop5_conditions);
+        assert!(rep.verdict.contains("VIOLATED"), "{}", rep.verdict);
+    }
+
+    #[test]
+    fn v_c_uses_the_full_p_of_21() {
+        // y = (x1, 0, 0, 0): V_c = ½ (K_D + K_F K − 1) x1².
+        let p = params();
+        let v = p.v_c(1e-3, Vec2::zeros(), 0.0, vec2(1.0, 0.0));
+        assert!((v - 0.5 * (30.0 + 500.0 - 1.0) * 1e-6).abs() < 1e-15);
+        // cross term −2 x1 ηᵀx2 (the term (22) drops is the x1–x3 one; here x3 = 0)
+        let v = p.v_c(1e-3, vec2(0.01, 0.0), 0.0, vec2(1.0, 0.0));
+        let expect = 0.5 * (529.0 * 1e-6 - 2.0 * 1e-3 * 0.01 + 1e-4);
+        assert!((v - expect).abs() < 1e-15);
+    }
+}
