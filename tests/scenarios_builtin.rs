@@ -34,10 +34,16 @@ fn every_builtin_parses_and_compiles() {
         let spec = forcenav_sim::Spec::from_toml(src).unwrap();
         assert_eq!(&spec.name, name);
         let m = spec.compile().unwrap();
-        assert!(
-            forcenav_sim::scenario::gain_warnings(&m.supervisor).is_empty(),
-            "{name}: gains break (23)"
-        );
+        let warnings = forcenav_sim::scenario::gain_warnings(&m.supervisor);
+        // stiffness-1e3 keeps fig05's gains on purpose: K_F > K_I + K_D/K fails there.
+        if *name == "stiffness-1e3" {
+            assert_eq!(warnings.len(), 1, "{warnings:?}");
+        } else {
+            assert!(
+                warnings.is_empty(),
+                "{name}: gains break (23): {warnings:?}"
+            );
+        }
         // `show` output reads back to the same resolved spec.
         let again = forcenav_sim::Spec::from_toml(&spec.to_toml()).unwrap();
         assert_eq!(again.resolved(), spec.resolved());

@@ -54,6 +54,24 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
+    /// Check a scenario's gains: (23), the spectra of A (17) and P (21), the strict speed
+    /// bound, the normal force loop's poles and surface following.
+    Check {
+        /// Built-in name or path to a .toml file.
+        scenario: String,
+        /// Override a field: --set controller.k_f=0.1.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Impact speed to size v_d for the surface-following check (m/s).
+        #[arg(long, default_value_t = 0.05)]
+        speed: f64,
+        /// Curvature radius for the surface-following check (m); default: the world's smallest.
+        #[arg(long)]
+        radius: Option<f64>,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
         /// Output directory.
@@ -282,6 +300,93 @@ fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn cmd_check(
+    name: &str,
+    set: &[String],
+    speed: f64,
+    radius: Option<f64>,
+    json: bool,
+) -> Result<ExitCode, Failure> {
+    if !(speed.is_finite() && speed > 0.0) || radius.is_some_and(|r| !(r.is_finite() && r > 0.0)) {
+        return Err(Failure::usage(
+            "--speed and --radius must be positive numbers",
+        ));
+    }
+    let (_, _, model) = load_model(name, set)?;
+    let r = forcenav_sim::check::check(&model, speed, radius);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("report serialises")
+        );
+    } else {
+        let mark = |b: bool| if b { "ok  " } else { "FAIL" };
+        println!("{} (K = {} N/m)", model.spec.name, model.world.stiffness);
+        for c in &r.inequalities_23 {
+            println!("  {} {}", mark(c.holds), c.what);
+        }
+        let fmt = |v: &[(f64, f64)]| {
+            v.iter()
+                .map(|(re, im)| {
+                    if im.abs() > 1e-12 {
+                        format!(
+                            "{re:.4} {} {:.4}i",
+                            if *im < 0.0 { "-" } else { "+" },
+                            im.abs()
+                        )
+                    } else {
+                        format!("{re:.4}")
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        println!(
+            "  {} eigenvalues of A (17): {}",
+            mark(r.a_hurwitz),
+            fmt(&r.eigenvalues_a)
+        );
+        println!(
+            "  {} P (21) positive definite: eigenvalues {}",
+            mark(r.p_positive_definite),
+            r.eigenvalues_p
+                .iter()
+                .map(|l| format!("{l:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        println!(
+            "  info strict speed bound (paper-notes 6): ‖ẋ_e‖/‖ẋ_h‖ < {:.4e}",
+            r.strict_speed_bound
+        );
+        println!(
+            "  info normal force loop s³ + K_D s² + K_F K s + K_I K: poles {} (min damping ratio {:.3})",
+            fmt(&r.normal_poles),
+            r.normal_min_damping
+        );
+        println!(
+            "  info surface following at v_d = {:.4} m/s on ρ = {} m: needs v_d²/ρ = {:.3e} m/s², K_F f_d = {:.3e} m/s²; literal re-approach speed K_F f_d/K_D = {:.3e} m/s",
+            r.v_d, r.curvature_radius, r.centripetal_need, r.push_available, r.reapproach_speed
+        );
+        for w in &r.warnings {
+            println!("  warn {w}");
+        }
+        println!(
+            "{}",
+            if r.ok {
+                "all conditions hold"
+            } else {
+                "a condition fails"
+            }
+        );
+    }
+    Ok(if r.ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
 fn report_md(summaries: &[Summary]) -> String {
     let mut s = String::from(
         "# forcenav — Section 6 report\n\nEvery built-in scenario, run to its termination. \
@@ -340,6 +445,13 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd_run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd_paper(&out, force),
+        Cmd::Check {
+            scenario,
+            set,
+            speed,
+            radius,
+            json,
+        } => cmd_check(&scenario, &set, speed, radius, json),
     }
 }
 

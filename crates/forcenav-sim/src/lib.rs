@@ -6,6 +6,7 @@
 //! the multiple-Lyapunov monitor ([`monitor`]) and run outputs ([`output`]). The controller itself comes from `forcenav-control`.
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod contact;
 pub mod monitor;
 pub mod output;

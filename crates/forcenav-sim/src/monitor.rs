@@ -238,7 +238,10 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
     let count = |v: &[Entry]| v.iter().filter(|e| e.decreased).count();
     let n5 = exits.iter().filter(|e| e.prop5_conditions).count();
     let ns = exits.iter().filter(|e| e.strict_bound_held).count();
-    let nh = successive_hits.iter().filter(|h| h.strict_bound_held).count();
+    let nh = successive_hits
+        .iter()
+        .filter(|h| h.strict_bound_held)
+        .count();
     let verdict = format!(
         "{}: V_nc decreased at {}/{} free entries, V_c at {}/{} contact entries; Prop. 5 conditions held at {}/{} exits; strict bound {:.3e} held at {}/{} exits and {}/{} successive hits; P {}",
         if theorem4_holds {
@@ -319,7 +322,10 @@ mod tests {
         let rep = analyse(&r, &params());
         assert!(rep.theorem4_holds, "{}", rep.verdict);
         assert_eq!(rep.exits.len(), 2);
-        assert!(rep.exits.iter().all(|e| e.prop5_conditions && e.v_nc_decreased));
+        assert!(rep
+            .exits
+            .iter()
+            .all(|e| e.prop5_conditions && e.v_nc_decreased));
         assert!(rep.p_positive_definite);
     }
 

@@ -1,0 +1,233 @@
+//! Design checks of a scenario's gains (what `forcenav check` prints).
+//!
+//! - the inequalities (23) of Prop. 2 for the contact K_D, K_F, K_I and the scenario's K;
+//! - the eigenvalues of A in (17) (η = (1, 0); the spectrum does not depend on η's direction);
+//! - whether P of (21) is positive definite, and its eigenvalues;
+//! - the strict speed-ratio bound of paper-notes item 6;
+//! - the poles of the normal-direction closed loop with the spring cancelled by (3):
+//!   s³ + K_D s² + K_F K s + K_I K = 0, with a warning when a pair is lightly damped;
+//! - whether K_F f_d can hold the robot on a surface of curvature radius ρ at speed v_d
+//!   (centripetal need v_d²/ρ against the proportional push K_F f_d available when f → 0), and
+//!   the re-approach speed K_F f_d / K_D of the literal law after a loss of contact.
+//!
+//! It reads only the scenario; it runs nothing.
+
+use forcenav_control::math::Vec2;
+use nalgebra::{Complex, Matrix3, Matrix4};
+use serde::Serialize;
+
+use crate::scenario::{Model, ObstacleSpec};
+
+/// One checked condition.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Condition {
+    /// What is checked, with the numbers.
+    pub what: String,
+    /// Whether it holds.
+    pub holds: bool,
+}
+
+/// Everything `forcenav check` reports.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckReport {
+    /// The three inequalities of (23).
+    pub inequalities_23: Vec<Condition>,
+    /// Eigenvalues of A of (17), (re, im).
+    pub eigenvalues_a: Vec<(f64, f64)>,
+    /// A is Hurwitz (every real part < 0).
+    pub a_hurwitz: bool,
+    /// Eigenvalues of P of (21).
+    pub eigenvalues_p: Vec<f64>,
+    /// P positive definite.
+    pub p_positive_definite: bool,
+    /// √(3λ/K)/(1 + √a).
+    pub strict_speed_bound: f64,
+    /// Poles of the normal loop, (re, im).
+    pub normal_poles: Vec<(f64, f64)>,
+    /// Smallest damping ratio among complex pole pairs (1 when all real).
+    pub normal_min_damping: f64,
+    /// Curvature radius used for the surface-following check (m).
+    pub curvature_radius: f64,
+    /// Sliding speed used (m/s).
+    pub v_d: f64,
+    /// v_d²/ρ (m/s²).
+    pub centripetal_need: f64,
+    /// K_F f_d (m/s²).
+    pub push_available: f64,
+    /// K_F f_d / K_D (m/s).
+    pub reapproach_speed: f64,
+    /// Warnings (do not fail the check).
+    pub warnings: Vec<String>,
+    /// Every condition holds.
+    pub ok: bool,
+}
+
+/// Smallest radius of curvature among the obstacles' convex features (disk radii, capsule and
+/// rounded-box radii); `None` without obstacles.
+pub fn min_curvature_radius(obstacles: &[ObstacleSpec]) -> Option<f64> {
+    fn walk(o: &ObstacleSpec, best: &mut Option<f64>) {
+        let r = match o {
+            ObstacleSpec::Disk { radius, .. } | ObstacleSpec::Capsule { radius, .. } => *radius,
+            ObstacleSpec::RoundedBox { radius, .. } => {
+                if *radius > 0.0 {
+                    *radius
+                } else {
+                    return;
+                }
+            }
+            ObstacleSpec::Group { members, .. } => {
+                for m in members {
+                    walk(m, best);
+                }
+                return;
+            }
+        };
+        *best = Some(best.map_or(r, |b: f64| b.min(r)));
+    }
+    let mut best = None;
+    for o in obstacles {
+        walk(o, &mut best);
+    }
+    best
+}
+
+fn cplx(v: impl IntoIterator<Item = Complex<f64>>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = v.into_iter().map(|c| (c.re, c.im)).collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    out
+}
+
+/// Checks `model` for an impact speed `impact_speed` (m/s; v_d = ratio × it) on a surface of
+/// curvature radius `radius` (m; default: the smallest in the world).
+pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckReport {
+    let c = &model.supervisor;
+    let k = model.world.stiffness;
+    let (kd, kf, ki) = (c.k_d_contact, c.k_f, c.k_i);
+    let ineq = vec![
+        Condition {
+            what: format!("(23) K_D > 3: K_D = {kd}"),
+            holds: kd > 3.0,
+        },
+        Condition {
+            what: format!(
+                "(23) K_F > K_I + K_D/K: {kf} > {ki} + {kd}/{k} = {}",
+                ki + kd / k
+            ),
+            holds: kf > ki + kd / k,
+        },
+        Condition {
+            what: format!("(23) K_F > 2/K: {kf} > {}", 2.0 / k),
+            holds: kf > 2.0 / k,
+        },
+    ];
+    let eta = Vec2::new(1.0, 0.0);
+    #[rustfmt::skip]
+    let a = Matrix4::new(
+        0.0, -eta.x, -eta.y, 0.0,
+        kf * k * eta.x, -kd, 0.0, ki * k * eta.x,
+        kf * k * eta.y, 0.0, -kd, ki * k * eta.y,
+        1.0, 0.0, 0.0, 0.0,
+    );
+    let eig_a = cplx(a.complex_eigenvalues().iter().copied());
+    let a_hurwitz = eig_a.iter().all(|e| e.0 < 0.0);
+    let mp = model.monitor_params();
+    let mut eig_p: Vec<f64> = mp
+        .p_matrix(eta)
+        .symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    eig_p.sort_by(f64::total_cmp);
+    let p_pd = eig_p.iter().all(|&l| l > 0.0);
+    // Companion matrix of s³ + K_D s² + K_F K s + K_I K.
+    #[rustfmt::skip]
+    let comp = Matrix3::new(
+        -kd, -kf * k, -ki * k,
+        1.0, 0.0, 0.0,
+        0.0, 1.0, 0.0,
+    );
+    let poles = cplx(comp.complex_eigenvalues().iter().copied());
+    let min_zeta = poles
+        .iter()
+        .filter(|p| p.1.abs() > 1e-9)
+        .map(|p| -p.0 / (p.0 * p.0 + p.1 * p.1).sqrt())
+        .fold(1.0f64, f64::min);
+    let rho = radius
+        .or_else(|| min_curvature_radius(&model.spec.world.obstacles))
+        .unwrap_or(f64::INFINITY);
+    let v_d = (c.v_d_ratio * impact_speed).max(c.v_min);
+    let need = v_d * v_d / rho;
+    let push = kf * c.f_d;
+    let reapproach = push / kd;
+    let mut warnings = Vec::new();
+    if min_zeta < 0.5 {
+        warnings.push(format!(
+            "normal force loop is oscillatory: damping ratio {min_zeta:.3} < 0.5 (poles {poles:?})"
+        ));
+    }
+    if push < need {
+        warnings.push(format!(
+            "K_F·f_d = {push:.3e} m/s² is below v_d²/ρ = {need:.3e} m/s² (v_d = {v_d} m/s, ρ = {rho} m): the proportional force loop alone cannot hold a surface that curves this tightly; the integral must, and the literal law loses it when the integral has wound up"
+        ));
+    }
+    let ok = ineq.iter().all(|c| c.holds) && a_hurwitz && p_pd;
+    CheckReport {
+        inequalities_23: ineq,
+        eigenvalues_a: eig_a,
+        a_hurwitz,
+        eigenvalues_p: eig_p,
+        p_positive_definite: p_pd,
+        strict_speed_bound: c.strict_bound(),
+        normal_poles: poles,
+        normal_min_damping: min_zeta,
+        curvature_radius: rho,
+        v_d,
+        centripetal_need: need,
+        push_available: push,
+        reapproach_speed: reapproach,
+        warnings,
+        ok,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::builtin;
+    use crate::Spec;
+
+    #[test]
+    fn fig05_passes_and_its_normal_loop_matches_the_cubic() {
+        let m = Spec::from_toml(builtin("fig05-disk-pi").unwrap())
+            .unwrap()
+            .compile()
+            .unwrap();
+        let r = check(&m, 0.066, None);
+        assert!(r.ok, "{r:?}");
+        assert!(r.a_hurwitz && r.p_positive_definite);
+        // s³ + 30 s² + 500 s + 400: the slow real root ≈ −0.841.
+        let slow = r
+            .normal_poles
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!((slow + 0.841).abs() < 2e-3, "{slow}");
+        for p in &r.normal_poles {
+            let s = Complex::new(p.0, p.1);
+            let v = s * s * s + 30.0 * s * s + 500.0 * s + 400.0;
+            assert!(v.norm() < 1e-9, "{p:?} is not a root");
+        }
+        assert_eq!(r.curvature_radius, 0.01);
+    }
+
+    #[test]
+    fn gains_that_break_23_fail() {
+        let m = Spec::from_toml(builtin("stiffness-1e3").unwrap())
+            .unwrap()
+            .compile()
+            .unwrap();
+        let r = check(&m, 0.05, None);
+        assert!(!r.ok);
+        assert!(!r.inequalities_23[1].holds);
+    }
+}
