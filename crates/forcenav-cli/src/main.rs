@@ -292,7 +292,7 @@ fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
     })?;
     for s in &summaries {
         println!(
-            "{:<20} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
+            "{:<26} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
             s.scenario, s.termination, s.final_distance, s.episodes, s.max_force
         );
     }
@@ -388,15 +388,25 @@ fn cmd_check(
 }
 
 fn report_md(summaries: &[Summary]) -> String {
+    use std::fmt::Write as _;
     let mut s = String::from(
         "# forcenav — Section 6 report\n\nEvery built-in scenario, run to its termination. \
-         Each run's files are under `runs/<name>/`.\n\n\
-         | scenario | termination | final distance (m) | t converged (s) | episodes | mode switches | peak force (N) | peak penetration (m) |\n\
-         |---|---|---|---|---|---|---|---|\n",
+         Each run's files are under `runs/<name>/` (trajectory.csv, events.csv, summary.json, \
+         stability.json).\n\n## All runs\n\n\
+         | scenario | termination | final distance (m) | t converged (s) | episodes | mode switches | peak force (N) | peak penetration (m) | Theorem 4 (monitor) |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
     );
+    let t4 = |r: &Summary| {
+        if r.stability.starts_with("Theorem 4 conditions hold") {
+            "hold"
+        } else {
+            "violated"
+        }
+    };
     for r in summaries {
-        s.push_str(&format!(
-            "| [{0}](runs/{0}/summary.json) | {1} | {2:.3e} | {3} | {4} | {5} | {6:.3} | {7:.3e} |\n",
+        let _ = writeln!(
+            s,
+            "| [{0}](runs/{0}/summary.json) | {1} | {2:.3e} | {3} | {4} | {5} | {6:.3} | {7:.3e} | [{8}](runs/{0}/stability.json) |",
             r.scenario,
             r.termination,
             r.final_distance,
@@ -404,8 +414,60 @@ fn report_md(summaries: &[Summary]) -> String {
             r.episodes,
             r.mode_switches,
             r.max_force,
-            r.max_penetration
-        ));
+            r.max_penetration,
+            t4(r)
+        );
+    }
+    let stiff: Vec<&Summary> = summaries
+        .iter()
+        .filter(|r| r.scenario.starts_with("stiffness-"))
+        .collect();
+    if !stiff.is_empty() {
+        s.push_str("\n## Stiffness sweep (Sec. 6 text)\n\nfig05's world and gains, K varied.\n\n| K (N/m) | outcome | t converged (s) | peak force (N) | peak penetration (m) | gain warnings |\n|---|---|---|---|---|---|\n");
+        for r in stiff {
+            let k = r.options["world"]["stiffness"].as_f64().unwrap_or(f64::NAN);
+            let _ = writeln!(
+                s,
+                "| {k:e} | {} | {} | {:.3} | {:.3e} | {} |",
+                r.termination,
+                r.t_converged
+                    .map(|t| format!("{t:.3}"))
+                    .unwrap_or_else(|| "—".into()),
+                r.max_force,
+                r.max_penetration,
+                if r.gain_warnings.is_empty() {
+                    "—".to_string()
+                } else {
+                    r.gain_warnings.join("; ")
+                }
+            );
+        }
+    }
+    let noise: Vec<&Summary> = summaries
+        .iter()
+        .filter(|r| r.scenario.starts_with("fig08-"))
+        .collect();
+    if !noise.is_empty() {
+        s.push_str("\n## Measurement noise (Fig. 8)\n\n| scenario | outcome | t converged (s) | switches with f_true = 0 | time in contact mode with f_true = 0 (s) | false-trigger rate | episodes |\n|---|---|---|---|---|---|---|\n");
+        for r in noise {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.3} | {:.4} | {} |",
+                r.scenario,
+                r.termination,
+                r.t_converged
+                    .map(|t| format!("{t:.3}"))
+                    .unwrap_or_else(|| "—".into()),
+                r.free_space_switches,
+                r.spurious_contact_time,
+                r.false_trigger_rate,
+                r.episodes
+            );
+        }
+    }
+    s.push_str("\n## Stability monitor verdicts\n\n");
+    for r in summaries {
+        let _ = writeln!(s, "- **{}**: {}", r.scenario, r.stability);
     }
     s
 }
