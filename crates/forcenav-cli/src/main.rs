@@ -13,6 +13,13 @@ use forcenav_sim::scenario::{self, apply_overrides, field_span, gain_warnings, S
 use forcenav_sim::{Model, Spec};
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
+/// `println!` that ignores a closed stdout (see [`say`]).
+macro_rules! say_fmt {
+    ($($arg:tt)*) => {
+        say(&format!($($arg)*))
+    };
+}
+
 #[derive(Parser)]
 #[command(
     name = "forcenav",
@@ -29,6 +36,15 @@ struct Cli {
 enum Cmd {
     /// List the built-in scenarios.
     List,
+    /// Check scenario files without running them (exit 2 on the first invalid one).
+    Validate {
+        /// Scenario files (or built-in names).
+        #[arg(required = true)]
+        scenarios: Vec<String>,
+        /// Treat warnings (gains that break (23)) as errors.
+        #[arg(long)]
+        strict: bool,
+    },
     /// Print the fully resolved scenario as TOML (every default written out).
     Show {
         /// Built-in name or path to a .toml file.
@@ -71,6 +87,28 @@ enum Cmd {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+    },
+    /// Print the arm's dynamics at one state as JSON: M, C q̇, G, τ = ID(q̈), FD(τ = 0), tip,
+    /// J, J̇q̇ — for checking against other libraries.
+    Dynamics {
+        /// A planar revolute chain in URDF.
+        #[arg(long, conflicts_with = "arm")]
+        urdf: Option<PathBuf>,
+        /// A built-in arm (`paper-3r`).
+        #[arg(long)]
+        arm: Option<String>,
+        /// Joint angles, comma-separated (rad).
+        #[arg(long, allow_hyphen_values = true)]
+        q: String,
+        /// Joint rates (rad/s); zeros by default.
+        #[arg(long, allow_hyphen_values = true)]
+        qd: Option<String>,
+        /// Joint accelerations for inverse dynamics (rad/s²); zeros by default.
+        #[arg(long, allow_hyphen_values = true)]
+        qdd: Option<String>,
+        /// In-plane gravity gx,gy (m/s²).
+        #[arg(long, allow_hyphen_values = true)]
+        gravity: Option<String>,
     },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
@@ -222,7 +260,7 @@ fn load_model(name: &str, set: &[String]) -> Result<(Source, Spec, Model), Failu
 }
 
 fn print_summary(s: &Summary, dir: &Path) {
-    println!(
+    say_fmt!(
         "{}: {} — {} | final distance {:.3e} m | {} episodes, {} switches | peak force {:.3} N, penetration {:.3e} m | {} steps in {:.2} s",
         s.scenario,
         s.termination,
@@ -235,11 +273,37 @@ fn print_summary(s: &Summary, dir: &Path) {
         s.steps,
         s.wall_time_s
     );
-    println!("{}", s.stability);
+    say_fmt!("{}", s.stability);
+    if s.termination == "diverged" {
+        if let Some(hint) = divergence_hint(&s.options) {
+            eprintln!("hint: {hint}");
+        }
+    }
     for w in &s.gain_warnings {
         eprintln!("warning: {w}");
     }
-    println!("wrote {}", dir.display());
+    say_fmt!("wrote {}", dir.display());
+}
+
+/// The usual cause of a divergence: a plant step too coarse for the contact stiffness.
+fn divergence_hint(o: &serde_json::Value) -> Option<String> {
+    let rate = o["sim"]["control_rate"].as_f64()?;
+    let sub = o["sim"]["plant_substeps"].as_f64()?;
+    let k = o["world"]["stiffness"].as_f64()?;
+    let m = o["robot"]["mass"].as_f64().unwrap_or(1.0);
+    let h = 1.0 / (rate * sub);
+    let period = 2.0 * std::f64::consts::PI * (m / k).sqrt();
+    Some(if h > period / 20.0 {
+        format!(
+            "the plant step h = {h:.3e} s is coarse for the contact: the spring period 2π√(m/K) = {period:.3e} s spans only {:.1} steps (RK4 needs ≳ 20); raise sim.plant_substeps",
+            period / h
+        )
+    } else {
+        format!(
+            "the plant step h = {h:.3e} s resolves the contact period {period:.3e} s ({:.0} steps); look at the gains: `forcenav check` tests (23)",
+            period / h
+        )
+    })
 }
 
 fn cmd_run(
@@ -291,12 +355,16 @@ fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
         e => Failure::io(e),
     })?;
     for s in &summaries {
-        println!(
+        say_fmt!(
             "{:<26} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
-            s.scenario, s.termination, s.final_distance, s.episodes, s.max_force
+            s.scenario,
+            s.termination,
+            s.final_distance,
+            s.episodes,
+            s.max_force
         );
     }
-    println!("wrote {}", out.join("report.md").display());
+    say_fmt!("wrote {}", out.join("report.md").display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -315,15 +383,15 @@ fn cmd_check(
     let (_, _, model) = load_model(name, set)?;
     let r = forcenav_sim::check::check(&model, speed, radius);
     if json {
-        println!(
+        say_fmt!(
             "{}",
             serde_json::to_string_pretty(&r).expect("report serialises")
         );
     } else {
         let mark = |b: bool| if b { "ok  " } else { "FAIL" };
-        println!("{} (K = {} N/m)", model.spec.name, model.world.stiffness);
+        say_fmt!("{} (K = {} N/m)", model.spec.name, model.world.stiffness);
         for c in &r.inequalities_23 {
-            println!("  {} {}", mark(c.holds), c.what);
+            say_fmt!("  {} {}", mark(c.holds), c.what);
         }
         let fmt = |v: &[(f64, f64)]| {
             v.iter()
@@ -341,12 +409,12 @@ fn cmd_check(
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        println!(
+        say_fmt!(
             "  {} eigenvalues of A (17): {}",
             mark(r.a_hurwitz),
             fmt(&r.eigenvalues_a)
         );
-        println!(
+        say_fmt!(
             "  {} P (21) positive definite: eigenvalues {}",
             mark(r.p_positive_definite),
             r.eigenvalues_p
@@ -355,23 +423,23 @@ fn cmd_check(
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        println!(
+        say_fmt!(
             "  info strict speed bound (paper-notes 6): ‖ẋ_e‖/‖ẋ_h‖ < {:.4e}",
             r.strict_speed_bound
         );
-        println!(
+        say_fmt!(
             "  info normal force loop s³ + K_D s² + K_F K s + K_I K: poles {} (min damping ratio {:.3})",
             fmt(&r.normal_poles),
             r.normal_min_damping
         );
-        println!(
+        say_fmt!(
             "  info surface following at v_d = {:.4} m/s on ρ = {} m: needs v_d²/ρ = {:.3e} m/s², K_F f_d = {:.3e} m/s²; literal re-approach speed K_F f_d/K_D = {:.3e} m/s",
             r.v_d, r.curvature_radius, r.centripetal_need, r.push_available, r.reapproach_speed
         );
         for w in &r.warnings {
-            println!("  warn {w}");
+            say_fmt!("  warn {w}");
         }
-        println!(
+        say_fmt!(
             "{}",
             if r.ok {
                 "all conditions hold"
@@ -385,6 +453,103 @@ fn cmd_check(
     } else {
         ExitCode::from(1)
     })
+}
+
+fn parse_list(flag: &str, s: &str, n: Option<usize>) -> Result<Vec<f64>, Failure> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| {
+            Failure::usage(format!(
+                "--{flag} {s}: {e} (expected comma-separated numbers)"
+            ))
+        })?;
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Failure::usage(format!(
+            "--{flag} {s}: every value must be finite"
+        )));
+    }
+    if let Some(n) = n {
+        if v.len() != n {
+            return Err(Failure::usage(format!(
+                "--{flag} has {} values, the arm has {n} joints",
+                v.len()
+            )));
+        }
+    }
+    Ok(v)
+}
+
+fn cmd_dynamics(
+    urdf: Option<PathBuf>,
+    arm: Option<String>,
+    q: &str,
+    qd: Option<String>,
+    qdd: Option<String>,
+    gravity: Option<String>,
+) -> Result<ExitCode, Failure> {
+    use forcenav_control::arm::{self as a, ArmData};
+    let model = match (urdf, arm.as_deref()) {
+        (Some(p), None) => forcenav_sim::urdf::load_arm(&p).map_err(Failure::usage)?,
+        (None, Some("paper-3r")) => a::paper_3r(),
+        (None, Some(other)) => {
+            return Err(Failure::usage(format!(
+                "unknown arm `{other}` (built-in: paper-3r)"
+            )))
+        }
+        _ => return Err(Failure::usage("give --urdf FILE or --arm paper-3r")),
+    };
+    let n = model.n_links();
+    let g = match gravity {
+        Some(s) => parse_list("gravity", &s, Some(2))?,
+        None => vec![0.0, 0.0],
+    };
+    let model = model
+        .with_gravity(forcenav_control::math::vec2(g[0], g[1]))
+        .map_err(Failure::usage)?;
+    let q = parse_list("q", q, Some(n))?;
+    let qd = match qd {
+        Some(s) => parse_list("qd", &s, Some(n))?,
+        None => vec![0.0; n],
+    };
+    let qdd = match qdd {
+        Some(s) => parse_list("qdd", &s, Some(n))?,
+        None => vec![0.0; n],
+    };
+    let mut d = ArmData::new(&model);
+    let m = a::crba(&model, &mut d, &q).clone();
+    let cqd = a::coriolis_centrifugal(&model, &mut d, &q, &qd).clone();
+    let gv = a::gravity(&model, &mut d, &q).clone();
+    let tau = a::rnea(&model, &mut d, &q, &qd, &qdd).clone();
+    let zero = vec![0.0; n];
+    let qdd_free = a::forward_dynamics(&model, &mut d, &q, &qd, &zero).clone();
+    let j = a::tip_jacobian(&model, &mut d, &q).clone();
+    let tip = model.tip_position(&q);
+    let jdq = model.tip_jdot_qd(&q, &qd);
+    let rows = |mat: &forcenav_control::math::DMatrix<f64>| -> Vec<Vec<f64>> {
+        (0..mat.nrows())
+            .map(|r| (0..mat.ncols()).map(|c| mat[(r, c)]).collect())
+            .collect()
+    };
+    let out = serde_json::json!({
+        "M": rows(&m),
+        "Cqd": cqd.as_slice(),
+        "G": gv.as_slice(),
+        "tau": tau.as_slice(),
+        "qdd_free": qdd_free.as_slice(),
+        "tip": [tip.x, tip.y],
+        "J": rows(&j),
+        "Jdot_qd": [jdq.x, jdq.y],
+    });
+    say(&serde_json::to_string_pretty(&out).expect("json"));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints a line to stdout, ignoring a closed pipe (`forcenav … | head` must not panic).
+fn say(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout(), "{line}");
 }
 
 fn report_md(summaries: &[Summary]) -> String {
@@ -487,9 +652,37 @@ fn real_main() -> Result<ExitCode, Failure> {
                 let desc = Spec::from_toml(text)
                     .map(|s| s.description)
                     .unwrap_or_else(|e| format!("(invalid: {e})"));
-                println!("{name:<22} {desc}");
+                say_fmt!("{name:<22} {desc}");
             }
             Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Validate { scenarios, strict } => {
+            let mut bad = false;
+            for name in &scenarios {
+                match load_model(name, &[]) {
+                    Ok((src, _, model)) => {
+                        let w = gain_warnings(&model.supervisor);
+                        for x in &w {
+                            eprintln!("{}: warning: {x}", src.file);
+                        }
+                        if strict && !w.is_empty() {
+                            eprintln!("{}: invalid (--strict: gains break (23))", src.file);
+                            bad = true;
+                        } else {
+                            say_fmt!("{}: ok", src.file);
+                        }
+                    }
+                    Err(f) => {
+                        eprintln!("{:?}", f.report);
+                        bad = true;
+                    }
+                }
+            }
+            Ok(if bad {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Cmd::Show { scenario, set } => {
             let (_, spec, model) = load_model(&scenario, &set)?;
@@ -507,6 +700,14 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd_run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd_paper(&out, force),
+        Cmd::Dynamics {
+            urdf,
+            arm,
+            q,
+            qd,
+            qdd,
+            gravity,
+        } => cmd_dynamics(urdf, arm, &q, qd, qdd, gravity),
         Cmd::Check {
             scenario,
             set,
@@ -518,6 +719,12 @@ fn real_main() -> Result<ExitCode, Failure> {
 }
 
 fn main() -> ExitCode {
+    // Ctrl-C: remove the temporary output directories so nothing half-written stays behind.
+    let _ = ctrlc::set_handler(|| {
+        forcenav_sim::output::cleanup_pending();
+        eprintln!("interrupted: no output written");
+        std::process::exit(130);
+    });
     // Long messages stay on one line: they name file, line and field, and scripts grep them.
     let _ = miette::set_hook(Box::new(|_| {
         Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())

@@ -20,7 +20,7 @@
 //! with b = R² − ‖x‖², s = (b − d²)⁴, β_c0 = 1 − λ s/(s + 1) where b < d², else 1, and
 //! λ = (1 + d⁸)/d⁸. It is 0 on ‖x‖ = R with a non-zero gradient and < 0 outside.
 
-use crate::math::Vec2;
+use crate::math::{Mat2, Vec2};
 
 /// A navigation function: a scalar field with an analytic gradient.
 pub trait NavigationField {
@@ -230,6 +230,155 @@ impl NavigationField for Field {
     }
 }
 
+/// One factor of β with its gradient and Hessian: the second-order companion of
+/// [`beta_term`]. `hb` is the Hessian of `b` (±2I for every term of (5)).
+#[inline]
+fn beta_term_hessian(b: f64, db: Vec2, hb: Mat2, d: f64) -> (f64, Vec2, Mat2) {
+    let d2 = d * d;
+    if b >= d2 {
+        return (1.0, Vec2::zeros(), Mat2::zeros());
+    }
+    let d8 = d2 * d2 * d2 * d2;
+    let lambda = (1.0 + d8) / d8;
+    let e = b - d2;
+    let e2 = e * e;
+    let s = e2 * e2;
+    let ds = 4.0 * e2 * e;
+    let dds = 12.0 * e2;
+    let sp1 = s + 1.0;
+    let beta = 1.0 - lambda * s / sp1;
+    // f(b) = 1 − λ s/(s+1): f' = −λ s'/(s+1)², f'' = −λ (s''/(s+1)² − 2 s'²/(s+1)³).
+    let f1 = -lambda * ds / (sp1 * sp1);
+    let f2 = -lambda * (dds / (sp1 * sp1) - 2.0 * ds * ds / (sp1 * sp1 * sp1));
+    (beta, db * f1, db * db.transpose() * f2 + hb * f1)
+}
+
+impl KnownObstacle {
+    /// This obstacle's factor of β with its gradient and Hessian at `x`.
+    pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
+        let two = Mat2::identity() * 2.0;
+        match *self {
+            KnownObstacle::Point { center, d } => {
+                let r = x - center;
+                beta_term_hessian(r.norm_squared(), 2.0 * r, two, d)
+            }
+            KnownObstacle::Disk { center, radius, d } => {
+                let r = x - center;
+                beta_term_hessian(r.norm_squared() - radius * radius, 2.0 * r, two, d)
+            }
+        }
+    }
+}
+
+impl Boundary {
+    /// β_c0 with its gradient and Hessian at `x`.
+    pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
+        beta_term_hessian(
+            self.radius * self.radius - x.norm_squared(),
+            -2.0 * x,
+            Mat2::identity() * -2.0,
+            self.d,
+        )
+    }
+}
+
+impl Field {
+    /// β of (5) with its gradient and Hessian (product rule over the factors:
+    /// ∇²(uv) = v∇²u + ∇u∇vᵀ + ∇v∇uᵀ + u∇²v). Allocation-free.
+    pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
+        let mut beta = 1.0;
+        let mut grad = Vec2::zeros();
+        let mut hess = Mat2::zeros();
+        let mut mul = |(b, g, h): (f64, Vec2, Mat2)| {
+            hess = hess * b + grad * g.transpose() + g * grad.transpose() + h * beta;
+            grad = grad * b + g * beta;
+            beta *= b;
+        };
+        for o in &self.obstacles {
+            mul(o.beta_hessian(x));
+        }
+        if let Some(bd) = &self.boundary {
+            mul(bd.beta_hessian(x));
+        }
+        (beta, grad, hess)
+    }
+
+    /// The analytic Hessian ∇²φ(x) of [`NavigationField::eval`]'s φ, for all three kinds
+    /// (symmetric; allocation-free). It is consistent with `eval`'s branches: where
+    /// Koditschek–Rimon saturates (γ^κ + β ≤ 0, inside a known obstacle) it is 0, and where
+    /// eq. (4) clamps β ≤ 0 it is the Hessian 2cI of c·γ.
+    ///
+    /// At x = x_D exactly, γ^κ has Hessian 2I for κ = 1 and 0 for κ > 1; for κ < 1 it is
+    /// unbounded there and the limit of γ's own contribution is used (the γ^κ term's
+    /// curvature is dropped), as `eval` drops its gradient there.
+    ///
+    /// ```
+    /// use forcenav_control::field::Field;
+    /// use forcenav_control::math::vec2;
+    /// let h = Field::quadratic(vec2(0.0, 0.0), 1.5).hessian(vec2(0.3, -0.2));
+    /// assert_eq!(h[(0, 0)], 3.0);
+    /// assert_eq!(h[(0, 1)], 0.0);
+    /// ```
+    pub fn hessian(&self, x: Vec2) -> Mat2 {
+        let r = x - self.goal;
+        let gamma = r.norm_squared();
+        let dgamma = 2.0 * r;
+        let hgamma = Mat2::identity() * 2.0;
+        let c = self.scale;
+        let outer = |a: Vec2, b: Vec2| a * b.transpose();
+        match self.kind {
+            FieldKind::Quadratic => hgamma * c,
+            FieldKind::KoditschekRimon => {
+                let (beta, dbeta, hbeta) = self.beta_hessian(x);
+                let k = self.kappa;
+                let gk = gamma.powf(k);
+                let (dgk, hgk) = if gamma > 0.0 {
+                    // ∇γ^κ = κγ^{κ−1}∇γ, ∇²γ^κ = κ(κ−1)γ^{κ−2}∇γ∇γᵀ + κγ^{κ−1}∇²γ.
+                    let g1 = k * gk / gamma;
+                    let g2 = k * (k - 1.0) * gk / (gamma * gamma);
+                    (dgamma * g1, outer(dgamma, dgamma) * g2 + hgamma * g1)
+                } else if k == 1.0 {
+                    (Vec2::zeros(), hgamma)
+                } else {
+                    (Vec2::zeros(), Mat2::zeros())
+                };
+                let base = gk + beta;
+                if base <= 0.0 {
+                    return Mat2::zeros();
+                }
+                let dbase = dgk + dbeta;
+                let hbase = hgk + hbeta;
+                // p = base^{−1/κ}: ∇p = −(1/κ)(p/base)∇base,
+                // ∇²p = −(1/κ)(p/base)∇²base + (1/κ)(1/κ + 1)(p/base²)∇base∇baseᵀ.
+                let p = base.powf(-1.0 / k);
+                let ik = 1.0 / k;
+                let dp = dbase * (-ik * p / base);
+                let hp = hbase * (-ik * p / base)
+                    + outer(dbase, dbase) * (ik * (ik + 1.0) * p / (base * base));
+                (hgamma * p + outer(dgamma, dp) + outer(dp, dgamma) + hp * gamma) * c
+            }
+            FieldKind::PaperEq4 => {
+                let (beta, dbeta, hbeta) = self.beta_hessian(x);
+                if beta <= 0.0 {
+                    return hgamma * c;
+                }
+                let k = self.kappa;
+                let ik = 1.0 / k;
+                // u = β^{1/κ}: ∇u = (u/(κβ))∇β, ∇²u = (u/(κβ))∇²β + (1/κ)(1/κ − 1)(u/β²)∇β∇βᵀ.
+                let u = beta.powf(ik);
+                let du = dbeta * (u * ik / beta);
+                let hu = hbeta * (u * ik / beta)
+                    + outer(dbeta, dbeta) * (ik * (ik - 1.0) * u / (beta * beta));
+                // e = exp(−u): ∇e = −e∇u, ∇²e = e(∇u∇uᵀ − ∇²u).
+                let e = (-u).exp();
+                let de = du * -e;
+                let he = (outer(du, du) - hu) * e;
+                (hgamma * e + outer(dgamma, de) + outer(de, dgamma) + he * gamma) * c
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,6 +489,75 @@ mod tests {
             let (_, gb) = f.beta(p);
             let nb = numeric_beta_grad(&f, p);
             prop_assert!((gb - nb).norm() <= 1e-6 * nb.norm().max(1.0), "β: {gb:?} vs {nb:?}");
+        }
+    }
+
+    fn numeric_hessian(f: &Field, x: Vec2) -> Mat2 {
+        let h = 1e-6;
+        let dx = vec2(h, 0.0);
+        let dy = vec2(0.0, h);
+        let cx = (f.grad(x + dx) - f.grad(x - dx)) / (2.0 * h);
+        let cy = (f.grad(x + dy) - f.grad(x - dy)) / (2.0 * h);
+        Mat2::from_columns(&[cx, cy])
+    }
+
+    fn numeric_beta_hessian(f: &Field, x: Vec2) -> Mat2 {
+        let h = 1e-6;
+        let dx = vec2(h, 0.0);
+        let dy = vec2(0.0, h);
+        let cx = (f.beta(x + dx).1 - f.beta(x - dx).1) / (2.0 * h);
+        let cy = (f.beta(x + dy).1 - f.beta(x - dy).1) / (2.0 * h);
+        Mat2::from_columns(&[cx, cy])
+    }
+
+    #[test]
+    fn hessian_at_the_goal_is_finite_and_positive() {
+        for kind in [
+            FieldKind::Quadratic,
+            FieldKind::KoditschekRimon,
+            FieldKind::PaperEq4,
+        ] {
+            for kappa in [1.0, 2.5] {
+                let mut f = world(kind);
+                f.kappa = kappa;
+                let h = f.hessian(f.goal);
+                assert!(h.iter().all(|v| v.is_finite()), "{kind:?} κ={kappa}: {h:?}");
+                let n = numeric_hessian(&f, f.goal);
+                assert!(
+                    (h - n).norm() <= 1e-6 * n.norm().max(1.0),
+                    "{kind:?}: {h:?} vs {n:?}"
+                );
+                assert!(h[(0, 0)] > 0.0 && h.determinant() > 0.0);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn analytic_hessian_matches_central_differences(
+            rho in 0.0f64..0.99,
+            angle in 0.0f64..std::f64::consts::TAU,
+            kind in 0usize..3,
+            kappa in 0.5f64..8.0,
+        ) {
+            let kind = [FieldKind::Quadratic, FieldKind::KoditschekRimon, FieldKind::PaperEq4][kind];
+            let mut f = world(kind);
+            f.kappa = kappa;
+            // Inside the workspace disk (R = 1), away from the goal and the obstacles.
+            let p = vec2(rho * angle.cos(), rho * angle.sin());
+            let (beta, _) = f.beta(p);
+            prop_assume!(beta > 1e-3);
+            prop_assume!((p - f.goal).norm() > 1e-3);
+            let h = f.hessian(p);
+            prop_assert!((h - h.transpose()).norm() <= 1e-12 * h.norm().max(1.0));
+            let n = numeric_hessian(&f, p);
+            prop_assert!((h - n).norm() <= 1e-6 * n.norm().max(1.0), "{h:?} vs {n:?}");
+            let (b2, gb2, hb) = f.beta_hessian(p);
+            let (b1, gb1) = f.beta(p);
+            prop_assert_eq!(b1, b2);
+            prop_assert!((gb1 - gb2).norm() <= 1e-14 * gb1.norm().max(1.0));
+            let nb = numeric_beta_hessian(&f, p);
+            prop_assert!((hb - nb).norm() <= 1e-6 * nb.norm().max(1.0), "β: {hb:?} vs {nb:?}");
         }
     }
 }

@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod arm;
+pub mod arm_control;
 pub mod controller;
 pub mod field;
 pub mod laws;

@@ -3,7 +3,9 @@
 //! Everything in the plane is a [`Vec2`] (metres, metres per second, newtons — SI throughout,
 //! right-handed frame, angles in radians). Nothing here allocates.
 
-pub use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, Vector4};
+pub use nalgebra::{
+    DMatrix, DVector, Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, Vector4,
+};
 
 /// A point or vector in the plane (x, y).
 pub type Vec2 = Vector2<f64>;

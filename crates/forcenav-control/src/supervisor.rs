@@ -73,9 +73,12 @@ pub enum ContactRecovery {
         approach_speed: f64,
         /// Time without force after which the episode ends as `contact_lost` (s).
         lost_timeout: f64,
-        /// Upper bound on the integral action K_I ∫Δf (m/s²); its lower bound is −½K_F f_d,
-        /// so that the integral can never cancel the proportional push toward the surface.
+        /// Upper bound on the integral action K_I ∫Δf (m/s²).
         integral_limit: f64,
+        /// Lower bound of the integral action as a fraction w of the proportional push:
+        /// K_I ∫Δf ≥ −w K_F f_d (w < 1, so that the integral can never cancel the push
+        /// toward the surface; default ½).
+        windup_floor: f64,
     },
 }
 
@@ -338,6 +341,7 @@ impl SupervisorConfig {
                 approach_speed: 5e-3,
                 lost_timeout: 2.0,
                 integral_limit: 1.0,
+                windup_floor: 0.5,
             },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
@@ -524,16 +528,18 @@ impl Supervisor {
             (Mode::Contact, Some(ep)) => {
                 let tau = ep.slide_sign * rot90(self.eta);
                 let delta_f = cfg.f_d - fnorm;
-                let (approach, lim) = match cfg.contact_recovery {
+                let (approach, lim, windup_floor) = match cfg.contact_recovery {
                     ContactRecovery::Robust {
                         approach_speed,
                         integral_limit,
+                        windup_floor,
                         ..
                     } => (
                         if sensing { 0.0 } else { approach_speed },
                         Some(integral_limit),
+                        windup_floor,
                     ),
-                    ContactRecovery::None => (0.0, None),
+                    ContactRecovery::None => (0.0, None, 0.0),
                 };
                 let terms = ContactTerms {
                     k_d: cfg.k_d_contact,
@@ -554,7 +560,7 @@ impl Supervisor {
                 }
                 if let Some(lim) = lim {
                     if cfg.k_i > 0.0 {
-                        let lo = -0.5 * cfg.k_f * cfg.f_d / cfg.k_i;
+                        let lo = -windup_floor * cfg.k_f * cfg.f_d / cfg.k_i;
                         let hi = lim / cfg.k_i;
                         self.integral = self.integral.clamp(lo, hi);
                     }
@@ -673,6 +679,7 @@ mod tests {
             approach_speed: 5e-3,
             lost_timeout: 0.01,
             integral_limit: 1.0,
+            windup_floor: 0.5,
         };
         let mut sup = Supervisor::new(cfg);
         hit(&mut sup, &field);

@@ -64,39 +64,53 @@ impl World {
         }
     }
 
+    /// Bounding box of obstacle `i`.
+    pub fn aabb(&self, i: usize) -> (Vec2, Vec2) {
+        self.aabbs[i]
+    }
+
+    /// Force obstacle `i` exerts on a ball of radius `radius` centred at `p` moving with `v`,
+    /// and its penetration δ = radius − sdf(p); `None` when not touching.
+    #[inline]
+    pub fn point_force(&self, i: usize, p: Vec2, v: Vec2, radius: f64) -> Option<(Vec2, f64)> {
+        let pr = self.obstacles[i].project(p);
+        let delta = radius - pr.signed_distance;
+        if delta <= 0.0 {
+            return None;
+        }
+        let n = pr.normal;
+        let mut fn_ = self.stiffness * delta;
+        if self.damping > 0.0 {
+            let delta_dot = -v.dot(&n);
+            fn_ = (fn_ * (1.0 + self.damping * delta_dot)).max(0.0);
+        }
+        let mut f = fn_ * n;
+        if self.friction > 0.0 {
+            let vt = v - v.dot(&n) * n;
+            let s = vt.norm();
+            let scale = if s > FRICTION_REGULARISATION {
+                1.0 / s
+            } else {
+                1.0 / FRICTION_REGULARISATION
+            };
+            f -= self.friction * fn_ * scale * vt;
+        }
+        Some((f, delta))
+    }
+
     /// Contact force on a point robot at `x` moving with `v`.
     #[inline]
     pub fn contact(&self, x: Vec2, v: Vec2) -> ContactSample {
         let mut out = ContactSample::default();
-        for (o, (lo, hi)) in self.obstacles.iter().zip(&self.aabbs) {
+        for (i, (lo, hi)) in self.aabbs.iter().enumerate() {
             if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
                 continue;
             }
-            let pr = o.project(x);
-            if pr.signed_distance >= 0.0 {
-                continue;
+            if let Some((f, delta)) = self.point_force(i, x, v, 0.0) {
+                out.force_on_robot += f;
+                out.penetration = out.penetration.max(delta);
+                out.touching += 1;
             }
-            let delta = -pr.signed_distance;
-            let n = pr.normal;
-            let mut fn_ = self.stiffness * delta;
-            if self.damping > 0.0 {
-                let delta_dot = -v.dot(&n);
-                fn_ = (fn_ * (1.0 + self.damping * delta_dot)).max(0.0);
-            }
-            let mut f = fn_ * n;
-            if self.friction > 0.0 {
-                let vt = v - v.dot(&n) * n;
-                let s = vt.norm();
-                let scale = if s > FRICTION_REGULARISATION {
-                    1.0 / s
-                } else {
-                    1.0 / FRICTION_REGULARISATION
-                };
-                f -= self.friction * fn_ * scale * vt;
-            }
-            out.force_on_robot += f;
-            out.penetration = out.penetration.max(delta);
-            out.touching += 1;
         }
         out
     }

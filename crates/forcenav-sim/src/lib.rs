@@ -6,8 +6,10 @@
 //! the multiple-Lyapunov monitor ([`monitor`]) and run outputs ([`output`]). The controller itself comes from `forcenav-control`.
 #![warn(missing_docs)]
 
+pub mod arm_plant;
 pub mod check;
 pub mod contact;
+pub mod fieldmap;
 pub mod monitor;
 pub mod output;
 pub mod scenario;

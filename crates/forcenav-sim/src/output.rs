@@ -45,9 +45,16 @@ pub struct CsvObserver<W: Write> {
 }
 
 impl<W: Write> CsvObserver<W> {
-    /// A writer keeping every `every`-th row (≥ 1); `stiffness` converts ∫Δf to x₃.
-    pub fn new(mut out: W, every: u64, stiffness: f64) -> Self {
-        let error = writeln!(out, "{TRAJECTORY_HEADER},{TRAJECTORY_EXTRA}").err();
+    /// A writer keeping every `every`-th row (≥ 1); `stiffness` converts ∫Δf to x₃; `joints`
+    /// adds the arm's columns q1..qn, qd1..qdn, tau1..taun.
+    pub fn new(mut out: W, every: u64, stiffness: f64, joints: usize) -> Self {
+        let mut header = format!("{TRAJECTORY_HEADER},{TRAJECTORY_EXTRA}");
+        for p in ["q", "qd", "tau"] {
+            for j in 1..=joints {
+                let _ = write!(header, ",{p}{j}");
+            }
+        }
+        let error = writeln!(out, "{header}").err();
         CsvObserver {
             out,
             every: every.max(1),
@@ -111,6 +118,13 @@ pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
         r.armed as u8,
         r.episode
     );
+    if let Some(j) = &r.joints {
+        for a in [&j.q, &j.qd, &j.tau] {
+            for x in &a[..j.n] {
+                let _ = write!(s, ",{x}");
+            }
+        }
+    }
 }
 
 impl<W: Write> Observer for CsvObserver<W> {
@@ -210,6 +224,16 @@ pub struct Summary {
     pub contact_recovery: String,
     /// The stability monitor's one-line verdict (details in stability.json).
     pub stability: String,
+    /// Arm runs: peak penetration of each link over plant substeps (m) — the contacts the
+    /// controller could not sense, and the tip's for the last link.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link_max_penetration: Option<Vec<f64>>,
+    /// Arm runs: largest |q̇_j| (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_joint_rate: Option<f64>,
+    /// Arm runs: touched points remembered at the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub touched_points: Option<usize>,
     /// Gain conditions (23) that fail for the model stiffness (warnings).
     pub gain_warnings: Vec<String>,
     /// The resolved scenario.
@@ -256,6 +280,15 @@ impl Summary {
             speed_test: model.spec.controller.speed_test.clone(),
             contact_recovery: model.spec.controller.contact_recovery.clone(),
             stability: stability.verdict.clone(),
+            link_max_penetration: s
+                .controller
+                .arm()
+                .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
+            max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),
+            touched_points: s
+                .controller
+                .arm()
+                .map(|a| a.controller.robot().touched().len()),
             gain_warnings: gain_warnings(&model.supervisor),
             options: serde_json::to_value(&model.spec).expect("a spec serialises to JSON"),
         }
@@ -288,6 +321,29 @@ fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
     }
 }
 
+/// Temporary directories being written, removed by [`cleanup_pending`] (e.g. on Ctrl-C).
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes every temporary directory still being written (call from a signal handler before
+/// exiting), so that an interrupted run leaves nothing half-written.
+pub fn cleanup_pending() {
+    if let Ok(mut v) = PENDING.lock() {
+        for p in v.drain(..) {
+            let _ = fs::remove_dir_all(p);
+        }
+    }
+}
+
+fn pending(p: &Path, add: bool) {
+    if let Ok(mut v) = PENDING.lock() {
+        if add {
+            v.push(p.to_path_buf());
+        } else {
+            v.retain(|q| q != p);
+        }
+    }
+}
+
 /// Writes into a fresh temporary sibling of `dir` with `fill`, then moves it into place,
 /// replacing an old forcenav directory (or any directory when `force`).
 pub fn write_dir_atomically<T>(
@@ -314,6 +370,7 @@ pub fn write_dir_atomically<T>(
         fs::remove_dir_all(&tmp).map_err(io_err(&tmp))?;
     }
     fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
+    pending(&tmp, true);
     let result = fill(&tmp).and_then(|v| {
         fs::write(tmp.join(MARKER), "written by forcenav\n").map_err(io_err(&tmp))?;
         Ok(v)
@@ -322,6 +379,7 @@ pub fn write_dir_atomically<T>(
         Ok(v) => v,
         Err(e) => {
             let _ = fs::remove_dir_all(&tmp);
+            pending(&tmp, false);
             return Err(e);
         }
     };
@@ -334,6 +392,7 @@ pub fn write_dir_atomically<T>(
     } else {
         fs::rename(&tmp, dir).map_err(io_err(dir))?;
     }
+    pending(&tmp, false);
     Ok(value)
 }
 
@@ -347,10 +406,12 @@ pub fn run_to_dir(
     write_dir_atomically(dir, force, |tmp| {
         let path = tmp.join("trajectory.csv");
         let file = fs::File::create(&path).map_err(io_err(&path))?;
+        let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
         let mut obs = CsvObserver::new(
             BufWriter::with_capacity(1 << 16, file),
             every,
             model.supervisor.stiffness,
+            joints,
         );
         let t0 = std::time::Instant::now();
         let out = run(model, &mut obs);

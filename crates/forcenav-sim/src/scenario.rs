@@ -62,6 +62,47 @@ impl ScenarioError {
     }
 }
 
+/// Levenshtein distance between two short strings.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// Appends "did you mean `x`?" to serde's "unknown field `y`, expected one of `a`, `b`"
+/// (and "unknown variant") messages when a known name is close.
+pub fn with_suggestion(message: &str) -> String {
+    let msg = message.trim().to_string();
+    let Some(rest) = msg
+        .strip_prefix("unknown field `")
+        .or_else(|| msg.strip_prefix("unknown variant `"))
+    else {
+        return msg;
+    };
+    let Some((bad, expected)) = rest.split_once('`') else {
+        return msg;
+    };
+    let best = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|c| (edit_distance(bad, c), c))
+        .min();
+    match best {
+        Some((d, c)) if d <= 2.max(bad.len() / 3) => format!("{msg}; did you mean `{c}`?"),
+        _ => msg,
+    }
+}
+
 fn d_zero() -> f64 {
     0.0
 }
@@ -117,6 +158,109 @@ pub struct RobotSpec {
     /// Mass the controller's model (3) uses (kg); defaults to `mass`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_mass: Option<f64>,
+    /// The manipulator, for `kind = "arm"` (`[robot.arm]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm: Option<ArmSpec>,
+}
+
+/// `[robot.arm]`: a planar redundant manipulator (Sec. 3.4, 6.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// Built-in arm: `"paper-3r"` (links 0.4, 0.3, 0.1 m, 1 kg uniform rods).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub builtin: Option<String>,
+    /// Or a URDF file (a planar revolute chain about z), relative to the working directory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// Initial joint angles (rad); default for paper-3r: the canonical IK solution for the
+    /// start (θ1 + θ2 + θ3 = 0, θ2 < 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q0: Option<Vec<f64>>,
+    /// Table 3 model error: the computed-torque model's lengths × this factor.
+    #[serde(default = "d_one")]
+    pub model_length_scale: f64,
+    /// Table 3 model error: the computed-torque model's masses × this factor.
+    #[serde(default = "d_one")]
+    pub model_mass_scale: f64,
+    /// Whether the controller's kinematics also use the scaled lengths (default: nominal).
+    #[serde(default)]
+    pub model_error_in_kinematics: bool,
+    /// In-plane gravity [gx, gy] (m/s²), zero by default (horizontal plane).
+    #[serde(default)]
+    pub gravity: [f64; 2],
+    /// K_vj of (16) (1/s).
+    #[serde(default = "ArmSpec::d_kvj")]
+    pub k_vj: f64,
+    /// K_o of (14); 0 turns the null-space avoidance off.
+    #[serde(default = "ArmSpec::d_ko")]
+    pub k_o: f64,
+    /// Control points every this many metres along each link (m).
+    #[serde(default = "ArmSpec::d_cps")]
+    pub control_point_spacing: f64,
+    /// Thinning distance of the touched-point memory (m).
+    #[serde(default = "ArmSpec::d_touch_spacing")]
+    pub touch_spacing: f64,
+    /// Capacity of the touched-point memory.
+    #[serde(default = "ArmSpec::d_touch_capacity")]
+    pub touch_capacity: usize,
+    /// Influence distance d of touched points in β (m).
+    #[serde(default = "ArmSpec::d_touch_d")]
+    pub touch_d: f64,
+    /// Link capsule radius for contact (m).
+    #[serde(default = "ArmSpec::d_link_radius")]
+    pub link_radius: f64,
+    /// Sampling spacing along links for contact detection (m).
+    #[serde(default = "ArmSpec::d_sample")]
+    pub contact_sample_spacing: f64,
+    /// Maximum damping λ of the damped pseudoinverse.
+    #[serde(default = "ArmSpec::d_pinv")]
+    pub pinv_lambda: f64,
+    /// σ_min below which the pseudoinverse is damped.
+    #[serde(default = "ArmSpec::d_pinv")]
+    pub pinv_eps: f64,
+    /// Anti-windup of ẋ_d (12): max ‖ẋ_d − ẋ‖ (m/s); `inf` is the literal integrator.
+    #[serde(default = "ArmSpec::d_xd_limit")]
+    pub xd_error_limit: f64,
+    /// `"log"` (default: K_o ∂ln β/∂θ) or `"product"` (the literal K_o ∂β/∂θ of (14)).
+    #[serde(default = "ArmSpec::d_null")]
+    pub null_space: String,
+}
+
+impl ArmSpec {
+    fn d_kvj() -> f64 {
+        100.0
+    }
+    fn d_ko() -> f64 {
+        0.02
+    }
+    fn d_cps() -> f64 {
+        0.025
+    }
+    fn d_touch_spacing() -> f64 {
+        0.005
+    }
+    fn d_touch_capacity() -> usize {
+        4096
+    }
+    fn d_touch_d() -> f64 {
+        0.05
+    }
+    fn d_link_radius() -> f64 {
+        0.01
+    }
+    fn d_sample() -> f64 {
+        0.002
+    }
+    fn d_pinv() -> f64 {
+        0.05
+    }
+    fn d_xd_limit() -> f64 {
+        0.02
+    }
+    fn d_null() -> String {
+        "log".into()
+    }
 }
 
 impl RobotSpec {
@@ -131,6 +275,7 @@ impl Default for RobotSpec {
             kind: Self::d_kind(),
             mass: 1.0,
             model_mass: None,
+            arm: None,
         }
     }
 }
@@ -421,6 +566,9 @@ pub struct ControllerSpec {
     /// Robust recovery: upper bound of the integral action K_I∫Δf (m/s²).
     #[serde(default = "d_one")]
     pub integral_limit: f64,
+    /// Robust recovery: lower bound of K_I∫Δf as a fraction of K_F f_d (in [0, 1)).
+    #[serde(default = "ControllerSpec::d_floor")]
+    pub windup_floor: f64,
     /// Relative tolerance of the slide-direction tie.
     #[serde(default = "ControllerSpec::d_tie")]
     pub tie_tol: f64,
@@ -471,6 +619,9 @@ impl ControllerSpec {
     }
     fn d_lost() -> f64 {
         2.0
+    }
+    fn d_floor() -> f64 {
+        0.5
     }
     fn d_tie() -> f64 {
         1e-9
@@ -538,6 +689,10 @@ pub struct SimSpec {
     /// RK4 plant substeps per control period.
     #[serde(default = "SimSpec::d_substeps")]
     pub plant_substeps: u32,
+    /// Alternatively, the plant rate (Hz): must be a whole multiple of `control_rate`, and then
+    /// sets `plant_substeps = plant_rate / control_rate`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant_rate: Option<f64>,
     /// Simulated time limit (s).
     #[serde(default = "SimSpec::d_horizon")]
     pub horizon: f64,
@@ -652,10 +807,154 @@ fn one_of<'a>(field: &str, value: &'a str, options: &[&str]) -> Result<&'a str, 
     }
 }
 
+/// The compiled manipulator of an arm scenario.
+#[derive(Clone, Debug)]
+pub struct ArmSetup {
+    /// True model (the plant).
+    pub true_model: forcenav_control::arm::ArmModel,
+    /// The controller's kinematics.
+    pub kinematics: forcenav_control::arm::ArmModel,
+    /// The controller's computed-torque model (Table 3 errors).
+    pub dynamics: forcenav_control::arm::ArmModel,
+    /// Controller configuration (without period and f_on, filled from the supervisor's).
+    pub cfg: forcenav_control::arm_control::ArmControlConfig,
+    /// Initial joint angles (rad).
+    pub q0: Vec<f64>,
+    /// Link capsule radius (m).
+    pub link_radius: f64,
+    /// Contact sampling spacing along links (m).
+    pub sample_spacing: f64,
+}
+
+fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
+    use forcenav_control::arm::{paper_3r, paper_3r_start};
+    let a = s.robot.arm.clone().ok_or_else(|| {
+        ScenarioError::invalid(
+            "robot.arm",
+            "robot.kind = \"arm\" needs a [robot.arm] table",
+        )
+    })?;
+    let base = match (&a.builtin, &a.urdf) {
+        (Some(b), None) => match b.as_str() {
+            "paper-3r" => paper_3r(),
+            other => {
+                return Err(ScenarioError::invalid(
+                    "robot.arm.builtin",
+                    format!("expected \"paper-3r\", found \"{other}\""),
+                ))
+            }
+        },
+        (None, Some(path)) => crate::urdf::load_arm(std::path::Path::new(path))
+            .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))?,
+        _ => {
+            return Err(ScenarioError::invalid(
+                "robot.arm",
+                "set exactly one of robot.arm.builtin and robot.arm.urdf",
+            ))
+        }
+    };
+    finite_pair("robot.arm.gravity", &a.gravity)?;
+    let g = v(a.gravity);
+    let true_model = base
+        .with_gravity(g)
+        .map_err(|e| ScenarioError::invalid("robot.arm.gravity", e.to_string()))?;
+    positive("robot.arm.model_length_scale", a.model_length_scale)?;
+    positive("robot.arm.model_mass_scale", a.model_mass_scale)?;
+    let dynamics = true_model
+        .scaled(a.model_length_scale, a.model_mass_scale)
+        .map_err(|e| ScenarioError::invalid("robot.arm.model_length_scale", e.to_string()))?;
+    let kinematics = if a.model_error_in_kinematics {
+        dynamics.clone()
+    } else {
+        true_model.clone()
+    };
+    for (name, x) in [
+        ("robot.arm.k_vj", a.k_vj),
+        ("robot.arm.control_point_spacing", a.control_point_spacing),
+        ("robot.arm.touch_spacing", a.touch_spacing),
+        ("robot.arm.touch_d", a.touch_d),
+        ("robot.arm.link_radius", a.link_radius),
+        ("robot.arm.contact_sample_spacing", a.contact_sample_spacing),
+        ("robot.arm.pinv_eps", a.pinv_eps),
+    ] {
+        positive(name, x)?;
+    }
+    non_negative("robot.arm.k_o", a.k_o)?;
+    if a.xd_error_limit.is_nan() || a.xd_error_limit <= 0.0 {
+        return Err(ScenarioError::invalid(
+            "robot.arm.xd_error_limit",
+            format!(
+                "expected a positive number or inf, found {}",
+                a.xd_error_limit
+            ),
+        ));
+    }
+    let null_space = match one_of("robot.arm.null_space", &a.null_space, &["log", "product"])? {
+        "log" => forcenav_control::arm_control::NullSpaceGradient::Log,
+        _ => forcenav_control::arm_control::NullSpaceGradient::Product,
+    };
+    non_negative("robot.arm.pinv_lambda", a.pinv_lambda)?;
+    if a.touch_capacity == 0 || a.touch_capacity > 1 << 22 {
+        return Err(ScenarioError::invalid(
+            "robot.arm.touch_capacity",
+            format!("expected 1 … {}, found {}", 1 << 22, a.touch_capacity),
+        ));
+    }
+    let n = true_model.n_links();
+    let q0 = match &a.q0 {
+        Some(q) => {
+            if q.len() != n {
+                return Err(ScenarioError::invalid(
+                    "robot.arm.q0",
+                    format!("expected {n} joint angles, found {}", q.len()),
+                ));
+            }
+            for (i, x) in q.iter().enumerate() {
+                finite(&format!("robot.arm.q0[{i}]"), *x)?;
+            }
+            q.clone()
+        }
+        None if a.builtin.as_deref() == Some("paper-3r") => paper_3r_start().to_vec(),
+        None => {
+            return Err(ScenarioError::invalid(
+                "robot.arm.q0",
+                "a URDF arm needs its initial joint angles q0",
+            ))
+        }
+    };
+    let known = Vec::new();
+    let cfg = forcenav_control::arm_control::ArmControlConfig {
+        period: 1.0 / s.sim.control_rate,
+        k_vj: a.k_vj,
+        k_o: a.k_o,
+        control_point_spacing: a.control_point_spacing,
+        touch_spacing: a.touch_spacing,
+        touch_capacity: a.touch_capacity,
+        touch_d: a.touch_d,
+        known,
+        pinv_lambda: a.pinv_lambda,
+        pinv_eps: a.pinv_eps,
+        f_on: 0.0,
+        xd_error_limit: a.xd_error_limit,
+        null_space,
+    };
+    Ok(ArmSetup {
+        true_model,
+        kinematics,
+        dynamics,
+        cfg,
+        q0,
+        link_radius: a.link_radius,
+        sample_spacing: a.contact_sample_spacing,
+    })
+}
+
 /// The compiled, validated scenario: everything the simulator needs, immutable during a run.
 /// One `&Model` can be shared by many runs on many threads.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// The manipulator, for arm scenarios.
+    pub arm: Option<ArmSetup>,
     /// The spec with every default resolved (what `forcenav show` prints).
     pub spec: Spec,
     /// Start position (m).
@@ -716,7 +1015,7 @@ impl Spec {
     /// Parses a scenario from TOML text.
     pub fn from_toml(src: &str) -> Result<Spec, ScenarioError> {
         toml::from_str(src).map_err(|e| ScenarioError::Parse {
-            message: e.message().to_string(),
+            message: with_suggestion(e.message()),
             span: e.span(),
         })
     }
@@ -762,12 +1061,18 @@ impl Spec {
         let s = self.resolved();
         finite_pair("start", &s.start)?;
         finite_pair("goal", &s.goal)?;
-        if s.robot.kind != "point_mass" {
-            return Err(ScenarioError::invalid(
-                "robot.kind",
-                format!("expected \"point_mass\", found \"{}\"", s.robot.kind),
-            ));
-        }
+        let arm = match one_of("robot.kind", &s.robot.kind, &["point_mass", "arm"])? {
+            "arm" => Some(compile_arm(&s)?),
+            _ => {
+                if s.robot.arm.is_some() {
+                    return Err(ScenarioError::invalid(
+                        "robot.arm",
+                        "[robot.arm] needs robot.kind = \"arm\"",
+                    ));
+                }
+                None
+            }
+        };
         positive("robot.mass", s.robot.mass)?;
         positive(
             "robot.model_mass",
@@ -840,6 +1145,12 @@ impl Spec {
         non_negative("controller.approach_speed", c.approach_speed)?;
         positive("controller.lost_timeout", c.lost_timeout)?;
         positive("controller.integral_limit", c.integral_limit)?;
+        if !(0.0..1.0).contains(&c.windup_floor) {
+            return Err(ScenarioError::invalid(
+                "controller.windup_floor",
+                format!("expected a fraction in [0, 1), found {}", c.windup_floor),
+            ));
+        }
         non_negative("controller.tie_tol", c.tie_tol)?;
         if c.default_slide_sign != 1.0 && c.default_slide_sign != -1.0 {
             return Err(ScenarioError::invalid(
@@ -876,6 +1187,7 @@ impl Spec {
                 approach_speed: c.approach_speed,
                 lost_timeout: c.lost_timeout,
                 integral_limit: c.integral_limit,
+                windup_floor: c.windup_floor,
             },
             _ => ContactRecovery::None,
         };
@@ -899,7 +1211,35 @@ impl Spec {
         non_negative("sensor.quantization", se.quantization)?;
         let sim = &s.sim;
         positive("sim.control_rate", sim.control_rate)?;
-        if sim.plant_substeps == 0 {
+        let substeps = match sim.plant_rate {
+            Some(pr) => {
+                positive("sim.plant_rate", pr)?;
+                let n = pr / sim.control_rate;
+                if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+                    return Err(ScenarioError::invalid(
+                        "sim.plant_rate",
+                        format!(
+                            "the control period 1/{} s is not a whole number of plant steps 1/{pr} s (ratio {n})",
+                            sim.control_rate
+                        ),
+                    ));
+                }
+                if self.sim.plant_substeps != SimSpec::d_substeps()
+                    && self.sim.plant_substeps as f64 != n.round()
+                {
+                    return Err(ScenarioError::invalid(
+                        "sim.plant_substeps",
+                        format!(
+                            "plant_substeps = {} contradicts plant_rate / control_rate = {n}",
+                            self.sim.plant_substeps
+                        ),
+                    ));
+                }
+                n.round() as u32
+            }
+            None => sim.plant_substeps,
+        };
+        if substeps == 0 {
             return Err(ScenarioError::invalid(
                 "sim.plant_substeps",
                 "expected at least 1 substep",
@@ -914,6 +1254,15 @@ impl Spec {
         non_negative("sim.loop_tol", sim.loop_tol)?;
         let period = 1.0 / sim.control_rate;
         let steps_f = (sim.horizon * sim.control_rate).ceil();
+        if steps_f * substeps as f64 > 1e12 {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                format!(
+                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps is beyond any reasonable run",
+                    steps_f * substeps as f64
+                ),
+            ));
+        }
         if steps_f > sim.max_steps as f64 {
             return Err(ScenarioError::invalid(
                 "sim.horizon",
@@ -933,6 +1282,10 @@ impl Spec {
         let start = v(s.start);
         let goal = v(s.goal);
         for (name, p) in [("start", start), ("goal", goal)] {
+            if name == "start" && arm.is_some() {
+                // The arm's start is its configuration; the tip's start is derived from q0.
+                continue;
+            }
             if p.norm() >= w.workspace.radius {
                 return Err(ScenarioError::invalid(
                     name,
@@ -986,7 +1339,23 @@ impl Spec {
             stiffness: model_k,
             inertia_bounds: (model_mass, model_mass),
         };
+        let mut arm = arm;
+        if let Some(a) = arm.as_mut() {
+            a.cfg.f_on = f_on;
+            a.cfg.known = field.obstacles.clone();
+            let tip = a.kinematics.tip_position(&a.q0);
+            if (tip - start).norm() > 1e-6 {
+                return Err(ScenarioError::invalid(
+                    "start",
+                    format!(
+                        "start ({}, {}) is not the tip of robot.arm.q0, which is at ({}, {})",
+                        start.x, start.y, tip.x, tip.y
+                    ),
+                ));
+            }
+        }
         Ok(Model {
+            arm,
             start,
             goal,
             mass: s.robot.mass,
@@ -1004,7 +1373,7 @@ impl Spec {
             },
             period,
             rate: sim.control_rate,
-            substeps: sim.plant_substeps,
+            substeps,
             steps: steps_f as u64,
             seed: sim.seed,
             stop_at_convergence: sim.stop_at_convergence,
@@ -1212,6 +1581,10 @@ macro_rules! builtin {
 
 builtin!(
     "fig05-disk-pi",
+    "fig12-arm-disk-pi",
+    "fig17-arm-error-10",
+    "fig17-arm-error-20",
+    "fig17-arm-error-50",
     "fig08-noise-1mN",
     "fig08-noise-5mN",
     "fig08-noise-1mN-deadzone",

@@ -11,6 +11,8 @@
 
 use std::collections::VecDeque;
 
+use forcenav_control::arm::MAX_LINKS;
+use forcenav_control::arm_control::{ArmRobot, JointState};
 use forcenav_control::controller::MobileController;
 use forcenav_control::field::Field;
 use forcenav_control::math::{is_finite, Vec2};
@@ -19,6 +21,7 @@ use forcenav_control::supervisor::{GuardTerms, Mode, Transition};
 use forcenav_control::Controller;
 use serde::Serialize;
 
+use crate::arm_plant::ArmPlant;
 use crate::contact::World;
 use crate::scenario::Model;
 use crate::sensor::ForceSensor;
@@ -93,6 +96,21 @@ pub struct Row {
     pub episode: u32,
     /// A mode switch happened at this sample.
     pub switched: bool,
+    /// Joint state and torques, for an arm.
+    pub joints: Option<JointRow>,
+}
+
+/// The joint part of a row (arm runs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointRow {
+    /// Number of joints.
+    pub n: usize,
+    /// Joint angles (rad).
+    pub q: [f64; MAX_LINKS],
+    /// Joint rates (rad/s).
+    pub qd: [f64; MAX_LINKS],
+    /// Commanded torques (N·m).
+    pub tau: [f64; MAX_LINKS],
 }
 
 /// Receives every row of a run.
@@ -169,6 +187,62 @@ pub struct SwitchRecord {
     pub v_d: f64,
 }
 
+/// The manipulator's part of a run's state.
+#[derive(Clone, Debug)]
+pub struct ArmSim {
+    /// The robot's controller.
+    pub controller: Controller<ArmRobot, Field>,
+    /// The true arm.
+    pub plant: ArmPlant,
+    /// Joint angles (rad).
+    pub q: [f64; MAX_LINKS],
+    /// Joint rates (rad/s).
+    pub qd: [f64; MAX_LINKS],
+    /// Torques held over the current period (N·m).
+    pub tau: [f64; MAX_LINKS],
+    /// Peak penetration of each link over plant substeps (m).
+    pub link_penetration: [f64; MAX_LINKS],
+    /// Largest joint rate seen (rad/s).
+    pub max_joint_rate: f64,
+}
+
+/// The robot being simulated and its controller.
+// The point robot's variant is the hot, common case: kept inline; the arm's is boxed.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum RobotSim {
+    /// The point-mass mobile robot.
+    Point(MobileController<Field>),
+    /// A planar manipulator (boxed: it carries its workspaces).
+    Arm(Box<ArmSim>),
+}
+
+impl RobotSim {
+    /// What the supervisor decided at the last sample.
+    pub fn info(&self) -> Option<&forcenav_control::supervisor::StepInfo> {
+        match self {
+            RobotSim::Point(c) => c.info(),
+            RobotSim::Arm(a) => a.controller.info(),
+        }
+    }
+
+    /// The supervisor.
+    pub fn supervisor(&self) -> &forcenav_control::Supervisor {
+        match self {
+            RobotSim::Point(c) => c.supervisor(),
+            RobotSim::Arm(a) => a.controller.supervisor(),
+        }
+    }
+
+    /// The arm, for arm runs.
+    pub fn arm(&self) -> Option<&ArmSim> {
+        match self {
+            RobotSim::Arm(a) => Some(a),
+            RobotSim::Point(_) => None,
+        }
+    }
+}
+
 /// Everything that changes during a run.
 #[derive(Clone, Debug)]
 pub struct State {
@@ -178,8 +252,8 @@ pub struct State {
     pub x: Vec2,
     /// Velocity (m/s).
     pub v: Vec2,
-    /// The robot's controller.
-    pub controller: MobileController<Field>,
+    /// The robot and its controller.
+    pub controller: RobotSim,
     sensor: ForceSensor,
     zeno: VecDeque<f64>,
     /// Contact episodes so far.
@@ -213,13 +287,33 @@ pub struct State {
 impl State {
     /// The initial state of `model`: at rest at the start, free mode.
     pub fn new(model: &Model) -> State {
-        let controller = Controller::new(
-            PointMass {
-                mass: model.model_mass,
-            },
-            model.field.clone(),
-            model.supervisor.clone(),
-        );
+        let controller = match &model.arm {
+            None => RobotSim::Point(Controller::new(
+                PointMass {
+                    mass: model.model_mass,
+                },
+                model.field.clone(),
+                model.supervisor.clone(),
+            )),
+            Some(a) => {
+                let robot = ArmRobot::new(a.kinematics.clone(), a.dynamics.clone(), a.cfg.clone());
+                let mut q = [0.0; MAX_LINKS];
+                q[..a.q0.len()].copy_from_slice(&a.q0);
+                RobotSim::Arm(Box::new(ArmSim {
+                    controller: Controller::new(
+                        robot,
+                        model.field.clone(),
+                        model.supervisor.clone(),
+                    ),
+                    plant: ArmPlant::new(a.true_model.clone(), a.link_radius, a.sample_spacing),
+                    q,
+                    qd: [0.0; MAX_LINKS],
+                    tau: [0.0; MAX_LINKS],
+                    link_penetration: [0.0; MAX_LINKS],
+                    max_joint_rate: 0.0,
+                }))
+            }
+        };
         let cap = if model.zeno_rate > 0.0 {
             (model.zeno_rate * model.zeno_window).ceil() as usize + 2
         } else {
@@ -326,9 +420,39 @@ pub fn step<O: Observer + ?Sized>(
     }
     let t = state.time(model);
     let (x, v) = (state.x, state.v);
-    let contact = model.world.contact(x, v);
-    let f_meas = state.sensor.measure(-contact.force_on_robot);
-    let u = state.controller.step_xy(t, x, v, f_meas);
+    let (contact_force, penetration, f_meas, u, joints) = match &mut state.controller {
+        RobotSim::Point(ctl) => {
+            let c = model.world.contact(x, v);
+            let f_meas = state.sensor.measure(-c.force_on_robot);
+            let u = ctl.step_xy(t, x, v, f_meas);
+            (c.force_on_robot, c.penetration, f_meas, u, None)
+        }
+        RobotSim::Arm(a) => {
+            let n = a.plant.n();
+            let c = a.plant.contact(&model.world, &a.q[..n], &a.qd[..n]);
+            let f_meas = state.sensor.measure(-c.tip_force_on_robot);
+            let js = JointState {
+                n,
+                q: a.q,
+                qd: a.qd,
+            };
+            let tq = a.controller.step(t, &js, f_meas);
+            a.tau = tq.tau;
+            let finite = tq.tau[..n].iter().all(|x| x.is_finite());
+            let u = if finite {
+                Vec2::zeros()
+            } else {
+                Vec2::new(f64::NAN, f64::NAN)
+            };
+            let jr = JointRow {
+                n,
+                q: a.q,
+                qd: a.qd,
+                tau: a.tau,
+            };
+            (c.tip_force_on_robot, c.tip_penetration, f_meas, u, Some(jr))
+        }
+    };
     let info = *state
         .controller
         .info()
@@ -375,7 +499,7 @@ pub fn step<O: Observer + ?Sized>(
         }
         None => {}
     }
-    let f_true = contact.force_on_robot.norm();
+    let f_true = contact_force.norm();
     if switched {
         state.mode_switches += 1;
         if f_true == 0.0 {
@@ -424,7 +548,7 @@ pub fn step<O: Observer + ?Sized>(
         v,
         f: f_meas,
         f_true,
-        penetration: contact.penetration,
+        penetration,
         phi: info.phi,
         grad: info.grad,
         force_integral: info.integral,
@@ -435,13 +559,14 @@ pub fn step<O: Observer + ?Sized>(
         armed: info.armed,
         episode: state.events.len() as u32,
         switched,
+        joints,
     };
     obs.row(&row);
 
     // Termination checks at t_k, in order of precedence.
     if !is_finite(u) || !info.phi.is_finite() {
         let what = if !is_finite(u) {
-            "the command u"
+            "the actuator command"
         } else {
             "φ(x)"
         };
@@ -529,15 +654,38 @@ pub fn step<O: Observer + ?Sized>(
         return end(state, cause, format!("horizon {t} s reached"));
     }
 
-    let (xn, vn, fmax, pmax) = integrate_plant(
-        &model.world,
-        model.mass,
-        u,
-        x,
-        v,
-        model.period,
-        model.substeps,
-    );
+    let (xn, vn, fmax, pmax) = match &mut state.controller {
+        RobotSim::Point(_) => integrate_plant(
+            &model.world,
+            model.mass,
+            u,
+            x,
+            v,
+            model.period,
+            model.substeps,
+        ),
+        RobotSim::Arm(a) => {
+            let n = a.plant.n();
+            let tau = a.tau;
+            let peaks = a.plant.integrate(
+                &model.world,
+                &tau[..n],
+                &mut a.q[..n],
+                &mut a.qd[..n],
+                model.period,
+                model.substeps,
+            );
+            for j in 0..n {
+                a.link_penetration[j] = a.link_penetration[j].max(peaks.link_penetration[j]);
+                a.max_joint_rate = a.max_joint_rate.max(a.qd[j].abs());
+            }
+            let m = &a.plant.model;
+            let last = n - 1;
+            let tip = m.tip_position(&a.q[..n]);
+            let tip_v = m.point_velocity(&a.q[..n], &a.qd[..n], last, m.links()[last].length);
+            (tip, tip_v, peaks.max_tip_force, peaks.max_tip_penetration)
+        }
+    };
     state.max_force = state.max_force.max(fmax);
     state.max_penetration = state.max_penetration.max(pmax);
     if info.mode == Mode::Contact {

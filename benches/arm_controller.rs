@@ -1,0 +1,121 @@
+//! Run time of one `ArmRobot::command` (forcenav_control::arm_control): the paper's 3R arm
+//! with its 33 control points and 1000 touched points, i.e. ẋ_d (12), the touched-point
+//! insert, β and ∂β/∂θ (5)/(14) over control points × touched points, the damped
+//! pseudoinverse and (13), (15), and the computed torque (16).
+//!
+//! Two layouts of the 1000 points: `grid` — a 40 × 25 patch at 1 cm under and around the arm
+//! (the worst case: every control point over the patch feels about 80 points) — and `curve` —
+//! 1000 points at 5 mm along circles near the links (a contact trace: ~20 points per control
+//! point near it).
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use forcenav_control::arm::{paper_3r, paper_3r_start};
+use forcenav_control::arm_control::{ArmControlConfig, ArmRobot, JointState};
+use forcenav_control::math::{vec2, Vec2};
+use forcenav_control::robot::Robot;
+use forcenav_control::supervisor::{GuardTerms, Mode, StepInfo};
+
+fn info(mode: Mode) -> StepInfo {
+    StepInfo {
+        mode,
+        transition: None,
+        phi: 0.05,
+        grad: vec2(0.4, -0.6),
+        force: 0.1,
+        eta: vec2(0.0, 1.0),
+        tau: vec2(-1.0, 0.0),
+        integral: 0.01,
+        guards: GuardTerms {
+            g_force: 0.1,
+            g_phi: -0.01,
+            g_dir: 0.1,
+            g_speed: 0.0,
+        },
+        u_s: vec2(-0.2, 0.3),
+        armed: true,
+    }
+}
+
+fn robot(layout: &str) -> ArmRobot {
+    let mut r = ArmRobot::new(paper_3r(), paper_3r(), ArmControlConfig::example());
+    let model = paper_3r();
+    let q = paper_3r_start();
+    let m = r.touched_mut();
+    match layout {
+        "grid" => {
+            for k in 0..1000 {
+                let p = vec2(0.05 + 0.01 * (k % 40) as f64, 0.02 + 0.01 * (k / 40) as f64);
+                assert!(m.insert(p));
+            }
+        }
+        _ => {
+            // Circles of radius 0.04 centred 4.5 cm off the links, on both sides.
+            let mut k = 0;
+            'outer: for ring in 0.. {
+                let link = ring % 3;
+                let len = model.links()[link].length;
+                let along = model.point_on_link(&q, link, 0.5 * len);
+                let e =
+                    (model.point_on_link(&q, link, len) - model.point_on_link(&q, link, 0.0)) / len;
+                let side = if (ring / 3) % 2 == 0 { 1.0 } else { -1.0 };
+                let offset = 0.045 + 0.011 * (ring / 6) as f64;
+                let c = along + side * offset * Vec2::new(-e.y, e.x);
+                let r = 0.04 + 0.003 * (ring % 5) as f64;
+                let steps = (2.0 * std::f64::consts::PI * r / 0.005) as usize;
+                for j in 0..steps {
+                    let a =
+                        j as f64 * 2.0 * std::f64::consts::PI / steps as f64 + 0.1 * ring as f64;
+                    if m.insert(c + r * vec2(a.cos(), a.sin())) {
+                        k += 1;
+                        if k == 1000 {
+                            break 'outer;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(m.len(), 1000);
+    r
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("arm_controller");
+    g.sample_size(50)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    let q = paper_3r_start();
+    let state = JointState::new(&q, &[0.05, -0.1, 0.2]);
+    for layout in ["grid", "curve"] {
+        for (mode, f) in [
+            (Mode::Free, Vec2::zeros()),
+            (Mode::Contact, vec2(0.06, 0.08)),
+        ] {
+            let mut r = robot(layout);
+            let inf = info(mode);
+            r.command(0.0, &state, &inf, f);
+            eprintln!(
+                "{layout}/{}: β = {:.3e}, ‖h‖ = {:.3e}, touched = {}",
+                mode.as_str(),
+                r.last().beta,
+                r.last().h_norm,
+                r.last().touched
+            );
+            g.bench_function(
+                BenchmarkId::new(format!("command_{}", mode.as_str()), layout),
+                |b| {
+                    b.iter(|| {
+                        r.command(0.0, black_box(&state), black_box(&inf), black_box(f))
+                            .tau[0]
+                    })
+                },
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,337 @@
+//! The true planar manipulator as a plant: links as capsules pushed by the obstacles.
+//!
+//! Every link is a capsule of radius r (0.01 m) around its segment. For each (link, obstacle)
+//! pair whose bounding boxes overlap, the link is marched along its length (steps of the
+//! clearance where it is clear, of `sample_spacing` where it is within reach) and the deepest
+//! sample (penetration δ = r − sdf(p) > 0) carries the contact: the
+//! obstacle pushes it with K δ n (n the outward normal at p; Hunt–Crossley damping and
+//! friction as for the point robot), applied through the Jacobian of that point:
+//! τ_c = J_p(q)ᵀ F, computed as (τ_c)_j = (p − p_j) × F. One contact point per pair keeps the
+//! force independent of the sampling density. A contact on the last link within r of the
+//! tip is the *tip* contact, the only one the force sensor measures; the others are the link
+//! contacts the controller cannot sense (Sec. 2).
+//!
+//! The dynamics are the true model's (arm.rs), integrated by RK4 substeps with the joint
+//! torques held over the control period. The controller never calls this module.
+
+use forcenav_control::arm::{forward_dynamics, ArmData, ArmModel, MAX_LINKS};
+use forcenav_control::math::{cross, Vec2};
+
+use crate::contact::World;
+use crate::shapes::PointQuery;
+
+/// Contact state of the arm at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmContact {
+    /// Generalised contact torques Σ J_pᵀ F (N·m).
+    pub tau: [f64; MAX_LINKS],
+    /// Force the obstacles exert on the tip (N) — what the sensor measures, negated.
+    pub tip_force_on_robot: Vec2,
+    /// Tip penetration (m).
+    pub tip_penetration: f64,
+    /// Deepest penetration of each link (m), tip contact included for the last link.
+    pub link_penetration: [f64; MAX_LINKS],
+    /// Largest contact force magnitude on any point (N).
+    pub max_force: f64,
+}
+
+impl Default for ArmContact {
+    fn default() -> Self {
+        ArmContact {
+            tau: [0.0; MAX_LINKS],
+            tip_force_on_robot: Vec2::zeros(),
+            tip_penetration: 0.0,
+            link_penetration: [0.0; MAX_LINKS],
+            max_force: 0.0,
+        }
+    }
+}
+
+/// The true arm and its workspaces.
+#[derive(Clone, Debug)]
+pub struct ArmPlant {
+    /// True model.
+    pub model: ArmModel,
+    data: ArmData,
+    /// Link capsule radius (m).
+    pub link_radius: f64,
+    /// Sampling spacing along links for contact (m).
+    pub sample_spacing: f64,
+    joints: [Vec2; MAX_LINKS + 1],
+    /// Contact points (obstacle, link, s) found by the last search, reused by RK4's inner
+    /// stages.
+    active: Vec<(usize, usize, f64)>,
+}
+
+/// Peaks over one control period of integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ArmPeaks {
+    /// Peak contact force on any point (N).
+    pub max_force: f64,
+    /// Peak tip force (N).
+    pub max_tip_force: f64,
+    /// Peak tip penetration (m).
+    pub max_tip_penetration: f64,
+    /// Peak penetration per link (m).
+    pub link_penetration: [f64; MAX_LINKS],
+}
+
+impl ArmPlant {
+    /// A plant for the true `model` with links of radius `link_radius`.
+    pub fn new(model: ArmModel, link_radius: f64, sample_spacing: f64) -> Self {
+        let data = ArmData::new(&model);
+        ArmPlant {
+            model,
+            data,
+            link_radius,
+            sample_spacing,
+            joints: [Vec2::zeros(); MAX_LINKS + 1],
+            active: Vec::with_capacity(4 * MAX_LINKS),
+        }
+    }
+
+    /// Number of links.
+    pub fn n(&self) -> usize {
+        self.model.n_links()
+    }
+
+    /// Contact forces at (q, q̇), searching every (link, obstacle) pair for its deepest point.
+    pub fn contact(&mut self, world: &World, q: &[f64], qd: &[f64]) -> ArmContact {
+        self.active.clear();
+        let n = self.n();
+        let r = self.link_radius;
+        let mut out = ArmContact::default();
+        self.model
+            .joint_positions_into(q, &mut self.joints[..n + 1]);
+        for (oi, shape) in world.obstacles.iter().enumerate() {
+            let (lo, hi) = world.aabb(oi);
+            for link in 0..n {
+                let (a, b) = (self.joints[link], self.joints[link + 1]);
+                let (la, ha) = (a.inf(&b), a.sup(&b));
+                if ha.x + r < lo.x || ha.y + r < lo.y || la.x - r > hi.x || la.y - r > hi.y {
+                    continue;
+                }
+                let len = self.model.links()[link].length;
+                let ds = self.sample_spacing;
+                let mut best: Option<(f64, f64)> = None; // (delta, s)
+                                                         // March along the segment: the signed distance is 1-Lipschitz (smooth unions
+                                                         // too: their gradient is a convex combination of unit vectors), so where the
+                                                         // capsule is a clearance c away from the obstacle no contact lies within c.
+                let mut s = 0.0;
+                loop {
+                    let p = a + (b - a) * (s / len);
+                    let clearance = shape.signed_distance(p) - r;
+                    if clearance < 0.0 && best.is_none_or(|(bd, _)| -clearance > bd) {
+                        best = Some((-clearance, s));
+                    }
+                    if s >= len {
+                        break;
+                    }
+                    s = (s + clearance.max(ds)).min(len);
+                }
+                let Some((_, s)) = best else { continue };
+                if self.active.len() < self.active.capacity() {
+                    self.active.push((oi, link, s));
+                }
+                self.apply(world, q, qd, oi, link, s, &mut out);
+            }
+        }
+        out
+    }
+
+    /// Contact forces at (q, q̇) at the contact points of the last [`ArmPlant::contact`]
+    /// search (RK4's inner stages: the points move by micrometres within a substep).
+    pub fn contact_reuse(&mut self, world: &World, q: &[f64], qd: &[f64]) -> ArmContact {
+        let n = self.n();
+        let mut out = ArmContact::default();
+        self.model
+            .joint_positions_into(q, &mut self.joints[..n + 1]);
+        for k in 0..self.active.len() {
+            let (oi, link, s) = self.active[k];
+            self.apply(world, q, qd, oi, link, s, &mut out);
+        }
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn apply(
+        &self,
+        world: &World,
+        q: &[f64],
+        qd: &[f64],
+        oi: usize,
+        link: usize,
+        s: f64,
+        out: &mut ArmContact,
+    ) {
+        let n = self.n();
+        let r = self.link_radius;
+        let len = self.model.links()[link].length;
+        let (a, b) = (self.joints[link], self.joints[link + 1]);
+        let p = a + (b - a) * (s / len);
+        let v = self.model.point_velocity(q, qd, link, s);
+        let Some((f, delta)) = world.point_force(oi, p, v, r) else {
+            return;
+        };
+        for (j, t) in out.tau.iter_mut().enumerate().take(link + 1) {
+            *t += cross(p - self.joints[j], f);
+        }
+        out.max_force = out.max_force.max(f.norm());
+        out.link_penetration[link] = out.link_penetration[link].max(delta);
+        if link + 1 == n && s >= len - r {
+            out.tip_force_on_robot += f;
+            out.tip_penetration = out.tip_penetration.max(delta);
+        }
+    }
+
+    fn accel(
+        &mut self,
+        world: &World,
+        tau: &[f64],
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+        search: bool,
+    ) -> ArmContact {
+        let n = self.n();
+        let c = if search {
+            self.contact(world, q, qd)
+        } else {
+            self.contact_reuse(world, q, qd)
+        };
+        let mut total = [0.0; MAX_LINKS];
+        for j in 0..n {
+            total[j] = tau[j] + c.tau[j];
+        }
+        let qdd = forward_dynamics(&self.model, &mut self.data, q, qd, &total[..n]);
+        out[..n].copy_from_slice(qdd.as_slice());
+        c
+    }
+
+    /// Integrates the arm over `dt` with `substeps` RK4 steps, joint torques `tau` held.
+    pub fn integrate(
+        &mut self,
+        world: &World,
+        tau: &[f64],
+        q: &mut [f64],
+        qd: &mut [f64],
+        dt: f64,
+        substeps: u32,
+    ) -> ArmPeaks {
+        let n = self.n();
+        let h = dt / substeps as f64;
+        let mut peaks = ArmPeaks::default();
+        let z = [0.0; MAX_LINKS];
+        let (mut a1, mut a2, mut a3, mut a4) = (z, z, z, z);
+        let (mut q2, mut v2, mut q3, mut v3, mut q4, mut v4) = (z, z, z, z, z, z);
+        let track = |c: &ArmContact, p: &mut ArmPeaks| {
+            p.max_force = p.max_force.max(c.max_force);
+            p.max_tip_force = p.max_tip_force.max(c.tip_force_on_robot.norm());
+            p.max_tip_penetration = p.max_tip_penetration.max(c.tip_penetration);
+            for j in 0..n {
+                p.link_penetration[j] = p.link_penetration[j].max(c.link_penetration[j]);
+            }
+        };
+        for _ in 0..substeps {
+            let c = self.accel(world, tau, q, qd, &mut a1, true);
+            track(&c, &mut peaks);
+            for j in 0..n {
+                q2[j] = q[j] + 0.5 * h * qd[j];
+                v2[j] = qd[j] + 0.5 * h * a1[j];
+            }
+            self.accel(world, tau, &q2[..n], &v2[..n], &mut a2, false);
+            for j in 0..n {
+                q3[j] = q[j] + 0.5 * h * v2[j];
+                v3[j] = qd[j] + 0.5 * h * a2[j];
+            }
+            self.accel(world, tau, &q3[..n], &v3[..n], &mut a3, false);
+            for j in 0..n {
+                q4[j] = q[j] + h * v3[j];
+                v4[j] = qd[j] + h * a3[j];
+            }
+            self.accel(world, tau, &q4[..n], &v4[..n], &mut a4, false);
+            for j in 0..n {
+                q[j] += h / 6.0 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
+                qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+            }
+        }
+        let c = self.contact(world, q, qd);
+        track(&c, &mut peaks);
+        peaks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::Shape;
+    use forcenav_control::arm::{paper_3r, paper_3r_start};
+    use forcenav_control::math::vec2;
+
+    fn wall_world(x: f64) -> World {
+        // Half-plane right of x (surface at x, obstacle beyond).
+        World::new(
+            vec![Shape::RoundedBox {
+                center: vec2(x + 1.0, 0.0),
+                half_extents: vec2(1.0, 5.0),
+                angle: 0.0,
+                radius: 0.0,
+            }],
+            1e4,
+            0.0,
+            0.0,
+            2.0,
+        )
+    }
+
+    #[test]
+    fn tip_contact_pushes_back_through_the_jacobian() {
+        let mut p = ArmPlant::new(paper_3r(), 0.01, 0.002);
+        let q = paper_3r_start();
+        let tip = p.model.tip_position(&q);
+        // Surface 5 mm beyond the tip (link 3 points along +x at the start): the tip's end
+        // cap (r = 1 cm) penetrates 5 mm.
+        let w = wall_world(tip.x + 0.005);
+        let c = p.contact(&w, &q, &[0.0; 3]);
+        assert!(
+            (c.tip_penetration - 0.005).abs() < 1e-9,
+            "{}",
+            c.tip_penetration
+        );
+        let f = c.tip_force_on_robot;
+        assert!((f - vec2(-50.0, 0.0)).norm() < 1e-6, "{f:?}");
+        // τ = Jᵀ F at the tip.
+        let mut j = nalgebra::DMatrix::zeros(2, 3);
+        p.model.tip_jacobian_into(&q, &mut j);
+        let expect = j.transpose() * nalgebra::DVector::from_column_slice(&[f.x, f.y]);
+        for k in 0..3 {
+            assert!(
+                (c.tau[k] - expect[k]).abs() < 1e-9,
+                "{k}: {} vs {}",
+                c.tau[k],
+                expect[k]
+            );
+        }
+    }
+
+    #[test]
+    fn a_link_contact_is_not_a_tip_contact() {
+        let mut p = ArmPlant::new(paper_3r(), 0.01, 0.002);
+        let q = [0.0, 0.0, 0.0]; // stretched along +x, tip at 0.8
+                                 // A disk touching link 1 from above at x = 0.2.
+        let w = World::new(
+            vec![Shape::Disk {
+                center: vec2(0.2, 0.05),
+                radius: 0.045,
+            }],
+            1e4,
+            0.0,
+            0.0,
+            2.0,
+        );
+        let c = p.contact(&w, &q, &[0.0; 3]);
+        assert!(c.link_penetration[0] > 0.0);
+        assert_eq!(c.tip_force_on_robot, Vec2::zeros());
+        assert!((c.link_penetration[0] - 0.005).abs() < 1e-3);
+    }
+}

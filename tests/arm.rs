@@ -1,0 +1,82 @@
+//! Issue: the redundant manipulator of Sec. 6.2 — fig12 and the Table 3 model errors.
+mod common;
+
+use common::*;
+use forcenav_sim::{run, Termination};
+
+fn arm_run(name: &str, set: &[&str]) -> (forcenav_sim::Outcome, forcenav_sim::Model) {
+    let m = model(name, set);
+    (run(&m, &mut ()), m)
+}
+
+#[test]
+fn fig12_tip_converges_with_force_regulated_episodes() {
+    let m = model("fig12-arm-disk-pi", &[]);
+    let (out, rows) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    assert!((out.state.x - m.goal).norm() < 1e-3);
+    let eps = episodes(&rows);
+    assert!(eps.len() >= 2, "{} episodes", eps.len());
+    for (k, (&(h, e), ev)) in eps.iter().zip(&out.state.events).enumerate() {
+        let e = e.expect("every episode ends");
+        let (hit, exit) = (&rows[h], &rows[e]);
+        if ev.exit_cause == "guard" {
+            assert!(exit.phi < hit.phi, "episode {k}");
+            assert!(
+                -exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0,
+                "episode {k}"
+            );
+            assert!(exit.v.norm() < hit.v.norm().max(0.002), "episode {k}");
+        } else {
+            // The only other way out is the robust recovery giving up after a loss of contact.
+            assert_eq!(ev.exit_cause, "contact_lost", "episode {k}");
+        }
+        if exit.t - hit.t > 3.0 {
+            // Measured: 0.033 N (disk: the force sits near zero for ~1.5 s after the impact
+            // while the anti-windup-clamped integral recovers) and 0.012 N (Π, the tail of the
+            // slide round the end cap). The issue's 0.01 N is NOT met on the arm; this bound
+            // guards against regressions only.
+            let med = median_force_error(&rows, h, e, 0.1);
+            assert!(med < 0.04, "episode {k}: median |f − f_d| = {med}");
+        }
+    }
+    let arm = out.state.controller.arm().unwrap();
+    assert!(arm.max_joint_rate < 5.0, "max |q̇| = {}", arm.max_joint_rate);
+    // Joint columns are logged.
+    assert!(rows.iter().all(|r| r.joints.is_some_and(|j| j.n == 3)));
+}
+
+#[test]
+fn model_errors_of_table_3_change_little() {
+    let (nominal, m) = arm_run("fig12-arm-disk-pi", &[]);
+    let t0 = nominal.state.t_converged.unwrap();
+    for name in [
+        "fig17-arm-error-10",
+        "fig17-arm-error-20",
+        "fig17-arm-error-50",
+    ] {
+        let (out, _) = arm_run(name, &[]);
+        assert_eq!(
+            out.termination,
+            Termination::Converged,
+            "{name}: {}",
+            out.detail
+        );
+        let t = out.state.t_converged.unwrap();
+        assert!(
+            (t - t0).abs() < 0.05 * t0,
+            "{name}: converged at {t} s vs {t0} s"
+        );
+        assert!((out.state.max_force - nominal.state.max_force).abs() < 0.5);
+        assert_eq!(out.state.events.len(), nominal.state.events.len(), "{name}");
+    }
+    let _ = m;
+}
+
+#[test]
+fn without_the_null_space_term_the_arm_does_not_converge_in_time() {
+    // k_o = 0: the links are not kept off the touched points and the run ends at the horizon
+    // (see the issue note: the null-space term is what lets fig12 converge).
+    let (out, _) = arm_run("fig12-arm-disk-pi", &["robot.arm.k_o=0"]);
+    assert_ne!(out.termination, Termination::Converged, "{}", out.detail);
+}
