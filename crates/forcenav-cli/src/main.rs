@@ -7,6 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod paper;
+
 use clap::{Parser, Subcommand};
 use forcenav_sim::output::{run_to_dir, OutputError, Summary};
 use forcenav_sim::scenario::{self, apply_overrides, field_span, gain_warnings, ScenarioError};
@@ -109,6 +111,35 @@ enum Cmd {
         /// In-plane gravity gx,gy (m/s²).
         #[arg(long, allow_hyphen_values = true)]
         gravity: Option<String>,
+    },
+    /// Map the scenario's navigation function: field.csv (x, y, phi, grad_x, grad_y, beta) on
+    /// an N×N grid over the workspace, and its critical points in the known free space.
+    Field {
+        /// Built-in name or path to a .toml file.
+        scenario: String,
+        /// Grid points per side.
+        #[arg(long, default_value_t = 200)]
+        grid: usize,
+        /// Output directory (default `runs/<name>-field`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// κ: a number, or `auto` to tune it (doubling, then bisection, verified by a scan).
+        #[arg(long)]
+        kappa: Option<String>,
+        /// Override a field: --set field.kappa=4.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Replace an existing output directory even if forcenav did not write it.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Draw the figures that fit one run directory (path, speed, coordinates, force, φ).
+    Plot {
+        /// A run directory written by `forcenav run`.
+        run: PathBuf,
+        /// Output directory for the figures (default `<run>/figures`).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
@@ -331,26 +362,17 @@ fn cmd_run(
 }
 
 fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
-    use rayon::prelude::*;
     let models: Vec<Model> = scenario::BUILTIN
         .iter()
-        .map(|(name, _)| load_model(name, &[]).map(|(_, _, m)| m))
+        .map(|(name, _)| {
+            load_model(name, &["sim.stop_at_convergence=false".to_string()]).map(|(_, _, m)| m)
+        })
         .collect::<Result<_, _>>()?;
-    let result = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {
-        let results: Vec<Result<Summary, OutputError>> = models
-            .par_iter()
-            .map(|m| {
-                let dir = tmp.join("runs").join(&m.spec.name);
-                run_to_dir(m, &dir, 1, false).map(|(_, s)| s)
-            })
-            .collect();
-        let summaries: Vec<Summary> = results.into_iter().collect::<Result<_, _>>()?;
-        let md = report_md(&summaries);
-        let p = tmp.join("report.md");
-        std::fs::write(&p, md).map_err(|source| OutputError::Io { path: p, source })?;
-        Ok(summaries)
-    });
-    let summaries = result.map_err(|e| match e {
+    let t0 = std::time::Instant::now();
+    let summaries = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {
+        paper::write_report(&models, tmp)
+    })
+    .map_err(|e| match e {
         OutputError::Exists { .. } => Failure::usage(e),
         e => Failure::io(e),
     })?;
@@ -364,7 +386,12 @@ fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
             s.max_force
         );
     }
-    say_fmt!("wrote {}", out.join("report.md").display());
+    say_fmt!(
+        "wrote {} and {} in {:.1} s",
+        out.join("report.md").display(),
+        out.join("index.html").display(),
+        t0.elapsed().as_secs_f64()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -449,6 +476,93 @@ fn cmd_check(
         );
     }
     Ok(if r.ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn cmd_field(
+    name: &str,
+    grid: usize,
+    out: Option<PathBuf>,
+    kappa: Option<String>,
+    mut set: Vec<String>,
+    force: bool,
+) -> Result<ExitCode, Failure> {
+    use forcenav_sim::fieldmap::{critical_points, sample_grid, write_field_csv, CriticalKind};
+    if !(2..=2000).contains(&grid) {
+        return Err(Failure::usage("--grid must be between 2 and 2000"));
+    }
+    if let Some(k) = kappa {
+        let v = if k == "auto" {
+            "\"auto\"".to_string()
+        } else {
+            k
+        };
+        set.push(format!("field.kappa={v}"));
+    }
+    let (_, _, model) = load_model(name, &set)?;
+    let r = model.world.workspace_radius;
+    let dir =
+        out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-field", model.spec.name)));
+    let field = &model.field;
+    let crit = critical_points(field, r, 1e-3, grid);
+    let written = forcenav_sim::output::write_dir_atomically(&dir, force, |tmp| {
+        let g = sample_grid(field, forcenav_control::math::vec2(0.0, 0.0), r, grid);
+        let p = tmp.join("field.csv");
+        write_field_csv(&g, &p).map_err(|source| OutputError::Io { path: p, source })?;
+        let list: Vec<serde_json::Value> = crit
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "x": c.x.x, "y": c.x.y, "phi": c.phi, "grad_norm": c.grad_norm,
+                    "kind": format!("{:?}", c.kind).to_lowercase(),
+                    "hessian_eigenvalues": [c.hessian_eigenvalues.0, c.hessian_eigenvalues.1],
+                })
+            })
+            .collect();
+        let j = serde_json::json!({
+            "scenario": model.spec.name,
+            "kind": model.spec.field.kind,
+            "kappa": field.kappa,
+            "kappa_scans": model.kappa_tuning.as_ref().map(|t| t.scans.clone()),
+            "grid": grid,
+            "critical_points": list,
+        });
+        let p = tmp.join("critical_points.json");
+        std::fs::write(&p, serde_json::to_string_pretty(&j).expect("json") + "\n")
+            .map_err(|source| OutputError::Io { path: p, source })?;
+        Ok(())
+    });
+    written.map_err(|e| match e {
+        OutputError::Exists { .. } => Failure::usage(e),
+        e => Failure::io(e),
+    })?;
+    say_fmt!(
+        "{} ({}, κ = {}): {} critical points in the known free space",
+        model.spec.name,
+        model.spec.field.kind,
+        field.kappa,
+        crit.len()
+    );
+    let mut spurious = 0;
+    for c in &crit {
+        let goal = (c.x - field.goal).norm() < 1e-6;
+        if c.kind == CriticalKind::Minimum && !goal {
+            spurious += 1;
+        }
+        say_fmt!(
+            "  {:<10} ({:.5}, {:.5})  φ = {:.6e}{}",
+            format!("{:?}", c.kind).to_lowercase(),
+            c.x.x,
+            c.x.y,
+            c.phi,
+            if goal { "  (goal)" } else { "" }
+        );
+    }
+    say_fmt!("wrote {}", dir.display());
+    Ok(if spurious == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -552,91 +666,6 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
-fn report_md(summaries: &[Summary]) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::from(
-        "# forcenav — Section 6 report\n\nEvery built-in scenario, run to its termination. \
-         Each run's files are under `runs/<name>/` (trajectory.csv, events.csv, summary.json, \
-         stability.json).\n\n## All runs\n\n\
-         | scenario | termination | final distance (m) | t converged (s) | episodes | mode switches | peak force (N) | peak penetration (m) | Theorem 4 (monitor) |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
-    );
-    let t4 = |r: &Summary| {
-        if r.stability.starts_with("Theorem 4 conditions hold") {
-            "hold"
-        } else {
-            "violated"
-        }
-    };
-    for r in summaries {
-        let _ = writeln!(
-            s,
-            "| [{0}](runs/{0}/summary.json) | {1} | {2:.3e} | {3} | {4} | {5} | {6:.3} | {7:.3e} | [{8}](runs/{0}/stability.json) |",
-            r.scenario,
-            r.termination,
-            r.final_distance,
-            r.t_converged.map(|t| format!("{t:.3}")).unwrap_or_else(|| "—".into()),
-            r.episodes,
-            r.mode_switches,
-            r.max_force,
-            r.max_penetration,
-            t4(r)
-        );
-    }
-    let stiff: Vec<&Summary> = summaries
-        .iter()
-        .filter(|r| r.scenario.starts_with("stiffness-"))
-        .collect();
-    if !stiff.is_empty() {
-        s.push_str("\n## Stiffness sweep (Sec. 6 text)\n\nfig05's world and gains, K varied.\n\n| K (N/m) | outcome | t converged (s) | peak force (N) | peak penetration (m) | gain warnings |\n|---|---|---|---|---|---|\n");
-        for r in stiff {
-            let k = r.options["world"]["stiffness"].as_f64().unwrap_or(f64::NAN);
-            let _ = writeln!(
-                s,
-                "| {k:e} | {} | {} | {:.3} | {:.3e} | {} |",
-                r.termination,
-                r.t_converged
-                    .map(|t| format!("{t:.3}"))
-                    .unwrap_or_else(|| "—".into()),
-                r.max_force,
-                r.max_penetration,
-                if r.gain_warnings.is_empty() {
-                    "—".to_string()
-                } else {
-                    r.gain_warnings.join("; ")
-                }
-            );
-        }
-    }
-    let noise: Vec<&Summary> = summaries
-        .iter()
-        .filter(|r| r.scenario.starts_with("fig08-"))
-        .collect();
-    if !noise.is_empty() {
-        s.push_str("\n## Measurement noise (Fig. 8)\n\n| scenario | outcome | t converged (s) | switches with f_true = 0 | time in contact mode with f_true = 0 (s) | false-trigger rate | episodes |\n|---|---|---|---|---|---|---|\n");
-        for r in noise {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {} | {:.3} | {:.4} | {} |",
-                r.scenario,
-                r.termination,
-                r.t_converged
-                    .map(|t| format!("{t:.3}"))
-                    .unwrap_or_else(|| "—".into()),
-                r.free_space_switches,
-                r.spurious_contact_time,
-                r.false_trigger_rate,
-                r.episodes
-            );
-        }
-    }
-    s.push_str("\n## Stability monitor verdicts\n\n");
-    for r in summaries {
-        let _ = writeln!(s, "- **{}**: {}", r.scenario, r.stability);
-    }
-    s
-}
-
 fn real_main() -> Result<ExitCode, Failure> {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -700,6 +729,31 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd_run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd_paper(&out, force),
+        Cmd::Plot { run, out } => {
+            let data =
+                forcenav_report::load_run(&run).map_err(|e| Failure::usage(e.to_string()))?;
+            let out = out.unwrap_or_else(|| run.join("figures"));
+            std::fs::create_dir_all(&out).map_err(|e| Failure {
+                code: 3,
+                report: miette::miette!("{}: {e}", out.display()),
+            })?;
+            let files = forcenav_report::plot_run(&data, &out).map_err(|e| Failure {
+                code: 3,
+                report: miette::miette!("{e}"),
+            })?;
+            for f in files {
+                say_fmt!("wrote {}", f.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Field {
+            scenario,
+            grid,
+            out,
+            kappa,
+            set,
+            force,
+        } => cmd_field(&scenario, grid, out, kappa, set, force),
         Cmd::Dynamics {
             urdf,
             arm,

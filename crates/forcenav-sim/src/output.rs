@@ -234,6 +234,11 @@ pub struct Summary {
     /// Arm runs: touched points remembered at the end.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub touched_points: Option<usize>,
+    /// κ of the field in use (tuned when the scenario said `"auto"`).
+    pub kappa: f64,
+    /// The κ search (κ, spurious minima) when `kappa = "auto"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kappa_scans: Option<Vec<(f64, usize)>>,
     /// Gain conditions (23) that fail for the model stiffness (warnings).
     pub gain_warnings: Vec<String>,
     /// The resolved scenario.
@@ -285,6 +290,8 @@ impl Summary {
                 .arm()
                 .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
             max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),
+            kappa: model.field.kappa,
+            kappa_scans: model.kappa_tuning.as_ref().map(|t| t.scans.clone()),
             touched_points: s
                 .controller
                 .arm()

@@ -471,6 +471,16 @@ pub enum KnownSpec {
     },
 }
 
+/// κ as written in a scenario: a number or `"auto"`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum KappaSpec {
+    /// A fixed κ.
+    Value(f64),
+    /// `"auto"`.
+    Word(String),
+}
+
 /// `[field]`: the navigation function.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -481,9 +491,10 @@ pub struct FieldSpec {
     /// Scale c of φ.
     #[serde(default = "d_one")]
     pub scale: f64,
-    /// κ of (4).
+    /// κ of (4): a number, or `"auto"` to tune it at compile time so that a free-space scan of
+    /// the known map finds no minimum but the goal (written to summary.json).
     #[serde(default = "FieldSpec::d_kappa")]
-    pub kappa: f64,
+    pub kappa: KappaSpec,
     /// Whether the workspace boundary enters β (β_c0, corrected).
     #[serde(default)]
     pub boundary: bool,
@@ -499,8 +510,8 @@ impl FieldSpec {
     fn d_kind() -> String {
         "quadratic".into()
     }
-    fn d_kappa() -> f64 {
-        2.0
+    fn d_kappa() -> KappaSpec {
+        KappaSpec::Value(2.0)
     }
     fn d_boundary_d() -> f64 {
         0.2
@@ -953,6 +964,8 @@ fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
 /// One `&Model` can be shared by many runs on many threads.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// The κ search, when the scenario set `kappa = "auto"`.
+    pub kappa_tuning: Option<crate::fieldmap::KappaTuning>,
     /// The manipulator, for arm scenarios.
     pub arm: Option<ArmSetup>,
     /// The spec with every default resolved (what `forcenav show` prints).
@@ -1097,7 +1110,19 @@ impl Spec {
             _ => FieldKind::PaperEq4,
         };
         positive("field.scale", f.scale)?;
-        positive("field.kappa", f.kappa)?;
+        let kappa_auto = match &f.kappa {
+            KappaSpec::Value(k) => {
+                positive("field.kappa", *k)?;
+                None
+            }
+            KappaSpec::Word(w) if w == "auto" => Some(()),
+            KappaSpec::Word(w) => {
+                return Err(ScenarioError::invalid(
+                    "field.kappa",
+                    format!("expected a positive number or \"auto\", found \"{w}\""),
+                ))
+            }
+        };
         positive("field.boundary_d", f.boundary_d)?;
         let mut known = Vec::with_capacity(f.known.len());
         for (i, k) in f.known.iter().enumerate() {
@@ -1308,11 +1333,14 @@ impl Spec {
                 }
             }
         }
-        let field = Field {
+        let mut field = Field {
             goal,
             kind,
             scale: f.scale,
-            kappa: f.kappa,
+            kappa: match f.kappa {
+                KappaSpec::Value(k) => k,
+                KappaSpec::Word(_) => 1.0,
+            },
             obstacles: known,
             boundary: f.boundary.then_some(Boundary {
                 radius: w.workspace.radius,
@@ -1339,6 +1367,14 @@ impl Spec {
             stiffness: model_k,
             inertia_bounds: (model_mass, model_mass),
         };
+        let mut kappa_tuning = None;
+        if kappa_auto.is_some() && kind != FieldKind::Quadratic {
+            let t = crate::fieldmap::tune_kappa(&field, w.workspace.radius, 1e-3, 120, 1e-2)
+                .map_err(|e| ScenarioError::invalid("field.kappa", format!("κ = \"auto\": {e}")))?;
+            field.kappa = t.kappa;
+            kappa_tuning = Some(t);
+        }
+        let resolved_kappa = field.kappa;
         let mut arm = arm;
         if let Some(a) = arm.as_mut() {
             a.cfg.f_on = f_on;
@@ -1355,6 +1391,7 @@ impl Spec {
             }
         }
         Ok(Model {
+            kappa_tuning,
             arm,
             start,
             goal,
@@ -1382,7 +1419,13 @@ impl Spec {
             converge_tol: sim.converge_tol,
             loop_tol: sim.loop_tol,
             converge_speed: sim.converge_speed,
-            spec: s,
+            spec: {
+                let mut sp = s.clone();
+                if kappa_auto.is_some() {
+                    sp.field.kappa = KappaSpec::Value(resolved_kappa);
+                }
+                sp
+            },
         })
     }
 }
@@ -1592,6 +1635,8 @@ builtin!(
     "fig09-maze",
     "fig11-normal-hit",
     "trap-pi",
+    "known-disk-unknown-pi",
+    "known-map-wrong",
     "stiffness-1e3",
     "stiffness-1e4",
     "stiffness-1e5",

@@ -1,0 +1,182 @@
+//! forcenav-report — figures for any forcenav run.
+//!
+//! [`load_run`] reads a run directory written by `forcenav run` (trajectory.csv, events.csv,
+//! summary.json, see the workspace README); [`plot_run`] draws the figures of the paper's
+//! Section 6 for it, each as an SVG and a PNG:
+//!
+//! | file | figure |
+//! |---|---|
+//! | `path` | the path among the true obstacles, free and contact segments, hit and exit points (Fig. 5, 9, 11) |
+//! | `speed` | ‖ẋ‖₁ against time, contact intervals shaded (Fig. 6) |
+//! | `coordinates` | x and y against time, contact intervals shaded (Fig. 7) |
+//! | `force` | measured force against time with f_d dashed (Fig. 10) |
+//! | `phi` | φ and V_nc against time on a log axis: the multiple-Lyapunov decrease |
+//!
+//! [`fig_overlay_xy`] overlays the coordinates of several runs (noise variants, Fig. 8;
+//! model errors, Fig. 17–19) and [`fig_xy_series`] draws swept quantities (peak force
+//! against stiffness, say). Text is drawn with DejaVu Sans, embedded in the library
+//! (`assets/DejaVuSans.ttf`, licence in `assets/LICENSE`), so no system font is needed.
+//!
+//! What it is not: it runs nothing; runs come from `forcenav_sim::output::run_to_dir`.
+#![warn(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+mod data;
+mod figures;
+pub mod geometry;
+mod render;
+mod text;
+
+pub use data::{EventRec, Mode, TrajRow};
+pub use figures::{
+    fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
+    fig_xy_series_scaled, FIGURE_SIZE, MAX_POINTS,
+};
+pub use geometry::{polygonize, Outline};
+
+/// Errors reading a run or writing its figures.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+    /// A file that does not have the expected content.
+    #[error("{path}{}: {message}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line, when known.
+        line: Option<u64>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The drawing library failed.
+    #[error("plotting {path}: {message}")]
+    Plot {
+        /// The figure being written.
+        path: PathBuf,
+        /// The library's message.
+        message: String,
+    },
+    /// Nothing to draw (no rows, no series).
+    #[error("{0}")]
+    Empty(String),
+}
+
+/// A run directory, read.
+#[derive(Clone, Debug)]
+pub struct RunData {
+    /// The directory it was read from.
+    pub dir: PathBuf,
+    /// The resolved scenario (summary.json's `options`).
+    pub spec: forcenav_sim::Spec,
+    /// trajectory.csv, one row per logged control sample.
+    pub rows: Vec<TrajRow>,
+    /// events.csv, one record per contact episode.
+    pub events: Vec<EventRec>,
+    /// summary.json as it is.
+    pub summary: serde_json::Value,
+    /// Names of the trajectory columns kept in [`TrajRow::extra`] (e.g. an arm's `q1..qn`).
+    pub extra_columns: Vec<String>,
+}
+
+impl RunData {
+    /// Values of the extra trajectory column `name` (e.g. `q1`), one per row, if present.
+    pub fn extra_column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.extra_columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r.extra[i]).collect())
+    }
+
+    /// Time intervals `[t_start, t_end]` (s) of contact mode: from the first row in contact
+    /// mode to the next row in free mode (or the last row if the run ends in contact).
+    pub fn contact_intervals(&self) -> Vec<(f64, f64)> {
+        contact_intervals(&self.rows)
+    }
+
+    /// The summary's `termination` (e.g. `converged`), or `""`.
+    pub fn termination(&self) -> &str {
+        self.summary
+            .get("termination")
+            .and_then(|v| v.as_str())
+            .unwrap_or("")
+    }
+}
+
+/// Contact intervals of a trajectory, see [`RunData::contact_intervals`].
+pub fn contact_intervals(rows: &[TrajRow]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    for r in rows {
+        match (r.mode, start) {
+            (Mode::Contact, None) => start = Some(r.t),
+            (Mode::Free, Some(s)) => {
+                out.push((s, r.t));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s), Some(last)) = (start, rows.last()) {
+        out.push((s, last.t));
+    }
+    out
+}
+
+/// Reads trajectory.csv, events.csv and summary.json from `dir`.
+///
+/// Trajectory columns are found by header name (extra columns are kept, see
+/// [`RunData::extra_columns`]); the scenario is parsed from summary.json's `options`.
+pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
+    let (sp, summary_text) = data::read(dir.join("summary.json"))?;
+    let summary: serde_json::Value =
+        serde_json::from_str(&summary_text).map_err(|e| ReportError::Parse {
+            path: sp.clone(),
+            line: Some(e.line() as u64),
+            message: e.to_string(),
+        })?;
+    let options = summary
+        .get("options")
+        .cloned()
+        .ok_or_else(|| ReportError::Parse {
+            path: sp.clone(),
+            line: None,
+            message: "no `options` (the resolved scenario)".into(),
+        })?;
+    let spec: forcenav_sim::Spec =
+        serde_json::from_value(options).map_err(|e| ReportError::Parse {
+            path: sp.clone(),
+            line: None,
+            message: format!("`options` is not a scenario: {e}"),
+        })?;
+    let (tp, text) = data::read(dir.join("trajectory.csv"))?;
+    let (rows, extra_columns) = data::parse_trajectory(&tp, &text)?;
+    drop(text);
+    let (ep, text) = data::read(dir.join("events.csv"))?;
+    let events = data::parse_events(&ep, &text)?;
+    Ok(RunData {
+        dir: dir.to_path_buf(),
+        spec,
+        rows,
+        events,
+        summary,
+        extra_columns,
+    })
+}
+
+/// Draws every figure of a run into `out_dir` (created if needed): `path`, `speed`,
+/// `coordinates`, `force` and `phi`, each as `.svg` and `.png`. Returns the files written.
+pub fn plot_run(run: &RunData, out_dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    files.extend(fig_path(run, out_dir, "path")?);
+    files.extend(fig_speed(run, out_dir, "speed")?);
+    files.extend(fig_coordinates(run, out_dir, "coordinates")?);
+    files.extend(fig_force(run, out_dir, "force")?);
+    files.extend(fig_phi(run, out_dir, "phi")?);
+    Ok(files)
+}

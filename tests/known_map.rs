@@ -1,0 +1,39 @@
+//! Issue: navigation functions with known obstacles — mixed known/unknown worlds.
+mod common;
+
+use common::*;
+use forcenav_control::math::vec2;
+use forcenav_sim::Termination;
+
+#[test]
+fn known_disk_is_avoided_without_contact_and_the_unknown_pi_is_touched() {
+    let m = model("known-disk-unknown-pi", &[]);
+    let (out, rows) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    assert_eq!(out.state.events.len(), 1, "{:?}", out.state.events);
+    // The one episode is the Π's (under its lower bar), and the disk is never touched.
+    assert!((out.state.events[0].x_hit.y - 0.54).abs() < 3e-3);
+    let c = vec2(0.535, 0.36);
+    let closest = rows
+        .iter()
+        .map(|r| (r.x - c).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        closest > 0.035,
+        "came within {closest} m of the disk's centre"
+    );
+    // κ = "auto" was resolved and reported.
+    assert!(m.kappa_tuning.is_some());
+    assert!(m.field.kappa > 0.0);
+}
+
+#[test]
+fn a_wrong_map_still_converges() {
+    let m = model("known-map-wrong", &[]);
+    let (out, _) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    // The real disk is larger than the map's: the robot touches it.
+    let disk = vec2(0.535, 0.36);
+    assert!((out.state.events[0].x_hit - disk).norm() < 0.036);
+    assert!(out.state.events.iter().all(|e| e.exit_cause == "guard"));
+}
