@@ -163,3 +163,18 @@ fn a_goal_inside_a_closed_ring_ends_unreachable() {
     assert!(out.state.time(&m) < 300.0);
     assert_eq!(out.state.events.len(), 1);
 }
+
+#[test]
+fn sustained_chatter_ends_the_run_as_zeno() {
+    // fig08-noise-1mN switches ≈ 300 times a second (the paper's literal detector on noise);
+    // with a Zeno cap of 100/s sustained over 1 s the run must stop with that named cause.
+    let m = model("fig08-noise-1mN", &["sim.zeno_rate=100.0"]);
+    let out = run(&m, &mut ());
+    assert_eq!(out.termination, Termination::Zeno, "{}", out.detail);
+    assert!(
+        out.state.time(&m) < 5.0,
+        "stopped only at {}",
+        out.state.time(&m)
+    );
+    assert!(out.detail.contains("Zeno"));
+}

@@ -1060,11 +1060,30 @@ mod tests {
     }
 
     /// A robot with known points and touched points near the links of the start pose.
+    #[test]
+    fn log_null_space_is_the_gradient_of_ln_beta() {
+        // With one touched point near the arm, ∂ln β/∂θ = ∂β/∂θ / β (one factor, β > 1e-3).
+        let mut lit = obstacle_robot(1.0);
+        let mut log = obstacle_robot(1.0);
+        log.cfg.null_space = NullSpaceGradient::Log;
+        let q = paper_3r_start();
+        let b = lit.beta_gradient(&q);
+        let g_lit = lit.dbeta.clone();
+        log.beta_gradient(&q);
+        let g_log = log.dbeta.clone();
+        assert!(b > 1e-3 && b < 1.0, "β = {b}");
+        // Per control point the log form divides by β_c, not by the whole product, so compare
+        // directions: both ascend β.
+        assert!(g_lit.dot(&g_log) > 0.0);
+    }
+
     fn obstacle_robot(k_o: f64) -> ArmRobot {
         let model = paper_3r();
         let q = paper_3r_start();
         let mut cfg = ArmControlConfig::example();
         cfg.k_o = k_o;
+        // The literal (14): these tests check ∂β/∂θ itself.
+        cfg.null_space = NullSpaceGradient::Product;
         // Known obstacles beside link 1 and link 2.
         let p1 = model.point_on_link(&q, 0, 0.22) + vec2(0.02, -0.01);
         let p2 = model.point_on_link(&q, 1, 0.15) + vec2(-0.015, -0.02);
