@@ -141,6 +141,14 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write one self-contained HTML page that plays a run (world, robot or arm, force, mode).
+    Animate {
+        /// A run directory written by `forcenav run`.
+        run: PathBuf,
+        /// Output file (default `<run>/animation.html`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
         /// Output directory.
@@ -729,6 +737,17 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd_run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd_paper(&out, force),
+        Cmd::Animate { run, out } => {
+            let data =
+                forcenav_report::load_run(&run).map_err(|e| Failure::usage(e.to_string()))?;
+            let out = out.unwrap_or_else(|| run.join("animation.html"));
+            let p = forcenav_report::animate_run(&data, &out).map_err(|e| Failure {
+                code: 3,
+                report: miette::miette!("{e}"),
+            })?;
+            say_fmt!("wrote {} (open it in a browser)", p.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Plot { run, out } => {
             let data =
                 forcenav_report::load_run(&run).map_err(|e| Failure::usage(e.to_string()))?;

@@ -514,6 +514,13 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
         tables: vec![],
         figures: vec![],
     });
+    // Animations of the two headline runs.
+    for name in ["fig05-disk-pi", "fig12-arm-disk-pi"] {
+        if let Some(r) = get(name) {
+            rep::animate_run(r, &tmp.join("animations").join(format!("{name}.html")))
+                .map_err(rep_err)?;
+        }
+    }
     write_md(tmp, &sections)?;
     write_html(tmp, &sections)?;
     Ok(summaries)
@@ -666,7 +673,7 @@ fn arm_figures(r: &RunData, figs: &Path) -> Result<(), OutputError> {
 }
 
 fn write_md(dir: &Path, sections: &[Section]) -> Result<(), OutputError> {
-    let mut s = String::from("# forcenav — Section 6 report\n\nRe-creation of the simulation study of Palejiya & Tanner, *Hybrid Velocity/Force Control for Robot Navigation in Compliant Unknown Environments*, from the built-in scenarios. Every number and sentence below is generated from the runs. `index.html` holds the same report with the figures inline.\n");
+    let mut s = String::from("# forcenav — Section 6 report\n\nRe-creation of the simulation study of Palejiya & Tanner, *Hybrid Velocity/Force Control for Robot Navigation in Compliant Unknown Environments*, from the built-in scenarios. Every number and sentence below is generated from the runs. `index.html` holds the same report with the figures inline; `animations/fig05-disk-pi.html` and `animations/fig12-arm-disk-pi.html` play those runs.\n");
     for sec in sections {
         let _ = write!(s, "\n## {}\n\n", sec.title);
         for t in &sec.text {

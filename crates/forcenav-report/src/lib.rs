@@ -22,12 +22,14 @@
 
 use std::path::{Path, PathBuf};
 
+pub mod animate;
 mod data;
 mod figures;
 pub mod geometry;
 mod render;
 mod text;
 
+pub use animate::animate_run;
 pub use data::{EventRec, Mode, TrajRow};
 pub use figures::{
     fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
