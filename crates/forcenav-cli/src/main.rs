@@ -541,6 +541,7 @@ fn cmd_field(
         let p = tmp.join("critical_points.json");
         std::fs::write(&p, serde_json::to_string_pretty(&j).expect("json") + "\n")
             .map_err(|source| OutputError::Io { path: p, source })?;
+        paper::field_figure(&model, tmp, "field", grid.min(300))?;
         Ok(())
     });
     written.map_err(|e| match e {

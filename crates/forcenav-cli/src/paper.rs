@@ -599,76 +599,78 @@ fn exit_table(r: &RunData) -> Table {
     }
 }
 
-/// Fig. 12–13 (snapshots of the links), 14 (joint angles), 16 (joint rates) for an arm run.
+/// Fig. 12–13 (snapshots of the links over the obstacles), 14 (joint angles with contact
+/// shading), 16 (joint rates) for an arm run.
 fn arm_figures(r: &RunData, figs: &Path) -> Result<(), OutputError> {
-    let (Some(q1), Some(q2), Some(q3)) = (
-        r.extra_column("q1"),
-        r.extra_column("q2"),
-        r.extra_column("q3"),
-    ) else {
-        return Ok(());
-    };
-    let t: Vec<f64> = r.rows.iter().map(|x| x.t).collect();
-    let lens = [0.4, 0.3, 0.1];
-    let mut snaps: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    let tmax = t.last().copied().unwrap_or(0.0);
-    let times = [0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 1.0].map(|f| f * tmax.min(70.0));
-    for &ts in &times {
-        let i = t.partition_point(|&x| x < ts).min(t.len() - 1);
-        let q = [q1[i], q2[i], q3[i]];
-        let mut pts = vec![(0.0, 0.0)];
-        let (mut x, mut y, mut a) = (0.0, 0.0, 0.0);
-        for k in 0..3 {
-            a += q[k];
-            x += lens[k] * a.cos();
-            y += lens[k] * a.sin();
-            pts.push((x, y));
-        }
-        snaps.push((format!("t = {:.0} s", t[i]), pts));
-    }
-    let tip: Vec<(f64, f64)> = r.rows.iter().step_by(400).map(|x| (x.x, x.y)).collect();
-    snaps.push(("tip path".into(), tip));
-    let series: Vec<(&str, Vec<(f64, f64)>)> =
-        snaps.iter().map(|(l, p)| (l.as_str(), p.clone())).collect();
-    rep::fig_xy_series(
-        figs,
-        "fig13-arm-snapshots",
-        "Fig. 12–13: arm snapshots and tip path (m)",
-        "x (m)",
-        "y (m)",
-        false,
-        &series,
-    )
-    .map_err(rep_err)?;
-    let ser = |c: &[f64]| -> Vec<(f64, f64)> {
-        t.iter().zip(c).step_by(10).map(|(a, b)| (*a, *b)).collect()
-    };
-    rep::fig_xy_series(
+    rep::fig_arm_snapshots(r, figs, "fig13-arm-snapshots", 8).map_err(rep_err)?;
+    rep::fig_joint_series(
+        r,
         figs,
         "fig14-joint-angles",
+        "q",
         "Fig. 14: joint angles",
-        "t (s)",
         "θ (rad)",
-        false,
-        &[("θ1", ser(&q1)), ("θ2", ser(&q2)), ("θ3", ser(&q3))],
     )
     .map_err(rep_err)?;
-    if let (Some(a), Some(b), Some(c)) = (
-        r.extra_column("qd1"),
-        r.extra_column("qd2"),
-        r.extra_column("qd3"),
-    ) {
-        rep::fig_xy_series(
-            figs,
-            "fig16-joint-rates",
-            "Fig. 16: joint rates",
-            "t (s)",
-            "θ̇ (rad/s)",
-            false,
-            &[("θ̇1", ser(&a)), ("θ̇2", ser(&b)), ("θ̇3", ser(&c))],
-        )
-        .map_err(rep_err)?;
-    }
+    rep::fig_joint_series(
+        r,
+        figs,
+        "fig16-joint-rates",
+        "qd",
+        "Fig. 16: joint rates",
+        "θ̇ (rad/s)",
+    )
+    .map_err(rep_err)?;
+    Ok(())
+}
+
+/// The field figure of a known-map scenario (filled φ bands, −∇φ arrows, critical points).
+pub fn field_figure(model: &Model, out: &Path, base: &str, grid: usize) -> Result<(), OutputError> {
+    use forcenav_sim::fieldmap::{critical_points, sample_grid};
+    let r = model.world.workspace_radius;
+    // A window round the start, the goal and the obstacles (the whole disk would hide them).
+    let (c, hw) = {
+        let mut lo = model.start.inf(&model.goal);
+        let mut hi = model.start.sup(&model.goal);
+        for o in &model.world.obstacles {
+            let (a, b) = o.aabb();
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
+        }
+        let c = (lo + hi) / 2.0;
+        let hw = ((hi - lo).max() / 2.0 * 1.3).min(r);
+        (c, hw)
+    };
+    let g = sample_grid(&model.field, c, hw, grid);
+    let grad: Vec<(f64, f64)> = g.grad.iter().map(|v| (v.x, v.y)).collect();
+    let crit = critical_points(&model.field, r, 1e-3, grid.max(100));
+    let labels: Vec<(f64, f64, String)> = crit
+        .iter()
+        .map(|p| (p.x.x, p.x.y, format!("{:?}", p.kind).to_lowercase()))
+        .collect();
+    let lr: Vec<(f64, f64, &str)> = labels
+        .iter()
+        .map(|(x, y, l)| (*x, *y, l.as_str()))
+        .collect();
+    rep::fig_field(
+        out,
+        base,
+        &format!(
+            "{}: φ ({}, κ = {:.3}) and −∇φ",
+            model.spec.name, model.spec.field.kind, model.field.kappa
+        ),
+        &rep::FieldGridView {
+            xs: &g.xs,
+            ys: &g.ys,
+            phi: &g.phi,
+            grad: &grad,
+        },
+        &model.spec.world.obstacles,
+        (model.start.x, model.start.y),
+        (model.goal.x, model.goal.y),
+        &lr,
+    )
+    .map_err(rep_err)?;
     Ok(())
 }
 

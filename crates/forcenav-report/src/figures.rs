@@ -1161,3 +1161,810 @@ pub fn fig_xy_series_scaled(
     }
     render_fig(out, base, title.to_string(), vec![(1.0, p)])
 }
+
+// ------------------------------------------------------------------------------------------
+// Arm runs and potential fields
+
+/// Obstacles of a scenario as filled polygons (true geometry, chords ≤ `resolution`):
+/// outer outlines grey, holes (odd nesting depth) white, as [`fig_path`] draws them.
+fn obstacle_polygons(
+    obstacles: &[forcenav_sim::scenario::ObstacleSpec],
+    resolution: f64,
+) -> Vec<(Outline, RGBColor, Option<RGBColor>)> {
+    let mut out = Vec::new();
+    for s in obstacles.iter().map(shape_of) {
+        let mut outlines = polygonize(&s, resolution);
+        outlines.sort_by(|a, b| signed_area(b).abs().total_cmp(&signed_area(a).abs()));
+        for (k, o) in outlines.iter().enumerate() {
+            let depth = outlines[..k]
+                .iter()
+                .filter(|other| o.first().is_some_and(|&q| point_in_polygon(q, other)))
+                .count();
+            let fill = if depth % 2 == 0 { OBSTACLE_FILL } else { WHITE };
+            out.push((o.clone(), fill, Some(OBSTACLE_EDGE)));
+        }
+    }
+    out
+}
+
+/// Corners of the finite bounding boxes of the obstacles.
+fn obstacle_extent(obstacles: &[forcenav_sim::scenario::ObstacleSpec]) -> Vec<(f64, f64)> {
+    let mut ext = Vec::new();
+    for s in obstacles.iter().map(shape_of) {
+        let (lo, hi) = s.aabb();
+        if lo.x.is_finite() && hi.x.is_finite() && lo.y.is_finite() && hi.y.is_finite() {
+            ext.push((lo.x, lo.y));
+            ext.push((hi.x, hi.y));
+        }
+    }
+    ext
+}
+
+/// Link lengths of an arm run: the built-in `paper-3r` or the links of its URDF (read from
+/// the path as given or relative to the run directory).
+fn arm_link_lengths(run: &RunData) -> Result<Vec<f64>, ReportError> {
+    let arm = run.spec.robot.arm.as_ref().ok_or_else(|| {
+        ReportError::Empty(format!(
+            "{}: not an arm run (no [robot.arm] in the scenario)",
+            run.dir.display()
+        ))
+    })?;
+    if arm.builtin.as_deref() == Some("paper-3r") {
+        return Ok(vec![0.4, 0.3, 0.1]);
+    }
+    if let Some(urdf) = &arm.urdf {
+        let p = Path::new(urdf);
+        for path in [p.to_path_buf(), run.dir.join(p)] {
+            if let Ok(model) = forcenav_sim::urdf::load_arm(&path) {
+                return Ok(model.links().iter().map(|l| l.length).collect());
+            }
+        }
+    }
+    Err(ReportError::Empty(format!(
+        "{}: link lengths of the arm unknown (builtin {:?}, urdf {:?})",
+        run.dir.display(),
+        arm.builtin,
+        arm.urdf
+    )))
+}
+
+/// The extra columns `prefix1, prefix2, …` (consecutive from 1) of a run.
+fn numbered_columns(run: &RunData, prefix: &str) -> Vec<Vec<f64>> {
+    (1..)
+        .map_while(|j| run.extra_column(&format!("{prefix}{j}")))
+        .collect()
+}
+
+/// Subscript digits of a number (`12` → `₁₂`).
+fn subscript(k: usize) -> String {
+    const DIGITS: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
+    k.to_string()
+        .chars()
+        .map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize])
+        .collect()
+}
+
+/// Mixes `a` into `b` by `t` ∈ [0, 1].
+fn mix_rgb(a: RGBColor, b: RGBColor, t: f64) -> RGBColor {
+    let m = |x: u8, y: u8| (x as f64 + t.clamp(0.0, 1.0) * (y as f64 - x as f64)).round() as u8;
+    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+}
+
+/// Arm snapshots (paper Fig. 12–13): the obstacles from their true geometry, the arm's links
+/// base → elbow → wrist → tip at `n_snapshots` regular times over the run (light to dark
+/// with time, joints as small circles), the tip path, start and goal; equal axis scaling.
+/// Link lengths come from `run.spec.robot.arm` (the built-in `paper-3r` or a URDF);
+/// [`ReportError::Empty`] when they, the joint angles `q1..qn` or the rows are missing.
+/// Writes `out/base.svg` and `out/base.png`.
+pub fn fig_arm_snapshots(
+    run: &RunData,
+    out: &Path,
+    base: &str,
+    n_snapshots: usize,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let (t0, t1) = time_range(run)?;
+    if n_snapshots == 0 {
+        return Err(ReportError::Empty(format!(
+            "{base}: no snapshots asked for"
+        )));
+    }
+    let links = arm_link_lengths(run)?;
+    let qs = numbered_columns(run, "q");
+    if qs.len() != links.len() {
+        return Err(ReportError::Empty(format!(
+            "{}: {} joint-angle columns q1.. for an arm of {} links",
+            run.dir.display(),
+            qs.len(),
+            links.len()
+        )));
+    }
+    let rows = &run.rows;
+    let forward = |i: usize| -> Vec<(f64, f64)> {
+        let (mut a, mut x, mut y) = (0.0, 0.0, 0.0);
+        let mut pts = vec![(x, y)];
+        for (l, q) in links.iter().zip(&qs) {
+            a += q[i];
+            x += l * a.cos();
+            y += l * a.sin();
+            pts.push((x, y));
+        }
+        pts
+    };
+    // Rows nearest to the regular times (the first and the last row included).
+    let mut snaps: Vec<usize> = (0..n_snapshots)
+        .map(|k| {
+            let t = if n_snapshots == 1 {
+                t1
+            } else {
+                t0 + (t1 - t0) * k as f64 / (n_snapshots - 1) as f64
+            };
+            let j = rows.partition_point(|r| r.t < t).min(rows.len() - 1);
+            if j > 0 && (rows[j - 1].t - t).abs() <= (rows[j].t - t).abs() {
+                j - 1
+            } else {
+                j
+            }
+        })
+        .collect();
+    snaps.dedup();
+
+    let mut p = Panel::new("x (m)", "y (m)");
+    p.equal = true;
+    let start = (run.spec.start[0], run.spec.start[1]);
+    let goal = (run.spec.goal[0], run.spec.goal[1]);
+    let keep = switch_mask(rows);
+    let idx = decimate_stride(rows.len(), &keep, MAX_POINTS);
+    let tip: Vec<(f64, f64)> = idx.iter().map(|&i| (rows[i].x, rows[i].y)).collect();
+    let arms: Vec<Vec<(f64, f64)>> = snaps.iter().map(|&i| forward(i)).collect();
+    let mut ext = vec![start, goal, (0.0, 0.0)];
+    ext.extend(obstacle_extent(&run.spec.world.obstacles));
+    ext.extend(arms.iter().flatten().copied());
+    ext.extend(tip.iter().copied());
+    let (x0, x1) = finite_range(ext.iter().map(|q| q.0)).unwrap_or((-1.0, 1.0));
+    let (y0, y1) = finite_range(ext.iter().map(|q| q.1)).unwrap_or((-1.0, 1.0));
+    let span = (x1 - x0).max(y1 - y0).max(1e-6);
+    p.polygons = obstacle_polygons(&run.spec.world.obstacles, span / 1200.0);
+    p.polygon_label = Some("obstacle (true geometry)".into());
+
+    let light = RGBColor(158, 202, 225);
+    let dark = RGBColor(8, 48, 107);
+    for (k, (arm, &i)) in arms.iter().zip(&snaps).enumerate() {
+        let s = if arms.len() > 1 {
+            k as f64 / (arms.len() - 1) as f64
+        } else {
+            1.0
+        };
+        p.lines.push(
+            Line::new(
+                format!("arm at t = {} s", fmt_g(rows[i].t)),
+                arm.clone(),
+                mix_rgb(light, dark, s),
+            )
+            .width(4),
+        );
+    }
+    p.lines.push(Line::new("tip path", tip, ORANGE).width(1));
+    p.markers.push(Markers {
+        label: "joints".into(),
+        pts: arms
+            .iter()
+            .flat_map(|a| a[..a.len() - 1].iter().copied())
+            .collect(),
+        color: BLACK,
+        kind: MarkerKind::Ring,
+        size: 3,
+    });
+    p.markers.push(Markers {
+        label: format!("start ({}, {})", fmt_g(start.0), fmt_g(start.1)),
+        pts: vec![start],
+        color: BLACK,
+        kind: MarkerKind::Dot,
+        size: 5,
+    });
+    p.markers.push(Markers {
+        label: format!("goal x_D ({}, {})", fmt_g(goal.0), fmt_g(goal.1)),
+        pts: vec![goal],
+        color: GREEN,
+        kind: MarkerKind::Target,
+        size: 6,
+    });
+    // The view: the data on the left, the legend's width free on the right (the legend is
+    // long; letting the panel make room above it would shrink the arm under equal scaling).
+    let longest = legend_entries(&p)
+        .iter()
+        .map(|s| s.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_px = 44.0 + 0.62 * (LEGEND_PX as f64 / 1.24) * longest as f64 + 24.0;
+    let pw = FIGURE_SIZE.0 as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64;
+    let ph = FIGURE_SIZE.1 as f64
+        - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64
+        - 1.6 * TITLE_PX as f64;
+    let pad = 0.06 * span;
+    let (x0, y0) = (x0 - pad, y0 - pad);
+    let (xs, ys) = (x1 + pad - x0, y1 + pad - y0);
+    let s = (xs / (pw - legend_px).max(0.4 * pw)).max(ys / ph);
+    p.x_range = Some((x0, x0 + s * pw));
+    p.y_range = Some((y0 + 0.5 * ys - 0.5 * s * ph, y0 + 0.5 * ys + 0.5 * s * ph));
+    p.extent = ext;
+    let what = format!(
+        "arm snapshots ({} links, {} times)",
+        links.len(),
+        arms.len()
+    );
+    render_fig(out, base, title(run, &what), vec![(1.0, p)])
+}
+
+/// Joint series (paper Fig. 14, joint angles; Fig. 16, joint rates): every extra column
+/// `prefix1..prefixN` of the run against t (s), contact intervals shaded. The legend reads
+/// θ₁..θ_N for `q`, dθ₁/dt..dθ_N/dt for `qd` (rates), the column names otherwise; a θ̇ in
+/// `y_label` is written dθ/dt, as the PNG text has no combining dot. Writes `out/base.svg`
+/// and `out/base.png`.
+pub fn fig_joint_series(
+    run: &RunData,
+    out: &Path,
+    base: &str,
+    prefix: &str,
+    title: &str,
+    y_label: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let cols = numbered_columns(run, prefix);
+    if cols.is_empty() {
+        return Err(ReportError::Empty(format!(
+            "{}: no columns {prefix}1, {prefix}2, … (extra columns: {:?})",
+            run.dir.display(),
+            run.extra_columns
+        )));
+    }
+    // The PNG text path draws no combining marks, so θ̇ (θ + U+0307) would read as θ.
+    let y_label = y_label.replace("θ\u{307}", "dθ/dt");
+    let mut p = time_panel(run, &y_label)?;
+    let keep = switch_mask(&run.rows);
+    for (k, col) in cols.iter().enumerate() {
+        let label = match prefix {
+            "q" => format!("θ{}", subscript(k + 1)),
+            "qd" => format!("dθ{}/dt", subscript(k + 1)),
+            _ => format!("{prefix}{}", k + 1),
+        };
+        let ys: Vec<f64> = col.clone();
+        let pts = decimate_minmax(&ys, &keep, MAX_POINTS)
+            .into_iter()
+            .map(|i| (run.rows[i].t, ys[i]))
+            .collect();
+        p.lines
+            .push(Line::new(label, pts, PALETTE[k % PALETTE.len()]));
+    }
+    render_fig(
+        out,
+        base,
+        format!("{}: {title}", run.spec.name),
+        vec![(1.0, p)],
+    )
+}
+
+/// A sampled potential field for [`fig_field`]: φ and ∇φ at the nodes of a rectilinear grid.
+#[derive(Clone, Copy, Debug)]
+pub struct FieldGridView<'a> {
+    /// Node x coordinates (m), increasing.
+    pub xs: &'a [f64],
+    /// Node y coordinates (m), increasing.
+    pub ys: &'a [f64],
+    /// φ at the nodes, row-major: node (i, j) at `j * xs.len() + i`.
+    pub phi: &'a [f64],
+    /// ∇φ at the nodes, same layout.
+    pub grad: &'a [(f64, f64)],
+}
+
+/// Three significant digits, for band edges.
+fn fmt_sig3(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() {
+        format!("{v}")
+    } else if (1e-3..1e4).contains(&a) {
+        let d = (2 - a.log10().floor() as i32).clamp(0, 5) as usize;
+        fmt_tick(v, d)
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// Number of φ bands of [`fig_field`].
+const FIELD_BANDS: usize = 12;
+
+/// Viridis, sampled (perceptually uniform, dark to light).
+const VIRIDIS: [(u8, u8, u8); 9] = [
+    (68, 1, 84),
+    (71, 44, 122),
+    (59, 81, 139),
+    (44, 113, 142),
+    (33, 144, 141),
+    (39, 173, 129),
+    (92, 200, 99),
+    (170, 220, 50),
+    (253, 231, 37),
+];
+
+/// The ramp at `s` ∈ [0, 1], lightened towards white so that black arrows read on it.
+fn ramp(s: f64) -> RGBColor {
+    let s = s.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
+    let k = (s.floor() as usize).min(VIRIDIS.len() - 2);
+    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
+    let c = mix_rgb(
+        RGBColor(a.0, a.1, a.2),
+        RGBColor(b.0, b.1, b.2),
+        s - k as f64,
+    );
+    mix_rgb(c, WHITE, 0.3)
+}
+
+struct FieldFig<'a> {
+    title: String,
+    grid: FieldGridView<'a>,
+    /// Band edges, increasing (bands = edges.len() - 1).
+    edges: Vec<f64>,
+    obstacles: Vec<(Outline, RGBColor, Option<RGBColor>)>,
+    start: (f64, f64),
+    goal: (f64, f64),
+    critical: Vec<(f64, f64, String)>,
+}
+
+impl FieldFig<'_> {
+    fn band(&self, v: f64) -> Option<usize> {
+        if !v.is_finite() {
+            return None;
+        }
+        let n = self.edges.len() - 1;
+        Some(self.edges[1..n].partition_point(|&e| e <= v))
+    }
+}
+
+/// Quantile band edges of the finite values: `bands` bands holding about equal numbers of
+/// grid nodes, repeated edges merged.
+fn quantile_edges(vals: &[f64], bands: usize) -> Option<Vec<f64>> {
+    let mut v: Vec<f64> = vals.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let mut edges: Vec<f64> = (0..=bands)
+        .map(|k| v[((k * (n - 1)) as f64 / bands as f64).round() as usize])
+        .collect();
+    edges.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs().max(b.abs()));
+    if edges.len() < 2 {
+        let e = edges[0];
+        let w = (e.abs() * 0.1).max(1e-9);
+        edges = vec![e - w, e + w];
+    }
+    Some(edges)
+}
+
+impl Figure for FieldFig<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let area = root
+            .titled(&self.title, (FONT, TITLE_PX).into_font().color(&BLACK))
+            .pe()?;
+        let (w, h) = area.dim_in_pixel();
+        let key_w = 200;
+        let (left, right) = area.split_horizontally(w.saturating_sub(key_w));
+        let (lw, _) = left.dim_in_pixel();
+        let pw = (lw as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(50.0);
+        let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(50.0);
+        let g = &self.grid;
+        let (nx, ny) = (g.xs.len(), g.ys.len());
+
+        // The grid, the markers; equal scaling.
+        let mut ext = vec![self.start, self.goal];
+        ext.extend(self.critical.iter().map(|c| (c.0, c.1)));
+        ext.push((g.xs[0], g.ys[0]));
+        ext.push((g.xs[nx - 1], g.ys[ny - 1]));
+        let xr = finite_range(ext.iter().map(|q| q.0)).ok_or("no data to plot")?;
+        let yr = finite_range(ext.iter().map(|q| q.1)).ok_or("no data to plot")?;
+        let (mut xr, mut yr) = (
+            pad_range(xr, 0.02, false, false),
+            pad_range(yr, 0.02, false, false),
+        );
+        let s = ((xr.1 - xr.0) / pw).max((yr.1 - yr.0) / ph);
+        let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
+        xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
+        yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
+        let (xb, _) = ticks(xr, ((pw / 80.0) as usize).clamp(3, 10), false);
+        let (yb, _) = ticks(yr, ((ph / 45.0) as usize).clamp(3, 10), false);
+        let fx = tick_formatter(&xb, false);
+        let fy = tick_formatter(&yb, false);
+        let mut chart = ChartBuilder::on(&left)
+            .margin_left(MARGIN_LEFT)
+            .margin_right(MARGIN_RIGHT)
+            .margin_top(MARGIN_TOP)
+            .margin_bottom(MARGIN_BOTTOM)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(
+                Axis {
+                    lo: xr.0,
+                    hi: xr.1,
+                    bold: xb,
+                    light: Vec::new(),
+                },
+                Axis {
+                    lo: yr.0,
+                    hi: yr.1,
+                    bold: yb,
+                    light: Vec::new(),
+                },
+            )
+            .pe()?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style((FONT, TICK_PX))
+            .axis_desc_style((FONT, DESC_PX))
+            .bold_line_style(GRID_BOLD)
+            .light_line_style(GRID_LIGHT)
+            .axis_style(BLACK)
+            .draw()
+            .pe()?;
+
+        // Bands: each node's cell (bounded by the midpoints to its neighbours) in the colour
+        // of its band, runs of equal colour along a row merged.
+        let mid = |v: &[f64], k: usize| -> (f64, f64) {
+            let lo = if k == 0 {
+                v[0]
+            } else {
+                0.5 * (v[k - 1] + v[k])
+            };
+            let hi = if k + 1 == v.len() {
+                v[k]
+            } else {
+                0.5 * (v[k] + v[k + 1])
+            };
+            (lo, hi)
+        };
+        let nb = (self.edges.len() - 1).max(1);
+        let colour = |b: usize| {
+            ramp(if nb > 1 {
+                b as f64 / (nb - 1) as f64
+            } else {
+                0.5
+            })
+        };
+        let mut rects = Vec::new();
+        for j in 0..ny {
+            let (ya, yb) = mid(g.ys, j);
+            let mut i = 0;
+            while i < nx {
+                let b = self.band(g.phi[j * nx + i]);
+                let mut e = i + 1;
+                while e < nx && self.band(g.phi[j * nx + e]) == b {
+                    e += 1;
+                }
+                if let Some(b) = b {
+                    let (xa, _) = mid(g.xs, i);
+                    let (_, xb) = mid(g.xs, e - 1);
+                    rects.push(Rectangle::new([(xa, ya), (xb, yb)], colour(b).filled()));
+                }
+                i = e;
+            }
+        }
+        chart.draw_series(rects).pe()?;
+
+        // Quiver of −∇φ, normalised, on a subgrid of about 20 × 20 nodes.
+        let (si, sj) = (nx.div_ceil(20).max(1), ny.div_ceil(20).max(1));
+        let dx = (g.xs[nx - 1] - g.xs[0]) / nx.max(2).saturating_sub(1) as f64 * si as f64;
+        let dy = (g.ys[ny - 1] - g.ys[0]) / ny.max(2).saturating_sub(1) as f64 * sj as f64;
+        let len = 0.75 * dx.abs().min(dy.abs());
+        let mut arrows = Vec::new();
+        for j in (sj / 2..ny).step_by(sj) {
+            for i in (si / 2..nx).step_by(si) {
+                let (gx, gy) = g.grad[j * nx + i];
+                let n = gx.hypot(gy);
+                if !(n.is_finite() && n > 0.0 && len > 0.0) {
+                    continue;
+                }
+                let (ux, uy) = (-gx / n, -gy / n);
+                let (x, y) = (g.xs[i], g.ys[j]);
+                let (ax, ay) = (x - 0.5 * len * ux, y - 0.5 * len * uy);
+                let (bx, by) = (x + 0.5 * len * ux, y + 0.5 * len * uy);
+                let hl = 0.35 * len;
+                let (c, sn) = (0.9f64.cos(), 0.45f64.sin());
+                let left = (bx - hl * (ux * c - uy * sn), by - hl * (uy * c + ux * sn));
+                let right = (bx - hl * (ux * c + uy * sn), by - hl * (uy * c - ux * sn));
+                arrows.push(PathElement::new(
+                    vec![(ax, ay), (bx, by)],
+                    BLACK.stroke_width(1),
+                ));
+                arrows.push(PathElement::new(
+                    vec![left, (bx, by), right],
+                    BLACK.stroke_width(1),
+                ));
+            }
+        }
+        chart.draw_series(arrows).pe()?;
+
+        // Obstacles on top.
+        for (o, fill, edge) in &self.obstacles {
+            chart
+                .draw_series(std::iter::once(Polygon::new(o.clone(), fill.filled())))
+                .pe()?;
+            if let Some(e) = edge {
+                let mut closed = o.clone();
+                closed.extend(o.first().copied());
+                chart
+                    .draw_series(std::iter::once(PathElement::new(closed, e.stroke_width(1))))
+                    .pe()?;
+            }
+        }
+
+        // Start, goal, critical points with their labels.
+        let label_font = (FONT, LEGEND_PX).into_font().color(&BLACK);
+        let em = LEGEND_PX as f64 / 1.24;
+        let inside = |q: (f64, f64)| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1;
+        let mut labels: Vec<((f64, f64), String)> = Vec::new();
+        if inside(self.start) {
+            chart
+                .draw_series(std::iter::once(Circle::new(self.start, 5, BLACK.filled())))
+                .pe()?;
+            labels.push((self.start, "start".into()));
+        }
+        if inside(self.goal) {
+            let s = 6;
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(self.goal)
+                        + Circle::new((0, 0), s, RED.stroke_width(2))
+                        + PathElement::new(vec![(-s - 3, 0), (s + 3, 0)], RED.stroke_width(2))
+                        + PathElement::new(vec![(0, -s - 3), (0, s + 3)], RED.stroke_width(2)),
+                ))
+                .pe()?;
+            labels.push((self.goal, "goal".into()));
+        }
+        for (x, y, kind) in &self.critical {
+            let q = (*x, *y);
+            if !inside(q) {
+                continue;
+            }
+            let c = MAGENTA;
+            match kind.as_str() {
+                "minimum" => chart
+                    .draw_series(std::iter::once(Circle::new(q, 5, c.filled())))
+                    .pe()
+                    .map(|_| ())?,
+                "maximum" => chart
+                    .draw_series(std::iter::once(Circle::new(q, 5, c.stroke_width(2))))
+                    .pe()
+                    .map(|_| ())?,
+                _ => chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(q)
+                            + PathElement::new(vec![(-5, -5), (5, 5)], c.stroke_width(3))
+                            + PathElement::new(vec![(-5, 5), (5, -5)], c.stroke_width(3)),
+                    ))
+                    .pe()
+                    .map(|_| ())?,
+            }
+            labels.push((q, kind.clone()));
+        }
+        // Labels on white boxes, right of the point (left of it near the right edge); the
+        // labels of points within a few pixels of each other (a goal at the minimum) joined.
+        let plot = chart.plotting_area();
+        let mut joined: Vec<((i32, i32), String)> = Vec::new();
+        for (q, text) in labels {
+            let pq = plot.map_coordinate(&q);
+            match joined
+                .iter_mut()
+                .find(|(o, _)| (o.0 - pq.0).abs() <= 4 && (o.1 - pq.1).abs() <= 4)
+            {
+                Some((_, t)) => {
+                    t.push_str(", ");
+                    t.push_str(&text);
+                }
+                None => joined.push((pq, text)),
+            }
+        }
+        for ((px, py), text) in joined {
+            let tw = (0.62 * em * text.chars().count() as f64).round() as i32 + 6;
+            let th = LEGEND_PX as i32 + 2;
+            let (pr, _) = plot.get_pixel_range();
+            let x = if px + 10 + tw < pr.end {
+                px + 10
+            } else {
+                px - 10 - tw
+            };
+            let y = py - th / 2;
+            let a = plot.strip_coord_spec();
+            let (ox, oy) = a.get_base_pixel();
+            let (bx, by) = (x - ox, y - oy);
+            a.draw(&Rectangle::new(
+                [(bx, by), (bx + tw, by + th)],
+                WHITE.mix(0.85).filled(),
+            ))
+            .pe()?;
+            a.draw(&Text::new(text, (bx + 3, by + 1), label_font.clone()))
+                .pe()?;
+        }
+
+        // The key: φ bands, then the symbols.
+        let key_font = (FONT, TICK_PX).into_font().color(&BLACK);
+        let x0 = 8;
+        let mut y = MARGIN_TOP as i32 + 4;
+        right
+            .draw(&Text::new(
+                "φ bands (quantiles)",
+                (x0, y),
+                (FONT, LEGEND_PX).into_font().color(&BLACK),
+            ))
+            .pe()?;
+        y += LEGEND_PX as i32 + 8;
+        let box_h = ((h as i32 / 2 - y) / nb as i32).clamp(12, 24);
+        // Highest band on top, edges labelled between the boxes.
+        for b in (0..nb).rev() {
+            right
+                .draw(&Rectangle::new(
+                    [(x0, y), (x0 + 26, y + box_h)],
+                    colour(b).filled(),
+                ))
+                .pe()?;
+            right
+                .draw(&Rectangle::new(
+                    [(x0, y), (x0 + 26, y + box_h)],
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))
+                .pe()?;
+            right
+                .draw(&Text::new(
+                    fmt_sig3(self.edges[b + 1]),
+                    (x0 + 34, y - TICK_PX as i32 / 2),
+                    key_font.clone(),
+                ))
+                .pe()?;
+            y += box_h;
+        }
+        right
+            .draw(&Text::new(
+                fmt_sig3(self.edges[0]),
+                (x0 + 34, y - TICK_PX as i32 / 2),
+                key_font.clone(),
+            ))
+            .pe()?;
+        y += 2 * LEGEND_PX as i32;
+        let row = LEGEND_PX as i32 + 8;
+        let sym = |y: i32| (x0 + 13, y + LEGEND_PX as i32 / 2);
+        let tx = x0 + 34;
+        let entries: Vec<&str> = {
+            let mut v = vec!["−∇φ (direction)", "obstacle", "start", "goal"];
+            for k in ["minimum", "saddle", "maximum"] {
+                if self.critical.iter().any(|c| c.2 == k) {
+                    v.push(k);
+                }
+            }
+            v
+        };
+        for e in entries {
+            let c = sym(y);
+            match e {
+                "obstacle" => {
+                    right
+                        .draw(&Rectangle::new(
+                            [(c.0 - 10, c.1 - 6), (c.0 + 10, c.1 + 6)],
+                            OBSTACLE_FILL.filled(),
+                        ))
+                        .pe()?;
+                    right
+                        .draw(&Rectangle::new(
+                            [(c.0 - 10, c.1 - 6), (c.0 + 10, c.1 + 6)],
+                            OBSTACLE_EDGE.stroke_width(1),
+                        ))
+                        .pe()?;
+                }
+                "start" => right.draw(&Circle::new(c, 5, BLACK.filled())).pe()?,
+                "goal" => {
+                    right.draw(&Circle::new(c, 6, RED.stroke_width(2))).pe()?;
+                    right
+                        .draw(&PathElement::new(
+                            vec![(c.0 - 9, c.1), (c.0 + 9, c.1)],
+                            RED.stroke_width(2),
+                        ))
+                        .pe()?;
+                    right
+                        .draw(&PathElement::new(
+                            vec![(c.0, c.1 - 9), (c.0, c.1 + 9)],
+                            RED.stroke_width(2),
+                        ))
+                        .pe()?;
+                }
+                "minimum" => right.draw(&Circle::new(c, 5, MAGENTA.filled())).pe()?,
+                "maximum" => right
+                    .draw(&Circle::new(c, 5, MAGENTA.stroke_width(2)))
+                    .pe()?,
+                "saddle" => {
+                    for (a, b) in [((-5, -5), (5, 5)), ((-5, 5), (5, -5))] {
+                        right
+                            .draw(&PathElement::new(
+                                vec![(c.0 + a.0, c.1 + a.1), (c.0 + b.0, c.1 + b.1)],
+                                MAGENTA.stroke_width(3),
+                            ))
+                            .pe()?;
+                    }
+                }
+                _ => {
+                    right
+                        .draw(&PathElement::new(
+                            vec![(c.0 - 10, c.1), (c.0 + 10, c.1)],
+                            BLACK.stroke_width(1),
+                        ))
+                        .pe()?;
+                    right
+                        .draw(&PathElement::new(
+                            vec![(c.0 + 5, c.1 - 4), (c.0 + 10, c.1), (c.0 + 5, c.1 + 4)],
+                            BLACK.stroke_width(1),
+                        ))
+                        .pe()?;
+                }
+            }
+            let label = match e {
+                "minimum" | "saddle" | "maximum" => format!("{e} of φ"),
+                _ => e.to_string(),
+            };
+            right
+                .draw(&Text::new(label, (tx, y), key_font.clone()))
+                .pe()?;
+            y += row;
+        }
+        Ok(())
+    }
+}
+
+/// A potential field: filled bands of φ (12 quantile levels on a viridis ramp, each grid
+/// node's cell coloured by its band), a quiver of −∇φ (unit arrows on a subgrid of about
+/// 20 × 20 nodes), the obstacles filled grey from their true geometry on top, start, goal
+/// and the critical points `(x, y, kind)` (`"minimum"`, `"saddle"`, `"maximum"`) marked and
+/// labelled, a key with the band edges; equal axis scaling. [`ReportError::Empty`] when the
+/// grid is smaller than 2 × 2, its arrays do not match, or φ has no finite value.
+/// Writes `out/base.svg` and `out/base.png`.
+#[allow(clippy::too_many_arguments)]
+pub fn fig_field(
+    out: &Path,
+    base: &str,
+    title: &str,
+    grid: &FieldGridView,
+    obstacles: &[forcenav_sim::scenario::ObstacleSpec],
+    start: (f64, f64),
+    goal: (f64, f64),
+    critical: &[(f64, f64, &str)],
+) -> Result<Vec<PathBuf>, ReportError> {
+    let (nx, ny) = (grid.xs.len(), grid.ys.len());
+    if nx < 2 || ny < 2 {
+        return Err(ReportError::Empty(format!(
+            "{base}: the grid has {nx} × {ny} nodes, at least 2 × 2 needed"
+        )));
+    }
+    if grid.phi.len() != nx * ny || grid.grad.len() != nx * ny {
+        return Err(ReportError::Empty(format!(
+            "{base}: {} φ values and {} gradients for {nx} × {ny} nodes",
+            grid.phi.len(),
+            grid.grad.len()
+        )));
+    }
+    let edges = quantile_edges(grid.phi, FIELD_BANDS)
+        .ok_or_else(|| ReportError::Empty(format!("{base}: φ has no finite value")))?;
+    let span = (grid.xs[nx - 1] - grid.xs[0])
+        .abs()
+        .max((grid.ys[ny - 1] - grid.ys[0]).abs())
+        .max(1e-6);
+    let fig = FieldFig {
+        title: title.to_string(),
+        grid: *grid,
+        edges,
+        obstacles: obstacle_polygons(obstacles, span / 1200.0),
+        start,
+        goal,
+        critical: critical
+            .iter()
+            .map(|&(x, y, k)| (x, y, k.to_string()))
+            .collect(),
+    };
+    render(out, base, FIGURE_SIZE, &fig)
+}
