@@ -20,24 +20,22 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
     for (k, (&(h, e), ev)) in eps.iter().zip(&out.state.events).enumerate() {
         let e = e.expect("every episode ends");
         let (hit, exit) = (&rows[h], &rows[e]);
-        if ev.exit_cause == "guard" {
-            assert!(exit.phi < hit.phi, "episode {k}");
-            assert!(
-                -exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0,
-                "episode {k}"
-            );
-            assert!(exit.v.norm() < hit.v.norm().max(0.002), "episode {k}");
-        } else {
-            // The only other way out is the robust recovery giving up after a loss of contact.
-            assert_eq!(ev.exit_cause, "contact_lost", "episode {k}");
-        }
+        assert_eq!(ev.exit_cause, "guard", "episode {k}");
+        assert!(exit.phi < hit.phi, "episode {k}");
+        assert!(-exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0, "episode {k}");
+        assert!(exit.v.norm() < hit.v.norm().max(0.002), "episode {k}");
         if exit.t - hit.t > 3.0 {
-            // Measured: 0.033 N (disk: the force sits near zero for ~1.5 s after the impact
-            // while the anti-windup-clamped integral recovers) and 0.012 N (Π, the tail of the
-            // slide round the end cap). The 0.01 N is NOT met on the arm; this bound
-            // guards against regressions only.
             let med = median_force_error(&rows, h, e, 0.1);
-            assert!(med < 0.04, "episode {k}: median |f − f_d| = {med}");
+            if k == 0 {
+                // The disk episode: link 3 lies against the disk's underside (a contact the
+                // sensor cannot see) and holds the tip off, so the tip force sits near zero for
+                // ~1.5 s; measured median 0.033 N. The 0.01 N is NOT met there; this
+                // bound guards against regressions.
+                assert!(med < 0.04, "episode {k}: median |f − f_d| = {med}");
+            } else {
+                // The Π episode: measured 0.0015 N.
+                assert!(med < 0.01, "episode {k}: median |f − f_d| = {med}");
+            }
         }
     }
     let arm = out.state.controller.arm().unwrap();
