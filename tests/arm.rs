@@ -22,7 +22,10 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
         let (hit, exit) = (&rows[h], &rows[e]);
         assert_eq!(ev.exit_cause, "guard", "episode {k}");
         assert!(exit.phi < hit.phi, "episode {k}");
-        assert!(-exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0, "episode {k}");
+        assert!(
+            -exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0,
+            "episode {k}"
+        );
         assert!(exit.v.norm() < hit.v.norm().max(0.002), "episode {k}");
         if exit.t - hit.t > 3.0 {
             let med = median_force_error(&rows, h, e, 0.1);

@@ -726,6 +726,10 @@ pub struct SimSpec {
     /// Convergence: ‖ẋ‖ below this (m/s).
     #[serde(default = "SimSpec::d_tol")]
     pub converge_speed: f64,
+    /// A speed no motion of this world can reach (m/s): exceeding it ends the run `diverged`
+    /// (a numerical blow-up that stays finite, e.g. a plant step too coarse for the stiffness).
+    #[serde(default = "SimSpec::d_max_speed")]
+    pub max_speed: f64,
     /// Loop-closure distance of the `unreachable` test (m); 0 turns it off.
     #[serde(default = "SimSpec::d_loop")]
     pub loop_tol: f64,
@@ -749,6 +753,9 @@ impl SimSpec {
     }
     fn d_tol() -> f64 {
         1e-4
+    }
+    fn d_max_speed() -> f64 {
+        100.0
     }
     fn d_loop() -> f64 {
         2e-3
@@ -891,6 +898,29 @@ fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
         positive(name, x)?;
     }
     non_negative("robot.arm.k_o", a.k_o)?;
+    // Sizes that would make a step unbounded (found by fuzzing: 1e-300 m spacings hung the
+    // contact march and exhausted memory with control points).
+    for (name, x, lo) in [
+        (
+            "robot.arm.control_point_spacing",
+            a.control_point_spacing,
+            1e-3,
+        ),
+        (
+            "robot.arm.contact_sample_spacing",
+            a.contact_sample_spacing,
+            1e-5,
+        ),
+        ("robot.arm.touch_spacing", a.touch_spacing, 1e-5),
+        ("robot.arm.link_radius", a.link_radius, 1e-5),
+    ] {
+        if x < lo {
+            return Err(ScenarioError::invalid(
+                name,
+                format!("{x} m is below the smallest supported {lo} m"),
+            ));
+        }
+    }
     if a.xd_error_limit.is_nan() || a.xd_error_limit <= 0.0 {
         return Err(ScenarioError::invalid(
             "robot.arm.xd_error_limit",
@@ -1006,6 +1036,8 @@ pub struct Model {
     pub converge_tol: f64,
     /// Loop-closure distance (m), 0 = off.
     pub loop_tol: f64,
+    /// Speed beyond which the run is `diverged` (m/s).
+    pub max_speed: f64,
     /// Convergence speed (m/s).
     pub converge_speed: f64,
 }
@@ -1236,6 +1268,15 @@ impl Spec {
         non_negative("sensor.quantization", se.quantization)?;
         let sim = &s.sim;
         positive("sim.control_rate", sim.control_rate)?;
+        if !(1e-3..=1e7).contains(&sim.control_rate) {
+            return Err(ScenarioError::invalid(
+                "sim.control_rate",
+                format!(
+                    "expected 0.001 … 1e7 Hz, found {} (the period must be a normal number)",
+                    sim.control_rate
+                ),
+            ));
+        }
         let substeps = match sim.plant_rate {
             Some(pr) => {
                 positive("sim.plant_rate", pr)?;
@@ -1277,6 +1318,7 @@ impl Spec {
         non_negative("sim.zeno_rate", zeno_rate)?;
         positive("sim.zeno_window", sim.zeno_window)?;
         non_negative("sim.loop_tol", sim.loop_tol)?;
+        positive("sim.max_speed", sim.max_speed)?;
         let period = 1.0 / sim.control_rate;
         let steps_f = (sim.horizon * sim.control_rate).ceil();
         if steps_f * substeps as f64 > 1e12 {
@@ -1418,6 +1460,7 @@ impl Spec {
             zeno_window: sim.zeno_window,
             converge_tol: sim.converge_tol,
             loop_tol: sim.loop_tol,
+            max_speed: sim.max_speed,
             converge_speed: sim.converge_speed,
             spec: {
                 let mut sp = s.clone();

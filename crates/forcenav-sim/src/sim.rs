@@ -694,6 +694,18 @@ pub fn step<O: Observer + ?Sized>(
     state.x = xn;
     state.v = vn;
     state.k += 1;
+    if is_finite(vn) && vn.norm() > model.max_speed {
+        return end(
+            state,
+            Termination::Diverged,
+            format!(
+                "ẋ blew up between t = {t} s and t = {} s: ‖ẋ‖ = {:.3e} m/s exceeds sim.max_speed = {} m/s (a numerical instability, not motion)",
+                state.time(model),
+                vn.norm(),
+                model.max_speed
+            ),
+        );
+    }
     if !is_finite(xn) || !is_finite(vn) {
         let var = if !is_finite(xn) { "x" } else { "ẋ" };
         return end(
