@@ -871,10 +871,6 @@ fn fuzz_corpus_replays_without_panic() {
     );
 }
 
-/// The known bugs' inputs (fuzz/known-bugs/, see fuzz/README.md) validate and must then run
-/// their first 3 s (fig12's first contact is at 1.5 s) in bounded time and memory. Ignored
-/// until fixed: today the OOM input aborts the process (out of memory) and the hang input
-/// never finishes its first contact step (caught here by a 20 s watchdog).
 /// Regression for the three bugs the fuzzer found (fuzz/known-bugs/): a 1e-300 m
 /// `contact_sample_spacing` made the contact march never finish, a 1e-300 m
 /// `control_point_spacing` exhausted memory with control points, and a 5e-324 Hz control rate

@@ -32,7 +32,7 @@ struct Table {
 impl Table {
     fn md(&self) -> String {
         let mut s = format!(
-            "| {} |\n|{}|\n",
+            "| {} |\n|{}\n",
             self.head.join(" | "),
             "---|".repeat(self.head.len())
         );
@@ -576,9 +576,9 @@ fn exit_table(r: &RunData) -> Table {
     Table {
         head,
         rows: vec![
-            row("φ(x_h)", &|e| format!("{:.4}", e.phi_hit)),
+            row("φ(x_h)", &|e| format!("{:.5e}", e.phi_hit)),
             row("φ(x_e)", &|e| {
-                e.phi_exit.map(|p| format!("{p:.4}")).unwrap_or_default()
+                e.phi_exit.map(|p| format!("{p:.5e}")).unwrap_or_default()
             }),
             row("φ(x_h)/φ(x₀)", &|e| format!("{:.4}", e.phi_hit / phi0)),
             row("φ(x_e)/φ(x₀)", &|e| {

@@ -341,6 +341,32 @@ pub fn cleanup_pending() {
     }
 }
 
+/// Removes `.name.tmp-PID` and `.name.old-PID` siblings left by a process that no longer
+/// exists (killed with SIGKILL, or aborted): only where the process table can be read
+/// (`/proc`), and never one of a live process.
+fn remove_stale_temporaries(parent: &Path, name: &str) {
+    let proc_fs = Path::new("/proc/self");
+    if !proc_fs.exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let f = file.to_string_lossy();
+        let pid = f
+            .strip_prefix(&format!(".{name}.tmp-"))
+            .or_else(|| f.strip_prefix(&format!(".{name}.old-")))
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid {
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = fs::remove_dir_all(e.path());
+            }
+        }
+    }
+}
+
 fn pending(p: &Path, add: bool) {
     if let Ok(mut v) = PENDING.lock() {
         if add {
@@ -372,12 +398,14 @@ pub fn write_dir_atomically<T>(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
+    remove_stale_temporaries(parent, &name);
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     if tmp.exists() {
         fs::remove_dir_all(&tmp).map_err(io_err(&tmp))?;
     }
-    fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
+    // Registered before it exists, so that a Ctrl-C between the two cannot leave it behind.
     pending(&tmp, true);
+    fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
     let result = fill(&tmp).and_then(|v| {
         fs::write(tmp.join(MARKER), "written by forcenav\n").map_err(io_err(&tmp))?;
         Ok(v)

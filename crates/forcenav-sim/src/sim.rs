@@ -561,9 +561,8 @@ pub fn step<O: Observer + ?Sized>(
         switched,
         joints,
     };
-    obs.row(&row);
-
-    // Termination checks at t_k, in order of precedence.
+    // Termination checks at t_k, in order of precedence. A non-finite command or φ ends the
+    // run before its row is written: no output row carries a NaN or ∞ state or command.
     if !is_finite(u) || !info.phi.is_finite() {
         let what = if !is_finite(u) {
             "the actuator command"
@@ -576,6 +575,7 @@ pub fn step<O: Observer + ?Sized>(
             format!("{what} became non-finite at t = {t} s"),
         );
     }
+    obs.row(&row);
     if switched && model.zeno_rate > 0.0 {
         state.zeno.push_back(t);
         while let Some(&t0) = state.zeno.front() {
