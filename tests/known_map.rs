@@ -37,3 +37,36 @@ fn a_wrong_map_still_converges() {
     assert!((out.state.events[0].x_hit - disk).norm() < 0.036);
     assert!(out.state.events.iter().all(|e| e.exit_cause == "guard"));
 }
+
+#[test]
+fn learning_touched_points_changes_the_field_during_the_run() {
+    // The experiment of Sec. 3.1: touched points join φ after each episode and κ is re-tuned.
+    // Measured on known-map-wrong: 2 episodes without learning, 3 with it (the re-tuned field,
+    // κ = 16.5 after the third, slows the final approach: horizon at 3e-4 m).
+    let plain = model("known-map-wrong", &[]);
+    let learn = model("known-map-wrong", &["field.learn_touched=true"]);
+    let a = forcenav_sim::run(&plain, &mut ());
+    let b = forcenav_sim::run(&learn, &mut ());
+    assert_eq!(a.state.learned_points, 0);
+    assert!(b.state.learned_points > 0);
+    assert_eq!(
+        b.state.learned_kappas.len(),
+        b.state.events.iter().filter(|e| e.t_exit.is_some()).count()
+    );
+    let field = match &b.state.controller {
+        forcenav_sim::sim::RobotSim::Point(c) => c.field().obstacles.len(),
+        _ => unreachable!(),
+    };
+    assert_eq!(field, learn.field.obstacles.len() + b.state.learned_points);
+    assert!(b.state.events.len() >= a.state.events.len());
+}
+
+#[test]
+fn learning_is_refused_for_the_quadratic_field() {
+    let src = forcenav_sim::scenario::builtin("fig05-disk-pi").unwrap();
+    let e = forcenav_sim::scenario::apply_overrides(src, &["field.learn_touched=true".into()])
+        .unwrap()
+        .compile()
+        .unwrap_err();
+    assert!(e.to_string().contains("field.learn_touched"), "{e}");
+}

@@ -65,6 +65,12 @@ impl<R: Robot, F: NavigationField> Controller<R, F> {
         &self.field
     }
 
+    /// The navigation field, mutable: for experiments that change the known map during a run
+    /// (then φ(x_e) < φ(x_h) of the guard compares two different fields).
+    pub fn field_mut(&mut self) -> &mut F {
+        &mut self.field
+    }
+
     /// The robot model.
     pub fn robot(&self) -> &R {
         &self.robot

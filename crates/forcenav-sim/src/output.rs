@@ -239,6 +239,9 @@ pub struct Summary {
     /// The κ search (κ, spurious minima) when `kappa = "auto"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kappa_scans: Option<Vec<(f64, usize)>>,
+    /// Field-learning experiment: points added to φ and κ after each re-tuning.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub learned: Option<serde_json::Value>,
     /// Gain conditions (23) that fail for the model stiffness (warnings).
     pub gain_warnings: Vec<String>,
     /// The resolved scenario.
@@ -291,6 +294,13 @@ impl Summary {
                 .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
             max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),
             kappa: model.field.kappa,
+            learned: model.spec.field.learn_touched.then(|| {
+                serde_json::json!({
+                    "points": s.learned_points,
+                    "kappas": s.learned_kappas,
+                    "note": "the guard's φ(x_e) < φ(x_h) compared different fields after each re-tuning",
+                })
+            }),
             kappa_scans: model.kappa_tuning.as_ref().map(|t| t.scans.clone()),
             touched_points: s
                 .controller

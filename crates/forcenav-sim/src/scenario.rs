@@ -504,6 +504,18 @@ pub struct FieldSpec {
     /// Known obstacles.
     #[serde(default)]
     pub known: Vec<KnownSpec>,
+    /// Experiment (Sec. 3.1, "obstacle points can be included on the fly"): after each contact
+    /// episode, add its touched points (thinned to `learn_spacing`) to the field as points felt
+    /// within `learn_d`, and re-tune κ. Off by default: the guard's φ(x_e) < φ(x_h) then
+    /// compares different fields. Mobile robot with `koditschek_rimon` or `paper_eq4` only.
+    #[serde(default)]
+    pub learn_touched: bool,
+    /// Thinning of learned points (m).
+    #[serde(default = "FieldSpec::d_learn_spacing")]
+    pub learn_spacing: f64,
+    /// Influence distance d of learned points (m).
+    #[serde(default = "FieldSpec::d_learn_d")]
+    pub learn_d: f64,
 }
 
 impl FieldSpec {
@@ -516,6 +528,12 @@ impl FieldSpec {
     fn d_boundary_d() -> f64 {
         0.2
     }
+    fn d_learn_spacing() -> f64 {
+        0.01
+    }
+    fn d_learn_d() -> f64 {
+        0.03
+    }
 }
 
 impl Default for FieldSpec {
@@ -527,6 +545,9 @@ impl Default for FieldSpec {
             boundary: false,
             boundary_d: Self::d_boundary_d(),
             known: Vec::new(),
+            learn_touched: false,
+            learn_spacing: Self::d_learn_spacing(),
+            learn_d: Self::d_learn_d(),
         }
     }
 }
@@ -1156,6 +1177,16 @@ impl Spec {
             }
         };
         positive("field.boundary_d", f.boundary_d)?;
+        if f.learn_touched {
+            positive("field.learn_spacing", f.learn_spacing)?;
+            positive("field.learn_d", f.learn_d)?;
+            if kind == FieldKind::Quadratic || s.robot.kind == "arm" {
+                return Err(ScenarioError::invalid(
+                    "field.learn_touched",
+                    "learning touched points needs a mobile robot and a field with obstacle terms (koditschek_rimon or paper_eq4)",
+                ));
+            }
+        }
         let mut known = Vec::with_capacity(f.known.len());
         for (i, k) in f.known.iter().enumerate() {
             let p = format!("field.known[{i}]");

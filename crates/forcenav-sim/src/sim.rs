@@ -282,6 +282,12 @@ pub struct State {
     pub episode_path: f64,
     /// Farthest distance from the current episode's hit point (m).
     pub episode_reach: f64,
+    /// Touched points of the current episode (field-learning experiment only).
+    pub episode_touches: Vec<Vec2>,
+    /// Points added to the field so far (field-learning experiment).
+    pub learned_points: usize,
+    /// κ after each re-tuning (field-learning experiment).
+    pub learned_kappas: Vec<f64>,
 }
 
 impl State {
@@ -349,6 +355,9 @@ impl State {
             spurious_contact_samples: 0,
             episode_path: 0.0,
             episode_reach: 0.0,
+            episode_touches: Vec::new(),
+            learned_points: 0,
+            learned_kappas: Vec::new(),
         }
     }
 
@@ -402,6 +411,45 @@ pub fn integrate_plant(
         fmax.max(c.force_on_robot.norm()),
         pmax.max(c.penetration),
     )
+}
+
+/// The field-learning experiment: remember the episode's touched points (thinned), and at the
+/// exit add them to the controller's field and re-tune κ (Sec. 3.1).
+fn learn_step(
+    model: &Model,
+    state: &mut State,
+    info: &forcenav_control::supervisor::StepInfo,
+    x: Vec2,
+) {
+    let spacing = model.spec.field.learn_spacing;
+    if info.mode == Mode::Contact && info.force > model.supervisor.f_on {
+        if state
+            .episode_touches
+            .last()
+            .is_none_or(|p| (p - x).norm() >= spacing)
+        {
+            state.episode_touches.push(x);
+        }
+    }
+    if let Some(Transition::Exit(_)) = info.transition {
+        let RobotSim::Point(ctl) = &mut state.controller else {
+            return;
+        };
+        let d = model.spec.field.learn_d;
+        let field = ctl.field_mut();
+        for p in state.episode_touches.drain(..) {
+            field
+                .obstacles
+                .push(forcenav_control::field::KnownObstacle::Point { center: p, d });
+            state.learned_points += 1;
+        }
+        if let Ok(t) =
+            crate::fieldmap::tune_kappa(field, model.world.workspace_radius, 1e-3, 80, 2e-2)
+        {
+            field.kappa = t.kappa;
+        }
+        state.learned_kappas.push(field.kappa);
+    }
 }
 
 fn end(state: &mut State, cause: Termination, why: String) -> Option<Termination> {
@@ -530,6 +578,9 @@ pub fn step<O: Observer + ?Sized>(
     }
     if f_true == 0.0 && info.mode == Mode::Contact {
         state.spurious_contact_samples += 1;
+    }
+    if model.spec.field.learn_touched {
+        learn_step(model, state, &info, x);
     }
     // Samples at which G_nc was evaluated armed with no true contact (the exit sample itself
     // does not evaluate it: one switch per sample).
