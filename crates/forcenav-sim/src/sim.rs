@@ -422,14 +422,14 @@ fn learn_step(
     x: Vec2,
 ) {
     let spacing = model.spec.field.learn_spacing;
-    if info.mode == Mode::Contact && info.force > model.supervisor.f_on {
-        if state
+    if info.mode == Mode::Contact
+        && info.force > model.supervisor.f_on
+        && state
             .episode_touches
             .last()
             .is_none_or(|p| (p - x).norm() >= spacing)
-        {
-            state.episode_touches.push(x);
-        }
+    {
+        state.episode_touches.push(x);
     }
     if let Some(Transition::Exit(_)) = info.transition {
         let RobotSim::Point(ctl) = &mut state.controller else {
