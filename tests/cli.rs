@@ -252,3 +252,73 @@ fn unknown_scenario_and_bad_set_exit_2() {
     );
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn unknown_key_suggests_the_right_one() {
+    refused(
+        "didyoumean",
+        &GOOD.replace("stiffness = 1e4", "stifness = 1e4"),
+        &["did you mean `stiffness`?"],
+    );
+}
+
+#[test]
+fn missing_required_field_is_refused() {
+    refused(
+        "missing",
+        &GOOD.replace("goal = [0.37, 0.6]\n", ""),
+        &["bad.toml", "missing field `goal`"],
+    );
+}
+
+#[test]
+fn goal_outside_the_workspace_is_refused() {
+    refused(
+        "outside",
+        &GOOD.replace("goal = [0.37, 0.6]", "goal = [1.5, 0.0]"),
+        &["bad.toml", "line 3", "goal", "outside the workspace"],
+    );
+}
+
+#[test]
+fn a_control_period_that_is_not_a_whole_number_of_plant_steps_is_refused() {
+    refused(
+        "period",
+        &GOOD.replace("horizon = 1.0", "horizon = 1.0\nplant_rate = 2500.0"),
+        &[
+            "bad.toml",
+            "sim.plant_rate",
+            "not a whole number of plant steps",
+        ],
+    );
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_any_allocation() {
+    refused(
+        "huge",
+        &GOOD.replace("horizon = 1.0", "horizon = 1e12"),
+        &["bad.toml", "sim.horizon", "exceeds sim.max_steps"],
+    );
+    refused(
+        "substeps",
+        &GOOD.replace(
+            "horizon = 1.0",
+            "horizon = 1e5\nplant_substeps = 4000000000",
+        ),
+        &[
+            "bad.toml",
+            "sim.plant_substeps",
+            "beyond any reasonable run",
+        ],
+    );
+}
+
+#[test]
+fn a_non_positive_mass_is_refused() {
+    refused(
+        "mass",
+        &GOOD.replace("[world]", "[robot]\nmass = 0.0\n[world]"),
+        &["bad.toml", "robot.mass", "positive"],
+    );
+}

@@ -1352,21 +1352,21 @@ impl Spec {
         positive("sim.max_speed", sim.max_speed)?;
         let period = 1.0 / sim.control_rate;
         let steps_f = (sim.horizon * sim.control_rate).ceil();
-        if steps_f * substeps as f64 > 1e12 {
-            return Err(ScenarioError::invalid(
-                "sim.plant_substeps",
-                format!(
-                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps is beyond any reasonable run",
-                    steps_f * substeps as f64
-                ),
-            ));
-        }
         if steps_f > sim.max_steps as f64 {
             return Err(ScenarioError::invalid(
                 "sim.horizon",
                 format!(
                     "horizon × control_rate = {steps_f} control steps exceeds sim.max_steps = {}",
                     sim.max_steps
+                ),
+            ));
+        }
+        if steps_f * substeps as f64 > 1e12 {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                format!(
+                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps is beyond any reasonable run",
+                    steps_f * substeps as f64
                 ),
             ));
         }
