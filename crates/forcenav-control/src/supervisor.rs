@@ -127,11 +127,26 @@ impl SupervisorConfig {
     /// The strict speed-ratio bound √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K
     /// (paper-notes item 6, from (31)–(32)).
     pub fn strict_bound(&self) -> f64 {
-        let (lmin, lmax) = self.inertia_bounds;
-        let k = self.stiffness;
-        let a = (self.k_d_contact + self.k_f * k - 1.0) * lmax / k;
-        (3.0 * lmin / k).sqrt() / (1.0 + a.max(0.0).sqrt())
+        strict_speed_bound(
+            self.k_d_contact,
+            self.k_f,
+            self.stiffness,
+            self.inertia_bounds,
+        )
     }
+}
+
+/// The strict speed-ratio bound of (30)/(33b) re-derived from (31)–(32) (paper-notes item 6):
+/// √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K, for contact gains K_D, K_F, stiffness K and
+/// inertia eigenvalue bounds (λ, λ̄).
+///
+/// ```
+/// let b = forcenav_control::supervisor::strict_speed_bound(30.0, 0.05, 1e4, (1.0, 1.0));
+/// assert!((b - 0.01408).abs() < 1e-5);
+/// ```
+pub fn strict_speed_bound(k_d: f64, k_f: f64, k: f64, (lmin, lmax): (f64, f64)) -> f64 {
+    let a = (k_d + k_f * k - 1.0) * lmax / k;
+    (3.0 * lmin / k).sqrt() / (1.0 + a.max(0.0).sqrt())
 }
 
 /// Crossing direction of a witness: which sign of the value makes its condition hold.

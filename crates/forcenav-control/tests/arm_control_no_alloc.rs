@@ -1,8 +1,7 @@
 //! `ArmRobot::command` allocates nothing once the robot is built: in contact mode while the
 //! touched-point memory fills to 1000 points (and, with a small capacity, while it re-thins),
 //! and in free mode with those points near the links.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use forcenav_control::arm::{paper_3r, paper_3r_start};
 use forcenav_control::arm_control::{ArmControlConfig, ArmRobot, JointState};
@@ -11,25 +10,8 @@ use forcenav_control::math::{vec2, Vec2};
 use forcenav_control::robot::Robot;
 use forcenav_control::supervisor::{GuardTerms, Mode, StepInfo, Transition};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
+mod common;
+use common::ALLOCS;
 
 fn info(mode: Mode, u_s: Vec2, transition: Option<Transition>) -> StepInfo {
     StepInfo {

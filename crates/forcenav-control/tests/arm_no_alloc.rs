@@ -1,6 +1,5 @@
 //! The arm's hot algorithms allocate nothing once the `ArmData` is built.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use forcenav_control::arm::{
     coriolis_centrifugal, crba, damped_pinv, forward_dynamics, gravity, jdot_qd, joint_positions,
@@ -10,25 +9,8 @@ use forcenav_control::arm::{
 use forcenav_control::math::{vec2, Vec2};
 use nalgebra::DMatrix;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
+mod common;
+use common::ALLOCS;
 
 fn exercise(model: &ArmModel, q0: &[f64]) -> usize {
     let n = model.n_links();

@@ -1,6 +1,5 @@
 //! Issue: a controller step allocates nothing once the controller is built.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
 use forcenav_control::math::vec2;
@@ -8,25 +7,8 @@ use forcenav_control::robot::{PointMass, TaskState};
 use forcenav_control::supervisor::SupervisorConfig;
 use forcenav_control::Controller;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
+mod common;
+use common::ALLOCS;
 
 #[test]
 fn a_step_allocates_nothing() {

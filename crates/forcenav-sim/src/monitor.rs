@@ -40,10 +40,12 @@ pub struct MonitorParams {
 impl MonitorParams {
     /// The strict speed-ratio bound √(3λ/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄/K.
     pub fn strict_bound(&self) -> f64 {
-        let (lmin, lmax) = self.inertia_bounds;
-        let k = self.stiffness;
-        let a = (self.k_d + self.k_f * k - 1.0) * lmax / k;
-        (3.0 * lmin / k).sqrt() / (1.0 + a.max(0.0).sqrt())
+        forcenav_control::supervisor::strict_speed_bound(
+            self.k_d,
+            self.k_f,
+            self.stiffness,
+            self.inertia_bounds,
+        )
     }
 
     /// P of (21) for the normal η, in the plane: rows/columns (x₁, x₂ₓ, x₂ᵧ, x₃).
