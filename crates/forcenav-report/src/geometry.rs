@@ -14,35 +14,10 @@ use forcenav_sim::shapes::{PointQuery, Shape};
 /// A closed outline: vertices in order, the last joined back to the first (not repeated).
 pub type Outline = Vec<(f64, f64)>;
 
-/// The simulator's shape of an obstacle of a scenario file (the same conversion as
-/// `forcenav_sim`'s compile step).
+/// The simulator's shape of an obstacle of a scenario file (`ObstacleSpec::to_shape`, the
+/// conversion `forcenav_sim`'s compile step uses).
 pub fn shape_of(spec: &ObstacleSpec) -> Shape {
-    match spec {
-        ObstacleSpec::Disk { center, radius } => Shape::Disk {
-            center: (*center).into(),
-            radius: *radius,
-        },
-        ObstacleSpec::Capsule { a, b, radius } => Shape::Capsule {
-            a: (*a).into(),
-            b: (*b).into(),
-            radius: *radius,
-        },
-        ObstacleSpec::RoundedBox {
-            center,
-            half_extents,
-            angle,
-            radius,
-        } => Shape::RoundedBox {
-            center: (*center).into(),
-            half_extents: (*half_extents).into(),
-            angle: *angle,
-            radius: *radius,
-        },
-        ObstacleSpec::Group { blend, members } => Shape::SmoothUnion {
-            members: members.iter().map(shape_of).collect(),
-            blend: *blend,
-        },
-    }
+    spec.to_shape()
 }
 
 /// Signed distance of `shape` at (x, y).

@@ -369,7 +369,8 @@ impl ObstacleSpec {
         0.01
     }
 
-    fn to_shape(&self) -> Shape {
+    /// The simulator's shape for this obstacle (what the world is built from).
+    pub fn to_shape(&self) -> Shape {
         match self {
             ObstacleSpec::Disk { center, radius } => Shape::Disk {
                 center: v(*center),
