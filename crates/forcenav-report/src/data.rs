@@ -121,24 +121,10 @@ impl EventRec {
     }
 }
 
-/// Columns that a trajectory.csv must have.
-const REQUIRED: [&str; 15] = [
-    "t",
-    "mode",
-    "x",
-    "y",
-    "vx",
-    "vy",
-    "fx",
-    "fy",
-    "f",
-    "f_true",
-    "penetration",
-    "phi",
-    "grad_x",
-    "grad_y",
-    "v_nc",
-];
+/// Columns that a trajectory.csv must have: the simulator's fixed header.
+fn required() -> impl Iterator<Item = &'static str> {
+    forcenav_sim::output::TRAJECTORY_HEADER.split(',')
+}
 
 /// Documented columns that are not kept in named fields (they are not put in `extra`).
 const KNOWN_UNNAMED: [&str; 14] = [
@@ -189,11 +175,7 @@ pub(crate) fn parse_trajectory(
         .enumerate()
         .map(|(i, h)| (h.trim(), i))
         .collect();
-    let missing: Vec<&str> = REQUIRED
-        .iter()
-        .copied()
-        .filter(|c| !index.contains_key(c))
-        .collect();
+    let missing: Vec<&str> = required().filter(|c| !index.contains_key(c)).collect();
     if !missing.is_empty() {
         return Err(ReportError::Parse {
             path: path.to_path_buf(),

@@ -100,6 +100,24 @@ impl Line {
     }
 }
 
+/// The start and goal markers every path-like figure carries.
+fn push_start_goal(p: &mut Panel, start: (f64, f64), goal: (f64, f64)) {
+    p.markers.push(Markers {
+        label: format!("start ({}, {})", fmt_g(start.0), fmt_g(start.1)),
+        pts: vec![start],
+        color: BLACK,
+        kind: MarkerKind::Dot,
+        size: 5,
+    });
+    p.markers.push(Markers {
+        label: format!("goal x_D ({}, {})", fmt_g(goal.0), fmt_g(goal.1)),
+        pts: vec![goal],
+        color: GREEN,
+        kind: MarkerKind::Target,
+        size: 6,
+    });
+}
+
 #[derive(Clone, Debug)]
 struct Markers {
     label: String,
@@ -880,20 +898,7 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
         kind: MarkerKind::Ring,
         size: 6,
     });
-    p.markers.push(Markers {
-        label: format!("start ({}, {})", fmt_g(start.0), fmt_g(start.1)),
-        pts: vec![start],
-        color: BLACK,
-        kind: MarkerKind::Dot,
-        size: 5,
-    });
-    p.markers.push(Markers {
-        label: format!("goal x_D ({}, {})", fmt_g(goal.0), fmt_g(goal.1)),
-        pts: vec![goal],
-        color: GREEN,
-        kind: MarkerKind::Target,
-        size: 6,
-    });
+    push_start_goal(&mut p, start, goal);
     p.extent = ext;
 
     let mut what = String::from("path");
@@ -1354,20 +1359,7 @@ pub fn fig_arm_snapshots(
         kind: MarkerKind::Ring,
         size: 3,
     });
-    p.markers.push(Markers {
-        label: format!("start ({}, {})", fmt_g(start.0), fmt_g(start.1)),
-        pts: vec![start],
-        color: BLACK,
-        kind: MarkerKind::Dot,
-        size: 5,
-    });
-    p.markers.push(Markers {
-        label: format!("goal x_D ({}, {})", fmt_g(goal.0), fmt_g(goal.1)),
-        pts: vec![goal],
-        color: GREEN,
-        kind: MarkerKind::Target,
-        size: 6,
-    });
+    push_start_goal(&mut p, start, goal);
     // The view: the data on the left, the legend's width free on the right (the legend is
     // long; letting the panel make room above it would shrink the arm under equal scaling).
     let longest = legend_entries(&p)
