@@ -34,6 +34,7 @@ fn info(mode: Mode) -> StepInfo {
             g_speed: 0.0,
         },
         u_s: vec2(-0.2, 0.3),
+        curvature_accel: 0.0,
         armed: true,
     }
 }

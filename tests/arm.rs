@@ -28,23 +28,30 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
         );
         assert!(exit.v.norm() < hit.v.norm().max(0.002), "episode {k}");
         if exit.t - hit.t > 3.0 {
+            // Measured: disk 0.0066 N, Π 0.0001 N (the curvature feed-forward; without it
+            // the disk episode's median is 0.033 N: see the test below).
             let med = median_force_error(&rows, h, e, 0.1);
-            if k == 0 {
-                // The disk episode: link 3 lies against the disk's underside (a contact the
-                // sensor cannot see) and holds the tip off, so the tip force sits near zero for
-                // ~1.5 s; measured median 0.033 N. The 0.01 N is NOT met there; this
-                // bound guards against regressions.
-                assert!(med < 0.04, "episode {k}: median |f − f_d| = {med}");
-            } else {
-                // The Π episode: measured 0.0015 N.
-                assert!(med < 0.01, "episode {k}: median |f − f_d| = {med}");
-            }
+            assert!(med < 0.01, "episode {k}: median |f − f_d| = {med}");
         }
     }
     let arm = out.state.controller.arm().unwrap();
     assert!(arm.max_joint_rate < 5.0, "max |q̇| = {}", arm.max_joint_rate);
     // Joint columns are logged.
     assert!(rows.iter().all(|r| r.joints.is_some_and(|j| j.n == 3)));
+}
+
+#[test]
+fn literal_contact_law_leaves_the_disk_force_short() {
+    // With `controller.curvature = "none"` (the literal law (10)) the tip slides round the
+    // disk (radius 0.045 m with the capsule) at 0.016 m/s, which needs a normal acceleration
+    // v²/R = 0.0055 m/s² — more than the whole push K_F f_d = 0.005 m/s² — so the force stays
+    // far below f_d until ∫Δf has grown at the slow pole −K_I/K_F. Measured median 0.033 N.
+    let m = model("fig12-arm-disk-pi", &["controller.curvature=\"none\""]);
+    let (out, rows) = run_rows(&m);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    let (h, e) = episodes(&rows)[0];
+    let med = median_force_error(&rows, h, e.unwrap(), 0.1);
+    assert!(med > 0.02, "disk episode median |f − f_d| = {med}");
 }
 
 #[test]
@@ -56,13 +63,21 @@ fn model_errors_of_table_3_change_little() {
         "fig17-arm-error-20",
         "fig17-arm-error-50",
     ] {
-        let (out, _) = arm_run(name, &[]);
+        let (out, rows) = run_rows(&model(name, &[]));
         assert_eq!(
             out.termination,
             Termination::Converged,
             "{name}: {}",
             out.detail
         );
+        // The force is regulated as in the nominal run (measured ≤ 0.0069 N at 50 %).
+        for (h, e) in episodes(&rows) {
+            let e = e.expect("every episode ends");
+            if rows[e].t - rows[h].t > 3.0 {
+                let med = median_force_error(&rows, h, e, 0.1);
+                assert!(med < 0.01, "{name}: median |f − f_d| = {med}");
+            }
+        }
         let t = out.state.t_converged.unwrap();
         assert!(
             (t - t0).abs() < 0.05 * t0,

@@ -85,9 +85,16 @@ fn fig05_converges_with_the_story_of_scenarios_md() {
 
 #[test]
 fn literal_law_ends_with_a_named_cause() {
-    // contact_recovery = none with the default gains: the robot loses the disk after the
-    // impact and slides off along a straight τ until it leaves the workspace.
-    let m = model("fig05-disk-pi", &["controller.contact_recovery=\"none\""]);
+    // The literal law (contact_recovery = none, curvature = none) with the default gains: the
+    // robot loses the disk after the impact and slides off along a straight τ until it leaves
+    // the workspace.
+    let m = model(
+        "fig05-disk-pi",
+        &[
+            "controller.contact_recovery=\"none\"",
+            "controller.curvature=\"none\"",
+        ],
+    );
     let (out, _) = run_rows(&m);
     assert_eq!(
         out.termination,
@@ -106,6 +113,7 @@ fn literal_law_converges_with_slow_gains() {
         "fig05-disk-pi",
         &[
             "controller.contact_recovery=none",
+            "controller.curvature=none",
             "controller.k_d_free=40",
             "controller.k_d_contact=40",
             "controller.k_f=0.05",

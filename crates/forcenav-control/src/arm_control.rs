@@ -991,6 +991,7 @@ mod tests {
                 g_speed: f64::NAN,
             },
             u_s,
+            curvature_accel: 0.0,
             armed: true,
         }
     }

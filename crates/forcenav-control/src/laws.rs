@@ -49,7 +49,9 @@ pub struct ContactTerms {
 ///
 /// The last term is not in the paper: it is the re-approach velocity of
 /// `contact_recovery = "robust"`, non-zero only while the measured force is below the
-/// detection threshold (paper-notes, "Contact loss").
+/// detection threshold (paper-notes, "Contact loss"). The supervisor adds the curvature
+/// feed-forward a_c η on top of this (paper-notes §2.11e,
+/// [`crate::supervisor::CurvatureCompensation`]).
 #[inline]
 pub fn contact_law(v: Vec2, c: &ContactTerms) -> Vec2 {
     -c.k_d * v

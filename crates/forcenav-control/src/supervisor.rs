@@ -82,6 +82,194 @@ pub enum ContactRecovery {
     },
 }
 
+/// Feed-forward of the normal acceleration a curved surface needs (not in the paper; see
+/// docs/paper-notes.md §2.11e).
+///
+/// The analysis of (17) is along a fixed η, i.e. a flat surface. Sliding at speed v_t over a
+/// surface of radius R needs a normal acceleration v_t²/R toward the centre of curvature that
+/// the literal law (10) can only produce from Δf and ∫Δf: on fig12's disk (R = 0.045 m for the
+/// capsule tip, v_t = 0.016 m/s) that is 0.0055 m/s², more than the whole push K_F f_d =
+/// 0.005 m/s², so the force sits far below f_d until ∫Δf has grown, at the integral's slow
+/// pole −K_I/K_F (1.25 s). The compensation estimates the rotation rate ω of the *sensed*
+/// normal η — the controller still never reads the geometry — and adds a_c η to u_s with
+///
+/// a_c = −ẋ · η̇ = −ω ẋ · R(90°)η,
+///
+/// which is v_t²/R on the outside of a circle, −v_t²/R on the inside of one and 0 on a flat
+/// wall, so the PI of (10) is left with the flat-surface problem that (17) analyses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CurvatureCompensation {
+    /// The literal law (10): no feed-forward.
+    None,
+    /// ω is the slope of a least-squares line through the (unwrapped) angle of the sensed
+    /// force over the last `window` seconds of this episode, each sample weighted by ‖f‖²
+    /// (the direction of a force near the noise floor is mostly noise: [`NormalRate`]),
+    /// shrunk toward 0 by twice its standard error (soft threshold), and only when the
+    /// window's directions are coherent ([`MIN_NORMAL_COHERENCE`]): a direction that is
+    /// noise gives no push. a_c is applied while the force is sensed, once the window holds
+    /// at least half its samples, clamped to ±`max_accel`.
+    Measured {
+        /// Regression window (s). The estimator holds the last [`NORMAL_RATE_CAPACITY`]
+        /// samples, so the window in use is min(window, capacity × T).
+        window: f64,
+        /// Bound on |a_c| (m/s²).
+        max_accel: f64,
+    },
+}
+
+/// Capacity (samples) of the normal-rate estimator's ring buffer, fixed so that the
+/// supervisor allocates nothing per step: the regression window is at most this many control
+/// periods.
+pub const NORMAL_RATE_CAPACITY: usize = 512;
+
+/// Weighted least-squares estimate of the rotation rate of the sensed normal η over a sliding
+/// window ([`CurvatureCompensation::Measured`]). A fixed-capacity ring of (t, unwrapped
+/// angle, weight); the weight of a sample is ‖f‖², the inverse of its angle's variance under
+/// additive sensor noise (σ/‖f‖ rad), so that near-zero forces hardly count when noise is on.
+#[derive(Clone, Debug)]
+pub struct NormalRate {
+    t: [f64; NORMAL_RATE_CAPACITY],
+    angle: [f64; NORMAL_RATE_CAPACITY],
+    weight: [f64; NORMAL_RATE_CAPACITY],
+    dir: [Vec2; NORMAL_RATE_CAPACITY],
+    head: usize,
+    len: usize,
+}
+
+impl Default for NormalRate {
+    fn default() -> Self {
+        NormalRate {
+            t: [0.0; NORMAL_RATE_CAPACITY],
+            angle: [0.0; NORMAL_RATE_CAPACITY],
+            weight: [0.0; NORMAL_RATE_CAPACITY],
+            dir: [Vec2::zeros(); NORMAL_RATE_CAPACITY],
+            head: 0,
+            len: 0,
+        }
+    }
+}
+
+impl NormalRate {
+    /// Forget every sample (at a hit: the estimate belongs to one episode).
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.head = 0;
+    }
+
+    /// Number of samples held.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when no sample is held.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Add the measured force `f` (non-zero) sensed at time `t`: its direction's angle,
+    /// unwrapped against the previous sample so that a turn through ±π is continuous, with
+    /// weight ‖f‖².
+    pub fn push(&mut self, t: f64, f: Vec2) {
+        let raw = f.y.atan2(f.x);
+        let a = if self.len == 0 {
+            raw
+        } else {
+            let last = (self.head + NORMAL_RATE_CAPACITY - 1) % NORMAL_RATE_CAPACITY;
+            let prev = self.angle[last];
+            let d = raw - prev;
+            prev + (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI
+        };
+        self.t[self.head] = t;
+        self.angle[self.head] = a;
+        self.weight[self.head] = f.norm_squared();
+        self.dir[self.head] = f / f.norm();
+        self.head = (self.head + 1) % NORMAL_RATE_CAPACITY;
+        self.len = (self.len + 1).min(NORMAL_RATE_CAPACITY);
+    }
+
+    /// Slope dθ/dt (rad/s) of the weighted least-squares line through the samples with time
+    /// in (`now` − `window`, `now`], and its standard error, or None with fewer than
+    /// `min_samples` of them.
+    ///
+    /// The standard error is √(Σw r² / ((n − 2) Σw (t − t̄)²)) with r the residuals: the
+    /// weights ‖f‖² are inverse variances up to one common factor, which the residuals
+    /// estimate. A clean line has a standard error at rounding level; a direction that is
+    /// noise has one as large as the slope.
+    ///
+    /// ```
+    /// use forcenav_control::math::vec2;
+    /// use forcenav_control::supervisor::NormalRate;
+    /// let mut r = NormalRate::default();
+    /// for k in 0..100 {
+    ///     let t = k as f64 * 1e-3;
+    ///     let a = 0.7 * t + 3.1; // crosses +π: unwrapped
+    ///     let f = 0.1 + 0.05 * (k % 3) as f64; // weights differ: a line is still a line
+    ///     r.push(t, vec2(f * a.cos(), f * a.sin()));
+    /// }
+    /// let e = r.rate(0.099, 0.05, 10).unwrap();
+    /// assert!((e.omega - 0.7).abs() < 1e-9 && e.std_err < 1e-9);
+    /// ```
+    pub fn rate(&self, now: f64, window: f64, min_samples: usize) -> Option<RateEstimate> {
+        let idx = |k: usize| (self.head + NORMAL_RATE_CAPACITY - 1 - k) % NORMAL_RATE_CAPACITY;
+        let (mut n, mut sw, mut st, mut sa) = (0usize, 0.0, 0.0, 0.0);
+        let mut resultant = Vec2::zeros();
+        for k in 0..self.len {
+            let i = idx(k);
+            if self.t[i] <= now - window {
+                break;
+            }
+            let w = self.weight[i];
+            sw += w;
+            resultant += w * self.dir[i];
+            st += w * (self.t[i] - now);
+            sa += w * self.angle[i];
+            n += 1;
+        }
+        if n < min_samples.max(3) || sw <= 0.0 {
+            return None;
+        }
+        let (tm, am) = (st / sw, sa / sw);
+        let (mut stt, mut sta, mut saa) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let i = idx(k);
+            let w = self.weight[i];
+            let (dt, da) = (self.t[i] - now - tm, self.angle[i] - am);
+            stt += w * dt * dt;
+            sta += w * dt * da;
+            saa += w * da * da;
+        }
+        if stt <= 0.0 {
+            return None;
+        }
+        let omega = sta / stt;
+        let residual = (saa - omega * sta).max(0.0);
+        Some(RateEstimate {
+            omega,
+            std_err: (residual / ((n - 2) as f64 * stt)).sqrt(),
+            coherence: resultant.norm() / sw,
+        })
+    }
+}
+
+/// What [`NormalRate::rate`] estimates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateEstimate {
+    /// Rotation rate of the sensed normal (rad/s).
+    pub omega: f64,
+    /// Its standard error (rad/s).
+    pub std_err: f64,
+    /// Weighted mean resultant length of the unit directions, |Σ w η| / Σ w, in [0, 1]:
+    /// ≈ 1 for a normal that turns a little over the window, ≈ 1/√n for directions that are
+    /// noise (whose unwrapped angle is a random walk, which a line may fit "significantly").
+    pub coherence: f64,
+}
+
+/// Least coherence ([`RateEstimate::coherence`]) of the window for the curvature
+/// feed-forward to act: 0.9 is a spread of about ±25° — a true normal over 0.1 s of sliding
+/// turns by a few degrees, noise directions scatter over the circle.
+pub const MIN_NORMAL_COHERENCE: f64 = 0.9;
+
 /// Every parameter of the supervisor and its laws. Gains act on a unit task-space mass (the
 /// robot model multiplies u_s by M, eq. 3).
 #[derive(Clone, Debug, PartialEq)]
@@ -113,6 +301,8 @@ pub struct SupervisorConfig {
     pub re_arm: ReArm,
     /// Contact-loss policy.
     pub contact_recovery: ContactRecovery,
+    /// Normal-acceleration feed-forward on curved surfaces.
+    pub curvature: CurvatureCompensation,
     /// Relative tolerance of the slide-direction tie: |−∇φ·R(90°)η| ≤ tol·‖∇φ‖.
     pub tie_tol: f64,
     /// Slide sign s used on a tie (+1 or −1).
@@ -303,6 +493,8 @@ pub struct StepInfo {
     pub guards: GuardTerms,
     /// Task-space input u_s (m/s²).
     pub u_s: Vec2,
+    /// Curvature feed-forward a_c included in u_s along η (m/s²); 0 when off or not ready.
+    pub curvature_accel: f64,
     /// Whether the contact detector is armed.
     pub armed: bool,
 }
@@ -333,6 +525,7 @@ pub struct Supervisor {
     eta: Vec2,
     integral: f64,
     episode: Option<Episode>,
+    normal_rate: NormalRate,
     last: Option<StepInfo>,
 }
 
@@ -358,6 +551,10 @@ impl SupervisorConfig {
                 integral_limit: 1.0,
                 windup_floor: 0.5,
             },
+            curvature: CurvatureCompensation::Measured {
+                window: 0.1,
+                max_accel: 0.1,
+            },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
             stiffness: 1e4,
@@ -379,6 +576,7 @@ impl Supervisor {
             eta: Vec2::new(f64::NAN, f64::NAN),
             integral: 0.0,
             episode: None,
+            normal_rate: NormalRate::default(),
             last: None,
         }
     }
@@ -489,6 +687,7 @@ impl Supervisor {
                         lost_time: 0.0,
                     });
                     self.integral = 0.0;
+                    self.normal_rate.clear();
                     self.mode = Mode::Contact;
                     transition = Some(Transition::Hit);
                 }
@@ -539,6 +738,7 @@ impl Supervisor {
 
         let cfg = &self.cfg;
         let integral_used = self.integral;
+        let mut curvature_accel = 0.0;
         let (u_s, tau) = match (self.mode, self.episode.as_ref()) {
             (Mode::Contact, Some(ep)) => {
                 let tau = ep.slide_sign * rot90(self.eta);
@@ -567,7 +767,28 @@ impl Supervisor {
                     integral: self.integral,
                     approach,
                 };
-                let u = contact_law(v, &terms);
+                let mut u = contact_law(v, &terms);
+                if let CurvatureCompensation::Measured { window, max_accel } = cfg.curvature {
+                    if sensing && fnorm > 0.0 {
+                        self.normal_rate.push(t, f);
+                    }
+                    let window = window.min(NORMAL_RATE_CAPACITY as f64 * cfg.period);
+                    let min = ((0.5 * window / cfg.period).round() as usize).max(2);
+                    if sensing {
+                        if let Some(e) = self
+                            .normal_rate
+                            .rate(t, window, min)
+                            .filter(|e| e.coherence >= MIN_NORMAL_COHERENCE)
+                        {
+                            // Soft threshold at two standard errors: a rate the data do not
+                            // support (a noise-dominated direction) gives no push.
+                            let w = e.omega.signum() * (e.omega.abs() - 2.0 * e.std_err).max(0.0);
+                            curvature_accel =
+                                (-w * v.dot(&rot90(self.eta))).clamp(-max_accel, max_accel);
+                            u += curvature_accel * self.eta;
+                        }
+                    }
+                }
                 // x₃ integrated at the control rate (forward Euler), after use.
                 let robust_lost = lim.is_some() && !sensing;
                 if !robust_lost {
@@ -599,6 +820,7 @@ impl Supervisor {
             },
             guards,
             u_s,
+            curvature_accel,
             armed: self.armed,
         };
         self.last = Some(info);
@@ -723,5 +945,109 @@ mod tests {
         // K = 1e4, M = 1, K_D = 30, K_F = 0.05: about 0.014.
         let b = cfg.strict_bound();
         assert!((b - 0.014).abs() < 0.001, "{b}");
+    }
+
+    /// Slides at speed `v` along a circle of radius `r` about the origin (outside it when
+    /// `outside`, pressing with f_d toward the surface) for 200 samples; returns the last a_c.
+    fn slide_on_circle(cfg: SupervisorConfig, r: f64, v: f64, outside: bool) -> f64 {
+        // φ grows along the slide (y grows, the goal is below): G_c never holds.
+        let field = Field::quadratic(vec2(0.0, -5.0), 1.0);
+        let mut sup = Supervisor::new(cfg);
+        let mut last = f64::NAN;
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let th = 0.3 + v / r * t;
+            let radial = vec2(th.cos(), th.sin());
+            let x = r * radial;
+            let vel = v * vec2(-th.sin(), th.cos());
+            let f = if outside { -0.1 * radial } else { 0.1 * radial };
+            let i = sup.step(t, x, vel, f, &field);
+            assert_eq!(i.mode, Mode::Contact, "sample {k}");
+            last = i.curvature_accel;
+            if k < 49 {
+                assert_eq!(last, 0.0, "the window is not half full at sample {k}");
+            }
+        }
+        last
+    }
+
+    #[test]
+    fn curvature_feedforward_is_the_centripetal_acceleration_on_a_circle() {
+        let (r, v) = (0.045, 0.0158);
+        // Tolerance: the soft threshold subtracts 2 standard errors, which for an exact circle
+        // are rounding residue (measured ≈ 5e-9 relative).
+        let a = slide_on_circle(SupervisorConfig::example(), r, v, true);
+        assert!((a - v * v / r).abs() < 1e-6 * v * v / r, "a_c = {a}");
+        // Inside a circle the surface supplies the centripetal force: push less.
+        let a = slide_on_circle(SupervisorConfig::example(), r, v, false);
+        assert!((a + v * v / r).abs() < 1e-6 * v * v / r, "a_c = {a}");
+        // The literal law has none.
+        let cfg = SupervisorConfig {
+            curvature: CurvatureCompensation::None,
+            ..SupervisorConfig::example()
+        };
+        assert_eq!(slide_on_circle(cfg, r, v, true), 0.0);
+    }
+
+    #[test]
+    fn curvature_feedforward_vanishes_on_a_flat_wall() {
+        let field = Field::quadratic(vec2(-5.0, 0.0), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let x = vec2(0.02 * t, 0.0);
+            let i = sup.step(t, x, vec2(0.02, 0.0), vec2(0.0, -0.1), &field);
+            assert_eq!(i.mode, Mode::Contact);
+            assert!(
+                i.curvature_accel.abs() < 1e-20,
+                "sample {k}: {}",
+                i.curvature_accel
+            );
+        }
+    }
+
+    #[test]
+    fn curvature_feedforward_ignores_a_direction_that_is_noise() {
+        // A "contact" whose force is pure noise (the paper's noise runs without dead-zone):
+        // random directions every sample. The feed-forward must not turn them into pushes.
+        let field = Field::quadratic(vec2(-5.0, 0.0), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut pushes = 0;
+        for k in 0..2000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let a = (seed >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU;
+            let f = 0.006 * vec2(a.cos(), a.sin());
+            let t = k as f64 * 1e-3;
+            let i = sup.step(t, vec2(0.03 * t, 0.0), vec2(0.03, 0.0), f, &field);
+            if i.mode == Mode::Contact && i.curvature_accel != 0.0 {
+                pushes += 1;
+            }
+        }
+        assert_eq!(pushes, 0);
+    }
+
+    #[test]
+    fn normal_rate_weights_small_forces_less_and_forgets_old_samples() {
+        let mut r = NormalRate::default();
+        // 50 samples turning at 1 rad/s with 1 N, then 50 with a wild direction at 1 mN.
+        for k in 0..100 {
+            let t = k as f64 * 1e-3;
+            let (a, f) = if k < 50 {
+                (t, 1.0)
+            } else {
+                (if k % 2 == 0 { 1.0 } else { -1.0 }, 1e-3)
+            };
+            r.push(t, vec2(f * f64::cos(a), f * f64::sin(a)));
+        }
+        let w = r.rate(0.099, 0.1, 10).unwrap().omega;
+        assert!((w - 1.0).abs() < 0.05, "ω = {w}");
+        // A window that holds only the last 20 samples sees too few of them.
+        assert_eq!(r.rate(0.099, 0.02, 21), None);
+        assert_eq!(r.len(), 100);
+        r.clear();
+        assert!(r.is_empty());
     }
 }

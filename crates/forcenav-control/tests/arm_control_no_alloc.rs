@@ -30,6 +30,7 @@ fn info(mode: Mode, u_s: Vec2, transition: Option<Transition>) -> StepInfo {
             g_speed: 0.0,
         },
         u_s,
+        curvature_accel: 0.0,
         armed: true,
     }
 }

@@ -127,10 +127,11 @@ fn required() -> impl Iterator<Item = &'static str> {
 }
 
 /// Documented columns that are not kept in named fields (they are not put in `extra`).
-const KNOWN_UNNAMED: [&str; 14] = [
+const KNOWN_UNNAMED: [&str; 15] = [
     "grad_x",
     "grad_y",
     "force_integral",
+    "a_curv",
     "eta_x",
     "eta_y",
     "tau_x",

@@ -29,7 +29,8 @@ pub struct ArmContact {
     pub tip_force_on_robot: Vec2,
     /// Tip penetration (m).
     pub tip_penetration: f64,
-    /// Deepest penetration of each link (m), tip contact included for the last link.
+    /// Deepest penetration of each link's contacts the sensor cannot see (m): the tip contact
+    /// is excluded (it is `tip_penetration`).
     pub link_penetration: [f64; MAX_LINKS],
     /// Largest contact force magnitude on any point (N).
     pub max_force: f64,
@@ -72,7 +73,7 @@ pub struct ArmPeaks {
     pub max_tip_force: f64,
     /// Peak tip penetration (m).
     pub max_tip_penetration: f64,
-    /// Peak penetration per link (m).
+    /// Peak penetration per link of the contacts the sensor cannot see (m).
     pub link_penetration: [f64; MAX_LINKS],
 }
 
@@ -177,10 +178,11 @@ impl ArmPlant {
             *t += cross(p - self.joints[j], f);
         }
         out.max_force = out.max_force.max(f.norm());
-        out.link_penetration[link] = out.link_penetration[link].max(delta);
         if link + 1 == n && s >= len - r {
             out.tip_force_on_robot += f;
             out.tip_penetration = out.tip_penetration.max(delta);
+        } else {
+            out.link_penetration[link] = out.link_penetration[link].max(delta);
         }
     }
 
@@ -298,6 +300,8 @@ mod tests {
             "{}",
             c.tip_penetration
         );
+        // The tip contact is sensed: it is not among the unsensed link penetrations.
+        assert_eq!(c.link_penetration[..3], [0.0; 3]);
         let f = c.tip_force_on_robot;
         assert!((f - vec2(-50.0, 0.0)).norm() < 1e-6, "{f:?}");
         // τ = Jᵀ F at the tip.

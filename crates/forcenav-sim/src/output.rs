@@ -26,7 +26,7 @@ pub const TRAJECTORY_HEADER: &str =
 
 /// Further documented columns of trajectory.csv.
 pub const TRAJECTORY_EXTRA: &str =
-    "x3,force_integral,eta_x,eta_y,tau_x,tau_y,ux,uy,g_force,g_phi,g_dir,g_speed,armed,episode";
+    "x3,force_integral,a_curv,eta_x,eta_y,tau_x,tau_y,ux,uy,g_force,g_phi,g_dir,g_speed,armed,episode";
 
 /// Header of events.csv.
 pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
@@ -102,9 +102,10 @@ pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
     );
     let _ = write!(
         s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         r.force_integral / stiffness,
         r.force_integral,
+        r.curvature_accel,
         r.eta.x,
         r.eta.y,
         r.tau.x,
@@ -224,8 +225,8 @@ pub struct Summary {
     pub contact_recovery: String,
     /// The stability monitor's one-line verdict (details in stability.json).
     pub stability: String,
-    /// Arm runs: peak penetration of each link over plant substeps (m) — the contacts the
-    /// controller could not sense, and the tip's for the last link.
+    /// Arm runs: peak penetration of each link over plant substeps (m) — only the contacts
+    /// the controller could not sense (the tip's is `max_penetration`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub link_max_penetration: Option<Vec<f64>>,
     /// Arm runs: largest |q̇_j| (rad/s).

@@ -13,7 +13,9 @@ use std::ops::Range;
 
 use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
 use forcenav_control::math::{vec2, Vec2};
-use forcenav_control::supervisor::{ContactRecovery, ReArm, SpeedTest, SupervisorConfig};
+use forcenav_control::supervisor::{
+    ContactRecovery, CurvatureCompensation, ReArm, SpeedTest, SupervisorConfig,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::shapes::{PointQuery, Shape};
@@ -602,6 +604,17 @@ pub struct ControllerSpec {
     /// Robust recovery: lower bound of K_I∫Δf as a fraction of K_F f_d (in [0, 1)).
     #[serde(default = "ControllerSpec::d_floor")]
     pub windup_floor: f64,
+    /// `"measured"` (default): feed-forward of the normal acceleration a curved surface
+    /// needs, from the sensed normal's rotation rate; `"none"`: the literal law (10).
+    #[serde(default = "ControllerSpec::d_curvature")]
+    pub curvature: String,
+    /// Regression window of the normal's rotation rate (s); at most 512 control periods are
+    /// used (51 ms at 10 kHz).
+    #[serde(default = "ControllerSpec::d_curvature_window")]
+    pub curvature_window: f64,
+    /// Bound on the curvature feed-forward (m/s²).
+    #[serde(default = "ControllerSpec::d_curvature_max_accel")]
+    pub curvature_max_accel: f64,
     /// Relative tolerance of the slide-direction tie.
     #[serde(default = "ControllerSpec::d_tie")]
     pub tie_tol: f64,
@@ -655,6 +668,15 @@ impl ControllerSpec {
     }
     fn d_floor() -> f64 {
         0.5
+    }
+    fn d_curvature() -> String {
+        "measured".into()
+    }
+    fn d_curvature_window() -> f64 {
+        0.1
+    }
+    fn d_curvature_max_accel() -> f64 {
+        0.1
     }
     fn d_tie() -> f64 {
         1e-9
@@ -1280,6 +1302,15 @@ impl Spec {
             },
             _ => ContactRecovery::None,
         };
+        positive("controller.curvature_window", c.curvature_window)?;
+        positive("controller.curvature_max_accel", c.curvature_max_accel)?;
+        let curvature = match one_of("controller.curvature", &c.curvature, &["measured", "none"])? {
+            "measured" => CurvatureCompensation::Measured {
+                window: c.curvature_window,
+                max_accel: c.curvature_max_accel,
+            },
+            _ => CurvatureCompensation::None,
+        };
         let se = &s.sensor;
         non_negative("sensor.noise_sigma", se.noise_sigma)?;
         if let Some(k) = se.dead_zone_k {
@@ -1436,6 +1467,7 @@ impl Spec {
             speed_test,
             re_arm,
             contact_recovery,
+            curvature,
             tie_tol: c.tie_tol,
             default_slide_sign: c.default_slide_sign,
             stiffness: model_k,

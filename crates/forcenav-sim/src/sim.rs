@@ -82,6 +82,8 @@ pub struct Row {
     pub grad: Vec2,
     /// ∫Δf dσ of the contact law (N·s); x₃ of (17) is this over K.
     pub force_integral: f64,
+    /// Curvature feed-forward a_c along η in u_s (m/s²); 0 when off.
+    pub curvature_accel: f64,
     /// η in use.
     pub eta: Vec2,
     /// τ in use (0 in free mode).
@@ -200,7 +202,8 @@ pub struct ArmSim {
     pub qd: [f64; MAX_LINKS],
     /// Torques held over the current period (N·m).
     pub tau: [f64; MAX_LINKS],
-    /// Peak penetration of each link over plant substeps (m).
+    /// Peak penetration of each link's unsensed contacts over plant substeps (m); the tip
+    /// contact is not included.
     pub link_penetration: [f64; MAX_LINKS],
     /// Largest joint rate seen (rad/s).
     pub max_joint_rate: f64,
@@ -603,6 +606,7 @@ pub fn step<O: Observer + ?Sized>(
         phi: info.phi,
         grad: info.grad,
         force_integral: info.integral,
+        curvature_accel: info.curvature_accel,
         eta: info.eta,
         tau: info.tau,
         u,
