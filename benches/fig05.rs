@@ -1,5 +1,6 @@
-//! Run time of whole scenarios (release): fig05-disk-pi's 100 s horizon without logging, and
-//! with the CSV row formatting that `forcenav run` does.
+//! Run time of whole scenarios (release): fig05-disk-pi's 100 s horizon without logging (with
+//! and without the curvature feed-forward), and with the CSV row formatting that `forcenav run`
+//! does.
 use criterion::{criterion_group, criterion_main, Criterion};
 use forcenav_sim::output::format_row;
 use forcenav_sim::scenario::{apply_overrides, builtin};
@@ -28,6 +29,15 @@ fn bench(c: &mut Criterion) {
     // The full 100 s horizon (stop_at_convergence = false), 100 000 control steps.
     let full = model(&["sim.stop_at_convergence=false"]);
     g.bench_function("100s_no_log", |b| b.iter(|| run(&full, &mut ()).state.k));
+    // The same run with the literal contact law (no curvature feed-forward): the cost of the
+    // normal-rate regression (paper-notes §2.11e), side by side.
+    let literal = model(&[
+        "sim.stop_at_convergence=false",
+        "controller.curvature=\"none\"",
+    ]);
+    g.bench_function("100s_no_log_curvature_none", |b| {
+        b.iter(|| run(&literal, &mut ()).state.k)
+    });
     g.bench_function("100s_format_rows", |b| {
         b.iter(|| {
             let mut o = Format(String::with_capacity(512), 0);

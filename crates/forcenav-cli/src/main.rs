@@ -370,12 +370,18 @@ fn cmd_run(
 }
 
 fn cmd_paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
-    let models: Vec<Model> = scenario::BUILTIN
+    let full = "sim.stop_at_convergence=false".to_string();
+    let mut models: Vec<Model> = scenario::BUILTIN
         .iter()
-        .map(|(name, _)| {
-            load_model(name, &["sim.stop_at_convergence=false".to_string()]).map(|(_, _, m)| m)
-        })
+        .map(|(name, _)| load_model(name, std::slice::from_ref(&full)).map(|(_, _, m)| m))
         .collect::<Result<_, _>>()?;
+    // Ablations of fig12 for Sec. 6.2: without the null-space term (14), and with the literal
+    // contact law (no curvature feed-forward, paper-notes §2.11e).
+    for (name, set) in paper::ARM_ABLATIONS {
+        let (_, _, mut m) = load_model("fig12-arm-disk-pi", &[full.clone(), set.to_string()])?;
+        m.spec.name = name.to_string();
+        models.push(m);
+    }
     let t0 = std::time::Instant::now();
     let summaries = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {
         paper::write_report(&models, tmp)

@@ -30,14 +30,22 @@ struct Table {
 }
 
 impl Table {
+    /// Markdown; a `|` inside a cell (as in |f − f_d|) is escaped so it does not split it.
     fn md(&self) -> String {
+        let row = |cells: &[String]| {
+            cells
+                .iter()
+                .map(|c| c.replace('|', "\\|"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
         let mut s = format!(
             "| {} |\n|{}\n",
-            self.head.join(" | "),
+            row(&self.head),
             "---|".repeat(self.head.len())
         );
         for r in &self.rows {
-            let _ = writeln!(s, "| {} |", r.join(" | "));
+            let _ = writeln!(s, "| {} |", row(r));
         }
         s
     }
@@ -81,6 +89,15 @@ fn rep_err(e: rep::ReportError) -> OutputError {
         source: std::io::Error::other(e.to_string()),
     }
 }
+
+/// Variants of fig12 that the report runs beside the built-ins: (run name, `--set`).
+pub const ARM_ABLATIONS: [(&str, &str); 2] = [
+    ("fig12-ablation-k_o-0", "robot.arm.k_o=0"),
+    (
+        "fig12-ablation-curvature-none",
+        "controller.curvature=\"none\"",
+    ),
+];
 
 /// Runs every model (full horizons) into `tmp/runs`, draws the figures into `tmp/figures` and
 /// writes report.md and index.html. Returns the summaries.
@@ -377,6 +394,9 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 "episodes",
                 "peak tip force (N)",
                 "max |q̇| (rad/s)",
+                "tip-path deviation from nominal (m)",
+                "median |f − f_d| per episode > 3 s (N)",
+                "unsensed link penetration (m)",
             ]
             .map(String::from)
             .to_vec(),
@@ -394,7 +414,136 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 x.episodes.to_string(),
                 format!("{:.3}", x.max_force),
                 format!("{:.3}", x.max_joint_rate.unwrap_or(f64::NAN)),
+                get(&x.scenario)
+                    .map(|d| {
+                        let t_end = x.t_converged.unwrap_or(f64::INFINITY);
+                        format!("{:.2e}", rep::path_deviation(&d.rows, &r.rows, 10, t_end))
+                    })
+                    .unwrap_or_else(|| "—".into()),
+                get(&x.scenario)
+                    .map(regulation_cell)
+                    .unwrap_or_else(|| "—".into()),
+                x.link_max_penetration
+                    .as_ref()
+                    .map(|v| {
+                        v.iter()
+                            .map(|p| format!("{p:.2e}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    })
+                    .unwrap_or_default(),
             ]);
+        }
+        // Ablations: k_o = 0 and the literal contact law.
+        let mut ablations = Table {
+            head: [
+                "run",
+                "change",
+                "termination",
+                "final distance (m)",
+                "episodes",
+                "median |f − f_d| per episode > 3 s (N)",
+                "unsensed link penetration (m)",
+                "at t (s)",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows: vec![],
+        };
+        let pens = |x: &Summary| {
+            let p = x.link_max_penetration.clone().unwrap_or_default();
+            let t = x.link_max_penetration_time.clone().unwrap_or_default();
+            (p, t)
+        };
+        let fmt_pen = |x: &Summary| {
+            let (p, t) = pens(x);
+            (
+                p.iter()
+                    .map(|v| format!("{v:.2e}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                t.iter()
+                    .map(|v| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "—".into()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            )
+        };
+        let mut abl_runs = vec![(s, "none (nominal)")];
+        for (name, set) in ARM_ABLATIONS {
+            if let Some(x) = sum(name) {
+                abl_runs.push((x, set));
+            }
+        }
+        for (x, change) in &abl_runs {
+            let (p, t) = fmt_pen(x);
+            ablations.rows.push(vec![
+                x.scenario.clone(),
+                change.to_string(),
+                x.termination.clone(),
+                e3(x.final_distance),
+                x.episodes.to_string(),
+                get(&x.scenario)
+                    .map(regulation_cell)
+                    .unwrap_or_else(|| "—".into()),
+                p,
+                t,
+            ]);
+        }
+        let first_hit = r.events.first().map(|e| e.t_hit).unwrap_or(f64::NAN);
+        let (p0, t0) = pens(s);
+        for (j, (p, t)) in p0.iter().zip(&t0).enumerate() {
+            if let (true, Some(t)) = (*p > 0.0, t) {
+                let when = if *t < first_hit {
+                    format!("before the first tip contact (t = {first_hit:.2} s), when no touched point is known yet, so the null-space term (14) has nothing to act on; the tip sensor cannot see it")
+                } else {
+                    "after touched points were known".to_string()
+                };
+                text.push(format!(
+                    "Link {}'s unsensed contact peaks at {:.2e} m at t = {t:.2} s, {when}.",
+                    j + 1,
+                    p
+                ));
+            }
+        }
+        if let Some(k0) = sum(ARM_ABLATIONS[0].0) {
+            let (p1, t1) = pens(k0);
+            let extra: Vec<String> = p1
+                .iter()
+                .zip(&t1)
+                .enumerate()
+                .filter(|(j, (p, _))| **p > 0.0 && p0.get(*j).is_none_or(|q| *q == 0.0))
+                .map(|(j, (p, t))| {
+                    format!(
+                        "link {} touches an obstacle ({p:.2e} m at t = {})",
+                        j + 1,
+                        t.map(|t| format!("{t:.2} s")).unwrap_or_default()
+                    )
+                })
+                .collect();
+            text.push(format!(
+                "Without the null-space term (k_o = 0) the run ends `{}`, {:.3} m from the goal after {} episodes{}.",
+                k0.termination,
+                k0.final_distance,
+                k0.episodes,
+                if extra.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; {} — a contact the nominal run avoids by moving the links away from the touched points in the Jacobian's null space",
+                        extra.join(", ")
+                    )
+                }
+            ));
+        }
+        if let (Some(lit), Some(dl)) = (sum(ARM_ABLATIONS[1].0), get(ARM_ABLATIONS[1].0)) {
+            let f_d = r.spec.controller.f_d;
+            let (nom, lit_reg) = (r.force_regulation(f_d, 3.0), dl.force_regulation(f_d, 3.0));
+            if let (Some(a), Some(b)) = (nom.first(), lit_reg.first()) {
+                text.push(format!(
+                    "With the literal contact law (10) (`curvature = \"none\"`) the run ends `{}` and the first episode's median |f − f_d| is {:.4} N instead of {:.4} N: sliding round the disk needs a normal acceleration v²/R that (10) builds only through its slow integral; the feed-forward −ẋ·η̇ from the sensed normal supplies it (paper-notes §2.11e).",
+                    lit.termination, b.2, a.2
+                ));
+            }
         }
         if !errs.is_empty() {
             let spread = errs
@@ -402,7 +551,24 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 .filter_map(|e| e.t_converged)
                 .map(|t| (t - s.t_converged.unwrap_or(t)).abs())
                 .fold(0.0, f64::max);
-            text.push(format!("Table 3 (model errors of 10, 20, 50 % in the computed-torque model's lengths and masses): convergence times differ from the nominal run by at most {spread:.2} s — the near immunity the paper reports."));
+            let dev = errs
+                .iter()
+                .filter_map(|e| {
+                    get(&e.scenario).map(|d| {
+                        rep::path_deviation(
+                            &d.rows,
+                            &r.rows,
+                            10,
+                            e.t_converged.unwrap_or(f64::INFINITY),
+                        )
+                    })
+                })
+                .fold(0.0, f64::max);
+            let dforce = errs
+                .iter()
+                .map(|e| (e.max_force - s.max_force).abs())
+                .fold(0.0, f64::max);
+            text.push(format!("Table 3 (model errors of 10, 20, 50 % in the computed-torque model's lengths and masses): convergence times differ from the nominal run by at most {spread:.2} s, the tip paths stay within {:.1} mm of the nominal one and the peak tip force differs by at most {dforce:.3} N — the near immunity the paper reports.", dev * 1e3));
             let overlay: Vec<(&str, &RunData)> = std::iter::once(("nominal", r))
                 .chain(
                     errs.iter()
@@ -420,7 +586,7 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
         sections.push(Section {
             title: "6.2 Redundant manipulator (Fig. 12–19, Table 3)".into(),
             text,
-            tables: vec![exit_table(r), t3],
+            tables: vec![exit_table(r), t3, ablations],
             figures: vec![
                 (
                     "fig13-arm-snapshots".into(),
@@ -474,6 +640,7 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
             "mode switches",
             "peak force (N)",
             "peak penetration (m)",
+            "median |f − f_d| per episode > 3 s (N)",
             "Theorem 4",
         ]
         .map(String::from)
@@ -492,6 +659,9 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
             r.mode_switches.to_string(),
             format!("{:.3}", r.max_force),
             e3(r.max_penetration),
+            get(&r.scenario)
+                .map(regulation_cell)
+                .unwrap_or_else(|| "—".into()),
             if r.stability.starts_with("Theorem 4 conditions hold") {
                 "hold".into()
             } else {
@@ -601,6 +771,24 @@ fn exit_table(r: &RunData) -> Table {
 
 /// Fig. 12–13 (snapshots of the links over the obstacles), 14 (joint angles with contact
 /// shading), 16 (joint rates) for an arm run.
+/// Median |f − f_d| over the second half of each contact episode longer than 3 s (the
+/// issues' force-regulation figure), as "a, b, …" N; "—" when no episode is that long.
+fn regulation_cell(d: &RunData) -> String {
+    let reg = d.force_regulation(d.spec.controller.f_d, 3.0);
+    if reg.is_empty() || reg.len() > 6 {
+        // Noise runs have thousands of short false episodes and a few long ones: show the
+        // worst rather than a wall of numbers.
+        return match reg.iter().map(|e| e.2).reduce(f64::max) {
+            Some(w) => format!("worst {w:.4} of {}", reg.len()),
+            None => "—".into(),
+        };
+    }
+    reg.iter()
+        .map(|e| format!("{:.4}", e.2))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn arm_figures(r: &RunData, figs: &Path) -> Result<(), OutputError> {
     rep::fig_arm_snapshots(r, figs, "fig13-arm-snapshots", 8).map_err(rep_err)?;
     rep::fig_joint_series(
@@ -728,4 +916,23 @@ fn write_html(dir: &Path, sections: &[Section]) -> Result<(), OutputError> {
     s.push_str("</body></html>\n");
     let p = dir.join("index.html");
     std::fs::write(&p, s).map_err(io(&p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Table;
+
+    #[test]
+    fn markdown_cells_escape_pipes() {
+        // "max |q̇|" once split its header cell in two in report.md.
+        let t = Table {
+            head: vec!["max |q̇|".into(), "b".into()],
+            rows: vec![vec!["1".into(), "2".into()]],
+        };
+        let md = t.md();
+        let mut lines = md.lines();
+        assert_eq!(lines.next(), Some("| max \\|q̇\\| | b |"));
+        assert_eq!(lines.next(), Some("|---|---|"));
+        assert_eq!(lines.next(), Some("| 1 | 2 |"));
+    }
 }

@@ -68,6 +68,31 @@ pub struct TrajRow {
     pub extra: Vec<f64>,
 }
 
+impl Default for TrajRow {
+    /// t = 0 in free mode; every other number NaN (an absent column), no extras.
+    fn default() -> Self {
+        let nan = f64::NAN;
+        TrajRow {
+            t: 0.0,
+            mode: Mode::Free,
+            x: nan,
+            y: nan,
+            vx: nan,
+            vy: nan,
+            fx: nan,
+            fy: nan,
+            f: nan,
+            f_true: nan,
+            penetration: nan,
+            phi: nan,
+            v_nc: nan,
+            x3: nan,
+            episode: nan,
+            extra: Vec::new(),
+        }
+    }
+}
+
 impl TrajRow {
     /// ‖ẋ‖₁ = |vx| + |vy| (m/s), the speed of the paper's Fig. 6.
     pub fn speed_l1(&self) -> f64 {

@@ -96,6 +96,24 @@ impl RunData {
         Some(self.rows.iter().map(|r| r.extra[i]).collect())
     }
 
+    /// Force regulation per contact episode longer than `min_len` seconds: (t_hit, t_exit,
+    /// median |f − f_d| over the episode's second half), the figure the issues' criterion
+    /// (median < 0.01 N for episodes longer than 3 s) is stated in. f is the *measured* force.
+    ///
+    /// ```
+    /// use forcenav_report::{force_regulation, Mode, TrajRow};
+    /// let row = |t: f64, mode, f| TrajRow { t, mode, f, ..TrajRow::default() };
+    /// let mut rows = vec![row(0.0, Mode::Free, 0.0)];
+    /// for k in 1..=40 { rows.push(row(k as f64 * 0.1, Mode::Contact, if k < 20 { 1.0 } else { 0.12 })); }
+    /// rows.push(row(4.1, Mode::Free, 0.0));
+    /// let reg = force_regulation(&rows, 0.1, 3.0);
+    /// assert_eq!(reg.len(), 1);
+    /// assert!((reg[0].2 - 0.02).abs() < 1e-12);
+    /// ```
+    pub fn force_regulation(&self, f_d: f64, min_len: f64) -> Vec<(f64, f64, f64)> {
+        force_regulation(&self.rows, f_d, min_len)
+    }
+
     /// Time intervals `[t_start, t_end]` (s) of contact mode: from the first row in contact
     /// mode to the next row in free mode (or the last row if the run ends in contact).
     pub fn contact_intervals(&self) -> Vec<(f64, f64)> {
@@ -109,6 +127,48 @@ impl RunData {
             .and_then(|v| v.as_str())
             .unwrap_or("")
     }
+}
+
+/// Force regulation of a trajectory, see [`RunData::force_regulation`].
+pub fn force_regulation(rows: &[TrajRow], f_d: f64, min_len: f64) -> Vec<(f64, f64, f64)> {
+    let mut out = Vec::new();
+    for (t0, t1) in contact_intervals(rows) {
+        if t1 - t0 <= min_len {
+            continue;
+        }
+        let mid = 0.5 * (t0 + t1);
+        let mut err: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.mode == Mode::Contact && r.t >= mid && r.t <= t1)
+            .map(|r| (r.f - f_d).abs())
+            .collect();
+        if err.is_empty() {
+            continue;
+        }
+        err.sort_by(f64::total_cmp);
+        out.push((t0, t1, err[err.len() / 2]));
+    }
+    out
+}
+
+/// Largest distance (m) from a point of path `a` to the nearest point of path `b`, both
+/// sampled every `every` rows up to `t_end` (s): how far a perturbed run's path strays from
+/// a nominal one, whatever the timing. O(|a|·|b|) over the samples.
+pub fn path_deviation(a: &[TrajRow], b: &[TrajRow], every: usize, t_end: f64) -> f64 {
+    let pick = |r: &[TrajRow]| -> Vec<(f64, f64)> {
+        r.iter()
+            .step_by(every.max(1))
+            .filter(|p| p.t <= t_end)
+            .map(|p| (p.x, p.y))
+            .collect()
+    };
+    let (pa, pb) = (pick(a), pick(b));
+    let near = |p: &(f64, f64)| {
+        pb.iter()
+            .map(|q| (p.0 - q.0).hypot(p.1 - q.1))
+            .fold(f64::INFINITY, f64::min)
+    };
+    pa.iter().map(near).fold(0.0, f64::max)
 }
 
 /// Contact intervals of a trajectory, see [`RunData::contact_intervals`].

@@ -229,6 +229,9 @@ pub struct Summary {
     /// the controller could not sense (the tip's is `max_penetration`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub link_max_penetration: Option<Vec<f64>>,
+    /// Arm runs: when each link's unsensed penetration peaked (s; null if it never touched).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link_max_penetration_time: Option<Vec<Option<f64>>>,
     /// Arm runs: largest |q̇_j| (rad/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_joint_rate: Option<f64>,
@@ -293,6 +296,12 @@ impl Summary {
                 .controller
                 .arm()
                 .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
+            link_max_penetration_time: s.controller.arm().map(|a| {
+                a.link_penetration_t[..a.plant.n()]
+                    .iter()
+                    .map(|t| t.is_finite().then_some(*t))
+                    .collect()
+            }),
             max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),
             kappa: model.field.kappa,
             learned: model.spec.field.learn_touched.then(|| {

@@ -205,6 +205,9 @@ pub struct ArmSim {
     /// Peak penetration of each link's unsensed contacts over plant substeps (m); the tip
     /// contact is not included.
     pub link_penetration: [f64; MAX_LINKS],
+    /// Start t (s) of the control period in which each link's `link_penetration` peaked;
+    /// NaN while the link has not touched anything unsensed.
+    pub link_penetration_t: [f64; MAX_LINKS],
     /// Largest joint rate seen (rad/s).
     pub max_joint_rate: f64,
 }
@@ -319,6 +322,7 @@ impl State {
                     qd: [0.0; MAX_LINKS],
                     tau: [0.0; MAX_LINKS],
                     link_penetration: [0.0; MAX_LINKS],
+                    link_penetration_t: [f64::NAN; MAX_LINKS],
                     max_joint_rate: 0.0,
                 }))
             }
@@ -731,7 +735,10 @@ pub fn step<O: Observer + ?Sized>(
                 model.substeps,
             );
             for j in 0..n {
-                a.link_penetration[j] = a.link_penetration[j].max(peaks.link_penetration[j]);
+                if peaks.link_penetration[j] > a.link_penetration[j] {
+                    a.link_penetration[j] = peaks.link_penetration[j];
+                    a.link_penetration_t[j] = t;
+                }
                 a.max_joint_rate = a.max_joint_rate.max(a.qd[j].abs());
             }
             let m = &a.plant.model;
