@@ -36,6 +36,22 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
     }
     let arm = out.state.controller.arm().unwrap();
     assert!(arm.max_joint_rate < 5.0, "max |q̇| = {}", arm.max_joint_rate);
+    // The only contact the sensor cannot see: link 3 grazing the disk (obstacle 0) before the
+    // tip's first hit, when no touched point is known yet (measured 0.23 s, 0.46 mm deep).
+    let k = m.world.obstacles.len();
+    for (i, u) in arm.unsensed.iter().enumerate() {
+        if u.contact_time > 0.0 {
+            assert_eq!(
+                (i / k, i % k),
+                (2, 0),
+                "link {} obstacle {}",
+                i / k + 1,
+                i % k
+            );
+            assert!(u.t_last < out.state.events[0].t_hit, "{u:?}");
+            assert!(u.max_penetration < 1e-3, "{u:?}");
+        }
+    }
     // Joint columns are logged.
     assert!(rows.iter().all(|r| r.joints.is_some_and(|j| j.n == 3)));
 }
@@ -93,6 +109,11 @@ fn model_errors_of_table_3_change_little() {
 fn without_the_null_space_term_the_arm_does_not_converge_in_time() {
     // k_o = 0: the links are not kept off the touched points and the run ends at the horizon
     // (see the issue note: the null-space term is what lets fig12 converge).
-    let (out, _) = arm_run("fig12-arm-disk-pi", &["robot.arm.k_o=0"]);
+    let (out, m) = arm_run("fig12-arm-disk-pi", &["robot.arm.k_o=0"]);
     assert_ne!(out.termination, Termination::Converged, "{}", out.detail);
+    // Why: link 3 lies on the Π (obstacle 1), unsensed, for tens of seconds (measured 23.9 s
+    // from t = 30.7 s), which the nominal run never does.
+    let k = m.world.obstacles.len();
+    let link3_pi = out.state.controller.arm().unwrap().unsensed[2 * k + 1];
+    assert!(link3_pi.contact_time > 5.0, "{link3_pi:?}");
 }

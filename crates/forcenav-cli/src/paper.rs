@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use forcenav_report::{self as rep, RunData};
-use forcenav_sim::output::{run_to_dir, OutputError, Summary};
+use forcenav_sim::output::{run_to_dir, OutputError, Summary, UnsensedContact};
 use forcenav_sim::Model;
 
 /// Rows kept in each report run's trajectory.csv: every 10th (10 ms) plus every switch row, so
@@ -443,29 +443,17 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 "final distance (m)",
                 "episodes",
                 "median |f − f_d| per episode > 3 s (N)",
-                "unsensed link penetration (m)",
-                "at t (s)",
+                "unsensed contacts: link–obstacle, deepest (m) at t (s), time in contact (s)",
             ]
             .map(String::from)
             .to_vec(),
             rows: vec![],
         };
-        let pens = |x: &Summary| {
-            let p = x.link_max_penetration.clone().unwrap_or_default();
-            let t = x.link_max_penetration_time.clone().unwrap_or_default();
-            (p, t)
-        };
-        let fmt_pen = |x: &Summary| {
-            let (p, t) = pens(x);
-            (
-                p.iter()
-                    .map(|v| format!("{v:.2e}"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                t.iter()
-                    .map(|v| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "—".into()))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+        let contacts = |x: &Summary| x.unsensed_contacts.clone().unwrap_or_default();
+        let describe = |c: &UnsensedContact| {
+            format!(
+                "{}–{} {}: {:.2e} at {:.2}, {:.2}",
+                c.link, c.obstacle, c.obstacle_kind, c.max_penetration, c.t_max, c.contact_time
             )
         };
         let mut abl_runs = vec![(s, "none (nominal)")];
@@ -475,7 +463,7 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
             }
         }
         for (x, change) in &abl_runs {
-            let (p, t) = fmt_pen(x);
+            let c = contacts(x);
             ablations.rows.push(vec![
                 x.scenario.clone(),
                 change.to_string(),
@@ -485,38 +473,42 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 get(&x.scenario)
                     .map(regulation_cell)
                     .unwrap_or_else(|| "—".into()),
-                p,
-                t,
+                if c.is_empty() {
+                    "none".into()
+                } else {
+                    c.iter().map(describe).collect::<Vec<_>>().join("; ")
+                },
             ]);
         }
         let first_hit = r.events.first().map(|e| e.t_hit).unwrap_or(f64::NAN);
-        let (p0, t0) = pens(s);
-        for (j, (p, t)) in p0.iter().zip(&t0).enumerate() {
-            if let (true, Some(t)) = (*p > 0.0, t) {
-                let when = if *t < first_hit {
-                    format!("before the first tip contact (t = {first_hit:.2} s), when no touched point is known yet, so the null-space term (14) has nothing to act on; the tip sensor cannot see it")
-                } else {
-                    "after touched points were known".to_string()
-                };
-                text.push(format!(
-                    "Link {}'s unsensed contact peaks at {:.2e} m at t = {t:.2} s, {when}.",
-                    j + 1,
-                    p
-                ));
-            }
+        let nominal = contacts(s);
+        for c in &nominal {
+            let when = if c.t_last < first_hit {
+                format!(", all before the first tip contact (t = {first_hit:.2} s): no touched point is known yet, so the null-space term (14) has nothing to act on")
+            } else {
+                String::new()
+            };
+            text.push(format!(
+                "Link {} touches obstacle {} ({}) without the sensor seeing it from t = {:.2} s to {:.2} s ({:.2} s in contact), {:.2e} m deep at most{when}.",
+                c.link, c.obstacle, c.obstacle_kind, c.t_first, c.t_last, c.contact_time, c.max_penetration
+            ));
         }
         if let Some(k0) = sum(ARM_ABLATIONS[0].0) {
-            let (p1, t1) = pens(k0);
-            let extra: Vec<String> = p1
+            // Contacts of the k_o = 0 run that the nominal run does not have, or has for
+            // less than half the time.
+            let extra: Vec<String> = contacts(k0)
                 .iter()
-                .zip(&t1)
-                .enumerate()
-                .filter(|(j, (p, _))| **p > 0.0 && p0.get(*j).is_none_or(|q| *q == 0.0))
-                .map(|(j, (p, t))| {
+                .filter(|c| {
+                    !nominal.iter().any(|n| {
+                        n.link == c.link
+                            && n.obstacle == c.obstacle
+                            && n.contact_time >= 0.5 * c.contact_time
+                    })
+                })
+                .map(|c| {
                     format!(
-                        "link {} touches an obstacle ({p:.2e} m at t = {})",
-                        j + 1,
-                        t.map(|t| format!("{t:.2} s")).unwrap_or_default()
+                        "link {} lies on obstacle {} ({}) for {:.1} s from t = {:.2} s, {:.2e} m deep at most",
+                        c.link, c.obstacle, c.obstacle_kind, c.contact_time, c.t_first, c.max_penetration
                     )
                 })
                 .collect();
@@ -529,8 +521,8 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                     String::new()
                 } else {
                     format!(
-                        "; {} — a contact the nominal run avoids by moving the links away from the touched points in the Jacobian's null space",
-                        extra.join(", ")
+                        "; {} — contacts the nominal run avoids by moving the links away from the touched points in the Jacobian's null space",
+                        extra.join("; ")
                     )
                 }
             ));

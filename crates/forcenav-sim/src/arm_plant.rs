@@ -62,6 +62,10 @@ pub struct ArmPlant {
     /// Contact points (obstacle, link, s) found by the last search, reused by RK4's inner
     /// stages.
     active: Vec<(usize, usize, f64)>,
+    /// Deepest unsensed penetration of each (link, obstacle) pair over the last
+    /// [`ArmPlant::integrate`] call, row-major link × obstacle; sized once for the world.
+    pair_peak: Vec<f64>,
+    n_obstacles: usize,
 }
 
 /// Peaks over one control period of integration.
@@ -88,6 +92,29 @@ impl ArmPlant {
             sample_spacing,
             joints: [Vec2::zeros(); MAX_LINKS + 1],
             active: Vec::with_capacity(4 * MAX_LINKS),
+            pair_peak: Vec::new(),
+            n_obstacles: 0,
+        }
+    }
+
+    /// Deepest penetration (m) of every (link, obstacle) contact the sensor cannot see (the
+    /// tip contact excluded) over the last [`ArmPlant::integrate`] call, as rows of
+    /// [`ArmPlant::n_obstacles`] values per link, found at the contact searches (each
+    /// substep's first stage and the end of the period).
+    pub fn pair_peaks(&self) -> &[f64] {
+        &self.pair_peak
+    }
+
+    /// Number of obstacles of the world the pair peaks were sized for.
+    pub fn n_obstacles(&self) -> usize {
+        self.n_obstacles
+    }
+
+    fn size_pairs(&mut self, world: &World) {
+        let k = world.obstacles.len();
+        if self.n_obstacles != k || self.pair_peak.len() != k * self.n() {
+            self.n_obstacles = k;
+            self.pair_peak = vec![0.0; k * self.n()];
         }
     }
 
@@ -98,6 +125,7 @@ impl ArmPlant {
 
     /// Contact forces at (q, q̇), searching every (link, obstacle) pair for its deepest point.
     pub fn contact(&mut self, world: &World, q: &[f64], qd: &[f64]) -> ArmContact {
+        self.size_pairs(world);
         self.active.clear();
         let n = self.n();
         let r = self.link_radius;
@@ -134,7 +162,12 @@ impl ArmPlant {
                 if self.active.len() < self.active.capacity() {
                     self.active.push((oi, link, s));
                 }
-                self.apply(world, q, qd, oi, link, s, &mut out);
+                if let Some(delta) = self.apply(world, q, qd, oi, link, s, &mut out) {
+                    let i = link * self.n_obstacles + oi;
+                    if let Some(p) = self.pair_peak.get_mut(i) {
+                        *p = p.max(delta);
+                    }
+                }
             }
         }
         out
@@ -154,6 +187,8 @@ impl ArmPlant {
         out
     }
 
+    /// Applies the contact of `link` with obstacle `oi` at arc length `s`; returns its
+    /// penetration when it is a contact the sensor cannot see (not the tip's).
     #[allow(clippy::too_many_arguments)]
     fn apply(
         &self,
@@ -164,16 +199,14 @@ impl ArmPlant {
         link: usize,
         s: f64,
         out: &mut ArmContact,
-    ) {
+    ) -> Option<f64> {
         let n = self.n();
         let r = self.link_radius;
         let len = self.model.links()[link].length;
         let (a, b) = (self.joints[link], self.joints[link + 1]);
         let p = a + (b - a) * (s / len);
         let v = self.model.point_velocity(q, qd, link, s);
-        let Some((f, delta)) = world.point_force(oi, p, v, r) else {
-            return;
-        };
+        let (f, delta) = world.point_force(oi, p, v, r)?;
         for (j, t) in out.tau.iter_mut().enumerate().take(link + 1) {
             *t += cross(p - self.joints[j], f);
         }
@@ -181,8 +214,10 @@ impl ArmPlant {
         if link + 1 == n && s >= len - r {
             out.tip_force_on_robot += f;
             out.tip_penetration = out.tip_penetration.max(delta);
+            None
         } else {
             out.link_penetration[link] = out.link_penetration[link].max(delta);
+            Some(delta)
         }
     }
 
@@ -223,6 +258,8 @@ impl ArmPlant {
         let n = self.n();
         let h = dt / substeps as f64;
         let mut peaks = ArmPeaks::default();
+        self.size_pairs(world);
+        self.pair_peak.fill(0.0);
         let z = [0.0; MAX_LINKS];
         let (mut a1, mut a2, mut a3, mut a4) = (z, z, z, z);
         let (mut q2, mut v2, mut q3, mut v3, mut q4, mut v4) = (z, z, z, z, z, z);
@@ -336,6 +373,10 @@ mod tests {
         let c = p.contact(&w, &q, &[0.0; 3]);
         assert!(c.link_penetration[0] > 0.0);
         assert_eq!(c.tip_force_on_robot, Vec2::zeros());
+        // Recorded per (link, obstacle) pair: link 1 × obstacle 0.
+        assert_eq!(p.n_obstacles(), 1);
+        assert_eq!(p.pair_peaks()[0], c.link_penetration[0]);
+        assert_eq!(p.pair_peaks()[1..], [0.0, 0.0]);
         assert!((c.link_penetration[0] - 0.005).abs() < 1e-3);
     }
 }

@@ -180,6 +180,27 @@ pub fn events_csv(events: &[EventRow]) -> String {
     s
 }
 
+/// One (link, obstacle) pair of an arm run that touched without the tip sensor seeing it.
+#[derive(Clone, Debug, Serialize)]
+pub struct UnsensedContact {
+    /// Link number, 1-based from the base.
+    pub link: usize,
+    /// Obstacle index in `world.obstacles` (0-based).
+    pub obstacle: usize,
+    /// The obstacle's `kind` (`disk`, `group`, …).
+    pub obstacle_kind: String,
+    /// Deepest penetration (m).
+    pub max_penetration: f64,
+    /// When it was deepest (s).
+    pub t_max: f64,
+    /// First control period with contact (s).
+    pub t_first: f64,
+    /// Last control period with contact (s).
+    pub t_last: f64,
+    /// Time in contact (s).
+    pub contact_time: f64,
+}
+
 /// summary.json's content.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -229,9 +250,9 @@ pub struct Summary {
     /// the controller could not sense (the tip's is `max_penetration`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub link_max_penetration: Option<Vec<f64>>,
-    /// Arm runs: when each link's unsensed penetration peaked (s; null if it never touched).
+    /// Arm runs: every (link, obstacle) pair that touched without the sensor seeing it.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub link_max_penetration_time: Option<Vec<Option<f64>>>,
+    pub unsensed_contacts: Option<Vec<UnsensedContact>>,
     /// Arm runs: largest |q̇_j| (rad/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_joint_rate: Option<f64>,
@@ -296,10 +317,28 @@ impl Summary {
                 .controller
                 .arm()
                 .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
-            link_max_penetration_time: s.controller.arm().map(|a| {
-                a.link_penetration_t[..a.plant.n()]
+            unsensed_contacts: s.controller.arm().map(|a| {
+                let k = model.world.obstacles.len().max(1);
+                a.unsensed
                     .iter()
-                    .map(|t| t.is_finite().then_some(*t))
+                    .enumerate()
+                    .filter(|(_, u)| u.contact_time > 0.0)
+                    .map(|(i, u)| UnsensedContact {
+                        link: i / k + 1,
+                        obstacle: i % k,
+                        obstacle_kind: model
+                            .spec
+                            .world
+                            .obstacles
+                            .get(i % k)
+                            .map(|o| o.kind_name().to_string())
+                            .unwrap_or_default(),
+                        max_penetration: u.max_penetration,
+                        t_max: u.t_max,
+                        t_first: u.t_first,
+                        t_last: u.t_last,
+                        contact_time: u.contact_time,
+                    })
                     .collect()
             }),
             max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),

@@ -367,6 +367,16 @@ pub enum ObstacleSpec {
 }
 
 impl ObstacleSpec {
+    /// The `kind` as written in a scenario file.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            ObstacleSpec::Disk { .. } => "disk",
+            ObstacleSpec::Capsule { .. } => "capsule",
+            ObstacleSpec::RoundedBox { .. } => "rounded_box",
+            ObstacleSpec::Group { .. } => "group",
+        }
+    }
+
     fn d_blend() -> f64 {
         0.01
     }

@@ -205,11 +205,55 @@ pub struct ArmSim {
     /// Peak penetration of each link's unsensed contacts over plant substeps (m); the tip
     /// contact is not included.
     pub link_penetration: [f64; MAX_LINKS],
-    /// Start t (s) of the control period in which each link's `link_penetration` peaked;
-    /// NaN while the link has not touched anything unsensed.
-    pub link_penetration_t: [f64; MAX_LINKS],
+    /// One record per (link, obstacle) pair, row-major: the contacts the sensor cannot see.
+    pub unsensed: Vec<UnsensedPair>,
     /// Largest joint rate seen (rad/s).
     pub max_joint_rate: f64,
+}
+
+/// What one (link, obstacle) pair of an arm did that the tip sensor could not see.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnsensedPair {
+    /// Deepest penetration (m).
+    pub max_penetration: f64,
+    /// Start of the control period in which it was deepest (s); NaN if never touched.
+    pub t_max: f64,
+    /// First and last control periods with contact (s); NaN if never touched.
+    pub t_first: f64,
+    /// See `t_first`.
+    pub t_last: f64,
+    /// Total time in contact (s), counted in control periods.
+    pub contact_time: f64,
+}
+
+impl Default for UnsensedPair {
+    fn default() -> Self {
+        UnsensedPair {
+            max_penetration: 0.0,
+            t_max: f64::NAN,
+            t_first: f64::NAN,
+            t_last: f64::NAN,
+            contact_time: 0.0,
+        }
+    }
+}
+
+impl UnsensedPair {
+    /// Adds one control period starting at `t` whose deepest penetration was `p` (0: none).
+    pub fn record(&mut self, t: f64, period: f64, p: f64) {
+        if p <= 0.0 {
+            return;
+        }
+        if self.t_first.is_nan() {
+            self.t_first = t;
+        }
+        self.t_last = t;
+        self.contact_time += period;
+        if p > self.max_penetration {
+            self.max_penetration = p;
+            self.t_max = t;
+        }
+    }
 }
 
 /// The robot being simulated and its controller.
@@ -322,7 +366,10 @@ impl State {
                     qd: [0.0; MAX_LINKS],
                     tau: [0.0; MAX_LINKS],
                     link_penetration: [0.0; MAX_LINKS],
-                    link_penetration_t: [f64::NAN; MAX_LINKS],
+                    unsensed: vec![
+                        UnsensedPair::default();
+                        a.q0.len() * model.world.obstacles.len()
+                    ],
                     max_joint_rate: 0.0,
                 }))
             }
@@ -734,11 +781,11 @@ pub fn step<O: Observer + ?Sized>(
                 model.period,
                 model.substeps,
             );
+            for (u, &p) in a.unsensed.iter_mut().zip(a.plant.pair_peaks()) {
+                u.record(t, model.period, p);
+            }
             for j in 0..n {
-                if peaks.link_penetration[j] > a.link_penetration[j] {
-                    a.link_penetration[j] = peaks.link_penetration[j];
-                    a.link_penetration_t[j] = t;
-                }
+                a.link_penetration[j] = a.link_penetration[j].max(peaks.link_penetration[j]);
                 a.max_joint_rate = a.max_joint_rate.max(a.qd[j].abs());
             }
             let m = &a.plant.model;
