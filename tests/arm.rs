@@ -117,3 +117,32 @@ fn without_the_null_space_term_the_arm_does_not_converge_in_time() {
     let link3_pi = out.state.controller.arm().unwrap().unsensed[2 * k + 1];
     assert!(link3_pi.contact_time > 5.0, "{link3_pi:?}");
 }
+
+#[test]
+fn a_urdf_arm_without_q0_starts_by_inverse_kinematics() {
+    use forcenav_sim::scenario::{builtin, Spec};
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/paper-3r.urdf");
+    let src = builtin("fig12-arm-disk-pi")
+        .unwrap()
+        .replace("builtin = \"paper-3r\"", &format!("urdf = {urdf:?}"));
+    let m = Spec::from_toml(&src).unwrap().compile().unwrap();
+    let a = m.arm.as_ref().unwrap();
+    let tip = a.kinematics.tip_position(&a.q0);
+    assert!(
+        (tip - m.start).norm() < 1e-10,
+        "tip {tip:?} vs start {:?}",
+        m.start
+    );
+    // Out of reach (0.8 m): a clear error naming q0, the start and the reach.
+    let far = src.replace("start = [0.6, 0.25]", "start = [0.9, 0.0]");
+    let e = Spec::from_toml(&far)
+        .unwrap()
+        .compile()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("robot.arm.q0") && e.contains("cannot reach start (0.9, 0)"),
+        "{e}"
+    );
+    assert!(e.contains("reach 0.8"), "{e}");
+}

@@ -853,6 +853,74 @@ pub fn damped_pinv(
     }
 }
 
+/// Joint angles (rad) that put the tip at `target` (m): Levenberg–Marquardt (damped least
+/// squares) from `seed`, Δq = Jᵀ(JJᵀ + μ²I)⁻¹ e, with μ raised when a step does not reduce
+/// the error and lowered when it does. For a redundant arm the solution is the one the
+/// iteration reaches from `seed` (no posture optimisation). Returns the smallest tip error
+/// (m) reached when it does not get within `tol` in `max_iter` steps (a target out of reach,
+/// or a seed at a singularity).
+///
+/// ```
+/// use forcenav_control::arm::{paper_3r, tip_inverse_kinematics};
+/// use forcenav_control::math::vec2;
+/// let arm = paper_3r();
+/// let q = tip_inverse_kinematics(&arm, vec2(0.3, 0.5), &[0.5, -0.5, 0.5], 1e-12, 200).unwrap();
+/// assert!((arm.tip_position(&q) - vec2(0.3, 0.5)).norm() < 1e-12);
+/// // Out of reach (0.8 m): the best it can do is ≈ 0.2 m short.
+/// let e = tip_inverse_kinematics(&arm, vec2(1.0, 0.0), &[0.5, -0.5, 0.5], 1e-12, 200).unwrap_err();
+/// assert!((e - 0.2).abs() < 1e-6);
+/// ```
+pub fn tip_inverse_kinematics(
+    model: &ArmModel,
+    target: Vec2,
+    seed: &[f64],
+    tol: f64,
+    max_iter: usize,
+) -> Result<Vec<f64>, f64> {
+    let n = model.n_links();
+    assert_eq!(seed.len(), n, "one seed angle per joint");
+    let mut q = seed.to_vec();
+    let mut trial = q.clone();
+    let mut j = DMatrix::zeros(2, n);
+    let mut err = target - model.tip_position(&q);
+    let mut mu2 = 1e-4;
+    for _ in 0..max_iter {
+        if err.norm() <= tol {
+            return Ok(q);
+        }
+        model.tip_jacobian_into(&q, &mut j);
+        let (mut a, mut b, mut d) = (mu2, 0.0, mu2);
+        for k in 0..n {
+            let (x, y) = (j[(0, k)], j[(1, k)]);
+            a += x * x;
+            b += x * y;
+            d += y * y;
+        }
+        let det = a * d - b * b;
+        // w = (JJᵀ + μ²I)⁻¹ e, then Δq = Jᵀ w.
+        let w = Vec2::new(d * err.x - b * err.y, a * err.y - b * err.x) / det;
+        for k in 0..n {
+            trial[k] = q[k] + j[(0, k)] * w.x + j[(1, k)] * w.y;
+        }
+        let e_trial = target - model.tip_position(&trial);
+        if e_trial.norm() < err.norm() {
+            q.copy_from_slice(&trial);
+            err = e_trial;
+            mu2 = (mu2 * 0.1).max(1e-12);
+        } else {
+            mu2 *= 10.0;
+            if mu2 > 1e6 {
+                break;
+            }
+        }
+    }
+    if err.norm() <= tol {
+        Ok(q)
+    } else {
+        Err(err.norm())
+    }
+}
+
 /// Link lengths of the paper's arm (Sec. 6.2), base to tip (m).
 pub const PAPER_3R_LENGTHS: [f64; 3] = [0.4, 0.3, 0.1];
 /// Link masses of the paper's arm (kg).

@@ -176,7 +176,8 @@ pub struct ArmSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub urdf: Option<String>,
     /// Initial joint angles (rad); default for paper-3r: the canonical IK solution for the
-    /// start (θ1 + θ2 + θ3 = 0, θ2 < 0).
+    /// start (θ1 + θ2 + θ3 = 0, θ2 < 0); for any other arm: damped least-squares inverse
+    /// kinematics of the start from zig-zag seeds (paper-notes §2.16a).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub q0: Option<Vec<f64>>,
     /// Table 3 model error: the computed-torque model's lengths × this factor.
@@ -322,6 +323,38 @@ impl Default for WorkspaceSpec {
     fn default() -> Self {
         WorkspaceSpec { radius: 1.0 }
     }
+}
+
+/// Joint angles that put the tip of `arm` at `start`, for an arm without `q0`: damped least
+/// squares from zig-zag seeds (alternating ±0.5 rad, then ±1 rad, then all 0.3 rad), the
+/// first that reaches the start within 1e-10 m.
+fn ik_start(arm: &forcenav_control::arm::ArmModel, start: Vec2) -> Result<Vec<f64>, ScenarioError> {
+    let n = arm.n_links();
+    let seeds = [
+        (0..n)
+            .map(|i| if i % 2 == 0 { 0.5 } else { -0.5 })
+            .collect::<Vec<_>>(),
+        (0..n)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect(),
+        vec![0.3; n],
+    ];
+    let mut best = f64::INFINITY;
+    for seed in &seeds {
+        match forcenav_control::arm::tip_inverse_kinematics(arm, start, seed, 1e-10, 500) {
+            Ok(q) => return Ok(q),
+            Err(e) => best = best.min(e),
+        }
+    }
+    Err(ScenarioError::invalid(
+        "robot.arm.q0",
+        format!(
+            "no q0 given and the tip cannot reach start ({}, {}): the closest is {best:.3e} m away (reach {:.4} m); give robot.arm.q0",
+            start.x,
+            start.y,
+            arm.reach()
+        ),
+    ))
 }
 
 /// One obstacle shape of a scenario file (`kind = "disk" | "capsule" | "rounded_box" | "group"`).
@@ -1010,12 +1043,8 @@ fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
             q.clone()
         }
         None if a.builtin.as_deref() == Some("paper-3r") => paper_3r_start().to_vec(),
-        None => {
-            return Err(ScenarioError::invalid(
-                "robot.arm.q0",
-                "a URDF arm needs its initial joint angles q0",
-            ))
-        }
+        // Any other arm: inverse kinematics of the start (paper-notes §2.16a).
+        None => ik_start(&kinematics, vec2(s.start[0], s.start[1]))?,
     };
     let known = Vec::new();
     let cfg = forcenav_control::arm_control::ArmControlConfig {
