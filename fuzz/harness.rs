@@ -13,8 +13,9 @@ use forcenav_sim::scenario::{field_span, gain_warnings, key_at, ScenarioError};
 use forcenav_sim::{step, Spec, State, Termination};
 
 /// Models with more plant substeps per control step than this are validated but not
-/// stepped: `compile` accepts up to 1e12 plant steps per run, so one control step may
-/// legitimately take minutes (see fuzz/README.md).
+/// stepped: `compile` accepts up to 1e5 substeps per control period and 1e10 plant steps
+/// per run (`sim.max_plant_steps`), so one control step may legitimately take tens of
+/// milliseconds (see fuzz/README.md).
 pub const MAX_SUBSTEPS: u32 = 1000;
 
 /// Known bugs (fuzz/README.md, "Findings"): an arm whose `control_point_spacing` or

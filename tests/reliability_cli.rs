@@ -331,6 +331,20 @@ fn coarse_step_for_the_stiffness_is_diverged() {
     );
 }
 
+/// Regression: `world.damping = 1e308` diverged at the first touch and the hint blamed the
+/// gains ("look at the gains: `forcenav check` tests (23)") although the plant step resolves
+/// the spring; the Hunt–Crossley term K c δ δ̇ was the stiff part.
+#[test]
+fn a_huge_contact_damping_gets_the_damping_hint() {
+    let d = tmp("damping");
+    let (o, s) = run_fig05(&d, &["world.damping=1e308"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(s["termination"], "diverged", "{}", s["termination_detail"]);
+    let e = stderr(&o);
+    assert!(e.contains("hint: world.damping"), "{e}");
+    assert!(!e.contains("look at the gains"), "{e}");
+}
+
 #[test]
 fn usage_errors_exit_2() {
     let d = tmp("usage");

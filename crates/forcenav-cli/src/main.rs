@@ -314,7 +314,7 @@ fn print_summary(s: &Summary, dir: &Path) {
     );
     say_fmt!("{}", s.stability);
     if s.termination == "diverged" {
-        if let Some(hint) = divergence_hint(&s.options) {
+        if let Some(hint) = divergence_hint(&s.options, s.max_penetration) {
             eprintln!("hint: {hint}");
         }
     }
@@ -324,15 +324,27 @@ fn print_summary(s: &Summary, dir: &Path) {
     say_fmt!("wrote {}", dir.display());
 }
 
-/// The usual cause of a divergence: a plant step too coarse for the contact stiffness.
-fn divergence_hint(o: &serde_json::Value) -> Option<String> {
+/// The usual causes of a divergence: a plant step too coarse for the contact stiffness, or
+/// for the Hunt–Crossley damping (`world.damping`, whose term K c δ δ̇ acts like a viscous
+/// coefficient K c δ, stiff when c is large), given the run's peak penetration `delta`.
+fn divergence_hint(o: &serde_json::Value, delta: f64) -> Option<String> {
     let rate = o["sim"]["control_rate"].as_f64()?;
     let sub = o["sim"]["plant_substeps"].as_f64()?;
     let k = o["world"]["stiffness"].as_f64()?;
+    let c = o["world"]["damping"].as_f64().unwrap_or(0.0);
     let m = o["robot"]["mass"].as_f64().unwrap_or(1.0);
     let h = 1.0 / (rate * sub);
     let period = 2.0 * std::f64::consts::PI * (m / k).sqrt();
-    Some(if h > period / 20.0 {
+    // RK4's stability interval on the negative real axis is ≈ 2.78/h; the damping's rate at
+    // the deepest penetration seen (or 1 mm if none was logged) is K c δ/m.
+    let damping_rate = k * c * delta.max(1e-3) / m;
+    Some(if c > 0.0 && h * damping_rate > 2.78 {
+        format!(
+            "world.damping c = {c:e} s/m makes the contact a stiff damper: K c δ/m = {damping_rate:.3e} 1/s at δ = {:.3e} m needs a plant step h ≲ 2.78 m/(K c δ) = {:.3e} s, and h = {h:.3e} s; lower world.damping (Hunt–Crossley c is typically 0.1–10 s/m) or raise sim.plant_substeps",
+            delta.max(1e-3),
+            2.78 / damping_rate
+        )
+    } else if h > period / 20.0 {
         format!(
             "the plant step h = {h:.3e} s is coarse for the contact: the spring period 2π√(m/K) = {period:.3e} s spans only {:.1} steps (RK4 needs ≳ 20); raise sim.plant_substeps",
             period / h

@@ -325,6 +325,10 @@ impl Default for WorkspaceSpec {
     }
 }
 
+/// Most plant (RK4) steps per control period a scenario may ask for: 1e5 resolves a contact
+/// period of 2 µs at 1 kHz control, far beyond any stiffness in use.
+pub const MAX_SUBSTEPS: u32 = 100_000;
+
 /// Joint angles that put the tip of `arm` at `start`, for an arm without `q0`: damped least
 /// squares from zig-zag seeds (alternating ±0.5 rad, then ±1 rad, then all 0.3 rad), the
 /// first that reaches the start within 1e-10 m.
@@ -823,6 +827,10 @@ pub struct SimSpec {
     /// Refuse scenarios needing more control steps than this.
     #[serde(default = "SimSpec::d_max_steps")]
     pub max_steps: u64,
+    /// Refuse scenarios needing more plant (RK4) steps than this in all: 1e10 is about an
+    /// hour of the point robot on one core (0.3 µs per plant step, BENCHMARKS.md).
+    #[serde(default = "SimSpec::d_max_plant_steps")]
+    pub max_plant_steps: f64,
 }
 
 impl SimSpec {
@@ -849,6 +857,9 @@ impl SimSpec {
     }
     fn d_max_steps() -> u64 {
         100_000_000
+    }
+    fn d_max_plant_steps() -> f64 {
+        1e10
     }
 }
 
@@ -1432,12 +1443,22 @@ impl Spec {
                 ),
             ));
         }
-        if steps_f * substeps as f64 > 1e12 {
+        if substeps > MAX_SUBSTEPS {
             return Err(ScenarioError::invalid(
                 "sim.plant_substeps",
                 format!(
-                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps is beyond any reasonable run",
-                    steps_f * substeps as f64
+                    "{substeps} plant steps per control period is beyond any reasonable run (at most {MAX_SUBSTEPS}; raise sim.control_rate instead)"
+                ),
+            ));
+        }
+        positive("sim.max_plant_steps", sim.max_plant_steps)?;
+        if steps_f * substeps as f64 > sim.max_plant_steps {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                format!(
+                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps exceeds sim.max_plant_steps = {:e}",
+                    steps_f * substeps as f64,
+                    sim.max_plant_steps
                 ),
             ));
         }
