@@ -103,22 +103,27 @@ pub const ARM_ABLATIONS: [(&str, &str); 2] = [
 /// writes report.md and index.html. Returns the summaries.
 pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError> {
     use rayon::prelude::*;
-    use std::io::IsTerminal;
-    let tty = std::io::stderr().is_terminal();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let n = models.len();
+    // A progress bar on stderr; indicatif draws nothing when stderr is not a terminal.
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(models.len() as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:30} {pos:>2}/{len} runs {elapsed}  last done: {msg}",
+    ) {
+        bar.set_style(style);
+    }
     let results: Vec<Result<Summary, OutputError>> = models
         .par_iter()
         .map(|m| {
             let dir = tmp.join("runs").join(&m.spec.name);
             let r = run_to_dir(m, &dir, REPORT_EVERY, false).map(|(_, s)| s);
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if tty {
-                eprintln!("[{k:>2}/{n}] {}", m.spec.name);
-            }
+            bar.set_message(m.spec.name.clone());
+            bar.inc(1);
             r
         })
         .collect();
+    bar.finish_and_clear();
     let summaries: Vec<Summary> = results.into_iter().collect::<Result<_, _>>()?;
     let figs = tmp.join("figures");
     std::fs::create_dir_all(&figs).map_err(io(&figs))?;
