@@ -407,6 +407,26 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
             .to_vec(),
             rows: vec![],
         };
+        // Tip-path deviation of each run from the nominal one up to its convergence (m),
+        // computed once per run for the table and the prose.
+        let deviations: Vec<(String, f64)> = std::iter::once(s)
+            .chain(errs.iter().copied())
+            .filter_map(|x| {
+                let t_end = x.t_converged.unwrap_or(f64::INFINITY);
+                get(&x.scenario).map(|d| {
+                    (
+                        x.scenario.clone(),
+                        rep::path_deviation(&d.rows, &r.rows, 10, t_end),
+                    )
+                })
+            })
+            .collect();
+        let deviation = |x: &Summary| {
+            deviations
+                .iter()
+                .find(|(n, _)| *n == x.scenario)
+                .map(|(_, d)| *d)
+        };
         for x in std::iter::once(s).chain(errs.iter().copied()) {
             let a = &x.options["robot"]["arm"];
             t3.rows.push(vec![
@@ -419,11 +439,8 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 x.episodes.to_string(),
                 format!("{:.3}", x.max_force),
                 format!("{:.3}", x.max_joint_rate.unwrap_or(f64::NAN)),
-                get(&x.scenario)
-                    .map(|d| {
-                        let t_end = x.t_converged.unwrap_or(f64::INFINITY);
-                        format!("{:.2e}", rep::path_deviation(&d.rows, &r.rows, 10, t_end))
-                    })
+                deviation(x)
+                    .map(|d| format!("{d:.2e}"))
                     .unwrap_or_else(|| "—".into()),
                 get(&x.scenario)
                     .map(regulation_cell)
@@ -548,19 +565,7 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 .filter_map(|e| e.t_converged)
                 .map(|t| (t - s.t_converged.unwrap_or(t)).abs())
                 .fold(0.0, f64::max);
-            let dev = errs
-                .iter()
-                .filter_map(|e| {
-                    get(&e.scenario).map(|d| {
-                        rep::path_deviation(
-                            &d.rows,
-                            &r.rows,
-                            10,
-                            e.t_converged.unwrap_or(f64::INFINITY),
-                        )
-                    })
-                })
-                .fold(0.0, f64::max);
+            let dev = errs.iter().filter_map(|e| deviation(e)).fold(0.0, f64::max);
             let dforce = errs
                 .iter()
                 .map(|e| (e.max_force - s.max_force).abs())

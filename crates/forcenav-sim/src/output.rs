@@ -316,7 +316,7 @@ impl Summary {
             link_max_penetration: s
                 .controller
                 .arm()
-                .map(|a| a.link_penetration[..a.plant.n()].to_vec()),
+                .map(|a| a.link_max_penetration()),
             unsensed_contacts: s.controller.arm().map(|a| {
                 let k = model.world.obstacles.len().max(1);
                 a.unsensed

@@ -202,9 +202,6 @@ pub struct ArmSim {
     pub qd: [f64; MAX_LINKS],
     /// Torques held over the current period (N·m).
     pub tau: [f64; MAX_LINKS],
-    /// Peak penetration of each link's unsensed contacts over plant substeps (m); the tip
-    /// contact is not included.
-    pub link_penetration: [f64; MAX_LINKS],
     /// One record per (link, obstacle) pair, row-major: the contacts the sensor cannot see.
     pub unsensed: Vec<UnsensedPair>,
     /// Largest joint rate seen (rad/s).
@@ -235,6 +232,22 @@ impl Default for UnsensedPair {
             t_last: f64::NAN,
             contact_time: 0.0,
         }
+    }
+}
+
+impl ArmSim {
+    /// Deepest unsensed penetration of each link over all obstacles (m), from
+    /// [`ArmSim::unsensed`].
+    pub fn link_max_penetration(&self) -> Vec<f64> {
+        let k = self.unsensed.len() / self.plant.n().max(1);
+        (0..self.plant.n())
+            .map(|j| {
+                self.unsensed[j * k..(j + 1) * k]
+                    .iter()
+                    .map(|u| u.max_penetration)
+                    .fold(0.0, f64::max)
+            })
+            .collect()
     }
 }
 
@@ -365,7 +378,6 @@ impl State {
                     q,
                     qd: [0.0; MAX_LINKS],
                     tau: [0.0; MAX_LINKS],
-                    link_penetration: [0.0; MAX_LINKS],
                     unsensed: vec![
                         UnsensedPair::default();
                         a.q0.len() * model.world.obstacles.len()
@@ -785,7 +797,6 @@ pub fn step<O: Observer + ?Sized>(
                 u.record(t, model.period, p);
             }
             for j in 0..n {
-                a.link_penetration[j] = a.link_penetration[j].max(peaks.link_penetration[j]);
                 a.max_joint_rate = a.max_joint_rate.max(a.qd[j].abs());
             }
             let m = &a.plant.model;
