@@ -559,6 +559,16 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 ));
             }
         }
+        // Snapshots of the k_o = 0 ablation: where its links lie on the obstacles.
+        let mut ablation_figure = None;
+        if let Some(d) = get(ARM_ABLATIONS[0].0) {
+            let base = format!("{}-snapshots", ARM_ABLATIONS[0].0);
+            rep::fig_arm_snapshots(d, &figs, &base, 8).map_err(rep_err)?;
+            ablation_figure = Some((
+                base,
+                "Without the null-space term (k_o = 0): arm configurations at regular times (compare Fig. 12–13)".to_string(),
+            ));
+        }
         if !errs.is_empty() {
             let spread = errs
                 .iter()
@@ -602,7 +612,10 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
                 ),
                 ("fig16-joint-rates".into(), "Fig. 16: joint rates".into()),
                 ("fig17-overlay".into(), "Fig. 17–19: model errors".into()),
-            ],
+            ]
+            .into_iter()
+            .chain(ablation_figure)
+            .collect(),
         });
     }
 
