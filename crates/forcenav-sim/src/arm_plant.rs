@@ -75,10 +75,9 @@ pub struct ArmPeaks {
     pub max_force: f64,
     /// Peak tip force (N).
     pub max_tip_force: f64,
-    /// Peak tip penetration (m).
+    /// Peak tip penetration (m). The unsensed link contacts' peaks are per (link, obstacle)
+    /// pair in [`ArmPlant::pair_peaks`].
     pub max_tip_penetration: f64,
-    /// Peak penetration per link of the contacts the sensor cannot see (m).
-    pub link_penetration: [f64; MAX_LINKS],
 }
 
 impl ArmPlant {
@@ -267,9 +266,6 @@ impl ArmPlant {
             p.max_force = p.max_force.max(c.max_force);
             p.max_tip_force = p.max_tip_force.max(c.tip_force_on_robot.norm());
             p.max_tip_penetration = p.max_tip_penetration.max(c.tip_penetration);
-            for j in 0..n {
-                p.link_penetration[j] = p.link_penetration[j].max(c.link_penetration[j]);
-            }
         };
         for _ in 0..substeps {
             let c = self.accel(world, tau, q, qd, &mut a1, true);
