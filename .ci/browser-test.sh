@@ -88,7 +88,7 @@ chrome "$out/screenshot.stdout.log" "$out/screenshot.stderr.log" \
 
 # (2) The DOM after the same 3 s, and the console log.
 chrome "$out/dom.html" "$out/dom.stderr.log" \
-    --enable-logging=stderr --v=0 --window-size=1000,800 --virtual-time-budget=3000 \
+    --enable-logging=stderr --v=0 --window-size=1000,800 --virtual-time-budget=6000 \
     --dump-dom "$url#autoplay" ||
     fail "chromium --dump-dom exited with status $? (see $out/dom.stderr.log)"
 
@@ -114,10 +114,17 @@ probe = """<script>
     A.seek(A.t0);
     A.play();
     out.playing = A.playing();
-    setTimeout(function () {
-      try { out.later = A.time(); A.pause(); out.paused = !A.playing(); } catch (e) { out.error = String(e); }
-      done();
-    }, 500);
+    // Poll for the clock to move: under --virtual-time-budget on a loaded machine the first
+    // animation frames can come late (a fixed 500 ms wait once saw time() still at t0).
+    var tries = 0;
+    (function poll() {
+      try {
+        out.later = A.time();
+        if (out.later > A.t0 || ++tries >= 40) {
+          A.pause(); out.paused = !A.playing(); done();
+        } else { setTimeout(poll, 100); }
+      } catch (e) { out.error = String(e); done(); }
+    })();
   } catch (e) { out.error = String(e); done(); }
 })();
 </script>
@@ -127,7 +134,7 @@ open(sys.argv[2], "w", encoding="utf-8").write(page[:k] + probe + page[k + len("
 PY
 api_url=$(python3 -c 'import pathlib, sys; print(pathlib.Path(sys.argv[1]).resolve().as_uri())' "$out/api.html")
 chrome "$out/api-dom.html" "$out/api.stderr.log" \
-    --window-size=1000,800 --virtual-time-budget=2000 --dump-dom "$api_url" ||
+    --window-size=1000,800 --virtual-time-budget=6000 --dump-dom "$api_url" ||
     fail "chromium --dump-dom of the API probe exited with status $? (see $out/api.stderr.log)"
 
 python3 - "$run_dir" "$out" <<'PY' || exit 1
