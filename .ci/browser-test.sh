@@ -86,7 +86,7 @@ chrome "$out/screenshot.stdout.log" "$out/screenshot.stderr.log" \
     fail "chromium --screenshot exited with status $? (see $out/screenshot.stderr.log)"
 [ -s "$out/screenshot.png" ] || fail "chromium wrote no screenshot (see $out/screenshot.stderr.log)"
 
-# (2) The DOM after the same 3 s, and the console log.
+# (2) The DOM after up to 6 s of virtual time, and the console log.
 chrome "$out/dom.html" "$out/dom.stderr.log" \
     --enable-logging=stderr --v=0 --window-size=1000,800 --virtual-time-budget=6000 \
     --dump-dom "$url#autoplay" ||
