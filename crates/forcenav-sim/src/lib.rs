@@ -1,22 +1,35 @@
-//! forcenav-sim — the world and the plant.
+//! forcenav-sim — the world, the scenario compiler, the run loop and the run record.
 //!
-//! Everything the controller must not see lives here: the true obstacle geometry
-//! ([`shapes`]), compliant unilateral contact ([`contact`]), the force sensor ([`sensor`]),
-//! the sampled-data loop with RK4 plant substeps ([`sim`]), scenario files ([`scenario`]),
-//! the multiple-Lyapunov monitor ([`monitor`]) and run outputs ([`output`]). The controller itself comes from `forcenav-control`.
+//! Everything the controller must not see lives here: the true obstacle geometry, compliant
+//! unilateral contact, the force sensor and the plants ([`world`]); scenario files compiled
+//! into an immutable model ([`scenario`]); the sampled-data run loop as named stages
+//! ([`run`]); the one schema of what a run writes ([`record`]) and the writers ([`output`]);
+//! analyses of finished runs and of a scenario's gains ([`analysis`]). The controller itself
+//! comes from `forcenav-control`.
+//!
+//! ```text
+//! world/      shapes (one point-query trait), contact, sensor, point_plant, arm_plant
+//! scenario/   spec (serde), compile (→ Model), arm, overrides (--set), diagnostics, builtin
+//! run/        state, step (sense → control → observe → terminate → integrate),
+//!             observe (Observer, RunLog), termination, learning
+//! record.rs   Row, EventRow, SwitchRecord, Summary, StabilityReport, Termination, EpisodeEnd
+//! output.rs   trajectory.csv / events.csv / *.json writers, atomic run directories
+//! analysis/   monitor (multiple-Lyapunov, Theorem 4), check (gains: (23), spectra, bounds)
+//! ```
+//!
+//! Dependencies run one way: `world` ← `scenario` ← `run` ← `analysis` ← `output`, and
+//! `record` uses only `scenario::spec`.
 #![warn(missing_docs)]
 
-pub mod arm_plant;
-pub mod check;
-pub mod contact;
+pub mod analysis;
 pub mod fieldmap;
-pub mod monitor;
 pub mod output;
+pub mod record;
+pub mod run;
 pub mod scenario;
-pub mod sensor;
-pub mod shapes;
-pub mod sim;
 pub mod urdf;
+pub mod world;
 
+pub use record::Termination;
+pub use run::{run, step, Outcome, State};
 pub use scenario::{Model, Spec};
-pub use sim::{run, step, Outcome, State, Termination};

@@ -11,11 +11,10 @@ use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
-use crate::monitor::{analyse, StabilityReport};
+use crate::analysis::monitor::{analyse, MonitorParams};
+use crate::record::{EventRow, Row, StabilityReport, Summary, UnsensedContact};
+use crate::run::{run, Observer, Outcome};
 use crate::scenario::{gain_warnings, Model};
-use crate::sim::{run, EventRow, Observer, Outcome, Row};
 
 /// File that marks a directory as written by forcenav (safe to replace).
 pub const MARKER: &str = ".forcenav-run";
@@ -180,99 +179,6 @@ pub fn events_csv(events: &[EventRow]) -> String {
     s
 }
 
-/// One (link, obstacle) pair of an arm run that touched without the tip sensor seeing it.
-#[derive(Clone, Debug, Serialize)]
-pub struct UnsensedContact {
-    /// Link number, 1-based from the base.
-    pub link: usize,
-    /// Obstacle index in `world.obstacles` (0-based).
-    pub obstacle: usize,
-    /// The obstacle's `kind` (`disk`, `group`, …).
-    pub obstacle_kind: String,
-    /// Deepest penetration (m).
-    pub max_penetration: f64,
-    /// When it was deepest (s).
-    pub t_max: f64,
-    /// First control period with contact (s).
-    pub t_first: f64,
-    /// Last control period with contact (s).
-    pub t_last: f64,
-    /// Time in contact (s).
-    pub contact_time: f64,
-}
-
-/// summary.json's content.
-#[derive(Clone, Debug, Serialize)]
-pub struct Summary {
-    /// Scenario name.
-    pub scenario: String,
-    /// Termination cause.
-    pub termination: String,
-    /// When and why it ended.
-    pub termination_detail: String,
-    /// First time the convergence condition held (s).
-    pub t_converged: Option<f64>,
-    /// ‖x − x_D‖ at the end (m).
-    pub final_distance: f64,
-    /// Contact episodes.
-    pub episodes: usize,
-    /// Mode switches.
-    pub mode_switches: u64,
-    /// Peak penetration over plant substeps (m).
-    pub max_penetration: f64,
-    /// Peak true contact force over plant substeps (N).
-    pub max_force: f64,
-    /// Simulated time (s).
-    pub sim_time: f64,
-    /// Control steps taken.
-    pub steps: u64,
-    /// Wall time of the simulation (s); the only field that differs between identical runs.
-    pub wall_time_s: f64,
-    /// Seed of the noise stream.
-    pub seed: u64,
-    /// Contact detections while the true force was zero.
-    pub false_triggers: u64,
-    /// False triggers per armed free-mode sample with zero true force.
-    pub false_trigger_rate: f64,
-    /// False triggers per second of simulated time (1/s).
-    pub false_triggers_per_s: f64,
-    /// Mode switches at samples where the true force was zero (free-motion chatter).
-    pub free_space_switches: u64,
-    /// Time spent in contact mode while the true force was zero (s).
-    pub spurious_contact_time: f64,
-    /// Speed test of the exit guard.
-    pub speed_test: String,
-    /// Contact-loss policy.
-    pub contact_recovery: String,
-    /// The stability monitor's one-line verdict (details in stability.json).
-    pub stability: String,
-    /// Arm runs: peak penetration of each link over plant substeps (m) — only the contacts
-    /// the controller could not sense (the tip's is `max_penetration`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub link_max_penetration: Option<Vec<f64>>,
-    /// Arm runs: every (link, obstacle) pair that touched without the sensor seeing it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub unsensed_contacts: Option<Vec<UnsensedContact>>,
-    /// Arm runs: largest |q̇_j| (rad/s).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_joint_rate: Option<f64>,
-    /// Arm runs: touched points remembered at the end.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub touched_points: Option<usize>,
-    /// κ of the field in use (tuned when the scenario said `"auto"`).
-    pub kappa: f64,
-    /// The κ search (κ, spurious minima) when `kappa = "auto"`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kappa_scans: Option<Vec<(f64, usize)>>,
-    /// Field-learning experiment: points added to φ and κ after each re-tuning.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub learned: Option<serde_json::Value>,
-    /// Gain conditions (23) that fail for the model stiffness (warnings).
-    pub gain_warnings: Vec<String>,
-    /// The resolved scenario.
-    pub options: serde_json::Value,
-}
-
 impl Summary {
     /// Builds the summary of a finished run.
     pub fn new(
@@ -285,31 +191,31 @@ impl Summary {
         let sim_time = s.time(model);
         Summary {
             scenario: model.spec.name.clone(),
-            termination: out.termination.as_str().into(),
+            termination: out.termination,
             termination_detail: out.detail.clone(),
             t_converged: s.t_converged,
             final_distance: (s.x - model.goal).norm(),
-            episodes: s.events.len(),
-            mode_switches: s.mode_switches,
+            episodes: s.log.events.len(),
+            mode_switches: s.log.mode_switches,
             max_penetration: s.max_penetration,
             max_force: s.max_force,
             sim_time,
             steps: s.k,
             wall_time_s,
             seed: model.seed,
-            false_triggers: s.false_triggers,
-            false_trigger_rate: if s.armed_free_samples > 0 {
-                s.false_triggers as f64 / s.armed_free_samples as f64
+            false_triggers: s.log.false_triggers,
+            false_trigger_rate: if s.log.armed_free_samples > 0 {
+                s.log.false_triggers as f64 / s.log.armed_free_samples as f64
             } else {
                 0.0
             },
             false_triggers_per_s: if sim_time > 0.0 {
-                s.false_triggers as f64 / sim_time
+                s.log.false_triggers as f64 / sim_time
             } else {
                 0.0
             },
-            free_space_switches: s.free_space_switches,
-            spurious_contact_time: s.spurious_contact_samples as f64 * model.period,
+            free_space_switches: s.log.free_space_switches,
+            spurious_contact_time: s.log.spurious_contact_samples as f64 * model.period,
             speed_test: model.spec.controller.speed_test.clone(),
             contact_recovery: model.spec.controller.contact_recovery.clone(),
             stability: stability.verdict.clone(),
@@ -345,8 +251,8 @@ impl Summary {
             kappa: model.field.kappa,
             learned: model.spec.field.learn_touched.then(|| {
                 serde_json::json!({
-                    "points": s.learned_points,
-                    "kappas": s.learned_kappas,
+                    "points": s.learning.learned_points,
+                    "kappas": s.learning.learned_kappas,
                     "note": "the guard's φ(x_e) < φ(x_h) compared different fields after each re-tuning",
                 })
             }),
@@ -512,8 +418,8 @@ pub fn run_to_dir(
         let wall = t0.elapsed().as_secs_f64();
         obs.finish().map_err(io_err(&path))?;
         let ev = tmp.join("events.csv");
-        fs::write(&ev, events_csv(&out.state.events)).map_err(io_err(&ev))?;
-        let stability = analyse(&out.state.switches, &model.monitor_params());
+        fs::write(&ev, events_csv(&out.state.log.events)).map_err(io_err(&ev))?;
+        let stability = analyse(&out.state.log.switches, &MonitorParams::of(model));
         let st = tmp.join("stability.json");
         let json = serde_json::to_string_pretty(&stability).expect("report serialises");
         fs::write(&st, json + "\n").map_err(io_err(&st))?;

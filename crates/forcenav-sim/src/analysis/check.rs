@@ -130,7 +130,7 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
     );
     let eig_a = cplx(a.complex_eigenvalues().iter().copied());
     let a_hurwitz = eig_a.iter().all(|e| e.0 < 0.0);
-    let mp = model.monitor_params();
+    let mp = crate::analysis::monitor::MonitorParams::of(model);
     let mut eig_p: Vec<f64> = mp
         .p_matrix(eta)
         .symmetric_eigenvalues()

@@ -16,9 +16,9 @@
 use forcenav_control::math::Vec2;
 use forcenav_control::supervisor::Mode;
 use nalgebra::{Matrix4, Vector4};
-use serde::Serialize;
 
-use crate::sim::SwitchRecord;
+use crate::record::{Entry, ExitCheck, HitPair, StabilityReport, SwitchRecord};
+use crate::scenario::Model;
 
 /// Gains and constants the monitor needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +38,19 @@ pub struct MonitorParams {
 }
 
 impl MonitorParams {
+    /// The constants of the stability monitor for `model` (true stiffness K, the inertia
+    /// bounds the supervisor uses).
+    pub fn of(model: &Model) -> Self {
+        MonitorParams {
+            k_d: model.supervisor.k_d_contact,
+            k_f: model.supervisor.k_f,
+            k_i: model.supervisor.k_i,
+            stiffness: model.world.stiffness,
+            f_d: model.supervisor.f_d,
+            inertia_bounds: model.supervisor.inertia_bounds,
+        }
+    }
+
     /// The strict speed-ratio bound √(3λ/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄/K.
     pub fn strict_bound(&self) -> f64 {
         forcenav_control::supervisor::strict_speed_bound(
@@ -67,87 +80,6 @@ impl MonitorParams {
         let y = Vector4::new(x1, x2.x, x2.y, x3);
         0.5 * (y.transpose() * self.p_matrix(eta) * y)[(0, 0)]
     }
-}
-
-/// One value of a Lyapunov sequence.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Entry {
-    /// Switch time (s).
-    pub t: f64,
-    /// Value.
-    pub value: f64,
-    /// Strictly below the previous entry of the same mode (true for the first).
-    pub decreased: bool,
-}
-
-/// Checks at one exit against its hit.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ExitCheck {
-    /// Episode (1-based).
-    pub episode: usize,
-    /// Hit time (s).
-    pub t_hit: f64,
-    /// Exit time (s).
-    pub t_exit: f64,
-    /// φ(x_h).
-    pub phi_hit: f64,
-    /// φ(x_e).
-    pub phi_exit: f64,
-    /// ‖ẋ(t_h)‖.
-    pub speed_hit: f64,
-    /// ‖ẋ(t_e)‖.
-    pub speed_exit: f64,
-    /// V_nc at the hit.
-    pub v_nc_hit: f64,
-    /// V_nc at the exit.
-    pub v_nc_exit: f64,
-    /// Prop. 5's conditions (φ and ‖x₂‖ lower at the exit).
-    pub prop5_conditions: bool,
-    /// V_nc(exit) < V_nc(hit).
-    pub v_nc_decreased: bool,
-    /// ‖ẋ_e‖/‖ẋ_h‖.
-    pub speed_ratio: f64,
-    /// Whether the ratio is below the strict bound.
-    pub strict_bound_held: bool,
-}
-
-/// Prop. 6 between two successive hits.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct HitPair {
-    /// Earlier episode.
-    pub from: usize,
-    /// Later episode.
-    pub to: usize,
-    /// ‖x₂(t_k)‖/‖x₂(t_j)‖ with x₂ = ẋ at the hit.
-    pub speed_ratio: f64,
-    /// Below the strict bound.
-    pub strict_bound_held: bool,
-}
-
-/// stability.json.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct StabilityReport {
-    /// V_nc at each free-mode entry.
-    pub v_nc_entries: Vec<Entry>,
-    /// V_c at each contact entry.
-    pub v_c_entries: Vec<Entry>,
-    /// Every V_nc entry below its predecessor (Theorem 4 for the free mode).
-    pub v_nc_decreasing: bool,
-    /// Every V_c entry below its predecessor (Theorem 4 for the contact mode).
-    pub v_c_decreasing: bool,
-    /// Per-exit checks.
-    pub exits: Vec<ExitCheck>,
-    /// Successive-hit checks (Prop. 6).
-    pub successive_hits: Vec<HitPair>,
-    /// The strict bound √(3λ/K)/(1 + √a).
-    pub strict_bound: f64,
-    /// P of (21) positive definite for these gains (checked at η = (1, 0); P's spectrum does
-    /// not depend on the direction of η).
-    pub p_positive_definite: bool,
-    /// Theorem 4's sequence conditions both hold.
-    pub theorem4_holds: bool,
-    /// One-line verdict.
-    pub verdict: String,
 }
 
 fn mark(values: Vec<(f64, f64)>) -> (Vec<Entry>, bool) {

@@ -17,8 +17,8 @@
 use forcenav_control::arm::{forward_dynamics, ArmData, ArmModel, MAX_LINKS};
 use forcenav_control::math::{cross, Vec2};
 
-use crate::contact::World;
-use crate::shapes::PointQuery;
+use crate::world::contact::World;
+use crate::world::shapes::PointQuery;
 
 /// Contact state of the arm at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -299,7 +299,7 @@ impl ArmPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes::Shape;
+    use crate::world::shapes::Shape;
     use forcenav_control::arm::{paper_3r, paper_3r_start};
     use forcenav_control::math::vec2;
 

@@ -10,7 +10,7 @@
 
 use forcenav_control::math::Vec2;
 
-use crate::shapes::{PointQuery, Shape};
+use crate::world::shapes::{PointQuery, Shape};
 
 /// Speed (m/s) below which Coulomb friction is regularised linearly.
 pub const FRICTION_REGULARISATION: f64 = 1e-4;

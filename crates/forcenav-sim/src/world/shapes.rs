@@ -45,7 +45,7 @@ pub trait PointQuery {
 ///
 /// ```
 /// use forcenav_control::math::vec2;
-/// use forcenav_sim::shapes::{PointQuery, Shape};
+/// use forcenav_sim::world::shapes::{PointQuery, Shape};
 ///
 /// // A 1 m wall along the x axis, 5 cm thick on each side, ends rounded.
 /// let wall = Shape::Capsule { a: vec2(0.0, 0.0), b: vec2(1.0, 0.0), radius: 0.05 };
@@ -107,7 +107,7 @@ pub enum Shape {
 /// `w ∈ {0, 1}`.
 ///
 /// ```
-/// use forcenav_sim::shapes::smooth_min;
+/// use forcenav_sim::world::shapes::smooth_min;
 /// assert_eq!(smooth_min(0.0, 0.0, 1.0), (-0.25, 0.5));
 /// assert_eq!(smooth_min(0.0, 2.0, 1.0), (0.0, 0.0));
 /// assert_eq!(smooth_min(2.0, 1.0, 0.0), (1.0, 1.0));

@@ -3,9 +3,10 @@
 mod common;
 
 use forcenav_control::math::{vec2, Vec2};
-use forcenav_sim::contact::World;
-use forcenav_sim::shapes::Shape;
-use forcenav_sim::sim::{integrate_plant, Row};
+use forcenav_sim::record::Row;
+use forcenav_sim::world::contact::World;
+use forcenav_sim::world::point_plant::integrate_plant;
+use forcenav_sim::world::shapes::Shape;
 use forcenav_sim::{run, Spec};
 
 fn flat_wall() -> World {

@@ -17,8 +17,8 @@ use std::path::{Path, PathBuf};
 
 use forcenav_control::supervisor::Mode;
 use forcenav_sim::output::format_row;
+use forcenav_sim::record::Row;
 use forcenav_sim::scenario::builtin;
-use forcenav_sim::sim::Row;
 use forcenav_sim::{run, Model, Outcome, Spec, Termination};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -27,7 +27,7 @@ use proptest::test_runner::{Config as RunnerConfig, FileFailurePersistence, Test
 /// Where proptest keeps the seeds of past failures (next to this file).
 const REGRESSIONS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../tests/proptest-regressions/properties.txt"
+    "/tests/proptest-regressions/properties.txt"
 );
 
 fn config(cases: u32) -> ProptestConfig {
@@ -261,6 +261,7 @@ fn penetration_bound(m: &Model, out: &Outcome, rows: &[Row]) -> f64 {
     };
     let v_hit = out
         .state
+        .log
         .events
         .iter()
         .map(|e| e.speed_hit)
@@ -365,7 +366,7 @@ proptest! {
             out.state.max_penetration <= bound,
             "penetration {} m > bound {bound} m (events {:?})\n{src}",
             out.state.max_penetration,
-            out.state.events
+            out.state.log.events
         );
     }
 }
@@ -384,7 +385,7 @@ proptest! {
         for (a, b) in r1.iter().zip(&r2) {
             prop_assert_eq!(row_bits(a), row_bits(b), "rows differ at t = {}", a.t);
         }
-        prop_assert_eq!(o1.state.events, o2.state.events);
+        prop_assert_eq!(o1.state.log.events, o2.state.log.events);
     }
 }
 
@@ -435,7 +436,7 @@ fn one_and_two_threads_give_identical_csv() {
 // Scenario-file fuzzing: structured-but-wrong TOML (mutations of fig05's file) through
 // parse → show → validate → 10 steps (fuzz/harness.rs), and a replay of fuzz/corpus/.
 
-#[path = "../fuzz/harness.rs"]
+#[path = "../../../fuzz/harness.rs"]
 mod harness;
 
 use toml::Value;

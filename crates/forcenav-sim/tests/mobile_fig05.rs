@@ -20,7 +20,7 @@ fn fig05_converges_with_the_story_of_scenarios_md() {
     // Exactly two episodes: the disk's, then the Π's.
     let eps = episodes(&rows);
     assert_eq!(eps.len(), 2, "episodes {eps:?}");
-    assert_eq!(out.state.events.len(), 2);
+    assert_eq!(out.state.log.events.len(), 2);
     let disk = forcenav_control::math::vec2(0.535, 0.36);
     let (h1, _) = eps[0];
     let d1 = (rows[h1].x - disk).norm();
@@ -76,10 +76,10 @@ fn fig05_converges_with_the_story_of_scenarios_md() {
         );
     }
     // events.csv agrees with the mode column.
-    for (ev, &(h, e)) in out.state.events.iter().zip(&eps) {
+    for (ev, &(h, e)) in out.state.log.events.iter().zip(&eps) {
         assert_eq!(ev.t_hit, rows[h].t);
         assert_eq!(ev.t_exit, Some(rows[e.unwrap()].t));
-        assert_eq!(ev.exit_cause, "guard");
+        assert_eq!(ev.exit_cause.as_str(), "guard");
     }
 }
 
@@ -139,8 +139,8 @@ fn immediate_re_arm_chatters_at_the_exit() {
         .count();
     assert!(quick >= 3, "{quick} quick re-entries");
     assert_eq!(
-        out.state.mode_switches as usize,
+        out.state.log.mode_switches as usize,
         rows.iter().filter(|r| r.switched).count()
     );
-    assert!(out.state.mode_switches > 8);
+    assert!(out.state.log.mode_switches > 8);
 }

@@ -3,8 +3,9 @@
 //! does.
 use criterion::{criterion_group, criterion_main, Criterion};
 use forcenav_sim::output::format_row;
+use forcenav_sim::record::Row;
+use forcenav_sim::run::Observer;
 use forcenav_sim::scenario::{apply_overrides, builtin};
-use forcenav_sim::sim::{Observer, Row};
 use forcenav_sim::{run, Model};
 
 fn model(set: &[&str]) -> Model {

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use forcenav_sim::monitor::analyse;
+use forcenav_sim::analysis::monitor::{analyse, MonitorParams};
 use forcenav_sim::{run, Spec, Termination};
 
 #[test]
@@ -11,7 +11,7 @@ fn fig09_maze_converges_with_the_episodes_of_its_story() {
     let m = model("fig09-maze", &[]);
     let (out, rows) = run_rows(&m);
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
-    let ev = &out.state.events;
+    let ev = &out.state.log.events;
     assert_eq!(ev.len(), 2, "{ev:?}");
     // 1: the box's top bar from inside (y = 0.45 − 0.01), leaving on the left wall's outside.
     assert!((ev[0].x_hit.y - 0.44).abs() < 2e-3 && ev[0].x_hit.x > 0.45);
@@ -32,7 +32,7 @@ fn fig09_maze_converges_with_the_episodes_of_its_story() {
         );
         assert!(exit.v.norm() < hit.v.norm());
     }
-    let rep = analyse(&out.state.switches, &m.monitor_params());
+    let rep = analyse(&out.state.log.switches, &MonitorParams::of(&m));
     assert!(rep.theorem4_holds, "{}", rep.verdict);
 }
 
@@ -40,7 +40,7 @@ fn fig09_maze_converges_with_the_episodes_of_its_story() {
 fn fig05_monitor_verdict_holds() {
     let m = model("fig05-disk-pi", &[]);
     let out = run(&m, &mut ());
-    let rep = analyse(&out.state.switches, &m.monitor_params());
+    let rep = analyse(&out.state.log.switches, &MonitorParams::of(&m));
     assert!(
         rep.theorem4_holds && rep.p_positive_definite,
         "{}",
@@ -61,8 +61,8 @@ fn stats(name: &str) -> (Termination, u64, f64) {
     let out = run(&m, &mut ());
     (
         out.termination,
-        out.state.free_space_switches,
-        out.state.spurious_contact_samples as f64 * m.period,
+        out.state.log.free_space_switches,
+        out.state.log.spurious_contact_samples as f64 * m.period,
     )
 }
 
@@ -99,10 +99,10 @@ fn dead_zone_false_trigger_rate_is_the_rayleigh_tail() {
     let m = model("fig08-noise-1mN-deadzone", &[]);
     let out = run(&m, &mut ());
     let s = &out.state;
-    let rate = s.false_triggers as f64 / s.armed_free_samples as f64;
+    let rate = s.log.false_triggers as f64 / s.log.armed_free_samples as f64;
     let p = (-4.5f64).exp();
     // ~50 000 armed samples: binomial standard error ≈ 0.05 %; allow 4σ.
-    let se = (p * (1.0 - p) / s.armed_free_samples as f64).sqrt();
+    let se = (p * (1.0 - p) / s.log.armed_free_samples as f64).sqrt();
     assert!((rate - p).abs() < 4.0 * se, "rate {rate} vs {p} ± {se}");
 }
 
@@ -124,7 +124,7 @@ fn stiffer_surfaces_give_larger_force_transients_but_the_same_outcome() {
             "{k}: {}",
             out.detail
         );
-        assert_eq!(out.state.events.len(), 2, "{k}");
+        assert_eq!(out.state.log.events.len(), 2, "{k}");
         assert!(
             out.state.max_force > last_force,
             "{k}: peak force did not grow"
@@ -161,7 +161,7 @@ fn a_goal_inside_a_closed_ring_ends_unreachable() {
     let out = run(&m, &mut ());
     assert_eq!(out.termination, Termination::Unreachable, "{}", out.detail);
     assert!(out.state.time(&m) < 300.0);
-    assert_eq!(out.state.events.len(), 1);
+    assert_eq!(out.state.log.events.len(), 1);
 }
 
 #[test]

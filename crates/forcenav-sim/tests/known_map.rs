@@ -10,9 +10,9 @@ fn known_disk_is_avoided_without_contact_and_the_unknown_pi_is_touched() {
     let m = model("known-disk-unknown-pi", &[]);
     let (out, rows) = run_rows(&m);
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
-    assert_eq!(out.state.events.len(), 1, "{:?}", out.state.events);
+    assert_eq!(out.state.log.events.len(), 1, "{:?}", out.state.log.events);
     // The one episode is the Π's (under its lower bar), and the disk is never touched.
-    assert!((out.state.events[0].x_hit.y - 0.54).abs() < 3e-3);
+    assert!((out.state.log.events[0].x_hit.y - 0.54).abs() < 3e-3);
     let c = vec2(0.535, 0.36);
     let closest = rows
         .iter()
@@ -34,8 +34,8 @@ fn a_wrong_map_still_converges() {
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
     // The real disk is larger than the map's: the robot touches it.
     let disk = vec2(0.535, 0.36);
-    assert!((out.state.events[0].x_hit - disk).norm() < 0.036);
-    assert!(out.state.events.iter().all(|e| e.exit_cause == "guard"));
+    assert!((out.state.log.events[0].x_hit - disk).norm() < 0.036);
+    assert!(out.state.log.events.iter().all(|e| e.exit_cause.is_guard()));
 }
 
 #[test]
@@ -47,18 +47,26 @@ fn learning_touched_points_changes_the_field_during_the_run() {
     let learn = model("known-map-wrong", &["field.learn_touched=true"]);
     let a = forcenav_sim::run(&plain, &mut ());
     let b = forcenav_sim::run(&learn, &mut ());
-    assert_eq!(a.state.learned_points, 0);
-    assert!(b.state.learned_points > 0);
+    assert_eq!(a.state.learning.learned_points, 0);
+    assert!(b.state.learning.learned_points > 0);
     assert_eq!(
-        b.state.learned_kappas.len(),
-        b.state.events.iter().filter(|e| e.t_exit.is_some()).count()
+        b.state.learning.learned_kappas.len(),
+        b.state
+            .log
+            .events
+            .iter()
+            .filter(|e| e.t_exit.is_some())
+            .count()
     );
     let field = match &b.state.controller {
-        forcenav_sim::sim::RobotSim::Point(c) => c.field().obstacles.len(),
+        forcenav_sim::run::RobotSim::Point(c) => c.field().obstacles.len(),
         _ => unreachable!(),
     };
-    assert_eq!(field, learn.field.obstacles.len() + b.state.learned_points);
-    assert!(b.state.events.len() >= a.state.events.len());
+    assert_eq!(
+        field,
+        learn.field.obstacles.len() + b.state.learning.learned_points
+    );
+    assert!(b.state.log.events.len() >= a.state.log.events.len());
 }
 
 #[test]

@@ -17,10 +17,10 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
     assert!((out.state.x - m.goal).norm() < 1e-3);
     let eps = episodes(&rows);
     assert!(eps.len() >= 2, "{} episodes", eps.len());
-    for (k, (&(h, e), ev)) in eps.iter().zip(&out.state.events).enumerate() {
+    for (k, (&(h, e), ev)) in eps.iter().zip(&out.state.log.events).enumerate() {
         let e = e.expect("every episode ends");
         let (hit, exit) = (&rows[h], &rows[e]);
-        assert_eq!(ev.exit_cause, "guard", "episode {k}");
+        assert_eq!(ev.exit_cause.as_str(), "guard", "episode {k}");
         assert!(exit.phi < hit.phi, "episode {k}");
         assert!(
             -exit.grad.dot(&(exit.f / exit.f.norm())) < 0.0,
@@ -48,7 +48,7 @@ fn fig12_tip_converges_with_force_regulated_episodes() {
                 i / k + 1,
                 i % k
             );
-            assert!(u.t_last < out.state.events[0].t_hit, "{u:?}");
+            assert!(u.t_last < out.state.log.events[0].t_hit, "{u:?}");
             assert!(u.max_penetration < 1e-3, "{u:?}");
         }
     }
@@ -100,7 +100,11 @@ fn model_errors_of_table_3_change_little() {
             "{name}: converged at {t} s vs {t0} s"
         );
         assert!((out.state.max_force - nominal.state.max_force).abs() < 0.5);
-        assert_eq!(out.state.events.len(), nominal.state.events.len(), "{name}");
+        assert_eq!(
+            out.state.log.events.len(),
+            nominal.state.log.events.len(),
+            "{name}"
+        );
     }
     let _ = m;
 }

@@ -1,8 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use forcenav_sim::record::Row;
 use forcenav_sim::scenario::{apply_overrides, builtin};
-use forcenav_sim::sim::Row;
 use forcenav_sim::{run, Model, Outcome};
 
 /// Compiles built-in scenario `name` with `--set` style overrides.

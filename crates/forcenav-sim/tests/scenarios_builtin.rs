@@ -9,14 +9,14 @@ fn fig11_normal_hit_uses_the_tie_break_and_converges() {
     let m = model("fig11-normal-hit", &[]);
     let (out, _) = run_rows(&m);
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
-    assert!(!out.state.events.is_empty());
-    let ev = &out.state.events[0];
+    assert!(!out.state.log.events.is_empty());
+    let ev = &out.state.log.events[0];
     assert!(
         ev.tie_break,
         "first episode's slide sign did not come from the tie-break"
     );
     assert_eq!(ev.slide_sign, 1.0);
-    assert_eq!(ev.exit_cause, "guard");
+    assert_eq!(ev.exit_cause.as_str(), "guard");
 }
 
 #[test]
@@ -25,7 +25,7 @@ fn trap_pi_converges() {
     let (out, _) = run_rows(&m);
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
     assert!((out.state.x - m.goal).norm() < 1e-3);
-    assert!(out.state.events.iter().all(|e| e.exit_cause == "guard"));
+    assert!(out.state.log.events.iter().all(|e| e.exit_cause.is_guard()));
 }
 
 #[test]

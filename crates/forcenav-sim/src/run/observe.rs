@@ -1,0 +1,175 @@
+//! The observe stage: what a run records of each control sample — the [`Observer`] trait that
+//! receives rows, episodes and mode switches, and [`RunLog`], the run's own observer, which
+//! keeps the episodes (events.csv), the switch records (for the stability monitor) and the
+//! counters of summary.json.
+//!
+//! What it is not: it decides nothing; termination is [`super::termination`]'s.
+
+use forcenav_control::math::Vec2;
+use forcenav_control::supervisor::{Episode, Mode, StepInfo, Transition};
+
+use crate::record::{EpisodeEnd, EventRow, Row, SwitchRecord};
+
+/// Receives what a run records: every row, and each mode switch and finished episode.
+///
+/// Only [`Observer::row`] is required; the other two default to doing nothing.
+pub trait Observer {
+    /// Called once per control sample, after the sample's bookkeeping.
+    fn row(&mut self, row: &Row);
+    /// Called at each mode switch (after the row of its sample).
+    fn switch(&mut self, _switch: &SwitchRecord) {}
+}
+
+/// Discards rows.
+impl Observer for () {
+    fn row(&mut self, _row: &Row) {}
+}
+
+/// Collects rows.
+impl Observer for Vec<Row> {
+    fn row(&mut self, row: &Row) {
+        self.push(*row);
+    }
+}
+
+/// What the observe stage knows of one control sample at t_k.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    /// t_k (s).
+    pub t: f64,
+    /// Position at t_k (m).
+    pub x: Vec2,
+    /// Velocity at t_k (m/s).
+    pub v: Vec2,
+    /// The supervisor's decision at t_k.
+    pub info: &'a StepInfo,
+    /// The episode open after the update (set at a hit).
+    pub episode: Option<&'a Episode>,
+    /// True contact force norm at t_k (N).
+    pub f_true: f64,
+}
+
+/// The run's log: episodes, mode switches and the counters of summary.json.
+#[derive(Clone, Debug)]
+pub struct RunLog {
+    /// Contact episodes so far.
+    pub events: Vec<EventRow>,
+    /// Every mode switch (and the initial free entry at t = 0).
+    pub switches: Vec<SwitchRecord>,
+    /// Mode switches so far.
+    pub mode_switches: u64,
+    /// Contact detections while the true force was zero.
+    pub false_triggers: u64,
+    /// Mode switches at samples where the true force was zero.
+    pub free_space_switches: u64,
+    /// Samples in free mode, detector armed, true force zero (where a false trigger can occur).
+    pub armed_free_samples: u64,
+    /// Samples spent in contact mode while the true force was zero.
+    pub spurious_contact_samples: u64,
+    /// Path length travelled since the current episode's hit (m).
+    pub episode_path: f64,
+    /// Farthest distance from the current episode's hit point (m).
+    pub episode_reach: f64,
+}
+
+impl RunLog {
+    /// An empty log whose first switch record is the initial free entry.
+    pub fn new(initial: SwitchRecord) -> Self {
+        RunLog {
+            events: Vec::with_capacity(64),
+            switches: vec![initial],
+            mode_switches: 0,
+            false_triggers: 0,
+            free_space_switches: 0,
+            armed_free_samples: 0,
+            spurious_contact_samples: 0,
+            episode_path: 0.0,
+            episode_reach: 0.0,
+        }
+    }
+
+    /// Number of the current or last episode (1-based; 0 before the first).
+    pub fn episode(&self) -> u32 {
+        self.events.len() as u32
+    }
+
+    /// Records one sample: opens or closes an episode at a switch, appends the switch record
+    /// and updates the counters. Returns whether a switch happened at this sample.
+    pub fn record(&mut self, s: &Sample<'_>) -> bool {
+        let info = s.info;
+        let mut switched = false;
+        match info.transition {
+            Some(Transition::Hit) => {
+                switched = true;
+                let ep = s.episode.expect("a hit opens an episode");
+                let n = self.events.len() as u32 + 1;
+                self.events.push(EventRow {
+                    episode: n,
+                    t_hit: s.t,
+                    x_hit: s.x,
+                    speed_hit: ep.speed_hit,
+                    phi_hit: ep.phi_hit,
+                    t_exit: None,
+                    x_exit: None,
+                    speed_exit: None,
+                    phi_exit: None,
+                    neg_grad_dot_eta_exit: None,
+                    eta_exit: None,
+                    slide_sign: ep.slide_sign,
+                    tie_break: ep.tie_break,
+                    exit_cause: EpisodeEnd::Open,
+                });
+            }
+            Some(Transition::Exit(cause)) => {
+                switched = true;
+                if let Some(ev) = self.events.last_mut() {
+                    ev.t_exit = Some(s.t);
+                    ev.x_exit = Some(s.x);
+                    ev.speed_exit = Some(s.v.norm());
+                    ev.phi_exit = Some(info.phi);
+                    ev.neg_grad_dot_eta_exit = Some(info.guards.g_dir);
+                    ev.eta_exit = Some(info.eta);
+                    ev.exit_cause = EpisodeEnd::Exit(cause);
+                }
+            }
+            None => {}
+        }
+        let f_true = s.f_true;
+        if switched {
+            self.mode_switches += 1;
+            if f_true == 0.0 {
+                self.free_space_switches += 1;
+                if info.transition == Some(Transition::Hit) {
+                    self.false_triggers += 1;
+                }
+            }
+            self.switches.push(SwitchRecord {
+                t: s.t,
+                to: info.mode,
+                x: s.x,
+                v: s.v,
+                phi: info.phi,
+                f_true,
+                eta: info.eta,
+                tau: info.tau,
+                v_d: s.episode.map(|e| e.v_d).unwrap_or(0.0),
+            });
+            self.episode_path = 0.0;
+            self.episode_reach = 0.0;
+        }
+        if f_true == 0.0 && info.mode == Mode::Contact {
+            self.spurious_contact_samples += 1;
+        }
+        // Samples at which G_nc was evaluated armed with no true contact (the exit sample itself
+        // does not evaluate it: one switch per sample).
+        let detector_ran = match info.transition {
+            Some(Transition::Hit) => true,
+            Some(Transition::Exit(_)) => false,
+            None => info.mode == Mode::Free && info.armed,
+        };
+        if f_true == 0.0 && detector_ran {
+            self.armed_free_samples += 1;
+        }
+        switched
+    }
+}

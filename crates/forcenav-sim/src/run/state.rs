@@ -1,0 +1,237 @@
+//! Everything that changes during a run: [`State`] (plant state, the robot's controller,
+//! the sensor stream, the run's log and counters) and the manipulator's part of it.
+//!
+//! What it is not: the stepping is in [`super::step`]; the immutable model in
+//! [`crate::scenario::Model`].
+
+use std::collections::VecDeque;
+
+use forcenav_control::arm::MAX_LINKS;
+use forcenav_control::arm_control::ArmRobot;
+use forcenav_control::controller::MobileController;
+use forcenav_control::field::Field;
+use forcenav_control::math::Vec2;
+use forcenav_control::robot::PointMass;
+use forcenav_control::supervisor::Mode;
+use forcenav_control::Controller;
+
+use super::learning::Learning;
+use super::observe::RunLog;
+use crate::record::{SwitchRecord, Termination};
+use crate::scenario::Model;
+use crate::world::arm_plant::ArmPlant;
+use crate::world::sensor::ForceSensor;
+
+/// The manipulator's part of a run's state.
+#[derive(Clone, Debug)]
+pub struct ArmSim {
+    /// The robot's controller.
+    pub controller: Controller<ArmRobot, Field>,
+    /// The true arm.
+    pub plant: ArmPlant,
+    /// Joint angles (rad).
+    pub q: [f64; MAX_LINKS],
+    /// Joint rates (rad/s).
+    pub qd: [f64; MAX_LINKS],
+    /// Torques held over the current period (N·m).
+    pub tau: [f64; MAX_LINKS],
+    /// One record per (link, obstacle) pair, row-major: the contacts the sensor cannot see.
+    pub unsensed: Vec<UnsensedPair>,
+    /// Largest joint rate seen (rad/s).
+    pub max_joint_rate: f64,
+}
+
+/// What one (link, obstacle) pair of an arm did that the tip sensor could not see.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnsensedPair {
+    /// Deepest penetration (m).
+    pub max_penetration: f64,
+    /// Start of the control period in which it was deepest (s); NaN if never touched.
+    pub t_max: f64,
+    /// First and last control periods with contact (s); NaN if never touched.
+    pub t_first: f64,
+    /// See `t_first`.
+    pub t_last: f64,
+    /// Total time in contact (s), counted in control periods.
+    pub contact_time: f64,
+}
+
+impl Default for UnsensedPair {
+    fn default() -> Self {
+        UnsensedPair {
+            max_penetration: 0.0,
+            t_max: f64::NAN,
+            t_first: f64::NAN,
+            t_last: f64::NAN,
+            contact_time: 0.0,
+        }
+    }
+}
+
+impl ArmSim {
+    /// Deepest unsensed penetration of each link over all obstacles (m), from
+    /// [`ArmSim::unsensed`].
+    pub fn link_max_penetration(&self) -> Vec<f64> {
+        let k = self.unsensed.len() / self.plant.n().max(1);
+        (0..self.plant.n())
+            .map(|j| {
+                self.unsensed[j * k..(j + 1) * k]
+                    .iter()
+                    .map(|u| u.max_penetration)
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    }
+}
+
+impl UnsensedPair {
+    /// Adds one control period starting at `t` whose deepest penetration was `p` (0: none).
+    pub fn record(&mut self, t: f64, period: f64, p: f64) {
+        if p <= 0.0 {
+            return;
+        }
+        if self.t_first.is_nan() {
+            self.t_first = t;
+        }
+        self.t_last = t;
+        self.contact_time += period;
+        if p > self.max_penetration {
+            self.max_penetration = p;
+            self.t_max = t;
+        }
+    }
+}
+
+/// The robot being simulated and its controller.
+// The point robot's variant is the hot, common case: kept inline; the arm's is boxed.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum RobotSim {
+    /// The point-mass mobile robot.
+    Point(MobileController<Field>),
+    /// A planar manipulator (boxed: it carries its workspaces).
+    Arm(Box<ArmSim>),
+}
+
+impl RobotSim {
+    /// What the supervisor decided at the last sample.
+    pub fn info(&self) -> Option<&forcenav_control::supervisor::StepInfo> {
+        match self {
+            RobotSim::Point(c) => c.info(),
+            RobotSim::Arm(a) => a.controller.info(),
+        }
+    }
+
+    /// The supervisor.
+    pub fn supervisor(&self) -> &forcenav_control::Supervisor {
+        match self {
+            RobotSim::Point(c) => c.supervisor(),
+            RobotSim::Arm(a) => a.controller.supervisor(),
+        }
+    }
+
+    /// The arm, for arm runs.
+    pub fn arm(&self) -> Option<&ArmSim> {
+        match self {
+            RobotSim::Arm(a) => Some(a),
+            RobotSim::Point(_) => None,
+        }
+    }
+}
+
+/// Everything that changes during a run.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// Control step index k (t = k / rate).
+    pub k: u64,
+    /// Position (m).
+    pub x: Vec2,
+    /// Velocity (m/s).
+    pub v: Vec2,
+    /// The robot and its controller.
+    pub controller: RobotSim,
+    pub(super) sensor: ForceSensor,
+    pub(super) zeno: VecDeque<f64>,
+    /// Peak penetration over plant substeps (m).
+    pub max_penetration: f64,
+    /// Peak true contact force over plant substeps (N).
+    pub max_force: f64,
+    /// First time the convergence condition held (s).
+    pub t_converged: Option<f64>,
+    /// Termination cause and a sentence explaining it, once the run has ended.
+    pub termination: Option<(Termination, String)>,
+    /// The run's log: episodes, mode switches and the counters of the summary.
+    pub log: RunLog,
+    /// The field-learning experiment's memory (unused unless `field.learn_touched`).
+    pub learning: Learning,
+}
+
+impl State {
+    /// The initial state of `model`: at rest at the start, free mode.
+    pub fn new(model: &Model) -> State {
+        let controller = match &model.arm {
+            None => RobotSim::Point(Controller::new(
+                PointMass {
+                    mass: model.model_mass,
+                },
+                model.field.clone(),
+                model.supervisor.clone(),
+            )),
+            Some(a) => {
+                let robot = ArmRobot::new(a.kinematics.clone(), a.dynamics.clone(), a.cfg.clone());
+                let mut q = [0.0; MAX_LINKS];
+                q[..a.q0.len()].copy_from_slice(&a.q0);
+                RobotSim::Arm(Box::new(ArmSim {
+                    controller: Controller::new(
+                        robot,
+                        model.field.clone(),
+                        model.supervisor.clone(),
+                    ),
+                    plant: ArmPlant::new(a.true_model.clone(), a.link_radius, a.sample_spacing),
+                    q,
+                    qd: [0.0; MAX_LINKS],
+                    tau: [0.0; MAX_LINKS],
+                    unsensed: vec![
+                        UnsensedPair::default();
+                        a.q0.len() * model.world.obstacles.len()
+                    ],
+                    max_joint_rate: 0.0,
+                }))
+            }
+        };
+        let cap = if model.zeno_rate > 0.0 {
+            (model.zeno_rate * model.zeno_window).ceil() as usize + 2
+        } else {
+            0
+        };
+        State {
+            k: 0,
+            x: model.start,
+            v: Vec2::zeros(),
+            controller,
+            sensor: ForceSensor::with_params(model.sensor, model.period, model.seed),
+            zeno: VecDeque::with_capacity(cap.min(1 << 20)),
+            max_penetration: 0.0,
+            max_force: 0.0,
+            t_converged: None,
+            termination: None,
+            log: RunLog::new(SwitchRecord {
+                t: 0.0,
+                to: Mode::Free,
+                x: model.start,
+                v: Vec2::zeros(),
+                phi: forcenav_control::NavigationField::phi(&model.field, model.start),
+                f_true: 0.0,
+                eta: Vec2::zeros(),
+                tau: Vec2::zeros(),
+                v_d: 0.0,
+            }),
+            learning: Learning::default(),
+        }
+    }
+
+    /// Current time t_k (s).
+    pub fn time(&self, model: &Model) -> f64 {
+        self.k as f64 / model.rate
+    }
+}

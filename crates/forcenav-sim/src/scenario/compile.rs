@@ -1,0 +1,507 @@
+//! [`Spec::compile`]: validation of every value and the build of the immutable [`Model`] the
+//! simulator steps. Errors name the field by its dotted path (`world.stiffness`).
+//!
+//! What it is not: it runs nothing; the run loop is [`crate::run`].
+
+use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
+use forcenav_control::math::Vec2;
+use forcenav_control::supervisor::{
+    ContactRecovery, CurvatureCompensation, ReArm, SpeedTest, SupervisorConfig,
+};
+
+use super::arm::{compile_arm, ArmSetup};
+use super::diagnostics::{finite_pair, non_negative, one_of, positive, v, ScenarioError};
+use super::spec::{KappaSpec, KnownSpec, SimSpec, Spec, MAX_SUBSTEPS};
+use crate::world::shapes::PointQuery;
+
+/// The compiled, validated scenario: everything the simulator needs, immutable during a run.
+/// One `&Model` can be shared by many runs on many threads.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The κ search, when the scenario set `kappa = "auto"`.
+    pub kappa_tuning: Option<crate::fieldmap::KappaTuning>,
+    /// The manipulator, for arm scenarios.
+    pub arm: Option<ArmSetup>,
+    /// The spec with every default resolved (what `forcenav show` prints).
+    pub spec: Spec,
+    /// Start position (m).
+    pub start: Vec2,
+    /// Goal (m).
+    pub goal: Vec2,
+    /// True mass (kg).
+    pub mass: f64,
+    /// Mass the controller's model uses (kg).
+    pub model_mass: f64,
+    /// The true world.
+    pub world: crate::world::contact::World,
+    /// The robot's navigation function.
+    pub field: Field,
+    /// Supervisor configuration.
+    pub supervisor: SupervisorConfig,
+    /// Sensor model.
+    pub sensor: crate::world::sensor::SensorParams,
+    /// Control period T = 1/control_rate (s).
+    pub period: f64,
+    /// Control rate (Hz); t_k = k / rate exactly.
+    pub rate: f64,
+    /// Plant substeps per control period.
+    pub substeps: u32,
+    /// Number of control steps to the horizon.
+    pub steps: u64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+    /// Stop at convergence.
+    pub stop_at_convergence: bool,
+    /// Zeno threshold: switches per second (0 = off).
+    pub zeno_rate: f64,
+    /// Zeno window (s).
+    pub zeno_window: f64,
+    /// Convergence distance (m).
+    pub converge_tol: f64,
+    /// Loop-closure distance (m), 0 = off.
+    pub loop_tol: f64,
+    /// Speed beyond which the run is `diverged` (m/s).
+    pub max_speed: f64,
+    /// Convergence speed (m/s).
+    pub converge_speed: f64,
+}
+
+impl Spec {
+    /// Validates the spec and builds the [`Model`].
+    pub fn compile(&self) -> Result<Model, ScenarioError> {
+        if self.sensor.f_on.is_some() && self.sensor.dead_zone_k.is_some() {
+            if let (Some(f_on), Some(k)) = (self.sensor.f_on, self.sensor.dead_zone_k) {
+                if (f_on - k * self.sensor.noise_sigma).abs() > 1e-15 * f_on.abs().max(1.0) {
+                    return Err(ScenarioError::invalid(
+                        "sensor.dead_zone_k",
+                        "set either sensor.f_on or sensor.dead_zone_k (f_on = k·σ), not both",
+                    ));
+                }
+            }
+        }
+        let s = self.resolved();
+        finite_pair("start", &s.start)?;
+        finite_pair("goal", &s.goal)?;
+        let arm = match one_of("robot.kind", &s.robot.kind, &["point_mass", "arm"])? {
+            "arm" => Some(compile_arm(&s)?),
+            _ => {
+                if s.robot.arm.is_some() {
+                    return Err(ScenarioError::invalid(
+                        "robot.arm",
+                        "[robot.arm] needs robot.kind = \"arm\"",
+                    ));
+                }
+                None
+            }
+        };
+        positive("robot.mass", s.robot.mass)?;
+        positive(
+            "robot.model_mass",
+            s.robot.model_mass.unwrap_or(s.robot.mass),
+        )?;
+        let w = &s.world;
+        positive("world.stiffness", w.stiffness)?;
+        non_negative("world.damping", w.damping)?;
+        non_negative("world.friction", w.friction)?;
+        positive("world.workspace.radius", w.workspace.radius)?;
+        for (i, o) in w.obstacles.iter().enumerate() {
+            o.validate(&format!("world.obstacles[{i}]"))?;
+        }
+        let f = &s.field;
+        let kind = match one_of(
+            "field.kind",
+            &f.kind,
+            &["quadratic", "koditschek_rimon", "paper_eq4"],
+        )? {
+            "quadratic" => FieldKind::Quadratic,
+            "koditschek_rimon" => FieldKind::KoditschekRimon,
+            _ => FieldKind::PaperEq4,
+        };
+        positive("field.scale", f.scale)?;
+        let kappa_auto = match &f.kappa {
+            KappaSpec::Value(k) => {
+                positive("field.kappa", *k)?;
+                None
+            }
+            KappaSpec::Word(w) if w == "auto" => Some(()),
+            KappaSpec::Word(w) => {
+                return Err(ScenarioError::invalid(
+                    "field.kappa",
+                    format!("expected a positive number or \"auto\", found \"{w}\""),
+                ))
+            }
+        };
+        positive("field.boundary_d", f.boundary_d)?;
+        if f.learn_touched {
+            positive("field.learn_spacing", f.learn_spacing)?;
+            positive("field.learn_d", f.learn_d)?;
+            if kind == FieldKind::Quadratic || s.robot.kind == "arm" {
+                return Err(ScenarioError::invalid(
+                    "field.learn_touched",
+                    "learning touched points needs a mobile robot and a field with obstacle terms (koditschek_rimon or paper_eq4)",
+                ));
+            }
+        }
+        let mut known = Vec::with_capacity(f.known.len());
+        for (i, k) in f.known.iter().enumerate() {
+            let p = format!("field.known[{i}]");
+            known.push(match k {
+                KnownSpec::Point { center, d } => {
+                    finite_pair(&format!("{p}.center"), center)?;
+                    positive(&format!("{p}.d"), *d)?;
+                    KnownObstacle::Point {
+                        center: v(*center),
+                        d: *d,
+                    }
+                }
+                KnownSpec::Disk { center, radius, d } => {
+                    finite_pair(&format!("{p}.center"), center)?;
+                    positive(&format!("{p}.radius"), *radius)?;
+                    positive(&format!("{p}.d"), *d)?;
+                    KnownObstacle::Disk {
+                        center: v(*center),
+                        radius: *radius,
+                        d: *d,
+                    }
+                }
+            });
+        }
+        let c = &s.controller;
+        for (name, x) in [
+            ("controller.k_d_free", c.k_d_free),
+            ("controller.k_d_contact", c.k_d_contact),
+            ("controller.k_f", c.k_f),
+            ("controller.f_d", c.f_d),
+        ] {
+            positive(name, x)?;
+        }
+        non_negative("controller.k_i", c.k_i)?;
+        positive("controller.v_d_ratio", c.v_d_ratio)?;
+        if c.v_d_ratio >= 1.0 {
+            return Err(ScenarioError::invalid(
+                "controller.v_d_ratio",
+                format!("expected a ratio in (0, 1), found {}", c.v_d_ratio),
+            ));
+        }
+        non_negative("controller.v_min", c.v_min)?;
+        non_negative("controller.dwell_time", c.dwell_time)?;
+        non_negative("controller.approach_speed", c.approach_speed)?;
+        positive("controller.lost_timeout", c.lost_timeout)?;
+        positive("controller.integral_limit", c.integral_limit)?;
+        if !(0.0..1.0).contains(&c.windup_floor) {
+            return Err(ScenarioError::invalid(
+                "controller.windup_floor",
+                format!("expected a fraction in [0, 1), found {}", c.windup_floor),
+            ));
+        }
+        non_negative("controller.tie_tol", c.tie_tol)?;
+        if c.default_slide_sign != 1.0 && c.default_slide_sign != -1.0 {
+            return Err(ScenarioError::invalid(
+                "controller.default_slide_sign",
+                format!("expected 1 or -1, found {}", c.default_slide_sign),
+            ));
+        }
+        let model_k = c.model_stiffness.unwrap_or(w.stiffness);
+        positive("controller.model_stiffness", model_k)?;
+        let speed_test = match one_of(
+            "controller.speed_test",
+            &c.speed_test,
+            &["simplified", "strict", "lyapunov"],
+        )? {
+            "simplified" => SpeedTest::Simplified,
+            "strict" => SpeedTest::Strict,
+            _ => SpeedTest::Lyapunov,
+        };
+        let re_arm = match one_of(
+            "controller.re_arm",
+            &c.re_arm,
+            &["after_release", "immediate", "dwell"],
+        )? {
+            "after_release" => ReArm::AfterRelease,
+            "immediate" => ReArm::Immediate,
+            _ => ReArm::Dwell(c.dwell_time),
+        };
+        let contact_recovery = match one_of(
+            "controller.contact_recovery",
+            &c.contact_recovery,
+            &["robust", "none"],
+        )? {
+            "robust" => ContactRecovery::Robust {
+                approach_speed: c.approach_speed,
+                lost_timeout: c.lost_timeout,
+                integral_limit: c.integral_limit,
+                windup_floor: c.windup_floor,
+            },
+            _ => ContactRecovery::None,
+        };
+        positive("controller.curvature_window", c.curvature_window)?;
+        positive("controller.curvature_max_accel", c.curvature_max_accel)?;
+        let curvature = match one_of("controller.curvature", &c.curvature, &["measured", "none"])? {
+            "measured" => CurvatureCompensation::Measured {
+                window: c.curvature_window,
+                max_accel: c.curvature_max_accel,
+            },
+            _ => CurvatureCompensation::None,
+        };
+        let se = &s.sensor;
+        non_negative("sensor.noise_sigma", se.noise_sigma)?;
+        if let Some(k) = se.dead_zone_k {
+            non_negative("sensor.dead_zone_k", k)?;
+        }
+        let f_on = se.f_on.unwrap_or(0.0);
+        non_negative("sensor.f_on", f_on)?;
+        finite_pair("sensor.bias", &se.bias)?;
+        if se.detect_samples == 0 {
+            return Err(ScenarioError::invalid(
+                "sensor.detect_samples",
+                "expected at least 1 sample",
+            ));
+        }
+        non_negative("sensor.drift_sigma", se.drift_sigma)?;
+        non_negative("sensor.lowpass_hz", se.lowpass_hz)?;
+        non_negative("sensor.saturation", se.saturation)?;
+        non_negative("sensor.quantization", se.quantization)?;
+        let sim = &s.sim;
+        positive("sim.control_rate", sim.control_rate)?;
+        if !(1e-3..=1e7).contains(&sim.control_rate) {
+            return Err(ScenarioError::invalid(
+                "sim.control_rate",
+                format!(
+                    "expected 0.001 … 1e7 Hz, found {} (the period must be a normal number)",
+                    sim.control_rate
+                ),
+            ));
+        }
+        let substeps = match sim.plant_rate {
+            Some(pr) => {
+                positive("sim.plant_rate", pr)?;
+                let n = pr / sim.control_rate;
+                if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+                    return Err(ScenarioError::invalid(
+                        "sim.plant_rate",
+                        format!(
+                            "the control period 1/{} s is not a whole number of plant steps 1/{pr} s (ratio {n})",
+                            sim.control_rate
+                        ),
+                    ));
+                }
+                if self.sim.plant_substeps != SimSpec::d_substeps()
+                    && self.sim.plant_substeps as f64 != n.round()
+                {
+                    return Err(ScenarioError::invalid(
+                        "sim.plant_substeps",
+                        format!(
+                            "plant_substeps = {} contradicts plant_rate / control_rate = {n}",
+                            self.sim.plant_substeps
+                        ),
+                    ));
+                }
+                n.round() as u32
+            }
+            None => sim.plant_substeps,
+        };
+        if substeps == 0 {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                "expected at least 1 substep",
+            ));
+        }
+        positive("sim.horizon", sim.horizon)?;
+        positive("sim.converge_tol", sim.converge_tol)?;
+        non_negative("sim.converge_speed", sim.converge_speed)?;
+        let zeno_rate = sim.zeno_rate.unwrap_or(sim.control_rate / 2.0);
+        non_negative("sim.zeno_rate", zeno_rate)?;
+        positive("sim.zeno_window", sim.zeno_window)?;
+        non_negative("sim.loop_tol", sim.loop_tol)?;
+        positive("sim.max_speed", sim.max_speed)?;
+        let period = 1.0 / sim.control_rate;
+        let steps_f = (sim.horizon * sim.control_rate).ceil();
+        if steps_f > sim.max_steps as f64 {
+            return Err(ScenarioError::invalid(
+                "sim.horizon",
+                format!(
+                    "horizon × control_rate = {steps_f} control steps exceeds sim.max_steps = {}",
+                    sim.max_steps
+                ),
+            ));
+        }
+        if substeps > MAX_SUBSTEPS {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                format!(
+                    "{substeps} plant steps per control period is beyond any reasonable run (at most {MAX_SUBSTEPS}; raise sim.control_rate instead)"
+                ),
+            ));
+        }
+        positive("sim.max_plant_steps", sim.max_plant_steps)?;
+        if steps_f * substeps as f64 > sim.max_plant_steps {
+            return Err(ScenarioError::invalid(
+                "sim.plant_substeps",
+                format!(
+                    "{steps_f} control steps × {substeps} substeps = {:e} plant steps exceeds sim.max_plant_steps = {:e}",
+                    steps_f * substeps as f64,
+                    sim.max_plant_steps
+                ),
+            ));
+        }
+        let world = crate::world::contact::World::new(
+            w.obstacles.iter().map(|o| o.to_shape()).collect(),
+            w.stiffness,
+            w.damping,
+            w.friction,
+            w.workspace.radius,
+        );
+        let start = v(s.start);
+        let goal = v(s.goal);
+        for (name, p) in [("start", start), ("goal", goal)] {
+            if name == "start" && arm.is_some() {
+                // The arm's start is its configuration; the tip's start is derived from q0.
+                continue;
+            }
+            if p.norm() >= w.workspace.radius {
+                return Err(ScenarioError::invalid(
+                    name,
+                    format!(
+                        "{name} ({}, {}) is outside the workspace of radius {}",
+                        p.x, p.y, w.workspace.radius
+                    ),
+                ));
+            }
+            for (i, o) in world.obstacles.iter().enumerate() {
+                let d = o.signed_distance(p);
+                if d <= 0.0 {
+                    return Err(ScenarioError::invalid(
+                        name,
+                        format!(
+                            "{name} ({}, {}) is inside or on obstacle world.obstacles[{i}] ({}; signed distance {d} m)",
+                            p.x, p.y, o.kind()
+                        ),
+                    ));
+                }
+            }
+        }
+        let mut field = Field {
+            goal,
+            kind,
+            scale: f.scale,
+            kappa: match f.kappa {
+                KappaSpec::Value(k) => k,
+                KappaSpec::Word(_) => 1.0,
+            },
+            obstacles: known,
+            boundary: f.boundary.then_some(Boundary {
+                radius: w.workspace.radius,
+                d: f.boundary_d,
+            }),
+        };
+        let model_mass = s.robot.model_mass.unwrap_or(s.robot.mass);
+        let supervisor = SupervisorConfig {
+            period,
+            k_d_free: c.k_d_free,
+            k_d_contact: c.k_d_contact,
+            k_f: c.k_f,
+            k_i: c.k_i,
+            f_d: c.f_d,
+            v_d_ratio: c.v_d_ratio,
+            v_min: c.v_min,
+            f_on,
+            detect_samples: se.detect_samples,
+            speed_test,
+            re_arm,
+            contact_recovery,
+            curvature,
+            tie_tol: c.tie_tol,
+            default_slide_sign: c.default_slide_sign,
+            stiffness: model_k,
+            inertia_bounds: (model_mass, model_mass),
+        };
+        let mut kappa_tuning = None;
+        if kappa_auto.is_some() && kind != FieldKind::Quadratic {
+            let t = crate::fieldmap::tune_kappa(&field, w.workspace.radius, 1e-3, 120, 1e-2)
+                .map_err(|e| ScenarioError::invalid("field.kappa", format!("κ = \"auto\": {e}")))?;
+            field.kappa = t.kappa;
+            kappa_tuning = Some(t);
+        }
+        let resolved_kappa = field.kappa;
+        let mut arm = arm;
+        if let Some(a) = arm.as_mut() {
+            a.cfg.f_on = f_on;
+            a.cfg.known = field.obstacles.clone();
+            let tip = a.kinematics.tip_position(&a.q0);
+            if (tip - start).norm() > 1e-6 {
+                return Err(ScenarioError::invalid(
+                    "start",
+                    format!(
+                        "start ({}, {}) is not the tip of robot.arm.q0, which is at ({}, {})",
+                        start.x, start.y, tip.x, tip.y
+                    ),
+                ));
+            }
+        }
+        Ok(Model {
+            kappa_tuning,
+            arm,
+            start,
+            goal,
+            mass: s.robot.mass,
+            model_mass,
+            world,
+            field,
+            supervisor,
+            sensor: crate::world::sensor::SensorParams {
+                noise_sigma: se.noise_sigma,
+                bias: v(se.bias),
+                drift_sigma: se.drift_sigma,
+                lowpass_hz: se.lowpass_hz,
+                saturation: se.saturation,
+                quantization: se.quantization,
+            },
+            period,
+            rate: sim.control_rate,
+            substeps,
+            steps: steps_f as u64,
+            seed: sim.seed,
+            stop_at_convergence: sim.stop_at_convergence,
+            zeno_rate,
+            zeno_window: sim.zeno_window,
+            converge_tol: sim.converge_tol,
+            loop_tol: sim.loop_tol,
+            max_speed: sim.max_speed,
+            converge_speed: sim.converge_speed,
+            spec: {
+                let mut sp = s.clone();
+                if kappa_auto.is_some() {
+                    sp.field.kappa = KappaSpec::Value(resolved_kappa);
+                }
+                sp
+            },
+        })
+    }
+}
+
+/// Checks of the gains against the conditions (23) of Prop. 2, for the contact K_D.
+/// Returns one message per violated inequality (empty when all hold).
+pub fn gain_warnings(c: &SupervisorConfig) -> Vec<String> {
+    let k = c.stiffness;
+    let mut w = Vec::new();
+    if c.k_d_contact <= 3.0 {
+        w.push(format!(
+            "(23) K_D > 3 fails: k_d_contact = {}",
+            c.k_d_contact
+        ));
+    }
+    if c.k_f <= c.k_i + c.k_d_contact / k {
+        w.push(format!(
+            "(23) K_F > K_I + K_D/K fails: {} ≤ {} + {}/{} = {}",
+            c.k_f,
+            c.k_i,
+            c.k_d_contact,
+            k,
+            c.k_i + c.k_d_contact / k
+        ));
+    }
+    if c.k_f <= 2.0 / k {
+        w.push(format!("(23) K_F > 2/K fails: {} ≤ {}", c.k_f, 2.0 / k));
+    }
+    w
+}

@@ -1,0 +1,35 @@
+//! Scenario files: serde spec → validated, immutable [`Model`].
+//!
+//! [`Spec`] is a scenario file's serde image, every optional key with its default;
+//! [`Spec::compile`] validates it and builds the [`Model`] that the run loop steps. Errors name
+//! the field by its dotted path (`world.stiffness`) so that a front end can point at the TOML
+//! span ([`field_span`]). `--set key=value` overrides go through [`apply_overrides`] with the
+//! same validation.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`spec`] | the serde structs of the file, defaults, obstacle shapes as data |
+//! | [`compile`] | validation and the [`Model`] |
+//! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
+//! | [`overrides`] | `--set key=value` |
+//! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
+//! | [`builtin`] | the built-in scenarios embedded in the binary |
+//!
+//! What it is not: it runs nothing; the run loop is [`crate::run`].
+
+pub mod arm;
+pub mod builtin;
+pub mod compile;
+pub mod diagnostics;
+pub mod overrides;
+pub mod spec;
+
+pub use arm::ArmSetup;
+pub use builtin::{builtin, BUILTIN};
+pub use compile::{gain_warnings, Model};
+pub use diagnostics::{field_span, key_at, with_suggestion, ScenarioError};
+pub use overrides::apply_overrides;
+pub use spec::{
+    ArmSpec, ControllerSpec, FieldSpec, KappaSpec, KnownSpec, ObstacleSpec, RobotSpec, SensorSpec,
+    SimSpec, Spec, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
+};
