@@ -150,3 +150,35 @@ fn a_urdf_arm_without_q0_starts_by_inverse_kinematics() {
     );
     assert!(e.contains("reach 0.8"), "{e}");
 }
+
+#[test]
+fn arm_strict_bound_uses_the_arms_inertia_bounds() {
+    // What went wrong: for arm scenarios the model's supervisor config kept the point mass's
+    // inertia bounds (m, m) = (1, 1) kg, which the stability monitor and `forcenav check` read,
+    // while the arm's running supervisor used the task-space inertia bounds its robot samples
+    // (`Controller::new` takes them from the robot). stability.json's strict bound, and every
+    // "strict bound held" verdict in it, then spoke of another bound than the guard the robot
+    // ran with.
+    use forcenav_sim::analysis::check::check;
+    use forcenav_sim::analysis::monitor::MonitorParams;
+    let m = common::model("fig12-arm-disk-pi", &[]);
+    let state = forcenav_sim::State::new(&m);
+    let running = state.controller.supervisor().config();
+    assert_ne!(
+        running.inertia_bounds,
+        (1.0, 1.0),
+        "the arm's Λ is not the unit mass"
+    );
+    assert_eq!(m.supervisor.inertia_bounds, running.inertia_bounds);
+    let mp = MonitorParams::of(&m);
+    assert_eq!(mp.inertia_bounds, running.inertia_bounds);
+    assert_eq!(mp.strict_bound(), running.strict_bound());
+    assert_eq!(
+        check(&m, 0.05, None).strict_speed_bound,
+        running.strict_bound()
+    );
+    // And a finished run's stability report states that bound.
+    let out = forcenav_sim::run(&m, &mut ());
+    let rep = forcenav_sim::analysis::monitor::analyse(&out.state.log.switches, &mp);
+    assert_eq!(rep.strict_bound, running.strict_bound());
+}

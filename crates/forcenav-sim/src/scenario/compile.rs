@@ -3,8 +3,10 @@
 //!
 //! What it is not: it runs nothing; the run loop is [`crate::run`].
 
+use forcenav_control::arm_control::ArmRobot;
 use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
 use forcenav_control::math::Vec2;
+use forcenav_control::robot::Robot;
 use forcenav_control::supervisor::{
     ContactRecovery, CurvatureCompensation, ReArm, SpeedTest, SupervisorConfig,
 };
@@ -395,7 +397,7 @@ impl Spec {
             }),
         };
         let model_mass = s.robot.model_mass.unwrap_or(s.robot.mass);
-        let supervisor = SupervisorConfig {
+        let mut supervisor = SupervisorConfig {
             period,
             k_d_free: c.k_d_free,
             k_d_contact: c.k_d_contact,
@@ -437,6 +439,12 @@ impl Spec {
                     ),
                 ));
             }
+            // The arm's supervisor runs with the task-space inertia bounds its robot samples
+            // (`Controller::new` takes them from the robot); the model's copy, which the
+            // stability monitor and `forcenav check` read, must hold the same bounds, not the
+            // point mass's (m, m).
+            let robot = ArmRobot::new(a.kinematics.clone(), a.dynamics.clone(), a.cfg.clone());
+            supervisor.inertia_bounds = robot.inertia_bounds();
         }
         Ok(Model {
             kappa_tuning,
