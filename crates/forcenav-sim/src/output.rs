@@ -261,6 +261,10 @@ impl Summary {
                 .controller
                 .arm()
                 .map(|a| a.controller.robot().touched().len()),
+            link_lengths: s
+                .controller
+                .arm()
+                .map(|a| a.plant.model.links().iter().map(|l| l.length).collect()),
             gain_warnings: gain_warnings(&model.supervisor),
             options: serde_json::to_value(&model.spec).expect("a spec serialises to JSON"),
         }

@@ -328,6 +328,10 @@ pub struct Summary {
     /// Arm runs: touched points remembered at the end.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub touched_points: Option<usize>,
+    /// Arm runs: the true arm's link lengths from the base (m), so that readers draw the links
+    /// from the logged joint angles with the arm that moved (not the controller's model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_lengths: Option<Vec<f64>>,
     /// κ of the field in use (tuned when the scenario said `"auto"`).
     pub kappa: f64,
     /// The κ search (κ, spurious minima) when `kappa = "auto"`.
