@@ -23,6 +23,7 @@
 use std::path::{Path, PathBuf};
 
 pub mod animate;
+mod arm_geometry;
 mod data;
 mod figures;
 pub mod geometry;
@@ -32,9 +33,9 @@ mod text;
 pub use animate::animate_run;
 pub use data::{EventRec, Mode, TrajRow};
 pub use figures::{
-    fig_arm_snapshots, fig_coordinates, fig_field, fig_force, fig_joint_series, fig_overlay_xy,
-    fig_path, fig_phi, fig_speed, fig_xy_series, fig_xy_series_scaled, FieldGridView, FIGURE_SIZE,
-    MAX_POINTS,
+    fig_arm_snapshots, fig_coordinates, fig_field, fig_force, fig_joint_series, fig_model_field,
+    fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series, fig_xy_series_scaled,
+    FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
 pub use geometry::{polygonize, Outline};
 

@@ -1,0 +1,226 @@
+//! The arm's figures: snapshots of the links over the obstacles (paper Fig. 12–13) and
+//! joint series against time (Fig. 14, angles; Fig. 16, rates).
+//!
+//! What it is not: the tip's own figures (path, force, …) are the run figures of `run`; the
+//! arm's geometry (forward kinematics, link lengths) is `crate::arm_geometry`.
+
+use std::path::{Path, PathBuf};
+
+use plotters::style::{RGBColor, BLACK};
+
+use super::axis::finite_range;
+use super::legend::MarkerKind;
+use super::panel::{render_fig, Line, Markers, Panel};
+use super::run::{switch_mask, time_panel, time_range, title};
+use super::style::{
+    fmt_g, mix_rgb, MARGIN_BOTTOM, MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, ORANGE, PALETTE,
+    TITLE_PX, X_LABEL_AREA, Y_LABEL_AREA,
+};
+use super::world::{obstacle_extent, obstacle_polygons, push_start_goal};
+use super::{FIGURE_SIZE, MAX_POINTS};
+use crate::arm_geometry::{forward, scenario_links};
+use crate::render::{decimate_minmax, decimate_stride};
+use crate::{ReportError, RunData};
+
+/// Link lengths of an arm run: the first the scenario names (the built-in `paper-3r` or the
+/// links of its URDF, read from the path as given or relative to the run directory).
+fn arm_link_lengths(run: &RunData) -> Result<Vec<f64>, ReportError> {
+    let Some(arm) = run.spec.robot.arm.as_ref() else {
+        return Err(ReportError::Empty(format!(
+            "{}: not an arm run (no [robot.arm] in the scenario)",
+            run.dir.display()
+        )));
+    };
+    match scenario_links(run).into_iter().next() {
+        Some((l, _)) => Ok(l),
+        None => Err(ReportError::Empty(format!(
+            "{}: link lengths of the arm unknown (builtin {:?}, urdf {:?})",
+            run.dir.display(),
+            arm.builtin,
+            arm.urdf
+        ))),
+    }
+}
+
+/// The extra columns `prefix1, prefix2, …` (consecutive from 1) of a run.
+fn numbered_columns(run: &RunData, prefix: &str) -> Vec<Vec<f64>> {
+    (1..)
+        .map_while(|j| run.extra_column(&format!("{prefix}{j}")))
+        .collect()
+}
+
+/// Subscript digits of a number (`12` → `₁₂`).
+fn subscript(k: usize) -> String {
+    const DIGITS: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
+    k.to_string()
+        .chars()
+        .map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize])
+        .collect()
+}
+
+/// Arm snapshots (paper Fig. 12–13): the obstacles from their true geometry, the arm's links
+/// base → elbow → wrist → tip at `n_snapshots` regular times over the run (light to dark
+/// with time, joints as small circles), the tip path, start and goal; equal axis scaling.
+/// Link lengths come from `run.spec.robot.arm` (the built-in `paper-3r` or a URDF);
+/// [`ReportError::Empty`] when they, the joint angles `q1..qn` or the rows are missing.
+/// Writes `out/base.svg` and `out/base.png`.
+pub fn fig_arm_snapshots(
+    run: &RunData,
+    out: &Path,
+    base: &str,
+    n_snapshots: usize,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let (t0, t1) = time_range(run)?;
+    if n_snapshots == 0 {
+        return Err(ReportError::Empty(format!(
+            "{base}: no snapshots asked for"
+        )));
+    }
+    let links = arm_link_lengths(run)?;
+    let qs = numbered_columns(run, "q");
+    if qs.len() != links.len() {
+        return Err(ReportError::Empty(format!(
+            "{}: {} joint-angle columns q1.. for an arm of {} links",
+            run.dir.display(),
+            qs.len(),
+            links.len()
+        )));
+    }
+    let rows = &run.rows;
+    let angles_at = |i: usize| -> Vec<f64> { qs.iter().map(|q| q[i]).collect() };
+    // Rows nearest to the regular times (the first and the last row included).
+    let mut snaps: Vec<usize> = (0..n_snapshots)
+        .map(|k| {
+            let t = if n_snapshots == 1 {
+                t1
+            } else {
+                t0 + (t1 - t0) * k as f64 / (n_snapshots - 1) as f64
+            };
+            let j = rows.partition_point(|r| r.t < t).min(rows.len() - 1);
+            if j > 0 && (rows[j - 1].t - t).abs() <= (rows[j].t - t).abs() {
+                j - 1
+            } else {
+                j
+            }
+        })
+        .collect();
+    snaps.dedup();
+
+    let mut p = Panel::new("x (m)", "y (m)");
+    p.equal = true;
+    let start = (run.spec.start[0], run.spec.start[1]);
+    let goal = (run.spec.goal[0], run.spec.goal[1]);
+    let keep = switch_mask(rows);
+    let idx = decimate_stride(rows.len(), &keep, MAX_POINTS);
+    let tip: Vec<(f64, f64)> = idx.iter().map(|&i| (rows[i].x, rows[i].y)).collect();
+    let arms: Vec<Vec<(f64, f64)>> = snaps
+        .iter()
+        .map(|&i| forward(&links, &angles_at(i)))
+        .collect();
+    let mut ext = vec![start, goal, (0.0, 0.0)];
+    ext.extend(obstacle_extent(&run.spec.world.obstacles));
+    ext.extend(arms.iter().flatten().copied());
+    ext.extend(tip.iter().copied());
+    let (x0, x1) = finite_range(ext.iter().map(|q| q.0)).unwrap_or((-1.0, 1.0));
+    let (y0, y1) = finite_range(ext.iter().map(|q| q.1)).unwrap_or((-1.0, 1.0));
+    let span = (x1 - x0).max(y1 - y0).max(1e-6);
+    p.polygons = obstacle_polygons(&run.spec.world.obstacles, span / 1200.0);
+    p.polygon_label = Some("obstacle (true geometry)".into());
+
+    let light = RGBColor(158, 202, 225);
+    let dark = RGBColor(8, 48, 107);
+    for (k, (arm, &i)) in arms.iter().zip(&snaps).enumerate() {
+        let s = if arms.len() > 1 {
+            k as f64 / (arms.len() - 1) as f64
+        } else {
+            1.0
+        };
+        p.lines.push(
+            Line::new(
+                format!("arm at t = {} s", fmt_g(rows[i].t)),
+                arm.clone(),
+                mix_rgb(light, dark, s),
+            )
+            .width(4),
+        );
+    }
+    p.lines.push(Line::new("tip path", tip, ORANGE).width(1));
+    p.markers.push(Markers {
+        label: "joints".into(),
+        pts: arms
+            .iter()
+            .flat_map(|a| a[..a.len() - 1].iter().copied())
+            .collect(),
+        color: BLACK,
+        kind: MarkerKind::Ring,
+        size: 3,
+    });
+    push_start_goal(&mut p, start, goal);
+    // The view: the data on the left, the legend's width free on the right (the legend is
+    // long; letting the panel make room above it would shrink the arm under equal scaling).
+    let legend_px = p.legend_box().0 + 24.0;
+    let pw = FIGURE_SIZE.0 as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64;
+    let ph = FIGURE_SIZE.1 as f64
+        - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64
+        - 1.6 * TITLE_PX as f64;
+    let pad = 0.06 * span;
+    let (x0, y0) = (x0 - pad, y0 - pad);
+    let (xs, ys) = (x1 + pad - x0, y1 + pad - y0);
+    let s = (xs / (pw - legend_px).max(0.4 * pw)).max(ys / ph);
+    p.x_range = Some((x0, x0 + s * pw));
+    p.y_range = Some((y0 + 0.5 * ys - 0.5 * s * ph, y0 + 0.5 * ys + 0.5 * s * ph));
+    p.extent = ext;
+    let what = format!(
+        "arm snapshots ({} links, {} times)",
+        links.len(),
+        arms.len()
+    );
+    render_fig(out, base, title(run, &what), vec![(1.0, p)])
+}
+
+/// Joint series (paper Fig. 14, joint angles; Fig. 16, joint rates): every extra column
+/// `prefix1..prefixN` of the run against t (s), contact intervals shaded. The legend reads
+/// θ₁..θ_N for `q`, dθ₁/dt..dθ_N/dt for `qd` (rates), the column names otherwise; a θ̇ in
+/// `y_label` is written dθ/dt, as the PNG text has no combining dot. Writes `out/base.svg`
+/// and `out/base.png`.
+pub fn fig_joint_series(
+    run: &RunData,
+    out: &Path,
+    base: &str,
+    prefix: &str,
+    title: &str,
+    y_label: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let cols = numbered_columns(run, prefix);
+    if cols.is_empty() {
+        return Err(ReportError::Empty(format!(
+            "{}: no columns {prefix}1, {prefix}2, … (extra columns: {:?})",
+            run.dir.display(),
+            run.extra_columns
+        )));
+    }
+    // The PNG text path draws no combining marks, so θ̇ (θ + U+0307) would read as θ.
+    let y_label = y_label.replace("θ\u{307}", "dθ/dt");
+    let mut p = time_panel(run, &y_label)?;
+    let keep = switch_mask(&run.rows);
+    for (k, col) in cols.iter().enumerate() {
+        let label = match prefix {
+            "q" => format!("θ{}", subscript(k + 1)),
+            "qd" => format!("dθ{}/dt", subscript(k + 1)),
+            _ => format!("{prefix}{}", k + 1),
+        };
+        let ys: Vec<f64> = col.clone();
+        let pts = decimate_minmax(&ys, &keep, MAX_POINTS)
+            .into_iter()
+            .map(|i| (run.rows[i].t, ys[i]))
+            .collect();
+        p.lines
+            .push(Line::new(label, pts, PALETTE[k % PALETTE.len()]));
+    }
+    render_fig(
+        out,
+        base,
+        format!("{}: {title}", run.spec.name),
+        vec![(1.0, p)],
+    )
+}

@@ -1,0 +1,40 @@
+//! The figures: a path plot with equal axes, time-series panels with contact shading, x–y
+//! series for sweeps, the arm's snapshots and joint series, and the potential field — each
+//! written as an SVG and a PNG of [`FIGURE_SIZE`].
+//!
+//! The modules, leaves first (a module uses only those above it):
+//!
+//! | module | what it is for |
+//! |---|---|
+//! | `style` | fonts, margins, colours, short number format |
+//! | `axis` | axis units, padded ranges, ticks, the plotters coordinate |
+//! | `legend` | legend symbols, corner-legend size, a legend column with a colour key |
+//! | `panel` | the framework: `Panel`, `Line`, `Markers`, `Fig`, `draw_panel`, `render_fig` |
+//! | `world` | obstacles from their true geometry, start and goal markers |
+//! | `run` | the figures of a run, of several runs, of a sweep |
+//! | `arm` | arm snapshots and joint series |
+//! | `field` | the potential-field figure |
+//!
+//! What it is not: it reads no files (see [`crate::load_run`]) and runs nothing.
+
+mod arm;
+mod axis;
+mod field;
+mod legend;
+mod panel;
+mod run;
+mod style;
+mod world;
+
+pub use arm::{fig_arm_snapshots, fig_joint_series};
+pub use field::{fig_field, fig_model_field, FieldGridView};
+pub use run::{
+    fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
+    fig_xy_series_scaled,
+};
+
+/// Size of every figure (pixels; the SVG has the same user units).
+pub const FIGURE_SIZE: (u32, u32) = (800, 600);
+
+/// Most points drawn per series (rows are decimated; mode-switch rows are always kept).
+pub const MAX_POINTS: usize = 5000;

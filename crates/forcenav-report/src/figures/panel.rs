@@ -1,0 +1,702 @@
+//! The plotting framework every figure is drawn with: a [`Panel`] (one chart: lines,
+//! markers, filled polygons and cells, shaded x intervals, point labels, a legend in the
+//! emptiest corner or in a column beside it), a [`Fig`] (a title over panels stacked
+//! vertically) and [`draw_panel`], which fits the axes, ticks and legend to the data.
+//!
+//! What it is not: it knows nothing of runs, arms or fields; `run`, `arm` and `field` fill
+//! panels with their data.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::axis::{finite_range, pad_range, tick_formatter, ticks, to_axis, Axis};
+use super::legend::{self, ColorKey, Glyph, MarkerKind, Symbol};
+use super::style::{
+    CAPTION_PX, DESC_PX, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_PX, MARGIN_BOTTOM, MARGIN_LEFT,
+    MARGIN_RIGHT, MARGIN_TOP, SHADE, TICK_PX, TITLE_PX, X_LABEL_AREA, Y_LABEL_AREA,
+};
+use super::FIGURE_SIZE;
+use crate::geometry::Outline;
+use crate::render::{best_corner, clip_polyline, densify, render, Figure, Pe};
+use crate::ReportError;
+
+/// A polyline in data coordinates; non-finite points break it.
+#[derive(Clone, Debug)]
+pub(super) struct Line {
+    /// Legend label (`None`: not in the legend).
+    pub(super) label: Option<String>,
+    /// The points.
+    pub(super) pts: Vec<(f64, f64)>,
+    /// Colour.
+    pub(super) color: RGBColor,
+    /// Stroke width (px).
+    pub(super) width: u32,
+    /// Dashed.
+    pub(super) dashed: bool,
+    /// Shown in the legend as an arrow (a direction field drawn as short polylines).
+    pub(super) arrow: bool,
+}
+
+impl Line {
+    /// A solid line of width 2 in the legend as `label`.
+    pub(super) fn new(label: impl Into<String>, pts: Vec<(f64, f64)>, color: RGBColor) -> Line {
+        Line {
+            label: Some(label.into()),
+            pts,
+            color,
+            width: 2,
+            dashed: false,
+            arrow: false,
+        }
+    }
+    /// The line dashed.
+    pub(super) fn dashed(mut self) -> Line {
+        self.dashed = true;
+        self
+    }
+    /// The line `w` px wide.
+    pub(super) fn width(mut self, w: u32) -> Line {
+        self.width = w;
+        self
+    }
+    /// The line with an arrow for its legend symbol.
+    pub(super) fn arrow(mut self) -> Line {
+        self.arrow = true;
+        self
+    }
+    fn symbol(&self) -> Symbol {
+        if self.arrow {
+            Symbol::Arrow(self.color)
+        } else {
+            Symbol::Line {
+                color: self.color,
+                width: self.width,
+                dashed: self.dashed,
+            }
+        }
+    }
+}
+
+/// Points marked alike, one legend entry.
+#[derive(Clone, Debug)]
+pub(super) struct Markers {
+    /// Legend label.
+    pub(super) label: String,
+    /// The points (data coordinates).
+    pub(super) pts: Vec<(f64, f64)>,
+    /// Colour.
+    pub(super) color: RGBColor,
+    /// Shape.
+    pub(super) kind: MarkerKind,
+    /// Size (px).
+    pub(super) size: u32,
+}
+
+impl Markers {
+    fn symbol(&self) -> Symbol {
+        Symbol::Marker {
+            kind: self.kind,
+            color: self.color,
+            size: self.size,
+        }
+    }
+}
+
+/// Where a panel's legend goes.
+#[derive(Clone, Debug)]
+pub(super) enum LegendAt {
+    /// Inside the chart, in the corner meeting the least data; if every corner has data,
+    /// room is made above it (unless the y range is fixed).
+    Corner,
+    /// In a column `width` px wide right of the chart, under an optional colour key.
+    Column {
+        /// Width of the column (px).
+        width: u32,
+        /// The colour key over the entries.
+        key: Option<ColorKey>,
+    },
+}
+
+/// One chart: lines, markers, shaded x intervals, a legend in the emptiest corner.
+#[derive(Clone, Debug)]
+pub(super) struct Panel {
+    /// A caption over the chart.
+    pub(super) caption: Option<String>,
+    /// x axis label.
+    pub(super) x_desc: String,
+    /// y axis label.
+    pub(super) y_desc: String,
+    /// Fixed x range (data units), else fitted to the data.
+    pub(super) x_range: Option<(f64, f64)>,
+    /// Fixed y range (data units), else fitted to the data in the x range.
+    pub(super) y_range: Option<(f64, f64)>,
+    /// A fitted linear y axis of non-negative data starts at 0.
+    pub(super) y_from_zero: bool,
+    /// Log x axis.
+    pub(super) log_x: bool,
+    /// Log y axis.
+    pub(super) log_y: bool,
+    /// Equal scaling of x and y (path plots).
+    pub(super) equal: bool,
+    /// Padding of fitted ranges as a share of their span; default 0.06 with equal scaling,
+    /// else 0.03 for x and 0.05 for y.
+    pub(super) pad: Option<f64>,
+    /// x intervals shaded grey by the share of each pixel column they cover.
+    pub(super) shading: Vec<(f64, f64)>,
+    /// Legend label of the shading.
+    pub(super) shading_label: String,
+    /// Filled rectangles `[corner, opposite corner]` (data coordinates) over the grid and
+    /// under everything else; not in the legend.
+    pub(super) cells: Vec<([(f64, f64); 2], RGBColor)>,
+    /// Lines drawn over the cells and under the polygons (a direction field).
+    pub(super) under: Vec<Line>,
+    /// Filled polygons (data coordinates) drawn under the lines: (outline, fill, edge).
+    pub(super) polygons: Vec<(Outline, RGBColor, Option<RGBColor>)>,
+    /// Legend label of the polygons.
+    pub(super) polygon_label: Option<String>,
+    /// Lines over the polygons.
+    pub(super) lines: Vec<Line>,
+    /// Markers over the lines.
+    pub(super) markers: Vec<Markers>,
+    /// Text labels on white boxes right of their points (left near the right edge); labels
+    /// of points within a few pixels of each other are joined.
+    pub(super) labels: Vec<((f64, f64), String)>,
+    /// Points that must be in view (besides lines, markers, polygons and cells).
+    pub(super) extent: Vec<(f64, f64)>,
+    /// Where the legend goes.
+    pub(super) legend: LegendAt,
+}
+
+impl Panel {
+    /// An empty panel with these axis labels.
+    pub(super) fn new(x_desc: &str, y_desc: &str) -> Panel {
+        Panel {
+            caption: None,
+            x_desc: x_desc.into(),
+            y_desc: y_desc.into(),
+            x_range: None,
+            y_range: None,
+            y_from_zero: false,
+            log_x: false,
+            log_y: false,
+            equal: false,
+            pad: None,
+            shading: Vec::new(),
+            shading_label: "contact mode".into(),
+            cells: Vec::new(),
+            under: Vec::new(),
+            polygons: Vec::new(),
+            polygon_label: None,
+            lines: Vec::new(),
+            markers: Vec::new(),
+            labels: Vec::new(),
+            extent: Vec::new(),
+            legend: LegendAt::Corner,
+        }
+    }
+
+    /// The legend's entries: direction-field lines, polygons, shading, lines, markers
+    /// (those with a label and something to draw).
+    pub(super) fn legend_entries(&self) -> Vec<(String, Symbol)> {
+        let mut v = Vec::new();
+        let labelled = |l: &Line| l.label.clone().filter(|_| !l.pts.is_empty());
+        for l in &self.under {
+            v.extend(labelled(l).map(|s| (s, l.symbol())));
+        }
+        if let (Some(l), Some(first)) = (&self.polygon_label, self.polygons.first()) {
+            let (fill, edge) = self
+                .polygons
+                .iter()
+                .find(|p| p.1 != WHITE)
+                .map_or((first.1, first.2), |p| (p.1, p.2));
+            let edge = edge.unwrap_or(fill);
+            v.push((l.clone(), Symbol::Swatch { fill, edge }));
+        }
+        if !self.shading.is_empty() {
+            v.push((self.shading_label.clone(), Symbol::Shade(SHADE)));
+        }
+        for l in &self.lines {
+            v.extend(labelled(l).map(|s| (s, l.symbol())));
+        }
+        for m in &self.markers {
+            if !m.pts.is_empty() {
+                v.push((m.label.clone(), m.symbol()));
+            }
+        }
+        v
+    }
+
+    /// Estimated size (px) of the panel's corner legend.
+    pub(super) fn legend_box(&self) -> (f64, f64) {
+        let entries = self.legend_entries();
+        let longest = entries
+            .iter()
+            .map(|(s, _)| s.chars().count())
+            .max()
+            .unwrap_or(0);
+        legend::box_size(entries.len(), longest)
+    }
+}
+
+/// A figure: a title over one or more panels stacked vertically (relative heights).
+pub(super) struct Fig {
+    /// The title.
+    pub(super) title: String,
+    /// (relative height, panel), top first.
+    pub(super) panels: Vec<(f64, Panel)>,
+}
+
+impl Figure for Fig {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let area = root
+            .titled(&self.title, (FONT, TITLE_PX).into_font().color(&BLACK))
+            .pe()?;
+        let total: f64 = self.panels.iter().map(|(w, _)| w).sum();
+        let (_, h) = area.dim_in_pixel();
+        let mut rest = area;
+        for (k, (w, panel)) in self.panels.iter().enumerate() {
+            if k + 1 == self.panels.len() {
+                draw_panel(&rest, panel)?;
+            } else {
+                let ph = (h as f64 * w / total).round() as i32;
+                let (top, bottom) = rest.split_vertically(ph);
+                draw_panel(&top, panel)?;
+                rest = bottom;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Writes the figure `title` over `panels` as `out/base.svg` and `out/base.png` of
+/// [`FIGURE_SIZE`].
+pub(super) fn render_fig(
+    out: &Path,
+    base: &str,
+    title: String,
+    panels: Vec<(f64, Panel)>,
+) -> Result<Vec<PathBuf>, ReportError> {
+    render(out, base, FIGURE_SIZE, &Fig { title, panels })
+}
+
+/// Share of each of `n` equal columns of the axis range `xr` covered by the intervals
+/// (data units, converted to axis units).
+fn column_shares(iv: &[(f64, f64)], xr: (f64, f64), n: usize, log: bool) -> Vec<f64> {
+    let mut share = vec![0.0; n];
+    let bw = (xr.1 - xr.0) / n as f64;
+    if bw.is_nan() || bw <= 0.0 {
+        return share;
+    }
+    for &(a, b) in iv {
+        let (a, b) = (to_axis(a, log).max(xr.0), to_axis(b, log).min(xr.1));
+        if b.is_nan() || a.is_nan() || b < a {
+            continue;
+        }
+        let k0 = (((a - xr.0) / bw).floor() as usize).min(n - 1);
+        let k1 = (((b - xr.0) / bw).floor() as usize).min(n - 1);
+        for (k, s) in share.iter_mut().enumerate().take(k1 + 1).skip(k0) {
+            let lo = xr.0 + k as f64 * bw;
+            let overlap = (b.min(lo + bw) - a.max(lo)).max(0.0);
+            // A contact shorter than the column still counts (it is drawn at least lightly).
+            *s += (overlap / bw).max(1e-9);
+        }
+    }
+    for s in &mut share {
+        *s = s.min(1.0);
+    }
+    share
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
+
+/// Draws `p` on `area`: axes fitted to the data, grid, shading, cells, polygons, lines,
+/// markers, labels, legend.
+pub(super) fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+) -> Result<(), String> {
+    let area = match &p.caption {
+        Some(c) => area
+            .titled(
+                c,
+                (FONT, CAPTION_PX).into_font().color(&RGBColor(60, 60, 60)),
+            )
+            .pe()?,
+        None => area.clone(),
+    };
+    let (area, column) = match &p.legend {
+        LegendAt::Corner => (area, None),
+        LegendAt::Column { width, key } => {
+            let (w, _) = area.dim_in_pixel();
+            let (left, right) = area.split_horizontally(w.saturating_sub(*width));
+            (left, Some((right, key.as_ref())))
+        }
+    };
+    let (w, h) = area.dim_in_pixel();
+    let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(50.0);
+    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(50.0);
+
+    // Everything in axis units (log10 for log axes).
+    let ax = |pt: (f64, f64)| (to_axis(pt.0, p.log_x), to_axis(pt.1, p.log_y));
+    let mut all: Vec<(f64, f64)> = Vec::new();
+    for l in p.under.iter().chain(&p.lines) {
+        all.extend(l.pts.iter().map(|&q| ax(q)));
+    }
+    for m in &p.markers {
+        all.extend(m.pts.iter().map(|&q| ax(q)));
+    }
+    for (o, _, _) in &p.polygons {
+        all.extend(o.iter().map(|&q| ax(q)));
+    }
+    for (c, _) in &p.cells {
+        all.extend(c.iter().map(|&q| ax(q)));
+    }
+    all.extend(p.extent.iter().map(|&q| ax(q)));
+    let mut xr = match p.x_range {
+        Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
+        None => {
+            let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
+            let pad = p.pad.unwrap_or(if p.equal { 0.06 } else { 0.03 });
+            pad_range(r, pad, false, p.log_x)
+        }
+    };
+    // The y range of what is in the x range.
+    let yr_data = finite_range(
+        all.iter()
+            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
+            .map(|q| q.1),
+    );
+    let mut yr = match p.y_range {
+        Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
+        None => pad_range(
+            yr_data.ok_or("no data to plot")?,
+            p.pad.unwrap_or(if p.equal { 0.06 } else { 0.05 }),
+            p.y_from_zero,
+            p.log_y,
+        ),
+    };
+    let equalize = |xr: &mut (f64, f64), yr: &mut (f64, f64)| {
+        let sx = (xr.1 - xr.0) / pw;
+        let sy = (yr.1 - yr.0) / ph;
+        let s = sx.max(sy);
+        let cx = 0.5 * (xr.0 + xr.1);
+        let cy = 0.5 * (yr.0 + yr.1);
+        *xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
+        *yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
+    };
+    if p.equal {
+        equalize(&mut xr, &mut yr);
+    }
+
+    // Legend placement: the corner meeting the least data; if every corner has data, make
+    // room above it.
+    let entries = p.legend_entries();
+    let mut corner = SeriesLabelPosition::UpperRight;
+    if column.is_none() {
+        let (lw, lh) = p.legend_box();
+        let (lw, lh) = (lw / pw, lh / ph);
+        let mut dense = Vec::new();
+        {
+            let norm = |q: (f64, f64), xr: (f64, f64), yr: (f64, f64)| {
+                ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
+            };
+            let mut push_poly = |pts: &[(f64, f64)], xr, yr| {
+                let n: Vec<(f64, f64)> = pts.iter().map(|&q| norm(ax(q), xr, yr)).collect();
+                densify(&n, 0.004, &mut dense);
+            };
+            for l in p.under.iter().chain(&p.lines) {
+                push_poly(&l.pts, xr, yr);
+            }
+            for (o, _, _) in &p.polygons {
+                let mut closed = o.clone();
+                closed.extend(o.first().copied());
+                push_poly(&closed, xr, yr);
+            }
+            for m in &p.markers {
+                dense.extend(m.pts.iter().map(|&q| norm(ax(q), xr, yr)));
+            }
+        }
+        let count;
+        (corner, count) = best_corner(&dense, (lw, lh));
+        if count > 0 && !entries.is_empty() && p.y_range.is_none() {
+            let frac = (lh + 0.04).min(0.6);
+            yr.1 = yr.0 + (yr.1 - yr.0) / (1.0 - frac);
+            if p.equal {
+                equalize(&mut xr, &mut yr);
+            }
+            corner = SeriesLabelPosition::UpperRight;
+            // Prefer the upper corner with less data (both are free now up to rounding).
+            let renorm: Vec<(f64, f64)> =
+                dense.iter().map(|&(u, v)| (u, v * (1.0 - frac))).collect();
+            let left = renorm
+                .iter()
+                .filter(|q| q.0 <= lw && q.1 >= 1.0 - lh)
+                .count();
+            let right = renorm
+                .iter()
+                .filter(|q| q.0 >= 1.0 - lw && q.1 >= 1.0 - lh)
+                .count();
+            if left < right {
+                corner = SeriesLabelPosition::UpperLeft;
+            }
+        }
+    }
+
+    let n_x = ((pw / 80.0) as usize).clamp(3, 10);
+    let n_y = ((ph / 45.0) as usize).clamp(3, 10);
+    let (xt, yt) = (ticks(xr, n_x, p.log_x), ticks(yr, n_y, p.log_y));
+    let fx = tick_formatter(&xt.0, p.log_x);
+    let fy = tick_formatter(&yt.0, p.log_y);
+
+    let mut chart = ChartBuilder::on(&area)
+        .margin_left(MARGIN_LEFT)
+        .margin_right(MARGIN_RIGHT)
+        .margin_top(MARGIN_TOP)
+        .margin_bottom(MARGIN_BOTTOM)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(Axis::new(xr, xt), Axis::new(yr, yt))
+        .pe()?;
+
+    // Shading first, then the grid over it, then the data.
+    if !p.shading.is_empty() {
+        draw_shading(&mut chart, p, xr, yr, pw)?;
+    }
+
+    chart
+        .configure_mesh()
+        .x_desc(p.x_desc.clone())
+        .y_desc(p.y_desc.clone())
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style((FONT, TICK_PX))
+        .axis_desc_style((FONT, DESC_PX))
+        .bold_line_style(GRID_BOLD)
+        .light_line_style(GRID_LIGHT)
+        .axis_style(BLACK)
+        .draw()
+        .pe()?;
+
+    if !p.cells.is_empty() {
+        chart
+            .draw_series(
+                p.cells
+                    .iter()
+                    .map(|(c, color)| Rectangle::new([ax(c[0]), ax(c[1])], color.filled())),
+            )
+            .pe()?;
+    }
+    for l in &p.under {
+        draw_line(&mut chart, l, &ax, xr, yr)?;
+    }
+
+    // Polygons, holes (odd nesting depth) filled white.
+    if !p.polygons.is_empty() {
+        let mut labelled = false;
+        for (o, fill, edge) in &p.polygons {
+            let pts: Vec<(f64, f64)> = o.iter().map(|&q| ax(q)).collect();
+            let a = chart
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), fill.filled())))
+                .pe()?;
+            if !labelled && *fill != WHITE {
+                if let Some(l) = &p.polygon_label {
+                    let s = Symbol::Swatch {
+                        fill: *fill,
+                        edge: edge.unwrap_or(*fill),
+                    };
+                    a.label(l.clone()).legend(move |c| Glyph::legend(s, c));
+                    labelled = true;
+                }
+            }
+            if let Some(e) = edge {
+                let mut closed = pts;
+                closed.extend(closed.first().copied());
+                chart
+                    .draw_series(std::iter::once(PathElement::new(closed, e.stroke_width(1))))
+                    .pe()?;
+            }
+        }
+    }
+
+    for l in &p.lines {
+        draw_line(&mut chart, l, &ax, xr, yr)?;
+    }
+
+    for m in &p.markers {
+        let pts: Vec<(f64, f64)> = m
+            .pts
+            .iter()
+            .map(|&q| ax(q))
+            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let sym = m.symbol();
+        chart
+            .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
+            .pe()?
+            .label(m.label.clone())
+            .legend(move |at| Glyph::legend(sym, at));
+    }
+
+    if !p.labels.is_empty() {
+        draw_labels(&chart, p, &ax, xr, yr)?;
+    }
+
+    match column {
+        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
+        None if !entries.is_empty() => chart
+            .configure_series_labels()
+            .position(corner)
+            .margin(8)
+            .legend_area_size(24)
+            .label_font((FONT, LEGEND_PX))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(150, 150, 150))
+            .draw()
+            .pe()?,
+        None => {}
+    }
+    Ok(())
+}
+
+/// The contact shading: per pixel column, the grey is the share of the column's time spent
+/// in contact, so that chattering (Fig. 8) reads lighter than a steady contact; any contact
+/// at all is at least the lightest grey.
+fn draw_shading<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    xr: (f64, f64),
+    yr: (f64, f64),
+    pw: f64,
+) -> Result<(), String> {
+    let bins = column_shares(&p.shading, xr, pw.round().max(1.0) as usize, p.log_x);
+    let levels = 8usize;
+    let level = |share: f64| {
+        if share <= 0.0 {
+            0
+        } else {
+            ((share * levels as f64).round() as usize).clamp(1, levels)
+        }
+    };
+    let bw = (xr.1 - xr.0) / bins.len() as f64;
+    let mut rects = Vec::new();
+    let mut k = 0;
+    while k < bins.len() {
+        let q = level(bins[k]);
+        let mut e = k + 1;
+        while e < bins.len() && level(bins[e]) == q {
+            e += 1;
+        }
+        if q > 0 {
+            let t = q as f64 / levels as f64;
+            let mix = |w: u8, c: u8| (w as f64 + t * (c as f64 - w as f64)).round() as u8;
+            let color = RGBColor(mix(255, SHADE.0), mix(255, SHADE.1), mix(255, SHADE.2));
+            rects.push((xr.0 + k as f64 * bw, xr.0 + e as f64 * bw, color));
+        }
+        k = e;
+    }
+    let partial = bins.iter().filter(|&&b| b > 0.05 && b < 0.95).count();
+    let label = if partial > 20 {
+        format!("{} (grey = share of time)", p.shading_label)
+    } else {
+        p.shading_label.clone()
+    };
+    chart
+        .draw_series(
+            rects
+                .iter()
+                .map(|&(a, b, c)| Rectangle::new([(a, yr.0), (b, yr.1)], c.filled())),
+        )
+        .pe()?
+        .label(label)
+        .legend(|at| Glyph::legend(Symbol::Shade(SHADE), at));
+    Ok(())
+}
+
+/// One line, clipped to the view; its label goes with its first visible piece.
+fn draw_line<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    l: &Line,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<(), String> {
+    let pts: Vec<(f64, f64)> = l.pts.iter().map(|&q| ax(q)).collect();
+    let style = l.color.stroke_width(l.width);
+    let mut first = true;
+    for piece in clip_polyline(&pts, xr, yr) {
+        let anno = if l.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(piece, 8, 5, style))
+                .pe()?
+        } else {
+            chart.draw_series(LineSeries::new(piece, style)).pe()?
+        };
+        if first {
+            if let Some(label) = &l.label {
+                let s = l.symbol();
+                anno.label(label.clone())
+                    .legend(move |at| Glyph::legend(s, at));
+            }
+            first = false;
+        }
+    }
+    Ok(())
+}
+
+/// The point labels of `p` in view, on white boxes right of their points (left of them
+/// near the right edge); labels of points within 4 px of each other joined.
+fn draw_labels<DB: DrawingBackend>(
+    chart: &Chart<'_, DB>,
+    p: &Panel,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<(), String> {
+    let font = (FONT, LEGEND_PX).into_font().color(&BLACK);
+    let em = LEGEND_PX as f64 / 1.24;
+    let plot = chart.plotting_area();
+    let mut joined: Vec<((i32, i32), String)> = Vec::new();
+    for (q, text) in &p.labels {
+        let q = ax(*q);
+        if !(q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1) {
+            continue;
+        }
+        let pq = plot.map_coordinate(&q);
+        match joined
+            .iter_mut()
+            .find(|(o, _)| (o.0 - pq.0).abs() <= 4 && (o.1 - pq.1).abs() <= 4)
+        {
+            Some((_, t)) => {
+                t.push_str(", ");
+                t.push_str(text);
+            }
+            None => joined.push((pq, text.clone())),
+        }
+    }
+    let a = plot.strip_coord_spec();
+    let (ox, oy) = a.get_base_pixel();
+    let (pr, _) = plot.get_pixel_range();
+    for ((px, py), text) in joined {
+        let tw = (0.62 * em * text.chars().count() as f64).round() as i32 + 6;
+        let th = LEGEND_PX as i32 + 2;
+        let x = if px + 10 + tw < pr.end {
+            px + 10
+        } else {
+            px - 10 - tw
+        };
+        let (bx, by) = (x - ox, py - th / 2 - oy);
+        a.draw(&Rectangle::new(
+            [(bx, by), (bx + tw, by + th)],
+            WHITE.mix(0.85).filled(),
+        ))
+        .pe()?;
+        a.draw(&Text::new(text, (bx + 3, by + 1), font.clone()))
+            .pe()?;
+    }
+    Ok(())
+}
