@@ -216,8 +216,8 @@ impl Summary {
             },
             free_space_switches: s.log.free_space_switches,
             spurious_contact_time: s.log.spurious_contact_samples as f64 * model.period,
-            speed_test: model.spec.controller.speed_test.clone(),
-            contact_recovery: model.spec.controller.contact_recovery.clone(),
+            speed_test: model.spec.controller.speed_test,
+            contact_recovery: model.spec.controller.contact_recovery,
             stability: stability.verdict.clone(),
             link_max_penetration: s
                 .controller

@@ -18,6 +18,8 @@ pub use forcenav_control::supervisor::Mode;
 use forcenav_control::supervisor::{ExitCause, GuardTerms};
 use serde::{Deserialize, Serialize};
 
+use crate::scenario::spec::{RecoveryChoice, SpeedTestChoice};
+
 /// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -310,9 +312,9 @@ pub struct Summary {
     /// Time spent in contact mode while the true force was zero (s).
     pub spurious_contact_time: f64,
     /// Speed test of the exit guard.
-    pub speed_test: String,
+    pub speed_test: SpeedTestChoice,
     /// Contact-loss policy.
-    pub contact_recovery: String,
+    pub contact_recovery: RecoveryChoice,
     /// The stability monitor's one-line verdict (details in stability.json).
     pub stability: String,
     /// Arm runs: peak penetration of each link over plant substeps (m) — only the contacts

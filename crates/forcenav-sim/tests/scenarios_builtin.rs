@@ -49,3 +49,30 @@ fn every_builtin_parses_and_compiles() {
         assert_eq!(again.resolved(), spec.resolved());
     }
 }
+
+#[test]
+fn choice_fields_parse_as_enums_and_suggest_on_a_typo() {
+    use forcenav_sim::scenario::{apply_overrides, builtin, SpeedTestChoice};
+    let src = builtin("fig05-disk-pi").unwrap();
+    let s = apply_overrides(src, &["controller.speed_test=strict".into()]).unwrap();
+    assert_eq!(s.controller.speed_test, SpeedTestChoice::Strict);
+    // Written back as the same word.
+    assert!(s.to_toml().contains("speed_test = \"strict\""));
+    for (set, bad, good) in [
+        ("controller.speed_test=simplifed", "simplifed", "simplified"),
+        (
+            "controller.re_arm=after_relase",
+            "after_relase",
+            "after_release",
+        ),
+        ("field.kind=quadratik", "quadratik", "quadratic"),
+        ("robot.kind=point-mass", "point-mass", "point_mass"),
+    ] {
+        let msg = apply_overrides(src, &[set.into()]).unwrap_err().to_string();
+        assert!(
+            msg.contains(&format!("unknown variant `{bad}`"))
+                && msg.contains(&format!("did you mean `{good}`?")),
+            "{set}: {msg}"
+        );
+    }
+}

@@ -7,8 +7,8 @@
 
 use forcenav_control::math::{vec2, Vec2};
 
-use super::diagnostics::{finite, finite_pair, non_negative, one_of, positive, v, ScenarioError};
-use super::spec::Spec;
+use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
+use super::spec::{NullSpaceChoice, Spec};
 
 /// Joint angles that put the tip of `arm` at `start`, for an arm without `q0`: damped least
 /// squares from zig-zag seeds (alternating ±0.5 rad, then ±1 rad, then all 0.3 rad), the
@@ -147,9 +147,9 @@ pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
             ),
         ));
     }
-    let null_space = match one_of("robot.arm.null_space", &a.null_space, &["log", "product"])? {
-        "log" => forcenav_control::arm_control::NullSpaceGradient::Log,
-        _ => forcenav_control::arm_control::NullSpaceGradient::Product,
+    let null_space = match a.null_space {
+        NullSpaceChoice::Log => forcenav_control::arm_control::NullSpaceGradient::Log,
+        NullSpaceChoice::Product => forcenav_control::arm_control::NullSpaceGradient::Product,
     };
     non_negative("robot.arm.pinv_lambda", a.pinv_lambda)?;
     if a.touch_capacity == 0 || a.touch_capacity > 1 << 22 {

@@ -12,8 +12,11 @@ use forcenav_control::supervisor::{
 };
 
 use super::arm::{compile_arm, ArmSetup};
-use super::diagnostics::{finite_pair, non_negative, one_of, positive, v, ScenarioError};
-use super::spec::{KappaSpec, KnownSpec, SimSpec, Spec, MAX_SUBSTEPS};
+use super::diagnostics::{finite_pair, non_negative, positive, v, ScenarioError};
+use super::spec::{
+    CurvatureChoice, FieldChoice, KappaSpec, KnownSpec, ReArmChoice, RecoveryChoice, RobotKind,
+    SimSpec, Spec, SpeedTestChoice, MAX_SUBSTEPS,
+};
 use crate::world::shapes::PointQuery;
 
 /// The compiled, validated scenario: everything the simulator needs, immutable during a run.
@@ -84,9 +87,9 @@ impl Spec {
         let s = self.resolved();
         finite_pair("start", &s.start)?;
         finite_pair("goal", &s.goal)?;
-        let arm = match one_of("robot.kind", &s.robot.kind, &["point_mass", "arm"])? {
-            "arm" => Some(compile_arm(&s)?),
-            _ => {
+        let arm = match s.robot.kind {
+            RobotKind::Arm => Some(compile_arm(&s)?),
+            RobotKind::PointMass => {
                 if s.robot.arm.is_some() {
                     return Err(ScenarioError::invalid(
                         "robot.arm",
@@ -110,14 +113,10 @@ impl Spec {
             o.validate(&format!("world.obstacles[{i}]"))?;
         }
         let f = &s.field;
-        let kind = match one_of(
-            "field.kind",
-            &f.kind,
-            &["quadratic", "koditschek_rimon", "paper_eq4"],
-        )? {
-            "quadratic" => FieldKind::Quadratic,
-            "koditschek_rimon" => FieldKind::KoditschekRimon,
-            _ => FieldKind::PaperEq4,
+        let kind = match f.kind {
+            FieldChoice::Quadratic => FieldKind::Quadratic,
+            FieldChoice::KoditschekRimon => FieldKind::KoditschekRimon,
+            FieldChoice::PaperEq4 => FieldKind::PaperEq4,
         };
         positive("field.scale", f.scale)?;
         let kappa_auto = match &f.kappa {
@@ -137,7 +136,7 @@ impl Spec {
         if f.learn_touched {
             positive("field.learn_spacing", f.learn_spacing)?;
             positive("field.learn_d", f.learn_d)?;
-            if kind == FieldKind::Quadratic || s.robot.kind == "arm" {
+            if kind == FieldKind::Quadratic || s.robot.kind == RobotKind::Arm {
                 return Err(ScenarioError::invalid(
                     "field.learn_touched",
                     "learning touched points needs a mobile robot and a field with obstacle terms (koditschek_rimon or paper_eq4)",
@@ -205,45 +204,33 @@ impl Spec {
         }
         let model_k = c.model_stiffness.unwrap_or(w.stiffness);
         positive("controller.model_stiffness", model_k)?;
-        let speed_test = match one_of(
-            "controller.speed_test",
-            &c.speed_test,
-            &["simplified", "strict", "lyapunov"],
-        )? {
-            "simplified" => SpeedTest::Simplified,
-            "strict" => SpeedTest::Strict,
-            _ => SpeedTest::Lyapunov,
+        let speed_test = match c.speed_test {
+            SpeedTestChoice::Simplified => SpeedTest::Simplified,
+            SpeedTestChoice::Strict => SpeedTest::Strict,
+            SpeedTestChoice::Lyapunov => SpeedTest::Lyapunov,
         };
-        let re_arm = match one_of(
-            "controller.re_arm",
-            &c.re_arm,
-            &["after_release", "immediate", "dwell"],
-        )? {
-            "after_release" => ReArm::AfterRelease,
-            "immediate" => ReArm::Immediate,
-            _ => ReArm::Dwell(c.dwell_time),
+        let re_arm = match c.re_arm {
+            ReArmChoice::AfterRelease => ReArm::AfterRelease,
+            ReArmChoice::Immediate => ReArm::Immediate,
+            ReArmChoice::Dwell => ReArm::Dwell(c.dwell_time),
         };
-        let contact_recovery = match one_of(
-            "controller.contact_recovery",
-            &c.contact_recovery,
-            &["robust", "none"],
-        )? {
-            "robust" => ContactRecovery::Robust {
+        let contact_recovery = match c.contact_recovery {
+            RecoveryChoice::Robust => ContactRecovery::Robust {
                 approach_speed: c.approach_speed,
                 lost_timeout: c.lost_timeout,
                 integral_limit: c.integral_limit,
                 windup_floor: c.windup_floor,
             },
-            _ => ContactRecovery::None,
+            RecoveryChoice::None => ContactRecovery::None,
         };
         positive("controller.curvature_window", c.curvature_window)?;
         positive("controller.curvature_max_accel", c.curvature_max_accel)?;
-        let curvature = match one_of("controller.curvature", &c.curvature, &["measured", "none"])? {
-            "measured" => CurvatureCompensation::Measured {
+        let curvature = match c.curvature {
+            CurvatureChoice::Measured => CurvatureCompensation::Measured {
                 window: c.curvature_window,
                 max_accel: c.curvature_max_accel,
             },
-            _ => CurvatureCompensation::None,
+            CurvatureChoice::None => CurvatureCompensation::None,
         };
         let se = &s.sensor;
         non_negative("sensor.noise_sigma", se.noise_sigma)?;

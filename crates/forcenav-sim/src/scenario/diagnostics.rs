@@ -135,21 +135,6 @@ pub(crate) fn non_negative(field: &str, x: f64) -> Result<(), ScenarioError> {
     }
 }
 
-pub(crate) fn one_of<'a>(
-    field: &str,
-    value: &'a str,
-    options: &[&str],
-) -> Result<&'a str, ScenarioError> {
-    if options.contains(&value) {
-        Ok(value)
-    } else {
-        Err(ScenarioError::invalid(
-            field,
-            format!("expected one of {options:?}, found \"{value}\""),
-        ))
-    }
-}
-
 /// Byte span of the value at dotted `path` (`world.obstacles[1].radius`) in TOML `src`,
 /// for pointing at the offending field; falls back to the nearest enclosing key.
 pub fn field_span(src: &str, path: &str) -> Option<Range<usize>> {

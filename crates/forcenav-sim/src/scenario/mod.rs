@@ -30,6 +30,7 @@ pub use compile::{gain_warnings, Model};
 pub use diagnostics::{field_span, key_at, with_suggestion, ScenarioError};
 pub use overrides::apply_overrides;
 pub use spec::{
-    ArmSpec, ControllerSpec, FieldSpec, KappaSpec, KnownSpec, ObstacleSpec, RobotSpec, SensorSpec,
-    SimSpec, Spec, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
+    ArmSpec, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec, KappaSpec, KnownSpec,
+    NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice, RobotKind, RobotSpec, SensorSpec,
+    SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
 };

@@ -2,7 +2,7 @@
 //!
 //! What it is not: the values are validated by [`super::compile`] like a file's.
 
-use super::diagnostics::ScenarioError;
+use super::diagnostics::{with_suggestion, ScenarioError};
 use super::spec::Spec;
 
 /// Applies `--set key=value` overrides to TOML source `src` and parses the result.
@@ -56,6 +56,6 @@ pub fn apply_overrides(src: &str, overrides: &[String]) -> Result<Spec, Scenario
         .try_into::<Spec>()
         .map_err(|e| ScenarioError::Override {
             arg: overrides.join(" "),
-            message: e.message().to_string(),
+            message: with_suggestion(e.message()),
         })
 }

@@ -24,6 +24,110 @@ fn d_true() -> bool {
     true
 }
 
+/// Declares a unit enum of a scenario file's choice field: serde names in snake_case, a
+/// `Default`, and `as_str` giving the name as written.
+macro_rules! choice {
+    ($(#[$m:meta])* $name:ident { $($(#[$vm:meta])* $v:ident = $s:literal),+ $(,)? } default $d:ident) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum $name {
+            $($(#[$vm])* #[serde(rename = $s)] $v),+
+        }
+        impl $name {
+            /// The name as written in a scenario file.
+            pub fn as_str(self) -> &'static str {
+                match self { $($name::$v => $s),+ }
+            }
+        }
+        impl Default for $name {
+            fn default() -> Self {
+                $name::$d
+            }
+        }
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+choice!(
+    /// `robot.kind`.
+    RobotKind {
+        /// The point-mass mobile robot (Sec. 3.2).
+        PointMass = "point_mass",
+        /// A planar redundant manipulator (Sec. 3.4), configured in `[robot.arm]`.
+        Arm = "arm",
+    } default PointMass
+);
+
+choice!(
+    /// `robot.arm.null_space`: the form of the null-space term (14).
+    NullSpaceChoice {
+        /// K_o ∂ln β/∂θ (paper-notes).
+        Log = "log",
+        /// The literal K_o ∂β/∂θ of (14).
+        Product = "product",
+    } default Log
+);
+
+choice!(
+    /// `field.kind`: the navigation function.
+    FieldChoice {
+        /// φ = c‖x − x_D‖².
+        Quadratic = "quadratic",
+        /// Koditschek–Rimon over the known obstacles (4).
+        KoditschekRimon = "koditschek_rimon",
+        /// The paper's eq. (4) as printed.
+        PaperEq4 = "paper_eq4",
+    } default Quadratic
+);
+
+choice!(
+    /// `controller.speed_test`: the velocity condition of the exit guard (33b).
+    SpeedTestChoice {
+        /// ‖ẋ‖ below the hit speed (paper-notes).
+        Simplified = "simplified",
+        /// The strict bound of (30)–(32).
+        Strict = "strict",
+        /// V_nc decreases.
+        Lyapunov = "lyapunov",
+    } default Simplified
+);
+
+choice!(
+    /// `controller.re_arm`: when the contact detector re-arms after an exit.
+    ReArmChoice {
+        /// After the force has been seen to fall (default).
+        AfterRelease = "after_release",
+        /// At once (the literal G_nc).
+        Immediate = "immediate",
+        /// After `controller.dwell_time` in free mode.
+        Dwell = "dwell",
+    } default AfterRelease
+);
+
+choice!(
+    /// `controller.contact_recovery`: what the contact law does when the force is lost.
+    RecoveryChoice {
+        /// Re-approach along η, bounded integral, `contact_lost` after `lost_timeout`.
+        Robust = "robust",
+        /// The literal law (10).
+        None = "none",
+    } default Robust
+);
+
+choice!(
+    /// `controller.curvature`: the normal-acceleration feed-forward on curved surfaces.
+    CurvatureChoice {
+        /// From the sensed normal's rotation rate (paper-notes §2.11e).
+        Measured = "measured",
+        /// The literal law (10).
+        None = "none",
+    } default Measured
+);
+
 /// The whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -61,8 +165,8 @@ pub struct Spec {
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Robot kind; `"point_mass"` (the manipulator comes with its own kind).
-    #[serde(default = "RobotSpec::d_kind")]
-    pub kind: String,
+    #[serde(default)]
+    pub kind: RobotKind,
     /// True mass (kg).
     #[serde(default = "d_one")]
     pub mass: f64,
@@ -135,8 +239,8 @@ pub struct ArmSpec {
     #[serde(default = "ArmSpec::d_xd_limit")]
     pub xd_error_limit: f64,
     /// `"log"` (default: K_o ∂ln β/∂θ) or `"product"` (the literal K_o ∂β/∂θ of (14)).
-    #[serde(default = "ArmSpec::d_null")]
-    pub null_space: String,
+    #[serde(default)]
+    pub null_space: NullSpaceChoice,
 }
 
 impl ArmSpec {
@@ -170,21 +274,14 @@ impl ArmSpec {
     fn d_xd_limit() -> f64 {
         0.02
     }
-    fn d_null() -> String {
-        "log".into()
-    }
 }
 
-impl RobotSpec {
-    fn d_kind() -> String {
-        "point_mass".into()
-    }
-}
+impl RobotSpec {}
 
 impl Default for RobotSpec {
     fn default() -> Self {
         RobotSpec {
-            kind: Self::d_kind(),
+            kind: Default::default(),
             mass: 1.0,
             model_mass: None,
             arm: None,
@@ -413,8 +510,8 @@ pub enum KappaSpec {
 #[serde(deny_unknown_fields)]
 pub struct FieldSpec {
     /// `"quadratic"` (default), `"koditschek_rimon"` or `"paper_eq4"`.
-    #[serde(default = "FieldSpec::d_kind")]
-    pub kind: String,
+    #[serde(default)]
+    pub kind: FieldChoice,
     /// Scale c of φ.
     #[serde(default = "d_one")]
     pub scale: f64,
@@ -446,9 +543,6 @@ pub struct FieldSpec {
 }
 
 impl FieldSpec {
-    fn d_kind() -> String {
-        "quadratic".into()
-    }
     fn d_kappa() -> KappaSpec {
         KappaSpec::Value(2.0)
     }
@@ -466,7 +560,7 @@ impl FieldSpec {
 impl Default for FieldSpec {
     fn default() -> Self {
         FieldSpec {
-            kind: Self::d_kind(),
+            kind: Default::default(),
             scale: 1.0,
             kappa: Self::d_kappa(),
             boundary: false,
@@ -505,17 +599,17 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_vmin")]
     pub v_min: f64,
     /// `"simplified"` (default), `"strict"` or `"lyapunov"`.
-    #[serde(default = "ControllerSpec::d_speed_test")]
-    pub speed_test: String,
+    #[serde(default)]
+    pub speed_test: SpeedTestChoice,
     /// `"after_release"` (default), `"immediate"` or `"dwell"`.
-    #[serde(default = "ControllerSpec::d_re_arm")]
-    pub re_arm: String,
+    #[serde(default)]
+    pub re_arm: ReArmChoice,
     /// Minimum free-mode time before re-arming with `re_arm = "dwell"` (s).
     #[serde(default = "ControllerSpec::d_dwell")]
     pub dwell_time: f64,
     /// `"robust"` (default) or `"none"` (the literal law).
-    #[serde(default = "ControllerSpec::d_recovery")]
-    pub contact_recovery: String,
+    #[serde(default)]
+    pub contact_recovery: RecoveryChoice,
     /// Robust recovery: re-approach speed along η while the force is lost (m/s).
     #[serde(default = "ControllerSpec::d_approach")]
     pub approach_speed: f64,
@@ -530,8 +624,8 @@ pub struct ControllerSpec {
     pub windup_floor: f64,
     /// `"measured"` (default): feed-forward of the normal acceleration a curved surface
     /// needs, from the sensed normal's rotation rate; `"none"`: the literal law (10).
-    #[serde(default = "ControllerSpec::d_curvature")]
-    pub curvature: String,
+    #[serde(default)]
+    pub curvature: CurvatureChoice,
     /// Regression window of the normal's rotation rate (s); at most 512 control periods are
     /// used (51 ms at 10 kHz).
     #[serde(default = "ControllerSpec::d_curvature_window")]
@@ -572,17 +666,8 @@ impl ControllerSpec {
     fn d_vmin() -> f64 {
         1e-3
     }
-    fn d_speed_test() -> String {
-        "simplified".into()
-    }
-    fn d_re_arm() -> String {
-        "after_release".into()
-    }
     fn d_dwell() -> f64 {
         0.05
-    }
-    fn d_recovery() -> String {
-        "robust".into()
     }
     fn d_approach() -> f64 {
         5e-3
@@ -592,9 +677,6 @@ impl ControllerSpec {
     }
     fn d_floor() -> f64 {
         0.5
-    }
-    fn d_curvature() -> String {
-        "measured".into()
     }
     fn d_curvature_window() -> f64 {
         0.1
