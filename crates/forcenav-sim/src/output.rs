@@ -19,16 +19,7 @@ use crate::scenario::{gain_warnings, Model};
 /// File that marks a directory as written by forcenav (safe to replace).
 pub const MARKER: &str = ".forcenav-run";
 
-/// The first columns of trajectory.csv, fixed by the interface.
-pub const TRAJECTORY_HEADER: &str =
-    "t,mode,x,y,vx,vy,fx,fy,f,f_true,penetration,phi,grad_x,grad_y,v_nc";
-
-/// Further documented columns of trajectory.csv.
-pub const TRAJECTORY_EXTRA: &str =
-    "x3,force_integral,a_curv,eta_x,eta_y,tau_x,tau_y,ux,uy,g_force,g_phi,g_dir,g_speed,armed,episode";
-
-/// Header of events.csv.
-pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
+pub use crate::record::csv::{EVENTS_HEADER, TRAJECTORY_EXTRA, TRAJECTORY_HEADER};
 
 /// Streams rows to a CSV writer, keeping every `every`-th row and every switch row.
 pub struct CsvObserver<W: Write> {

@@ -8,9 +8,14 @@
 //! directory are in [`crate::output`]; the values are produced by [`crate::run`] and
 //! [`crate::analysis`].
 //!
+//! [`csv`] reads the two CSV files back into these types (the column names are shared with
+//! the writers).
+//!
 //! What it is not: it computes nothing.
 
 use std::fmt;
+
+pub mod csv;
 
 use forcenav_control::arm::MAX_LINKS;
 use forcenav_control::math::Vec2;
