@@ -2,8 +2,8 @@
 //!
 //! This module is what the free-motion law (6) descends and what the exit guard (33b)
 //! compares. It knows only the robot's prior map (known obstacles and the workspace
-//! boundary), never the simulator's true world. It is not a planner: it evaluates φ and its
-//! analytic gradient at a point, nothing else, and allocates nothing per query.
+//! boundary), never the simulator's true world. It is not a planner: it evaluates φ, its
+//! analytic gradient and Hessian at a point, nothing else, and allocates nothing per query.
 //!
 //! Three fields share one trait, [`NavigationField`]:
 //! - [`FieldKind::Quadratic`]: φ = c‖x − x_D‖², the field of every mobile experiment of
@@ -19,6 +19,17 @@
 //! √(r² + d²) of the centre) and the *corrected* boundary term β_c0 (paper-notes, misprint 1):
 //! with b = R² − ‖x‖², s = (b − d²)⁴, β_c0 = 1 − λ s/(s + 1) where b < d², else 1, and
 //! λ = (1 + d⁸)/d⁸. It is 0 on ‖x‖ = R with a non-zero gradient and < 0 outside.
+//!
+//! Submodules:
+//! - [`beta`]: the terms of β (one value/gradient/Hessian kernel) and their product — for
+//!   β alone, not for φ;
+//! - [`analysis`]: offline analysis of a field (critical points, κ tuning, grid samples,
+//!   descent) — for design and tests, never for the control loop.
+
+pub mod analysis;
+pub mod beta;
+
+pub use beta::{BetaProduct, BetaProductHessian, Boundary, KnownObstacle};
 
 use crate::math::{Mat2, Vec2};
 
@@ -33,85 +44,6 @@ pub trait NavigationField {
     /// ∇φ(x).
     fn grad(&self, x: Vec2) -> Vec2 {
         self.eval(x).1
-    }
-}
-
-/// One known obstacle term of β (eq. 5).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum KnownObstacle {
-    /// The paper's β_co: a point x_o felt within distance `d`.
-    Point {
-        /// Obstacle point x_o (m).
-        center: Vec2,
-        /// Influence distance d (m), > 0.
-        d: f64,
-    },
-    /// A known disk: the paper's formula with ‖x − x_o‖² − r² in place of ‖x − x_o‖²
-    /// (paper-notes, decided choices). β = 0 on the circle, < 0 inside.
-    Disk {
-        /// Centre (m).
-        center: Vec2,
-        /// Radius r (m), > 0.
-        radius: f64,
-        /// Influence parameter d (m), > 0: felt within √(r² + d²) of the centre.
-        d: f64,
-    },
-}
-
-/// The workspace boundary as obstacle 0: the disk ‖x‖ ≤ R centred at the origin.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Boundary {
-    /// Workspace radius R (m).
-    pub radius: f64,
-    /// Influence parameter d (m): the term is active where R² − ‖x‖² < d².
-    pub d: f64,
-}
-
-/// One factor of β, the common form 1 − λ s/(s + 1) with s = (b − d²)⁴ where b < d², else 1.
-///
-/// `b` is the "squared clearance" (‖x − x_o‖², ‖x − x_o‖² − r² or R² − ‖x‖²) and `db` its
-/// gradient. Returns (β_term, ∇β_term).
-#[inline]
-fn beta_term(b: f64, db: Vec2, d: f64) -> (f64, Vec2) {
-    let d2 = d * d;
-    if b >= d2 {
-        return (1.0, Vec2::zeros());
-    }
-    let d8 = d2 * d2 * d2 * d2;
-    let lambda = (1.0 + d8) / d8;
-    let e = b - d2;
-    let e2 = e * e;
-    let s = e2 * e2;
-    let ds = 4.0 * e2 * e;
-    let beta = 1.0 - lambda * s / (s + 1.0);
-    let dbeta = -lambda * ds / ((s + 1.0) * (s + 1.0));
-    (beta, db * dbeta)
-}
-
-impl KnownObstacle {
-    /// This obstacle's factor of β and its gradient at `x`.
-    pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
-        match *self {
-            KnownObstacle::Point { center, d } => {
-                let r = x - center;
-                beta_term(r.norm_squared(), 2.0 * r, d)
-            }
-            KnownObstacle::Disk { center, radius, d } => {
-                let r = x - center;
-                beta_term(r.norm_squared() - radius * radius, 2.0 * r, d)
-            }
-        }
-    }
-}
-
-impl Boundary {
-    /// β_c0 (corrected, paper-notes misprint 1) and its gradient at `x`.
-    pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
-        beta_term(
-            self.radius * self.radius - x.norm_squared(),
-            -2.0 * x,
-            self.d,
-        )
     }
 }
 
@@ -171,19 +103,14 @@ impl Field {
     /// β of (5): the product of every known obstacle term and the boundary term, with its
     /// gradient (product rule).
     pub fn beta(&self, x: Vec2) -> (f64, Vec2) {
-        let mut beta = 1.0;
-        let mut grad = Vec2::zeros();
-        let mut mul = |(b, g): (f64, Vec2)| {
-            grad = grad * b + g * beta;
-            beta *= b;
-        };
+        let mut p = BetaProduct::ONE;
         for o in &self.obstacles {
-            mul(o.beta(x));
+            p.mul(o.beta(x));
         }
         if let Some(bd) = &self.boundary {
-            mul(bd.beta(x));
+            p.mul(bd.beta(x));
         }
-        (beta, grad)
+        (p.value, p.grad)
     }
 }
 
@@ -230,77 +157,18 @@ impl NavigationField for Field {
     }
 }
 
-/// One factor of β with its gradient and Hessian: the second-order companion of
-/// [`beta_term`]. `hb` is the Hessian of `b` (±2I for every term of (5)).
-#[inline]
-fn beta_term_hessian(b: f64, db: Vec2, hb: Mat2, d: f64) -> (f64, Vec2, Mat2) {
-    let d2 = d * d;
-    if b >= d2 {
-        return (1.0, Vec2::zeros(), Mat2::zeros());
-    }
-    let d8 = d2 * d2 * d2 * d2;
-    let lambda = (1.0 + d8) / d8;
-    let e = b - d2;
-    let e2 = e * e;
-    let s = e2 * e2;
-    let ds = 4.0 * e2 * e;
-    let dds = 12.0 * e2;
-    let sp1 = s + 1.0;
-    let beta = 1.0 - lambda * s / sp1;
-    // f(b) = 1 − λ s/(s+1): f' = −λ s'/(s+1)², f'' = −λ (s''/(s+1)² − 2 s'²/(s+1)³).
-    let f1 = -lambda * ds / (sp1 * sp1);
-    let f2 = -lambda * (dds / (sp1 * sp1) - 2.0 * ds * ds / (sp1 * sp1 * sp1));
-    (beta, db * f1, db * db.transpose() * f2 + hb * f1)
-}
-
-impl KnownObstacle {
-    /// This obstacle's factor of β with its gradient and Hessian at `x`.
-    pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
-        let two = Mat2::identity() * 2.0;
-        match *self {
-            KnownObstacle::Point { center, d } => {
-                let r = x - center;
-                beta_term_hessian(r.norm_squared(), 2.0 * r, two, d)
-            }
-            KnownObstacle::Disk { center, radius, d } => {
-                let r = x - center;
-                beta_term_hessian(r.norm_squared() - radius * radius, 2.0 * r, two, d)
-            }
-        }
-    }
-}
-
-impl Boundary {
-    /// β_c0 with its gradient and Hessian at `x`.
-    pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
-        beta_term_hessian(
-            self.radius * self.radius - x.norm_squared(),
-            -2.0 * x,
-            Mat2::identity() * -2.0,
-            self.d,
-        )
-    }
-}
-
 impl Field {
     /// β of (5) with its gradient and Hessian (product rule over the factors:
     /// ∇²(uv) = v∇²u + ∇u∇vᵀ + ∇v∇uᵀ + u∇²v). Allocation-free.
     pub fn beta_hessian(&self, x: Vec2) -> (f64, Vec2, Mat2) {
-        let mut beta = 1.0;
-        let mut grad = Vec2::zeros();
-        let mut hess = Mat2::zeros();
-        let mut mul = |(b, g, h): (f64, Vec2, Mat2)| {
-            hess = hess * b + grad * g.transpose() + g * grad.transpose() + h * beta;
-            grad = grad * b + g * beta;
-            beta *= b;
-        };
+        let mut p = BetaProductHessian::ONE;
         for o in &self.obstacles {
-            mul(o.beta_hessian(x));
+            p.mul(o.beta_hessian(x));
         }
         if let Some(bd) = &self.boundary {
-            mul(bd.beta_hessian(x));
+            p.mul(bd.beta_hessian(x));
         }
-        (beta, grad, hess)
+        (p.value, p.grad, p.hess)
     }
 
     /// The analytic Hessian ∇²φ(x) of [`NavigationField::eval`]'s φ, for all three kinds
