@@ -2,7 +2,10 @@
 //!
 //! [`Controller::step`] takes (time, own state, force-sensor reading) and returns the
 //! actuator command. Everything it needs is allocated when it is built; a step allocates
-//! nothing. It never sees the world's geometry.
+//! nothing.
+//!
+//! What it is not: it never sees the world's geometry, integrates no plant and decides no
+//! termination; the laws, guards and robot models it composes live in their own modules.
 
 use crate::field::NavigationField;
 use crate::math::Vec2;
@@ -32,7 +35,10 @@ pub struct Controller<R: Robot, F: NavigationField> {
 }
 
 impl<R: Robot, F: NavigationField> Controller<R, F> {
-    /// Builds a controller; the supervisor's inertia bounds are taken from the robot model.
+    /// Builds a controller. The supervisor's inertia bounds are the robot's:
+    /// [`SupervisorConfig::inertia_bounds`] is set to [`Robot::inertia_bounds`] of `robot`
+    /// (whatever `cfg` held there is not used; [`Controller::supervisor`] shows the
+    /// configuration in force).
     pub fn new(robot: R, field: F, mut cfg: SupervisorConfig) -> Self {
         cfg.inertia_bounds = robot.inertia_bounds();
         Controller {
