@@ -1,0 +1,545 @@
+//! Rigid-body dynamics of the chain: M(θ), C(θ, θ̇)θ̇, G(θ), inverse and forward dynamics.
+//!
+//! What it is for: the terms of the computed-torque law (16) and of the simulator's plant
+//! (M θ̈ + C θ̇ + G = 𝒯 + Σ Jᵀ f): [`rnea`] (recursive Newton–Euler, O(n)) and its special
+//! cases [`nonlinear_effects`], [`coriolis_centrifugal`] and [`gravity`]; [`crba`] (M by the
+//! composite-rigid-body algorithm, O(n²)); [`forward_dynamics`] (an in-place Cholesky solve);
+//! and the energies T and U that the tests check them against. All of them walk the chain
+//! with the one forward pass of [`crate::arm::kinematics`].
+//!
+//! What it is not: no contact, friction or motor model (the simulator adds contact forces as
+//! Jᵀf), and nothing allocates.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::data::{check_data, ArmData, Workspace};
+use super::kinematics::forward_pass;
+use super::model::ArmModel;
+use crate::math::{cross, rot90, Vec2};
+
+impl ArmModel {
+    /// Kinetic energy ½ q̇ᵀ M(q) q̇ (J), computed link by link (Σ ½ m |v_c|² + ½ I ω²).
+    pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        self.check(q, "q");
+        self.check(qd, "qd");
+        let mut w = 0.0;
+        let mut v_o = Vec2::zeros();
+        let mut t = 0.0;
+        for f in self.frames(q) {
+            let l = f.link;
+            w += qd[f.index];
+            let en = rot90(f.dir);
+            let v_c = v_o + (w * l.com) * en;
+            t += 0.5 * (l.mass * v_c.norm_squared() + l.inertia * w * w);
+            v_o += (w * l.length) * en;
+        }
+        t
+    }
+
+    /// Potential energy U(q) = −Σ mᵢ g·cᵢ (J), cᵢ the centres of mass; G = ∂U/∂q.
+    pub fn potential_energy(&self, q: &[f64]) -> f64 {
+        self.check(q, "q");
+        let g = self.gravity();
+        let mut u = 0.0;
+        for f in self.frames(q) {
+            let l = f.link;
+            u -= l.mass * g.dot(&(f.origin + l.com * f.dir));
+        }
+        u
+    }
+}
+
+/// Recursive Newton–Euler in the plane. `qd`/`qdd` = None means zero; `with_gravity` folds
+/// gravity in as a base acceleration −g. Writes the joint torques into `out`.
+fn rnea_core(
+    model: &ArmModel,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+    out: &mut DVector<f64>,
+) {
+    model.check(q, "q");
+    if let Some(v) = qd {
+        model.check(v, "qd");
+    }
+    if let Some(v) = qdd {
+        model.check(v, "qdd");
+    }
+    // Forward (the pass of [`ArmModel::frames`]): link velocities and accelerations.
+    let (mut w, mut wd) = (0.0, 0.0);
+    let mut a_o = if with_gravity {
+        -model.gravity()
+    } else {
+        Vec2::zeros()
+    };
+    for f in model.frames(q) {
+        let (i, l) = (f.index, f.link);
+        if let Some(v) = qd {
+            w += v[i];
+        }
+        if let Some(v) = qdd {
+            wd += v[i];
+        }
+        let e = f.dir;
+        let en = rot90(e);
+        ws.e[i] = e;
+        ws.wd[i] = wd;
+        ws.ac[i] = a_o + (wd * l.com) * en - (w * w * l.com) * e;
+        a_o += (wd * l.length) * en - (w * w * l.length) * e;
+    }
+    // Backward: the force f and moment τ that link i−1 exerts on link i at joint i.
+    let mut f_next = Vec2::zeros();
+    let mut n_next = 0.0;
+    let links = model.links();
+    for i in (0..links.len()).rev() {
+        let l = &links[i];
+        let e = ws.e[i];
+        let f = f_next + l.mass * ws.ac[i];
+        let n = n_next
+            + l.inertia * ws.wd[i]
+            + l.com * cross(e, f)
+            + (l.length - l.com) * cross(e, f_next);
+        out[i] = n;
+        f_next = f;
+        n_next = n;
+    }
+}
+
+/// Inverse dynamics by recursive Newton–Euler, O(n): τ = M(q) q̈ + C(q, q̇) q̇ + G(q).
+pub fn rnea<'a>(
+    model: &ArmModel,
+    data: &'a mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> &'a DVector<f64> {
+    check_data(model, data);
+    rnea_core(
+        model,
+        &mut data.ws,
+        q,
+        Some(qd),
+        Some(qdd),
+        true,
+        &mut data.tau,
+    );
+    &data.tau
+}
+
+/// C(q, q̇) q̇ + G(q): [`rnea`] with q̈ = 0.
+pub fn nonlinear_effects<'a>(
+    model: &ArmModel,
+    data: &'a mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+) -> &'a DVector<f64> {
+    check_data(model, data);
+    rnea_core(model, &mut data.ws, q, Some(qd), None, true, &mut data.nle);
+    &data.nle
+}
+
+/// The Coriolis and centrifugal torques C(q, q̇) q̇ alone: [`rnea`] with q̈ = 0 and g = 0.
+pub fn coriolis_centrifugal<'a>(
+    model: &ArmModel,
+    data: &'a mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+) -> &'a DVector<f64> {
+    check_data(model, data);
+    rnea_core(model, &mut data.ws, q, Some(qd), None, false, &mut data.cor);
+    &data.cor
+}
+
+/// The generalised gravity G(q) = ∂U/∂q: [`rnea`] with q̇ = q̈ = 0.
+pub fn gravity<'a>(model: &ArmModel, data: &'a mut ArmData, q: &[f64]) -> &'a DVector<f64> {
+    check_data(model, data);
+    rnea_core(model, &mut data.ws, q, None, None, true, &mut data.g);
+    &data.g
+}
+
+/// The joint-space inertia matrix M(q) by the composite-rigid-body algorithm, O(n²).
+///
+/// With the composite of links i…n−1 described about joint i by its inertia Jᵢ and first
+/// moment hᵢ = Σₖ≥ᵢ mₖ(cₖ − oᵢ), Mᵢᵢ = Jᵢ and Mⱼᵢ = Mᵢⱼ = Jᵢ + (oᵢ − oⱼ)·hᵢ for j < i.
+pub fn crba<'a>(model: &ArmModel, data: &'a mut ArmData, q: &[f64]) -> &'a DMatrix<f64> {
+    check_data(model, data);
+    model.check(q, "q");
+    forward_pass(model, &mut data.ws, q);
+    let ws = &data.ws;
+    let m = &mut data.m;
+    let mut mass = 0.0; // composite mass of links i..
+    let mut h = Vec2::zeros(); // its first moment, about the current joint
+    let mut jc = 0.0; // its inertia, about the current joint
+    let links = model.links();
+    for i in (0..links.len()).rev() {
+        let l = &links[i];
+        let e = ws.e[i];
+        // Move the composite of links i+1.. from joint i+1 to joint i (d = o_{i+1} − o_i).
+        let d = l.length * e;
+        jc += 2.0 * d.dot(&h) + mass * d.norm_squared();
+        h += mass * d;
+        // Add link i.
+        jc += l.inertia_about_joint();
+        h += (l.mass * l.com) * e;
+        mass += l.mass;
+        m[(i, i)] = jc;
+        let oi = ws.o[i];
+        for j in 0..i {
+            let v = jc + (oi - ws.o[j]).dot(&h);
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
+    &data.m
+}
+
+/// In-place Cholesky factorisation of the leading n×n block (lower triangle L, L Lᵀ = A).
+/// False when A is not (numerically) positive definite.
+fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place (b becomes x), L the lower triangle of `l`.
+fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>, n: usize) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Forward dynamics: q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)), by [`crba`], [`nonlinear_effects`]
+/// and a Cholesky solve (M stays in [`ArmData::mass_matrix`]). O(n³) with n ≤ 20.
+///
+/// If M cannot be factorised (only possible for non-finite q), q̈ is all NaN.
+pub fn forward_dynamics<'a>(
+    model: &ArmModel,
+    data: &'a mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> &'a DVector<f64> {
+    model.check(tau, "tau");
+    crba(model, data, q);
+    nonlinear_effects(model, data, q, qd);
+    let n = data.n;
+    data.chol.copy_from(&data.m);
+    for ((a, t), h) in data.qdd.iter_mut().zip(tau).zip(data.nle.iter()) {
+        *a = t - h;
+    }
+    if cholesky_in_place(&mut data.chol, n) {
+        cholesky_solve_in_place(&data.chol, &mut data.qdd, n);
+    } else {
+        data.qdd.fill(f64::NAN);
+    }
+    &data.qdd
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::paper::{paper_3r, paper_3r_start};
+    use crate::arm::test_util::*;
+
+    #[test]
+    fn dynamics_keep_every_bit_of_the_loops_they_replaced() {
+        let mut rng = Rng(10);
+        for n in [1, 3, 7, 20] {
+            for g in [false, true] {
+                let model = random_arm(&mut rng, n, g);
+                let mut data = ArmData::new(&model);
+                for _ in 0..30 {
+                    let q = rng.vec(n, -7.0, 7.0);
+                    let qd = rng.vec(n, -3.0, 3.0);
+                    let qdd = rng.vec(n, -5.0, 5.0);
+                    let got = rnea(&model, &mut data, &q, &qd, &qdd).clone();
+                    let want = old::rnea(&model, &q, Some(&qd), Some(&qdd), true);
+                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
+                    let got = nonlinear_effects(&model, &mut data, &q, &qd).clone();
+                    let want = old::rnea(&model, &q, Some(&qd), None, true);
+                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
+                    let got = coriolis_centrifugal(&model, &mut data, &q, &qd).clone();
+                    let want = old::rnea(&model, &q, Some(&qd), None, false);
+                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
+                    let got = gravity(&model, &mut data, &q).clone();
+                    let want = old::rnea(&model, &q, None, None, true);
+                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
+                    let t = model.kinetic_energy(&q, &qd);
+                    assert_eq!(t.to_bits(), old::kinetic_energy(&model, &q, &qd).to_bits());
+                    let u = model.potential_energy(&q);
+                    assert_eq!(u.to_bits(), old::potential_energy(&model, &q).to_bits());
+                    crba(&model, &mut data, &q);
+                    assert_eq!(
+                        data.joint_positions(),
+                        &old::joint_positions(&model, &q)[..]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite() {
+        let mut rng = Rng(1);
+        for n in [1, 2, 3, 7, 20] {
+            let model = random_arm(&mut rng, n, false);
+            let mut data = ArmData::new(&model);
+            for _ in 0..20 {
+                let q = rng.vec(n, -3.2, 3.2);
+                let m = crba(&model, &mut data, &q).clone();
+                assert!((&m - m.transpose()).norm() <= 1e-14 * m.norm(), "n = {n}");
+                let eig = m.clone().symmetric_eigen().eigenvalues;
+                assert!(eig.min() > 0.0, "n = {n}: eigenvalues {eig}");
+                // Against the energy: ½ q̇ᵀ M q̇ = Σ ½ m |v_c|² + ½ I ω².
+                let qd = rng.vec(n, -2.0, 2.0);
+                let v = DVector::from_column_slice(&qd);
+                let t = 0.5 * v.dot(&(&m * &v));
+                let t2 = model.kinetic_energy(&q, &qd);
+                assert!(
+                    (t - t2).abs() <= 1e-12 * t2.max(1.0),
+                    "n = {n}: {t} vs {t2}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn crba_matches_rnea_columns() {
+        // M e_k = RNEA(q, 0, e_k) − G.
+        let mut rng = Rng(2);
+        for n in [3, 7, 20] {
+            let model = random_arm(&mut rng, n, true);
+            let mut data = ArmData::new(&model);
+            let q = rng.vec(n, -3.0, 3.0);
+            let m = crba(&model, &mut data, &q).clone();
+            let g = gravity(&model, &mut data, &q).clone();
+            let zero = vec![0.0; n];
+            for k in 0..n {
+                let mut ek = vec![0.0; n];
+                ek[k] = 1.0;
+                let col = rnea(&model, &mut data, &q, &zero, &ek) - &g;
+                assert!(
+                    (col - m.column(k)).norm() < 1e-12 * m.norm(),
+                    "n = {n}, k = {k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn power_balance_skew_symmetry() {
+        // q̇ᵀ(τ − G) = q̇ᵀ M q̈ + ½ q̇ᵀ Ṁ q̇ for any q̈, Ṁ by central differences along q̇.
+        let mut rng = Rng(3);
+        for n in [2, 3, 7, 20] {
+            let model = random_arm(&mut rng, n, true);
+            let mut data = ArmData::new(&model);
+            for _ in 0..10 {
+                let q = rng.vec(n, -3.0, 3.0);
+                let qd = rng.vec(n, -2.0, 2.0);
+                let qdd = rng.vec(n, -5.0, 5.0);
+                let tau = rnea(&model, &mut data, &q, &qd, &qdd).clone();
+                let g = gravity(&model, &mut data, &q).clone();
+                let m = crba(&model, &mut data, &q).clone();
+                let h = 1e-6;
+                let mp = crba(&model, &mut data, &add_scaled(&q, h, &qd)).clone();
+                let mm = crba(&model, &mut data, &add_scaled(&q, -h, &qd)).clone();
+                let mdot = (mp - mm) / (2.0 * h);
+                let v = DVector::from_column_slice(&qd);
+                let a = DVector::from_column_slice(&qdd);
+                let lhs = v.dot(&(&tau - &g));
+                let rhs = v.dot(&(&m * &a)) + 0.5 * v.dot(&(&mdot * &v));
+                assert!(
+                    (lhs - rhs).abs() < 1e-7 * lhs.abs().max(1.0),
+                    "n = {n}: {lhs} vs {rhs}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn work_energy_balance_along_forced_trajectories() {
+        // With a constant τ and gravity, T + U − τᵀ(q − q₀) is a first integral; its drift
+        // under RK4 must be small and shrink as dt⁴ (a wrong M, C or G would leave a drift
+        // that does not vanish with dt). Also d/dt T = q̇ᵀ(τ − G) by central differences.
+        let mut rng = Rng(4);
+        for n in [3, 7] {
+            let model = random_arm(&mut rng, n, true);
+            let mut data = ArmData::new(&model);
+            let q0 = rng.vec(n, -2.0, 2.0);
+            let qd0 = rng.vec(n, -1.0, 1.0);
+            let tau = rng.vec(n, -0.5, 0.5);
+            let e = |s: &State| {
+                let work: f64 = (0..n).map(|i| tau[i] * (s.0[i] - q0[i])).sum();
+                model.kinetic_energy(&s.0, &s.1) + model.potential_energy(&s.0) - work
+            };
+            let s0: State = (q0.clone(), qd0.clone());
+            let e0 = e(&s0);
+            let scale = model.kinetic_energy(&q0, &qd0) + model.potential_energy(&q0).abs() + 1.0;
+            let mut drift = [0.0; 2];
+            for (r, dt) in [4e-4, 2e-4].into_iter().enumerate() {
+                let mut s = s0.clone();
+                let steps = (0.5 / dt) as usize;
+                for k in 0..steps {
+                    let prev = s.clone();
+                    s = rk4(&model, &mut data, &s, &tau, dt);
+                    if r == 1 && k % 500 == 250 {
+                        let next = rk4(&model, &mut data, &s, &tau, dt);
+                        let tdot = (model.kinetic_energy(&next.0, &next.1)
+                            - model.kinetic_energy(&prev.0, &prev.1))
+                            / (2.0 * dt);
+                        let g = gravity(&model, &mut data, &s.0);
+                        let p: f64 = (0..n).map(|i| s.1[i] * (tau[i] - g[i])).sum();
+                        assert!(
+                            (tdot - p).abs() < 1e-4 * p.abs().max(1.0),
+                            "n = {n}: {tdot} vs {p}"
+                        );
+                    }
+                }
+                drift[r] = (e(&s) - e0).abs() / scale;
+            }
+            assert!(drift[1] < 1e-8, "n = {n}: drift {drift:?}");
+            assert!(
+                drift[1] < 1e-13 || drift[0] / drift[1] > 10.0,
+                "n = {n}: drift {drift:?} does not shrink as dt^4"
+            );
+        }
+    }
+
+    #[test]
+    fn rnea_inverts_forward_dynamics() {
+        let mut rng = Rng(5);
+        for n in [3, 20] {
+            for g in [false, true] {
+                let model = random_arm(&mut rng, n, g);
+                let mut data = ArmData::new(&model);
+                for _ in 0..20 {
+                    let q = rng.vec(n, -3.2, 3.2);
+                    let qd = rng.vec(n, -2.0, 2.0);
+                    let tau = rng.vec(n, -3.0, 3.0);
+                    let qdd = forward_dynamics(&model, &mut data, &q, &qd, &tau).clone();
+                    let back = rnea(&model, &mut data, &q, &qd, qdd.as_slice());
+                    let err = max_abs_diff(back.as_slice(), &tau);
+                    assert!(err < 1e-10, "n = {n}: |Δτ| = {err}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_link_closed_form() {
+        let mut rng = Rng(6);
+        for _ in 0..50 {
+            let g0 = 9.81;
+            let model = random_arm(&mut rng, 2, false)
+                .with_gravity(Vec2::new(0.0, -g0))
+                .unwrap();
+            let [a, b] = [model.links()[0], model.links()[1]];
+            let (m1, m2, l1, c1, c2, i1, i2) =
+                (a.mass, b.mass, a.length, a.com, b.com, a.inertia, b.inertia);
+            let q = rng.vec(2, -3.2, 3.2);
+            let qd = rng.vec(2, -3.0, 3.0);
+            let (cq2, sq2) = (q[1].cos(), q[1].sin());
+            let m11 = i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * cq2);
+            let m12 = i2 + m2 * (c2 * c2 + l1 * c2 * cq2);
+            let m22 = i2 + m2 * c2 * c2;
+            let hh = m2 * l1 * c2 * sq2;
+            let cor = [
+                -hh * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
+                hh * qd[0] * qd[0],
+            ];
+            let g = [
+                (m1 * c1 + m2 * l1) * g0 * q[0].cos() + m2 * c2 * g0 * (q[0] + q[1]).cos(),
+                m2 * c2 * g0 * (q[0] + q[1]).cos(),
+            ];
+            let mut data = ArmData::new(&model);
+            let m = crba(&model, &mut data, &q);
+            let e = max_abs_diff(m.as_slice(), &[m11, m12, m12, m22]);
+            assert!(e < 1e-12, "M: {e}");
+            let c = coriolis_centrifugal(&model, &mut data, &q, &qd);
+            assert!(
+                max_abs_diff(c.as_slice(), &cor) < 1e-12,
+                "C q̇: {c} vs {cor:?}"
+            );
+            let gg = gravity(&model, &mut data, &q);
+            assert!(max_abs_diff(gg.as_slice(), &g) < 1e-12, "G: {gg} vs {g:?}");
+            let nle = nonlinear_effects(&model, &mut data, &q, &qd);
+            let want = [cor[0] + g[0], cor[1] + g[1]];
+            assert!(max_abs_diff(nle.as_slice(), &want) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn free_arm_conserves_energy() {
+        // Undamped, unforced paper arm, RK4 at 1e-4 s for 10 s.
+        let model = paper_3r();
+        let mut data = ArmData::new(&model);
+        let mut s: State = (paper_3r_start().to_vec(), vec![1.5, -2.0, 3.0]);
+        let tau = [0.0; 3];
+        let e0 = model.kinetic_energy(&s.0, &s.1);
+        for _ in 0..100_000 {
+            s = rk4(&model, &mut data, &s, &tau, 1e-4);
+        }
+        let e1 = model.kinetic_energy(&s.0, &s.1);
+        assert!(((e1 - e0) / e0).abs() < 1e-8, "energy {e0} -> {e1}");
+    }
+
+    #[test]
+    fn gravity_is_the_gradient_of_the_potential() {
+        let mut rng = Rng(8);
+        for n in [1, 3, 7, 20] {
+            let model = random_arm(&mut rng, n, true);
+            let mut data = ArmData::new(&model);
+            let h = 1e-6;
+            for _ in 0..5 {
+                let q = rng.vec(n, -3.2, 3.2);
+                let g = gravity(&model, &mut data, &q).clone();
+                for k in 0..n {
+                    let mut qp = q.clone();
+                    let mut qm = q.clone();
+                    qp[k] += h;
+                    qm[k] -= h;
+                    let d = (model.potential_energy(&qp) - model.potential_energy(&qm)) / (2.0 * h);
+                    assert!(
+                        (d - g[k]).abs() < 1e-6 * g.norm().max(1.0),
+                        "n = {n}, k = {k}: {d} vs {}",
+                        g[k]
+                    );
+                }
+                // No gravity in C q̇, all of it in the nle.
+                let qd = rng.vec(n, -1.0, 1.0);
+                let c = coriolis_centrifugal(&model, &mut data, &q, &qd).clone();
+                let nle = nonlinear_effects(&model, &mut data, &q, &qd);
+                assert!((nle - c - g).norm() < 1e-12);
+            }
+        }
+    }
+}
