@@ -9,7 +9,7 @@
 //!    (instead of resolving accelerations, which builds up joint velocities), restarted from
 //!    the measured tip velocity at every mode switch (bumpless transfer, paper-notes);
 //! 2. the touched-point memory ([`TouchMemory`]): every tip position where a force is sensed
-//!    in contact mode becomes an obstacle point of β;
+//!    in contact mode (‖f‖ > f_on) becomes an obstacle point of β;
 //! 3. h = K_o ∂β/∂θ of (14), β of (5) over the control points along the links × (known
 //!    obstacles ∪ touched points), leaving out the tip and the control points near it;
 //! 4. θ̇_d = J†ẋ_d + (I − J†J)h of (13) with a damped pseudoinverse, and
@@ -35,29 +35,37 @@
 //! A property of (5)/(14) as printed, kept here: β is a *product*, so ∂β/∂θ carries the
 //! factor β itself. With a dense touched-point memory near the links (tens of points per
 //! control point, each factor < 1) β underflows toward 0 and h with it — 1000 points 1 cm
-//! apart under the arm give β ≈ 1e-117 and ‖h‖ ≈ 1e-115 for K_o = 0.02 (benches/
-//! arm_controller.rs). The null-space term is strongest for a few isolated obstacle points.
+//! apart under the arm give β ≈ 1e-117 and ‖h‖ ≈ 1e-115 for K_o = 0.02 (crates/
+//! forcenav-control/benches/arm_controller.rs). The null-space term is strongest for a few isolated obstacle points.
+//!
+//! Construction: [`ArmRobot::with_supervisor`] takes the arm's own parameters ([`ArmParams`])
+//! and reads what the arm shares with the supervisor — the control period T of (12) and the
+//! contact threshold f_on of G_nc — from the [`SupervisorConfig`] that will drive it, and the
+//! known obstacles from the map. [`ArmRobot::new`] takes the same values spelled out in one
+//! [`ArmControlConfig`]. Either computes the eigenvalue bounds of the task-space inertia Λ
+//! that [`Robot::inertia_bounds`] reports and [`Controller::new`] hands to the supervisor.
+//!
+//! Submodules (re-exported here):
+//! - [`touch_memory`]: [`TouchMemory`], the touched points — storage and queries, no β;
+//! - [`null_space`]: [`NullSpaceGradient`], [`control_points`] and β, ∂β/∂θ of (14) over
+//!   them — the gradient h, not its projection (13).
+//!
+//! [`Controller::new`]: crate::controller::Controller::new
 
-use std::fmt;
+pub mod null_space;
+pub mod touch_memory;
+
+pub use null_space::{control_points, NullSpaceGradient};
+pub use touch_memory::TouchMemory;
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::arm::{damped_pinv, rnea, ArmData, ArmModel, MAX_LINKS};
 use crate::field::KnownObstacle;
-use crate::math::{cross, is_finite, Vec2};
+use crate::math::Vec2;
 use crate::robot::{Robot, TaskState};
-use crate::supervisor::{Mode, StepInfo};
-
-/// How the null-space vector h of (14) is built from β of (5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum NullSpaceGradient {
-    /// h = K_o ∂β/∂θ (literal). β is a product over control points × obstacles: with many
-    /// touched points it is tiny (1e-18 for one contact trace along a link) and so is h.
-    Product,
-    /// h = K_o Σ_c J_cᵀ ∇β_c / max(β_c, 1e-3) = K_o ∂ln β/∂θ (each factor floored at 1e-3):
-    /// the same ascent directions, scaled per control point instead of by the whole product.
-    Log,
-}
+use crate::supervisor::{Mode, StepInfo, SupervisorConfig};
+use null_space::NullSpaceTerm;
 
 /// Joint encoders of an n-link arm (n ≤ [`MAX_LINKS`]); entries ≥ n are ignored.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -121,10 +129,55 @@ impl Torques {
     }
 }
 
-/// Every parameter of the manipulator's redundancy resolution (12)–(16).
+/// The manipulator's own parameters of the redundancy resolution (12)–(16): everything the
+/// arm needs that neither the supervisor nor the map holds (`[robot.arm]` of a scenario).
+/// [`ArmRobot::with_supervisor`] builds the robot from these.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmParams {
+    /// K_vj of (16) (1/s): the joint-velocity loop gain, 1/ε of the singular perturbation
+    /// (34); it must make the joint dynamics faster than the task dynamics (Sec. 5.5).
+    pub k_vj: f64,
+    /// K_o of (14) (rad/s per unit of ∂β/∂θ); 0 turns the null-space term off.
+    pub k_o: f64,
+    /// Spacing of the control points along each link (m), see [`control_points`] (33
+    /// points for the paper's 0.4/0.3/0.1 m links at 0.025 m, Sec. 6.2).
+    pub control_point_spacing: f64,
+    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`].
+    pub touch_spacing: f64,
+    /// Capacity of the touched-point memory (points), fixed when built, e.g. 4096.
+    pub touch_capacity: usize,
+    /// Influence distance d of a touched point in β (m), e.g. 0.05: each is the paper's
+    /// β_co of a point (5).
+    pub touch_d: f64,
+    /// Maximum damping λ of the damped pseudoinverse J† (m), e.g. 0.05.
+    pub pinv_lambda: f64,
+    /// σ_min(J) below which the damping starts (m), e.g. 0.05.
+    pub pinv_eps: f64,
+    /// Anti-windup of ẋ_d (12) (m/s): ‖ẋ_d − ẋ‖ is clamped to this after each update (see
+    /// [`ArmControlConfig::xd_error_limit`]); `f64::INFINITY` gives the literal integrator.
+    pub xd_error_limit: f64,
+    /// How h of (14) is formed: the literal K_o ∂β/∂θ, or K_o ∂ln β/∂θ.
+    pub null_space: NullSpaceGradient,
+}
+
+impl ArmParams {
+    /// Example parameters for the paper's 3R arm (K_vj = 50/s, K_o = 0.02, control points
+    /// every 0.025 m, touched points thinned to 5 mm and felt within 5 cm), those of
+    /// [`ArmControlConfig::example`].
+    pub fn example() -> Self {
+        ArmControlConfig::example().params()
+    }
+}
+
+/// Every parameter of the manipulator's redundancy resolution (12)–(16) in one flat struct:
+/// the [`ArmParams`] together with the three values the arm shares with the supervisor
+/// (`period`, `f_on`) and the map (`known`), which must agree with them. Build it with
+/// [`ArmControlConfig::new`] (or the robot with [`ArmRobot::with_supervisor`]) to take those
+/// from their owners rather than copying them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmControlConfig {
-    /// Control period T (s): ẋ_d of (12) is integrated at this rate.
+    /// Control period T (s): ẋ_d of (12) is integrated at this rate; the supervisor's
+    /// [`SupervisorConfig::period`].
     pub period: f64,
     /// K_vj of (16) (1/s): the joint-velocity loop gain, 1/ε of the singular perturbation
     /// (34); it must make the joint dynamics faster than the task dynamics (Sec. 5.5).
@@ -142,14 +195,15 @@ pub struct ArmControlConfig {
     /// Influence distance d of a touched point in β (m), e.g. 0.05: each is the paper's
     /// β_co of a point (5).
     pub touch_d: f64,
-    /// Known obstacles of the map (terms β_co of (5)); may be empty.
+    /// Known obstacles of the map (terms β_co of (5)); may be empty. The navigation field's
+    /// [`Field::obstacles`](crate::field::Field::obstacles) when it has any.
     pub known: Vec<KnownObstacle>,
     /// Maximum damping λ of the damped pseudoinverse J† (m), e.g. 0.05.
     pub pinv_lambda: f64,
     /// σ_min(J) below which the damping starts (m), e.g. 0.05.
     pub pinv_eps: f64,
     /// Force threshold (N): a tip position is remembered as touched in contact mode when
-    /// ‖f‖ > f_on (use the supervisor's f_on of G_nc (33a)).
+    /// ‖f‖ > f_on; the supervisor's [`SupervisorConfig::f_on`] of G_nc (33a).
     pub f_on: f64,
     /// Anti-windup of ẋ_d (12) (m/s): ‖ẋ_d − ẋ‖ is clamped to this after each update, so that
     /// a link held by an obstacle the controller cannot sense does not wind the task-space
@@ -179,6 +233,63 @@ impl ArmControlConfig {
             f_on: 0.0,
             xd_error_limit: 0.02,
             null_space: NullSpaceGradient::Log,
+        }
+    }
+
+    /// The configuration of an arm with parameters `params` driven by `supervisor` over a
+    /// map with the known obstacles `known`: T and f_on are the supervisor's.
+    ///
+    /// ```
+    /// use forcenav_control::arm_control::{ArmControlConfig, ArmParams};
+    /// use forcenav_control::supervisor::SupervisorConfig;
+    /// let sup = SupervisorConfig { period: 2e-3, f_on: 0.01, ..SupervisorConfig::default() };
+    /// let c = ArmControlConfig::new(ArmParams::example(), &sup, &[]);
+    /// assert_eq!((c.period, c.f_on), (2e-3, 0.01));
+    /// assert_eq!(c.params(), ArmParams::example());
+    /// ```
+    pub fn new(params: ArmParams, supervisor: &SupervisorConfig, known: &[KnownObstacle]) -> Self {
+        let ArmParams {
+            k_vj,
+            k_o,
+            control_point_spacing,
+            touch_spacing,
+            touch_capacity,
+            touch_d,
+            pinv_lambda,
+            pinv_eps,
+            xd_error_limit,
+            null_space,
+        } = params;
+        ArmControlConfig {
+            period: supervisor.period,
+            k_vj,
+            k_o,
+            control_point_spacing,
+            touch_spacing,
+            touch_capacity,
+            touch_d,
+            known: known.to_vec(),
+            pinv_lambda,
+            pinv_eps,
+            f_on: supervisor.f_on,
+            xd_error_limit,
+            null_space,
+        }
+    }
+
+    /// The arm's own parameters (everything but `period`, `f_on` and `known`).
+    pub fn params(&self) -> ArmParams {
+        ArmParams {
+            k_vj: self.k_vj,
+            k_o: self.k_o,
+            control_point_spacing: self.control_point_spacing,
+            touch_spacing: self.touch_spacing,
+            touch_capacity: self.touch_capacity,
+            touch_d: self.touch_d,
+            pinv_lambda: self.pinv_lambda,
+            pinv_eps: self.pinv_eps,
+            xd_error_limit: self.xd_error_limit,
+            null_space: self.null_space,
         }
     }
 }
@@ -214,307 +325,6 @@ impl ArmStepInfo {
             touched: 0,
         }
     }
-}
-
-const EMPTY: u32 = u32::MAX;
-
-/// The memory of the tip's contact points: a fixed-capacity uniform-grid hash of points in
-/// the plane, thinned so that no two are closer than [`spacing`](TouchMemory::spacing).
-///
-/// - **Storage**: the points in insertion order (at most `capacity`), a chain link per point
-///   and a table of bucket heads (a power of two ≥ 2·capacity) indexed by a hash of the grid
-///   cell (⌊x/cell⌋, ⌊y/cell⌋). All of it is allocated by [`new`](TouchMemory::new); nothing
-///   allocates afterwards (a clone keeps the capacity).
-/// - **Query** ([`for_each_within`](TouchMemory::for_each_within)): visits the cells that
-///   cover the disk's bounding box and tests each point of their chains — O(1) on average
-///   for r ≲ cell; when the box covers more cells than there are points it scans the points
-///   instead. Exact: a point is reported iff ‖q − p‖ ≤ r, each once.
-/// - **Thinning** ([`insert`](TouchMemory::insert)): a point closer than the spacing to a
-///   stored one is not stored.
-/// - **When full** (an insert that passes the thinning finds `capacity` points): the spacing
-///   is doubled and the memory re-thinned in place — the points are revisited in insertion
-///   order and each is kept iff no kept point is closer than the new spacing — repeatedly
-///   until there is room; then the new point is stored if it passes the new spacing. Old and
-///   new points are treated alike; the memory keeps covering everything touched, coarser.
-///
-/// ```
-/// use forcenav_control::arm_control::TouchMemory;
-/// use forcenav_control::math::vec2;
-/// let mut m = TouchMemory::new(0.005, 100, 0.05);
-/// assert!(m.insert(vec2(0.5, 0.3)));
-/// assert!(!m.insert(vec2(0.502, 0.3))); // thinned
-/// assert!(m.insert(vec2(0.51, 0.3)));
-/// let mut n = 0;
-/// m.for_each_within(vec2(0.5, 0.3), 0.02, |_| n += 1);
-/// assert_eq!(n, 2);
-/// ```
-pub struct TouchMemory {
-    spacing: f64,
-    initial_spacing: f64,
-    capacity: usize,
-    cell: f64,
-    inv_cell: f64,
-    mask: usize,
-    points: Vec<Vec2>,
-    /// Each point's grid cell.
-    cells: Vec<(i64, i64)>,
-    next: Vec<u32>,
-    heads: Vec<u32>,
-}
-
-impl Clone for TouchMemory {
-    fn clone(&self) -> Self {
-        let mut points = Vec::with_capacity(self.capacity);
-        points.extend_from_slice(&self.points);
-        TouchMemory {
-            spacing: self.spacing,
-            initial_spacing: self.initial_spacing,
-            capacity: self.capacity,
-            cell: self.cell,
-            inv_cell: self.inv_cell,
-            mask: self.mask,
-            points,
-            cells: self.cells.clone(),
-            next: self.next.clone(),
-            heads: self.heads.clone(),
-        }
-    }
-}
-
-impl fmt::Debug for TouchMemory {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("TouchMemory")
-            .field("len", &self.points.len())
-            .field("capacity", &self.capacity)
-            .field("spacing", &self.spacing)
-            .field("cell", &self.cell)
-            .finish_non_exhaustive()
-    }
-}
-
-impl TouchMemory {
-    /// An empty memory thinned to `spacing` (m), holding at most `capacity` points, over a
-    /// grid of square cells of side `cell` (m; best about the usual query radius).
-    ///
-    /// # Panics
-    /// If `spacing` or `cell` is not positive and finite, or `capacity` ≥ 2³¹.
-    pub fn new(spacing: f64, capacity: usize, cell: f64) -> Self {
-        assert!(
-            spacing.is_finite() && spacing > 0.0,
-            "the touched-point spacing must be positive and finite, not {spacing}"
-        );
-        assert!(
-            cell.is_finite() && cell > 0.0,
-            "the grid cell must be positive and finite, not {cell}"
-        );
-        assert!(capacity < (1 << 31), "capacity {capacity} too large");
-        let buckets = (2 * capacity).max(8).next_power_of_two();
-        TouchMemory {
-            spacing,
-            initial_spacing: spacing,
-            capacity,
-            cell,
-            inv_cell: 1.0 / cell,
-            mask: buckets - 1,
-            points: Vec::with_capacity(capacity),
-            cells: vec![(0, 0); capacity],
-            next: vec![EMPTY; capacity],
-            heads: vec![EMPTY; buckets],
-        }
-    }
-
-    /// Stores `p` unless a stored point is closer than the spacing (or `p` is not finite, or
-    /// the capacity is 0). When the memory is full, doubles the spacing and re-thins first
-    /// (see the type's doc). Returns whether `p` was stored. Allocates nothing.
-    pub fn insert(&mut self, p: Vec2) -> bool {
-        if !is_finite(p) || self.capacity == 0 || self.any_closer(p, self.spacing) {
-            return false;
-        }
-        while self.points.len() >= self.capacity {
-            self.spacing *= 2.0;
-            self.rethin();
-            if self.any_closer(p, self.spacing) {
-                return false;
-            }
-        }
-        let k = self.points.len();
-        self.points.push(p); // within the capacity reserved by `new`: no allocation
-        self.link(k);
-        true
-    }
-
-    /// Number of stored points.
-    pub fn len(&self) -> usize {
-        self.points.len()
-    }
-
-    /// True when no point is stored.
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
-    }
-
-    /// The current thinning distance (m): the initial one × 2^(number of re-thinnings).
-    pub fn spacing(&self) -> f64 {
-        self.spacing
-    }
-
-    /// The fixed capacity.
-    pub fn capacity(&self) -> usize {
-        self.capacity
-    }
-
-    /// The grid's cell size (m).
-    pub fn cell(&self) -> f64 {
-        self.cell
-    }
-
-    /// Calls `f` once for every stored point q with ‖q − p‖ ≤ r (none if p or r is not
-    /// finite-comparable). O(1) on average for r ≲ cell; allocates nothing.
-    pub fn for_each_within(&self, p: Vec2, r: f64, mut f: impl FnMut(Vec2)) {
-        let r2 = r * r;
-        self.visit(p, r, |q| {
-            if (q - p).norm_squared() <= r2 {
-                f(q);
-            }
-            true
-        });
-    }
-
-    /// The stored points, in insertion order (re-thinning keeps the order of the kept ones).
-    pub fn points(&self) -> &[Vec2] {
-        &self.points
-    }
-
-    /// Forgets every point and restores the initial spacing (allocates nothing).
-    pub fn clear(&mut self) {
-        self.points.clear();
-        self.heads.fill(EMPTY);
-        self.spacing = self.initial_spacing;
-    }
-
-    #[inline]
-    fn cell_of(&self, v: f64) -> i64 {
-        (v * self.inv_cell).floor() as i64
-    }
-
-    #[inline]
-    fn bucket(&self, ix: i64, iy: i64) -> usize {
-        let mut h = (ix as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (iy as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-        h ^= h >> 29;
-        h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        h ^= h >> 32;
-        (h as usize) & self.mask
-    }
-
-    fn link(&mut self, k: usize) {
-        let p = self.points[k];
-        let c = (self.cell_of(p.x), self.cell_of(p.y));
-        let b = self.bucket(c.0, c.1);
-        self.cells[k] = c;
-        self.next[k] = self.heads[b];
-        self.heads[b] = k as u32;
-    }
-
-    /// True when a stored point is strictly closer than `r` to `p`.
-    fn any_closer(&self, p: Vec2, r: f64) -> bool {
-        let r2 = r * r;
-        let mut found = false;
-        self.visit(p, r, |q| {
-            found = (q - p).norm_squared() < r2;
-            !found
-        });
-        found
-    }
-
-    /// Calls `f` on every candidate within the bounding box of the disk (p, r), each once,
-    /// until `f` returns false.
-    fn visit(&self, p: Vec2, r: f64, mut f: impl FnMut(Vec2) -> bool) {
-        if self.points.is_empty() || !is_finite(p) || r.is_nan() || r < 0.0 {
-            return;
-        }
-        let scan = |f: &mut dyn FnMut(Vec2) -> bool| {
-            for &q in &self.points {
-                if !f(q) {
-                    return;
-                }
-            }
-        };
-        if !r.is_finite() {
-            scan(&mut f);
-            return;
-        }
-        // Pad the box so that rounding in p ± r can never drop a point on the circle.
-        let pad = 1e-9 * (1.0 + p.x.abs().max(p.y.abs()) + r);
-        let (x0, x1) = (self.cell_of(p.x - r - pad), self.cell_of(p.x + r + pad));
-        let (y0, y1) = (self.cell_of(p.y - r - pad), self.cell_of(p.y + r + pad));
-        let nx = (x1.saturating_sub(x0) as u64).saturating_add(1);
-        let ny = (y1.saturating_sub(y0) as u64).saturating_add(1);
-        if nx.saturating_mul(ny) > self.points.len() as u64 {
-            scan(&mut f);
-            return;
-        }
-        for ix in x0..=x1 {
-            for iy in y0..=y1 {
-                let mut k = self.heads[self.bucket(ix, iy)];
-                while k != EMPTY {
-                    let i = k as usize;
-                    // Other cells may share the bucket: report each point from its own cell.
-                    if self.cells[i] == (ix, iy) && !f(self.points[i]) {
-                        return;
-                    }
-                    k = self.next[i];
-                }
-            }
-        }
-    }
-
-    /// Re-thins in place at the current spacing, keeping the insertion order.
-    fn rethin(&mut self) {
-        self.heads.fill(EMPTY);
-        let len = self.points.len();
-        let mut kept = 0;
-        for k in 0..len {
-            let p = self.points[k];
-            // The grid holds exactly the kept points 0..kept.
-            if !self.any_closer(p, self.spacing) {
-                self.points[kept] = p;
-                self.link(kept);
-                kept += 1;
-            }
-        }
-        self.points.truncate(kept);
-    }
-}
-
-/// The control points of `model` every `spacing` along each link, as (link, s): from each
-/// joint s = 0, spacing, 2·spacing, … below the link's length, then its end s = l; a joint
-/// is listed once, as the end of the link before it (the base point is the first entry, the
-/// tip the last).
-///
-/// # Panics
-/// If `spacing` is not positive and finite.
-pub fn control_points(model: &ArmModel, spacing: f64) -> Vec<(usize, f64)> {
-    assert!(
-        spacing.is_finite() && spacing > 0.0,
-        "the control-point spacing must be positive and finite, not {spacing}"
-    );
-    let mut out = Vec::new();
-    for (i, l) in model.links().iter().enumerate() {
-        let first = if i == 0 { 0 } else { 1 };
-        let mut k = first;
-        loop {
-            let s = k as f64 * spacing;
-            // A point within a hair of the end is the end.
-            if s >= l.length - 1e-9 * l.length {
-                break;
-            }
-            out.push((i, s));
-            k += 1;
-        }
-        out.push((i, l.length));
-    }
-    out
 }
 
 /// The eigenvalues (λ_min, λ_max) of the task-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ (kg) at `q`,
@@ -636,15 +446,20 @@ pub struct ArmRobot {
 }
 
 impl ArmRobot {
-    /// Builds the controller's side of the arm.
+    /// Builds the controller's side of the arm from one flat [`ArmControlConfig`] (see
+    /// [`ArmRobot::with_supervisor`] to take the shared values from the supervisor).
     ///
     /// `kinematics`: the geometry the controller uses for the tip position, J, J̇θ̇ and the
     /// control points (nominal unless a scenario says otherwise); `dynamics`: the
     /// computed-torque model (M, C, G) of (16), possibly with Table 3 errors
     /// ([`ArmModel::scaled`]). Jᵀf uses the kinematics' J.
     ///
-    /// Also computes [`Robot::inertia_bounds`] over a coarse sample of configurations (see
-    /// [`ArmRobot::set_inertia_bounds`]). Allocates every workspace; nothing allocates later.
+    /// Computes and sets the eigenvalue bounds of the task-space inertia Λ that
+    /// [`Robot::inertia_bounds`] reports, over a coarse sample of configurations (described at
+    /// [`ArmRobot::set_inertia_bounds`]); [`Controller::new`] hands them to the supervisor's
+    /// strict speed test. Allocates every workspace; nothing allocates later.
+    ///
+    /// [`Controller::new`]: crate::controller::Controller::new
     ///
     /// # Panics
     /// If the two models have different numbers of links, or a parameter is out of range
@@ -702,6 +517,40 @@ impl ArmRobot {
         }
     }
 
+    /// Builds the controller's side of the arm for the supervisor configuration `supervisor`
+    /// that will drive it: the arm's own parameters `params`, the control period and f_on
+    /// taken from `supervisor`, and the map's known obstacles `known` (the navigation field's
+    /// [`Field::obstacles`](crate::field::Field::obstacles)). Otherwise as [`ArmRobot::new`]
+    /// (the inertia bounds included).
+    ///
+    /// ```
+    /// use forcenav_control::arm::paper_3r;
+    /// use forcenav_control::arm_control::{ArmParams, ArmRobot};
+    /// use forcenav_control::robot::Robot;
+    /// use forcenav_control::supervisor::SupervisorConfig;
+    /// let sup = SupervisorConfig::default();
+    /// let robot = ArmRobot::with_supervisor(paper_3r(), paper_3r(), ArmParams::example(), &sup, &[]);
+    /// assert_eq!(robot.config().period, sup.period);
+    /// let (lo, hi) = robot.inertia_bounds(); // sampled Λ bounds (kg)
+    /// assert!(0.0 < lo && lo <= hi);
+    /// ```
+    ///
+    /// # Panics
+    /// As [`ArmRobot::new`].
+    pub fn with_supervisor(
+        kinematics: ArmModel,
+        dynamics: ArmModel,
+        params: ArmParams,
+        supervisor: &SupervisorConfig,
+        known: &[KnownObstacle],
+    ) -> Self {
+        ArmRobot::new(
+            kinematics,
+            dynamics,
+            ArmControlConfig::new(params, supervisor, known),
+        )
+    }
+
     /// The control points (link, s) of β (5): s metres from joint `link` (0-based) along it.
     /// The tip is the last one.
     pub fn control_points(&self) -> &[(usize, f64)] {
@@ -749,73 +598,18 @@ impl ArmRobot {
         self.bounds = bounds;
     }
 
-    /// β of (5) at `q` over the control points except the tip and those within `touch_d` of
-    /// it, × (known obstacles ∪ touched points within `touch_d`); ∂β/∂θ into `self.dbeta`
-    /// by the product rule, ∂β/∂θ = Σ_c (Π_{c′≠c} β_c′) J_cᵀ ∇β_c (no division: a zero
-    /// factor is fine).
+    /// β of (5) over the control points and ∂β/∂θ into `self.dbeta` (see
+    /// [`null_space`]); the joint positions land in `self.joints`.
     fn beta_gradient(&mut self, q: &[f64]) -> f64 {
-        let ArmRobot {
-            kin,
-            cfg,
-            points,
-            touch,
-            joints,
-            dbeta,
-            ..
-        } = self;
-        kin.joint_positions_into(q, joints);
-        let tip = joints[joints.len() - 1];
-        let near = cfg.touch_d * (1.0 + 1e-9);
-        let near2 = near * near;
-        let d = cfg.touch_d;
-        let mut beta = 1.0;
-        dbeta.fill(0.0);
-        let last = points.len() - 1;
-        for &(link, s) in &points[..last] {
-            let (o0, o1) = (joints[link], joints[link + 1]);
-            let x = o0 + (s / kin.links()[link].length) * (o1 - o0);
-            if (x - tip).norm_squared() <= near2 {
-                continue;
-            }
-            // β_c = Π_o β_co(x) and its gradient in x.
-            let mut bc = 1.0;
-            let mut gc = Vec2::zeros();
-            let mut mul = |(b, g): (f64, Vec2)| {
-                gc = gc * b + g * bc;
-                bc *= b;
-            };
-            for o in &cfg.known {
-                mul(o.beta(x));
-            }
-            if d > 0.0 {
-                touch.for_each_within(x, d, |p| {
-                    mul(KnownObstacle::Point { center: p, d }.beta(x));
-                });
-            }
-            if bc == 1.0 && gc == Vec2::zeros() {
-                continue;
-            }
-            if cfg.null_space == NullSpaceGradient::Log {
-                // ∂ln β/∂θ = Σ_c J_cᵀ ∇β_c/β_c, each β_c floored at 1e-3.
-                let gl = gc / bc.max(1e-3);
-                for (j, db) in dbeta.iter_mut().enumerate().take(link + 1) {
-                    *db += cross(x - joints[j], gl);
-                }
-                beta *= bc;
-                continue;
-            }
-            // J_cᵀ∇β_c: column j of J_c is R(90°)(x_c − o_j) for j ≤ link, zero beyond.
-            for (j, db) in dbeta.iter_mut().enumerate() {
-                let g = if j <= link {
-                    cross(x - joints[j], gc)
-                } else {
-                    0.0
-                };
-                *db = *db * bc + beta * g;
-            }
-            beta *= bc;
-        }
-        beta
+        let term = NullSpaceTerm {
+            kinematics: &self.kin,
+            points: &self.points,
+            known: &self.cfg.known,
+            touched: &self.touch,
+            touch_d: self.cfg.touch_d,
+            mode: self.cfg.null_space,
+        };
+        term.beta_gradient(q, &mut self.joints, &mut self.dbeta)
     }
 }
 
@@ -965,214 +759,17 @@ impl Robot for ArmRobot {
 }
 
 #[cfg(test)]
+mod test_util;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::arm::{crba, forward_dynamics, nonlinear_effects, paper_3r, paper_3r_start};
+    use crate::arm_control::test_util::*;
     use crate::controller::Controller;
     use crate::field::Field;
     use crate::math::vec2;
-    use crate::supervisor::{GuardTerms, SupervisorConfig, Transition};
-    use proptest::prelude::*;
-
-    fn step_info(mode: Mode, u_s: Vec2, transition: Option<Transition>) -> StepInfo {
-        StepInfo {
-            mode,
-            transition,
-            phi: 0.0,
-            grad: Vec2::zeros(),
-            force: 0.0,
-            eta: Vec2::new(f64::NAN, f64::NAN),
-            tau: Vec2::zeros(),
-            integral: 0.0,
-            guards: GuardTerms {
-                g_force: 0.0,
-                g_phi: f64::NAN,
-                g_dir: f64::NAN,
-                g_speed: f64::NAN,
-            },
-            u_s,
-            curvature_accel: 0.0,
-            armed: true,
-        }
-    }
-
-    fn paper_robot(cfg: ArmControlConfig) -> ArmRobot {
-        ArmRobot::new(paper_3r(), paper_3r(), cfg)
-    }
-
-    /// SplitMix64 for deterministic samples.
-    struct Rng(u64);
-    impl Rng {
-        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
-
-    #[test]
-    fn paper_arm_has_33_control_points_sharing_the_joints() {
-        let model = paper_3r();
-        let pts = control_points(&model, 0.025);
-        assert_eq!(pts.len(), 33);
-        let q = paper_3r_start();
-        let pos: Vec<Vec2> = pts
-            .iter()
-            .map(|&(l, s)| model.point_on_link(&q, l, s))
-            .collect();
-        // Distinct.
-        for i in 0..pos.len() {
-            for j in 0..i {
-                assert!(
-                    (pos[i] - pos[j]).norm() > 0.02,
-                    "points {i} and {j} coincide"
-                );
-            }
-        }
-        // Spacing 0.025 along each link, both ends included.
-        for (link, len) in [0.4, 0.3, 0.1].into_iter().enumerate() {
-            let mut s: Vec<f64> = pts.iter().filter(|p| p.0 == link).map(|p| p.1).collect();
-            if link > 0 {
-                s.insert(0, 0.0); // the joint, listed as the end of the link before
-            }
-            assert!((s[s.len() - 1] - len).abs() < 1e-15);
-            for w in s.windows(2) {
-                assert!((w[1] - w[0] - 0.025).abs() < 1e-12, "{s:?}");
-            }
-        }
-        // The joints appear once each (as ends of links 0 and 1), the base and tip too.
-        let mut joints = vec![Vec2::zeros(); 4];
-        model.joint_positions_into(&q, &mut joints);
-        for o in &joints {
-            let k = pos.iter().filter(|p| (*p - o).norm() < 1e-12).count();
-            assert_eq!(k, 1, "joint {o}");
-        }
-        assert_eq!(pts[0], (0, 0.0));
-        assert_eq!(*pts.last().unwrap(), (2, 0.1));
-        assert!((*pos.last().unwrap() - model.tip_position(&q)).norm() < 1e-15);
-        // A spacing that does not divide the length still ends at the end.
-        let pts = control_points(&model, 0.07);
-        let l0: Vec<f64> = pts.iter().filter(|p| p.0 == 0).map(|p| p.1).collect();
-        assert_eq!(l0.len(), 7);
-        assert_eq!(*l0.last().unwrap(), 0.4);
-    }
-
-    /// A robot with known points and touched points near the links of the start pose.
-    #[test]
-    fn log_null_space_is_the_gradient_of_ln_beta() {
-        // With one touched point near the arm, ∂ln β/∂θ = ∂β/∂θ / β (one factor, β > 1e-3).
-        let mut lit = obstacle_robot(1.0);
-        let mut log = obstacle_robot(1.0);
-        log.cfg.null_space = NullSpaceGradient::Log;
-        let q = paper_3r_start();
-        let b = lit.beta_gradient(&q);
-        let g_lit = lit.dbeta.clone();
-        log.beta_gradient(&q);
-        let g_log = log.dbeta.clone();
-        assert!(b > 1e-3 && b < 1.0, "β = {b}");
-        // Per control point the log form divides by β_c, not by the whole product, so compare
-        // directions: both ascend β.
-        assert!(g_lit.dot(&g_log) > 0.0);
-    }
-
-    fn obstacle_robot(k_o: f64) -> ArmRobot {
-        let model = paper_3r();
-        let q = paper_3r_start();
-        let mut cfg = ArmControlConfig::example();
-        cfg.k_o = k_o;
-        // The literal (14): these tests check ∂β/∂θ itself.
-        cfg.null_space = NullSpaceGradient::Product;
-        // Known obstacles beside link 1 and link 2.
-        let p1 = model.point_on_link(&q, 0, 0.22) + vec2(0.02, -0.01);
-        let p2 = model.point_on_link(&q, 1, 0.15) + vec2(-0.015, -0.02);
-        cfg.known = vec![
-            KnownObstacle::Point {
-                center: p1,
-                d: 0.06,
-            },
-            KnownObstacle::Disk {
-                center: p2 + vec2(-0.03, -0.03),
-                radius: 0.02,
-                d: 0.04,
-            },
-        ];
-        let mut r = paper_robot(cfg);
-        // Touched points near link 2's middle and near link 1's end.
-        let a = model.point_on_link(&q, 1, 0.2) + vec2(0.01, 0.025);
-        for k in 0..8 {
-            assert!(r.touched_mut().insert(a + vec2(0.006 * k as f64, 0.0)));
-        }
-        let b = model.point_on_link(&q, 0, 0.35) + vec2(-0.02, 0.01);
-        assert!(r.touched_mut().insert(b));
-        r
-    }
-
-    #[test]
-    fn beta_gradient_matches_central_differences() {
-        let mut r = obstacle_robot(1.0);
-        let q0 = paper_3r_start();
-        let mut rng = Rng(11);
-        let mut checked = 0;
-        for trial in 0..40 {
-            let mut q = q0;
-            if trial > 0 {
-                for qi in q.iter_mut() {
-                    *qi += rng.uniform(-0.08, 0.08);
-                }
-            }
-            let beta = r.beta_gradient(&q);
-            let g = r.dbeta.clone();
-            if beta == 1.0 {
-                continue;
-            }
-            assert!((0.0..1.0).contains(&beta));
-            let h = 1e-6;
-            let mut fd = DVector::zeros(3);
-            for k in 0..3 {
-                let (mut qp, mut qm) = (q, q);
-                qp[k] += h;
-                qm[k] -= h;
-                fd[k] = (r.beta_gradient(&qp) - r.beta_gradient(&qm)) / (2.0 * h);
-            }
-            let err = (&g - &fd).norm();
-            assert!(
-                err <= 1e-6 * fd.norm().max(1.0),
-                "q = {q:?}: analytic {g} vs central {fd}"
-            );
-            if g.norm() > 1e-2 {
-                checked += 1;
-            }
-        }
-        assert!(
-            checked >= 20,
-            "only {checked} configurations felt an obstacle"
-        );
-    }
-
-    #[test]
-    fn tip_and_control_points_near_it_are_left_out_of_beta() {
-        let model = paper_3r();
-        let q = paper_3r_start();
-        let mut r = paper_robot(ArmControlConfig::example());
-        // Touched points at the tip, just beyond it and beside it: no effect (the control
-        // points of link 3 within 5 cm of the tip are left out, the others are too far).
-        let tip = model.tip_position(&q);
-        let e3 = (tip - model.point_on_link(&q, 2, 0.0)) / 0.1;
-        assert!(r.touched_mut().insert(tip));
-        assert!(r.touched_mut().insert(tip + 0.02 * e3));
-        assert!(r.touched_mut().insert(tip + 0.03 * crate::math::rot90(e3)));
-        let beta = r.beta_gradient(&q);
-        assert_eq!(beta, 1.0);
-        assert_eq!(r.dbeta.norm(), 0.0);
-        // One near the wrist joint (link 2's end, 10 cm from the tip) is felt.
-        r.touched_mut()
-            .insert(model.point_on_link(&q, 1, 0.3) + vec2(0.0, 0.02));
-        let beta = r.beta_gradient(&q);
-        assert!(beta < 1.0 && r.dbeta.norm() > 0.0);
-    }
+    use crate::supervisor::{SupervisorConfig, Transition};
 
     #[test]
     fn resolved_rates_track_the_reference_and_the_null_space_is_invisible() {
@@ -1454,122 +1051,5 @@ mod tests {
         assert!((ev.min() - at_start.0).abs() < 1e-9 && (ev.max() - at_start.1).abs() < 1e-9);
         r.set_inertia_bounds((1.0, 2.0));
         assert_eq!(r.inertia_bounds(), (1.0, 2.0));
-    }
-
-    fn brute_within(pts: &[Vec2], p: Vec2, r: f64) -> Vec<(u64, u64)> {
-        let mut v: Vec<_> = pts
-            .iter()
-            .filter(|q| (*q - p).norm_squared() <= r * r)
-            .map(|q| (q.x.to_bits(), q.y.to_bits()))
-            .collect();
-        v.sort_unstable();
-        v
-    }
-
-    fn queried(m: &TouchMemory, p: Vec2, r: f64) -> Vec<(u64, u64)> {
-        let mut v = Vec::new();
-        m.for_each_within(p, r, |q| v.push((q.x.to_bits(), q.y.to_bits())));
-        v.sort_unstable();
-        v
-    }
-
-    fn min_pair_distance(pts: &[Vec2]) -> f64 {
-        let mut d = f64::INFINITY;
-        for i in 0..pts.len() {
-            for j in 0..i {
-                d = d.min((pts[i] - pts[j]).norm());
-            }
-        }
-        d
-    }
-
-    proptest! {
-        #[test]
-        fn thinning_and_queries_match_brute_force(
-            raw in prop::collection::vec((-0.2f64..0.2, -0.2f64..0.2), 1..300),
-            spacing in 0.001f64..0.03,
-            cell in 0.005f64..0.1,
-            queries in prop::collection::vec((-0.25f64..0.25, -0.25f64..0.25, 0.0f64..0.3), 1..20),
-        ) {
-            let mut m = TouchMemory::new(spacing, 1000, cell);
-            for &(x, y) in &raw {
-                let p = vec2(x, y);
-                let near = m.points().iter().any(|q| (q - p).norm() < spacing);
-                prop_assert_eq!(m.insert(p), !near);
-            }
-            prop_assert_eq!(m.spacing(), spacing);
-            prop_assert!(min_pair_distance(m.points()) >= spacing);
-            for &(x, y, r) in &queries {
-                let p = vec2(x, y);
-                prop_assert_eq!(queried(&m, p, r), brute_within(m.points(), p, r));
-            }
-            // Points on the query circle itself are reported.
-            for q in m.points().to_vec() {
-                let p = q + vec2(0.01, 0.0);
-                prop_assert_eq!(queried(&m, p, 0.01), brute_within(m.points(), p, 0.01));
-            }
-        }
-
-        #[test]
-        fn a_full_memory_doubles_its_spacing_and_keeps_working(
-            raw in prop::collection::vec((-0.3f64..0.3, -0.3f64..0.3), 50..400),
-            capacity in 1usize..40,
-        ) {
-            let mut m = TouchMemory::new(0.002, capacity, 0.02);
-            for &(x, y) in &raw {
-                let p = vec2(x, y);
-                let stored = m.insert(p);
-                prop_assert!(m.len() <= capacity);
-                if stored {
-                    prop_assert_eq!(*m.points().last().unwrap(), p);
-                }
-                prop_assert!(min_pair_distance(m.points()) >= m.spacing());
-            }
-            let doublings = (m.spacing() / 0.002).log2();
-            prop_assert!((doublings - doublings.round()).abs() < 1e-9);
-            for &(x, y) in raw.iter().take(10) {
-                let p = vec2(x, y);
-                prop_assert_eq!(queried(&m, p, 0.05), brute_within(m.points(), p, 0.05));
-            }
-            m.clear();
-            prop_assert!(m.is_empty());
-            prop_assert_eq!(m.spacing(), 0.002);
-        }
-    }
-
-    #[test]
-    fn full_memory_rethins_in_place() {
-        // 10 points 1 cm apart on a line, capacity 10, spacing 9 mm: the 11th triggers
-        // spacing 18 mm, keeping every other point (0, 2, 4, 6, 8 cm), then stores it.
-        let mut m = TouchMemory::new(0.009, 10, 0.05);
-        let base = m.points().as_ptr();
-        for k in 0..10 {
-            assert!(m.insert(vec2(0.01 * k as f64 + 1e-4, 0.0)));
-        }
-        assert_eq!(m.len(), 10);
-        assert!(m.insert(vec2(0.5, 0.0)));
-        assert_eq!(m.spacing(), 0.018);
-        assert_eq!(m.len(), 6);
-        let xs: Vec<f64> = m.points().iter().map(|p| p.x).collect();
-        let want = [0.0001, 0.0201, 0.0401, 0.0601, 0.0801, 0.5];
-        for (a, b) in xs.iter().zip(want) {
-            assert!((a - b).abs() < 1e-12, "{xs:?}");
-        }
-        // Rejected under the new spacing.
-        assert!(!m.insert(vec2(0.515, 0.0)));
-        assert!(m.insert(vec2(0.53, 0.0)));
-        assert_eq!(m.points().as_ptr(), base, "the buffer was reallocated");
-        let clone = m.clone();
-        assert_eq!(clone.points(), m.points());
-        assert_eq!(clone.capacity(), 10);
-        // Zero capacity never stores; non-finite points are refused.
-        let mut z = TouchMemory::new(0.01, 0, 0.05);
-        assert!(!z.insert(vec2(0.0, 0.0)));
-        assert!(!m.insert(vec2(f64::NAN, 0.0)));
-        let mut n = 0;
-        m.for_each_within(vec2(0.0, 0.0), f64::INFINITY, |_| n += 1);
-        assert_eq!(n, m.len());
-        m.for_each_within(vec2(0.0, 0.0), f64::NAN, |_| n += 1);
-        assert_eq!(n, m.len());
     }
 }
