@@ -7,6 +7,9 @@
 //! Both return u_s, the input of the feedback-linearised double integrator ẍ = u_s of (2);
 //! turning u_s into actuator commands is the robot model's job ([`crate::robot`]). The laws
 //! are pure functions: the supervisor ([`crate::supervisor`]) owns every state they use.
+//!
+//! What they are not: they decide no mode, hold no integrator and know no robot; the
+//! curvature feed-forward and the anti-windup of ∫Δf are the supervisor's additions.
 
 use crate::math::Vec2;
 

@@ -2,6 +2,9 @@
 //!
 //! Everything in the plane is a [`Vec2`] (metres, metres per second, newtons — SI throughout,
 //! right-handed frame, angles in radians). Nothing here allocates.
+//!
+//! What it is not: no algorithm of the scheme lives here, only types and the three planar
+//! helpers every module needs (R(90°), the 2-D cross product, a finiteness test).
 
 pub use nalgebra::{
     DMatrix, DVector, Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, Vector4,
