@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use forcenav_sim::scenario::ObstacleSpec;
-use forcenav_sim::shapes::{PointQuery, Shape};
+use forcenav_sim::world::shapes::{PointQuery, Shape};
 
 /// A closed outline: vertices in order, the last joined back to the first (not repeated).
 pub type Outline = Vec<(f64, f64)>;

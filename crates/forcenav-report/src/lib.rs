@@ -1,4 +1,4 @@
-//! forcenav-report — figures for any forcenav run.
+//! forcenav-report — figures, animations and the Section 6 report for forcenav runs.
 //!
 //! [`load_run`] reads a run directory written by `forcenav run` (trajectory.csv, events.csv,
 //! summary.json, see the workspace README); [`plot_run`] draws the figures of the paper's
@@ -17,7 +17,13 @@
 //! against stiffness, say). Text is drawn with DejaVu Sans, embedded in the library
 //! (`assets/DejaVuSans.ttf`, licence in `assets/LICENSE`), so no system font is needed.
 //!
-//! What it is not: it runs nothing; runs come from `forcenav_sim::output::run_to_dir`.
+//! [`animate_run`] writes a self-contained HTML page that plays a run, and
+//! [`paper::write_report`] the whole Section 6 report (runs, figures, tables, prose) that
+//! `forcenav paper` writes.
+//!
+//! What it is not: apart from [`paper::write_report`], which runs the models it is given
+//! through `forcenav_sim::output::run_to_dir`, it runs nothing; and it holds no controller
+//! or simulator code (the arm's drawing geometry aside, kept in one private module).
 #![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
@@ -27,6 +33,7 @@ mod arm_geometry;
 mod data;
 mod figures;
 pub mod geometry;
+pub mod paper;
 mod render;
 mod text;
 

@@ -4,7 +4,7 @@
 //! the decimated trajectory, nothing fetched, so it also works opened as `file://` — that
 //! plays the run on a `<canvas>`:
 //!
-//! * the world: the true obstacles filled (outlines from [`polygonize`]), the workspace
+//! * the world: the true obstacles filled (outlines from [`polygonize`](crate::polygonize)), the workspace
 //!   boundary where it is in view (outside shaded), a metric grid, equal axis scaling, the
 //!   view fitted to the start, the goal, the obstacles and the path (and, for an arm, its
 //!   base and every link position);

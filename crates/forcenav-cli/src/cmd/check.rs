@@ -1,0 +1,98 @@
+//! `forcenav check`: a scenario's gains against (23), the spectra of A (17) and P (21), the
+//! strict speed bound, the normal force loop's poles and surface following, as text or
+//! JSON.
+//!
+//! What it is not: the checks themselves (`forcenav_sim::analysis::check`).
+
+use std::process::ExitCode;
+
+use crate::diag::Failure;
+use crate::load::load_model;
+
+/// `forcenav check`: exit 0 when every condition holds, 1 otherwise.
+pub(crate) fn check(
+    name: &str,
+    set: &[String],
+    speed: f64,
+    radius: Option<f64>,
+    json: bool,
+) -> Result<ExitCode, Failure> {
+    if !(speed.is_finite() && speed > 0.0) || radius.is_some_and(|r| !(r.is_finite() && r > 0.0)) {
+        return Err(Failure::usage(
+            "--speed and --radius must be positive numbers",
+        ));
+    }
+    let (_, _, model) = load_model(name, set)?;
+    let r = forcenav_sim::analysis::check::check(&model, speed, radius);
+    if json {
+        say_fmt!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("report serialises")
+        );
+    } else {
+        let mark = |b: bool| if b { "ok  " } else { "FAIL" };
+        say_fmt!("{} (K = {} N/m)", model.spec.name, model.world.stiffness);
+        for c in &r.inequalities_23 {
+            say_fmt!("  {} {}", mark(c.holds), c.what);
+        }
+        let fmt = |v: &[(f64, f64)]| {
+            v.iter()
+                .map(|(re, im)| {
+                    if im.abs() > 1e-12 {
+                        format!(
+                            "{re:.4} {} {:.4}i",
+                            if *im < 0.0 { "-" } else { "+" },
+                            im.abs()
+                        )
+                    } else {
+                        format!("{re:.4}")
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        say_fmt!(
+            "  {} eigenvalues of A (17): {}",
+            mark(r.a_hurwitz),
+            fmt(&r.eigenvalues_a)
+        );
+        say_fmt!(
+            "  {} P (21) positive definite: eigenvalues {}",
+            mark(r.p_positive_definite),
+            r.eigenvalues_p
+                .iter()
+                .map(|l| format!("{l:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        say_fmt!(
+            "  info strict speed bound (paper-notes 6): ‖ẋ_e‖/‖ẋ_h‖ < {:.4e}",
+            r.strict_speed_bound
+        );
+        say_fmt!(
+            "  info normal force loop s³ + K_D s² + K_F K s + K_I K: poles {} (min damping ratio {:.3})",
+            fmt(&r.normal_poles),
+            r.normal_min_damping
+        );
+        say_fmt!(
+            "  info surface following at v_d = {:.4} m/s on ρ = {} m: needs v_d²/ρ = {:.3e} m/s², K_F f_d = {:.3e} m/s²; literal re-approach speed K_F f_d/K_D = {:.3e} m/s",
+            r.v_d, r.curvature_radius, r.centripetal_need, r.push_available, r.reapproach_speed
+        );
+        for w in &r.warnings {
+            say_fmt!("  warn {w}");
+        }
+        say_fmt!(
+            "{}",
+            if r.ok {
+                "all conditions hold"
+            } else {
+                "a condition fails"
+            }
+        );
+    }
+    Ok(if r.ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

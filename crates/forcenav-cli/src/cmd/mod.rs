@@ -1,0 +1,23 @@
+//! The commands, one module each (a group for the small ones): what `forcenav <command>`
+//! does once its arguments are parsed, and the exit code it ends with.
+//!
+//! | module | commands |
+//! |---|---|
+//! | `scenarios` | `list`, `validate`, `show` |
+//! | `run` | `run` (and the divergence hint) |
+//! | `check` | `check` |
+//! | `field` | `field` |
+//! | `dynamics` | `dynamics` |
+//! | `view` | `plot`, `animate` |
+//! | `paper` | `paper` |
+//!
+//! What it is not: the command line itself (`main.rs` declares it with clap), and none of
+//! the work — running (`forcenav_sim`), figures and the report (`forcenav_report`).
+
+pub(crate) mod check;
+pub(crate) mod dynamics;
+pub(crate) mod field;
+pub(crate) mod paper;
+pub(crate) mod run;
+pub(crate) mod scenarios;
+pub(crate) mod view;

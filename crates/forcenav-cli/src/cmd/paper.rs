@@ -1,0 +1,52 @@
+//! `forcenav paper`: every built-in scenario to its full horizon and the fig12 ablations,
+//! written atomically as the Section 6 report.
+//!
+//! What it is not: the report (`forcenav_report::paper::write_report` runs the models,
+//! draws the figures and writes the prose).
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use forcenav_report::paper::{write_report, ARM_ABLATIONS};
+use forcenav_sim::scenario;
+use forcenav_sim::Model;
+
+use crate::diag::Failure;
+use crate::load::load_model;
+
+/// `forcenav paper`: the report in `out` (replaced when forcenav wrote it, or with `force`).
+pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
+    let full = "sim.stop_at_convergence=false".to_string();
+    let mut models: Vec<Model> = scenario::BUILTIN
+        .iter()
+        .map(|(name, _)| load_model(name, std::slice::from_ref(&full)).map(|(_, _, m)| m))
+        .collect::<Result<_, _>>()?;
+    // Ablations of fig12 for Sec. 6.2: without the null-space term (14), and with the literal
+    // contact law (no curvature feed-forward, paper-notes §2.11e).
+    for (name, set) in ARM_ABLATIONS {
+        let (_, _, mut m) = load_model("fig12-arm-disk-pi", &[full.clone(), set.to_string()])?;
+        m.spec.name = name.to_string();
+        models.push(m);
+    }
+    let t0 = std::time::Instant::now();
+    let summaries =
+        forcenav_sim::output::write_dir_atomically(out, force, |tmp| write_report(&models, tmp))
+            .map_err(Failure::output)?;
+    for s in &summaries {
+        say_fmt!(
+            "{:<26} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
+            s.scenario,
+            s.termination.as_str(),
+            s.final_distance,
+            s.episodes,
+            s.max_force
+        );
+    }
+    say_fmt!(
+        "wrote {} and {} in {:.1} s",
+        out.join("report.md").display(),
+        out.join("index.html").display(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}

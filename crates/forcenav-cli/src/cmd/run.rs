@@ -1,0 +1,95 @@
+//! `forcenav run`: one scenario into a run directory, its summary printed, and a hint at
+//! the likely cause when the run diverged.
+//!
+//! What it is not: the run itself (`forcenav_sim::output::run_to_dir`).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use forcenav_sim::output::run_to_dir;
+use forcenav_sim::record::Summary;
+use forcenav_sim::Termination;
+
+use crate::diag::Failure;
+use crate::load::load_model;
+
+/// `forcenav run`: exit 0 when the run converged, 1 when it ended otherwise.
+pub(crate) fn run(
+    name: &str,
+    out: Option<PathBuf>,
+    set: &[String],
+    every: u64,
+    force: bool,
+) -> Result<ExitCode, Failure> {
+    let (_, _, model) = load_model(name, set)?;
+    if every == 0 {
+        return Err(Failure::usage("--every must be at least 1"));
+    }
+    let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&model.spec.name));
+    let (_, summary) = run_to_dir(&model, &dir, every, force).map_err(Failure::output)?;
+    print_summary(&summary, &dir);
+    Ok(if summary.termination == Termination::Converged {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn print_summary(s: &Summary, dir: &Path) {
+    say_fmt!(
+        "{}: {} — {} | final distance {:.3e} m | {} episodes, {} switches | peak force {:.3} N, penetration {:.3e} m | {} steps in {:.2} s",
+        s.scenario,
+        s.termination,
+        s.termination_detail,
+        s.final_distance,
+        s.episodes,
+        s.mode_switches,
+        s.max_force,
+        s.max_penetration,
+        s.steps,
+        s.wall_time_s
+    );
+    say_fmt!("{}", s.stability);
+    if s.termination == Termination::Diverged {
+        if let Some(hint) = divergence_hint(&s.options, s.max_penetration) {
+            eprintln!("hint: {hint}");
+        }
+    }
+    for w in &s.gain_warnings {
+        eprintln!("warning: {w}");
+    }
+    say_fmt!("wrote {}", dir.display());
+}
+
+/// The usual causes of a divergence: a plant step too coarse for the contact stiffness, or
+/// for the Hunt–Crossley damping (`world.damping`, whose term K c δ δ̇ acts like a viscous
+/// coefficient K c δ, stiff when c is large), given the run's peak penetration `delta`.
+fn divergence_hint(o: &serde_json::Value, delta: f64) -> Option<String> {
+    let rate = o["sim"]["control_rate"].as_f64()?;
+    let sub = o["sim"]["plant_substeps"].as_f64()?;
+    let k = o["world"]["stiffness"].as_f64()?;
+    let c = o["world"]["damping"].as_f64().unwrap_or(0.0);
+    let m = o["robot"]["mass"].as_f64().unwrap_or(1.0);
+    let h = 1.0 / (rate * sub);
+    let period = 2.0 * std::f64::consts::PI * (m / k).sqrt();
+    // RK4's stability interval on the negative real axis is ≈ 2.78/h; the damping's rate at
+    // the deepest penetration seen (or 1 mm if none was logged) is K c δ/m.
+    let damping_rate = k * c * delta.max(1e-3) / m;
+    Some(if c > 0.0 && h * damping_rate > 2.78 {
+        format!(
+            "world.damping c = {c:e} s/m makes the contact a stiff damper: K c δ/m = {damping_rate:.3e} 1/s at δ = {:.3e} m needs a plant step h ≲ 2.78 m/(K c δ) = {:.3e} s, and h = {h:.3e} s; lower world.damping (Hunt–Crossley c is typically 0.1–10 s/m) or raise sim.plant_substeps",
+            delta.max(1e-3),
+            2.78 / damping_rate
+        )
+    } else if h > period / 20.0 {
+        format!(
+            "the plant step h = {h:.3e} s is coarse for the contact: the spring period 2π√(m/K) = {period:.3e} s spans only {:.1} steps (RK4 needs ≳ 20); raise sim.plant_substeps",
+            period / h
+        )
+    } else {
+        format!(
+            "the plant step h = {h:.3e} s resolves the contact period {period:.3e} s ({:.0} steps); look at the gains: `forcenav check` tests (23)",
+            period / h
+        )
+    })
+}

@@ -1,0 +1,231 @@
+//! The Section 6 report that `forcenav paper` writes: every model run to its full horizon,
+//! the figures re-creating the paper's, Tables 1–3 regenerated from the runs, the stability
+//! monitor's verdicts and a paragraph per figure written from the measured numbers.
+//!
+//! Output of [`write_report`] in its directory: `report.md` (images linked), `index.html`
+//! (the same markdown converted by pulldown-cmark, figures inline as SVG),
+//! `figures/*.svg|png`, `animations/*.html` and `runs/<name>/` with each run's files
+//! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row).
+//!
+//! The modules: `overview` (all runs, verdicts, known maps), `mobile` (Sec. 6.1.1, 6.1.3,
+//! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations) — one
+//! function per section, each returning a `Section` — and `tables` (the table type and
+//! the tables several sections share), `markdown` (sections to report.md), `html`
+//! (report.md to index.html).
+//!
+//! What it is not: it does not choose the models (the CLI compiles the built-ins and
+//! [`ARM_ABLATIONS`]) nor write atomically (the CLI runs [`write_report`] inside
+//! `forcenav_sim::output::write_dir_atomically`).
+
+use std::path::{Path, PathBuf};
+
+use forcenav_sim::output::{run_to_dir, OutputError};
+use forcenav_sim::record::Summary;
+use forcenav_sim::Model;
+
+use crate::{ReportError, RunData};
+
+mod arm;
+mod html;
+mod markdown;
+mod mobile;
+mod noise;
+mod overview;
+mod stiffness;
+mod tables;
+
+use tables::Table;
+
+/// Rows kept in each report run's trajectory.csv: every 10th (10 ms) plus every switch row,
+/// so the report stays under ~100 MB; `forcenav run` writes every row by default.
+pub const REPORT_EVERY: u64 = 10;
+
+/// Variants of fig12 that the report runs beside the built-ins: (run name, `--set`).
+///
+/// ```
+/// assert_eq!(forcenav_report::paper::ARM_ABLATIONS[0].1, "robot.arm.k_o=0");
+/// ```
+pub const ARM_ABLATIONS: [(&str, &str); 2] = [
+    ("fig12-ablation-k_o-0", "robot.arm.k_o=0"),
+    (
+        "fig12-ablation-curvature-none",
+        "controller.curvature=\"none\"",
+    ),
+];
+
+/// One section of the report: a heading, generated prose, tables and figures.
+struct Section {
+    title: String,
+    text: Vec<String>,
+    tables: Vec<Table>,
+    /// (figure base name under figures/, caption).
+    figures: Vec<(String, String)>,
+}
+
+/// What the sections are written from: the summaries, the runs read back, where figures go.
+struct Ctx<'a> {
+    summaries: &'a [Summary],
+    runs: &'a [(String, RunData)],
+    figs: PathBuf,
+}
+
+impl Ctx<'_> {
+    /// The run `name`, read back.
+    fn get(&self, name: &str) -> Option<&RunData> {
+        self.runs.iter().find(|(n, _)| n == name).map(|(_, r)| r)
+    }
+    /// The summary of run `name`.
+    fn sum(&self, name: &str) -> Option<&Summary> {
+        self.summaries.iter().find(|s| s.scenario == name)
+    }
+    /// The summaries of the runs whose names start with `prefix`, in run order.
+    fn with_prefix(&self, prefix: &str) -> Vec<&Summary> {
+        self.summaries
+            .iter()
+            .filter(|s| s.scenario.starts_with(prefix))
+            .collect()
+    }
+}
+
+/// The base name of a per-run figure: `name/kind`.
+fn fig(name: &str, kind: &str) -> String {
+    format!("{name}/{kind}")
+}
+
+/// An I/O error on `path` as the output error.
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A figure error as the output error.
+fn rep_err(e: ReportError) -> OutputError {
+    OutputError::Io {
+        path: PathBuf::from("figures"),
+        source: std::io::Error::other(e.to_string()),
+    }
+}
+
+/// "a of n episodes ended by the guard G_c (33b), each with φ(x_e) < φ(x_h) and
+/// −∇φ(x_e)ᵀη < 0" (or that some guard exit does not meet (33b)), then the episodes that
+/// ended otherwise.
+fn guard_sentence(r: &RunData) -> String {
+    let n = r.events.len();
+    let guard = r.events.iter().filter(|e| e.exit_cause == "guard").count();
+    let ok = r
+        .events
+        .iter()
+        .filter(|e| e.exit_cause == "guard")
+        .all(|e| {
+            e.phi_exit.is_some_and(|p| p < e.phi_hit)
+                && e.neg_grad_dot_eta_exit.is_some_and(|g| g < 0.0)
+        });
+    let other: Vec<String> = r
+        .events
+        .iter()
+        .filter(|e| e.exit_cause != "guard")
+        .map(|e| format!("episode {} ended `{}`", e.episode, e.exit_cause))
+        .collect();
+    format!(
+        "{guard} of {n} episodes ended by the guard G_c (33b){}{}.",
+        if ok {
+            ", each with φ(x_e) < φ(x_h) and −∇φ(x_e)ᵀη < 0"
+        } else {
+            "; SOME GUARD EXIT DOES NOT MEET (33b)"
+        },
+        if other.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", other.join(", "))
+        }
+    )
+}
+
+/// Runs every model (full horizons) into `tmp/runs`, draws the figures into `tmp/figures`,
+/// the animations of fig05 and fig12 into `tmp/animations`, and writes report.md and
+/// index.html. Returns the summaries, in the order of `models`.
+///
+/// A progress bar is drawn on stderr when it is a terminal. Errors: a run or a file that
+/// cannot be written ([`OutputError::Io`]; figure errors are reported with the path
+/// `figures`).
+pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError> {
+    use rayon::prelude::*;
+    let summaries = run_models(models, tmp)?;
+    let figs = tmp.join("figures");
+    std::fs::create_dir_all(&figs).map_err(io(&figs))?;
+    let runs: Vec<(String, RunData)> = summaries
+        .par_iter()
+        .map(|s| {
+            crate::load_run(&tmp.join("runs").join(&s.scenario))
+                .map(|r| (s.scenario.clone(), r))
+                .map_err(rep_err)
+        })
+        .collect::<Result<_, _>>()?;
+
+    // Per-run figures (path, speed, coordinates, force, φ) for every run, in parallel.
+    runs.par_iter()
+        .map(|(name, r)| {
+            let out = figs.join(name);
+            std::fs::create_dir_all(&out).map_err(io(&out))?;
+            crate::plot_run(r, &out).map_err(rep_err)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let cx = Ctx {
+        summaries: &summaries,
+        runs: &runs,
+        figs,
+    };
+    let mut sections = vec![overview::all_runs(&cx)];
+    sections.extend(mobile::navigation(&cx));
+    sections.extend(noise::noise(&cx)?);
+    sections.extend(mobile::maze(&cx));
+    sections.extend(mobile::singularity(&cx));
+    sections.extend(stiffness::stiffness(&cx)?);
+    sections.extend(arm::arm(&cx)?);
+    sections.extend(overview::known_maps(&cx));
+    sections.push(overview::verdicts(&cx));
+
+    // Animations of the two headline runs.
+    for name in ["fig05-disk-pi", "fig12-arm-disk-pi"] {
+        if let Some(r) = cx.get(name) {
+            crate::animate_run(r, &tmp.join("animations").join(format!("{name}.html")))
+                .map_err(rep_err)?;
+        }
+    }
+    let md = markdown::report(tmp, &sections);
+    let p = tmp.join("report.md");
+    std::fs::write(&p, &md).map_err(io(&p))?;
+    let p = tmp.join("index.html");
+    std::fs::write(&p, html::page(&md, tmp)).map_err(io(&p))?;
+    Ok(summaries)
+}
+
+/// Runs the models in parallel into `tmp/runs/<name>`, a progress bar on stderr (indicatif
+/// draws nothing when stderr is not a terminal).
+fn run_models(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError> {
+    use rayon::prelude::*;
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(models.len() as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:30} {pos:>2}/{len} runs {elapsed}  last done: {msg}",
+    ) {
+        bar.set_style(style);
+    }
+    let results: Vec<Result<Summary, OutputError>> = models
+        .par_iter()
+        .map(|m| {
+            let dir = tmp.join("runs").join(&m.spec.name);
+            let r = run_to_dir(m, &dir, REPORT_EVERY, false).map(|(_, s)| s);
+            bar.set_message(m.spec.name.clone());
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    results.into_iter().collect()
+}
