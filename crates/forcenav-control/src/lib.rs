@@ -41,6 +41,8 @@
 //!   - [`arm_control::null_space`]: control points, β and ∂β/∂θ of (14) / not the projection
 //!     (13).
 //! - [`controller`]: [`Controller`], the API a control loop calls / never sees the world.
+//! - [`learning`]: the map learned by touch (Sec. 3.1): touched points into the known map,
+//!   κ re-tuned — an experiment beside the law / not part of it.
 //! - `urdf` (feature `urdf`): planar revolute chains from URDF files / not a general URDF
 //!   model.
 #![warn(missing_docs)]
@@ -50,6 +52,7 @@ pub mod arm_control;
 pub mod controller;
 pub mod field;
 pub mod laws;
+pub mod learning;
 pub mod math;
 pub mod robot;
 pub mod supervisor;

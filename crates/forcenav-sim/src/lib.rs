@@ -22,12 +22,10 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod fieldmap;
 pub mod output;
 pub mod record;
 pub mod run;
 pub mod scenario;
-pub mod urdf;
 pub mod world;
 
 pub use record::Termination;

@@ -11,6 +11,8 @@ use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use forcenav_control::field::analysis::FieldGrid;
+
 use crate::analysis::monitor::{analyse, MonitorParams};
 use crate::record::{EventRow, Row, StabilityReport, Summary, UnsensedContact};
 use crate::run::{run, Observer, Outcome};
@@ -424,4 +426,61 @@ pub fn run_to_dir(
         fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
         Ok((out, summary))
     })
+}
+
+/// Writes a sampled field as `field.csv`: `x,y,phi,grad_x,grad_y,beta`, one row per grid
+/// point, row-major (x fastest).
+pub fn write_field_csv(grid: &FieldGrid, path: impl AsRef<Path>) -> io::Result<()> {
+    let mut w = BufWriter::new(fs::File::create(path)?);
+    writeln!(w, "x,y,phi,grad_x,grad_y,beta")?;
+    for (j, &y) in grid.ys.iter().enumerate() {
+        for (i, &x) in grid.xs.iter().enumerate() {
+            let k = j * grid.n + i;
+            let g = grid.grad[k];
+            writeln!(
+                w,
+                "{},{},{},{},{},{}",
+                x, y, grid.phi[k], g.x, g.y, grid.beta[k]
+            )?;
+        }
+    }
+    w.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use forcenav_control::field::analysis::sample_grid;
+    use forcenav_control::field::{Field, KnownObstacle, NavigationField};
+    use forcenav_control::math::vec2;
+
+    #[test]
+    fn field_csv_has_header_and_row_major_rows() {
+        let mut f = Field::quadratic(vec2(0.0, 0.0), 1.0);
+        f.obstacles.push(KnownObstacle::Disk {
+            center: vec2(0.3, 0.1),
+            radius: 0.05,
+            d: 0.1,
+        });
+        let n = 7;
+        let g = sample_grid(&f, vec2(0.1, -0.2), 0.5, n);
+        let path =
+            std::env::temp_dir().join(format!("forcenav-field-csv-{}.csv", std::process::id()));
+        write_field_csv(&g, &path).unwrap();
+        let text = fs::read_to_string(&path).unwrap();
+        fs::remove_file(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("x,y,phi,grad_x,grad_y,beta"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), n * n);
+        let (i, j) = (2, 5);
+        let p = vec2(g.xs[i], g.ys[j]);
+        let gr = f.grad(p);
+        assert_eq!(
+            rows[j * n + i],
+            [p.x, p.y, f.phi(p), gr.x, gr.y, f.beta(p).0]
+        );
+    }
 }

@@ -156,6 +156,10 @@ impl Default for SupervisorConfig {
     }
 }
 
+/// The free-mode dwell before re-arming (s) of [`ReArm::Dwell`] when a configuration gives
+/// none (the scenario key `controller.dwell_time`).
+pub const DEFAULT_DWELL_TIME: f64 = 0.05;
+
 impl SupervisorConfig {
     /// A configuration that meets (23) for K = 1e4 N/m (fig05's defaults), for examples: the
     /// same as [`SupervisorConfig::default`].

@@ -29,7 +29,7 @@ pub mod guards;
 
 pub use config::{
     strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, ReArm, Reason,
-    SpeedTest, SupervisorConfig,
+    SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
 };
 pub use curvature::{
     CurvatureCompensation, NormalRate, RateEstimate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,

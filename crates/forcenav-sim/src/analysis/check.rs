@@ -103,23 +103,14 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
     let c = &model.supervisor;
     let k = model.world.stiffness;
     let (kd, kf, ki) = (c.k_d_contact, c.k_f, c.k_i);
-    let ineq = vec![
-        Condition {
-            what: format!("(23) K_D > 3: K_D = {kd}"),
-            holds: kd > 3.0,
-        },
-        Condition {
-            what: format!(
-                "(23) K_F > K_I + K_D/K: {kf} > {ki} + {kd}/{k} = {}",
-                ki + kd / k
-            ),
-            holds: kf > ki + kd / k,
-        },
-        Condition {
-            what: format!("(23) K_F > 2/K: {kf} > {}", 2.0 / k),
-            holds: kf > 2.0 / k,
-        },
-    ];
+    let ineq: Vec<Condition> = c
+        .gain_conditions_for(k)
+        .iter()
+        .map(|g| Condition {
+            what: g.statement(),
+            holds: g.holds,
+        })
+        .collect();
     let eta = Vec2::new(1.0, 0.0);
     #[rustfmt::skip]
     let a = Matrix4::new(

@@ -23,7 +23,7 @@ pub use forcenav_control::supervisor::Mode;
 use forcenav_control::supervisor::{ExitCause, GuardTerms};
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::spec::{RecoveryChoice, SpeedTestChoice};
+use crate::scenario::choices::{RecoveryChoice, SpeedTestChoice};
 
 /// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

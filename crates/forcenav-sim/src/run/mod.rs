@@ -14,12 +14,10 @@
 //! | [`step`](mod@step) | the stages and [`step`] |
 //! | [`observe`] | [`Observer`] and the run's own log ([`RunLog`]) |
 //! | [`termination`] | every cause that ends a run |
-//! | [`learning`] | the field-learning experiment |
 //!
 //! What it is not: the world's physics ([`crate::world`]) or the written files
 //! ([`crate::output`]).
 
-pub mod learning;
 pub mod observe;
 pub mod state;
 pub mod step;

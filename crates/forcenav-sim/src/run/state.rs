@@ -10,12 +10,12 @@ use forcenav_control::arm::MAX_LINKS;
 use forcenav_control::arm_control::ArmRobot;
 use forcenav_control::controller::MobileController;
 use forcenav_control::field::Field;
+use forcenav_control::learning::FieldLearning;
 use forcenav_control::math::Vec2;
 use forcenav_control::robot::PointMass;
 use forcenav_control::supervisor::Mode;
 use forcenav_control::Controller;
 
-use super::learning::Learning;
 use super::observe::RunLog;
 use crate::record::{SwitchRecord, Termination};
 use crate::scenario::Model;
@@ -163,7 +163,7 @@ pub struct State {
     /// The run's log: episodes, mode switches and the counters of the summary.
     pub log: RunLog,
     /// The field-learning experiment's memory (unused unless `field.learn_touched`).
-    pub learning: Learning,
+    pub learning: FieldLearning,
 }
 
 impl State {
@@ -178,7 +178,13 @@ impl State {
                 model.supervisor.clone(),
             )),
             Some(a) => {
-                let robot = ArmRobot::new(a.kinematics.clone(), a.dynamics.clone(), a.cfg.clone());
+                let robot = ArmRobot::with_supervisor(
+                    a.kinematics.clone(),
+                    a.dynamics.clone(),
+                    a.params.clone(),
+                    &model.supervisor,
+                    &model.field.obstacles,
+                );
                 let mut q = [0.0; MAX_LINKS];
                 q[..a.q0.len()].copy_from_slice(&a.q0);
                 RobotSim::Arm(Box::new(ArmSim {
@@ -226,7 +232,11 @@ impl State {
                 tau: Vec2::zeros(),
                 v_d: 0.0,
             }),
-            learning: Learning::default(),
+            learning: FieldLearning::new(
+                model.spec.field.learn_spacing,
+                model.spec.field.learn_d,
+                model.world.workspace_radius,
+            ),
         }
     }
 

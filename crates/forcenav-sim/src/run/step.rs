@@ -11,7 +11,6 @@ use forcenav_control::arm_control::JointState;
 use forcenav_control::math::Vec2;
 use forcenav_control::supervisor::{Mode, StepInfo};
 
-use super::learning::learn_step;
 use super::observe::{Observer, Sample};
 use super::state::{RobotSim, State};
 use super::termination::{self as term, Ending};
@@ -100,7 +99,7 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
 }
 
 /// Observe: the run log's bookkeeping of the sample (episodes, switches, counters), the
-/// field-learning experiment, and the sample's row.
+/// field-learning experiment (`forcenav_control::learning`), and the sample's row.
 pub fn observe(
     model: &Model,
     state: &mut State,
@@ -125,7 +124,9 @@ pub fn observe(
             RobotSim::Point(ctl) => Some(ctl.field_mut()),
             RobotSim::Arm(_) => None,
         };
-        learn_step(model, &mut state.learning, field, info, x);
+        state
+            .learning
+            .observe(info, x, model.supervisor.f_on, field);
     }
     Row {
         t,

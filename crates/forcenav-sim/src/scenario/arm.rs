@@ -5,6 +5,7 @@
 //! What it is not: the arm's kinematics and dynamics live in `forcenav_control::arm`; its
 //! plant in [`crate::world::arm_plant`].
 
+use forcenav_control::arm_control::ArmParams;
 use forcenav_control::math::{vec2, Vec2};
 
 use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
@@ -51,8 +52,10 @@ pub struct ArmSetup {
     pub kinematics: forcenav_control::arm::ArmModel,
     /// The controller's computed-torque model (Table 3 errors).
     pub dynamics: forcenav_control::arm::ArmModel,
-    /// Controller configuration (without period and f_on, filled from the supervisor's).
-    pub cfg: forcenav_control::arm_control::ArmControlConfig,
+    /// The arm controller's own parameters; the period, f_on and the known map come from the
+    /// supervisor's configuration and the field when the robot is built
+    /// (`ArmRobot::with_supervisor`).
+    pub params: ArmParams,
     /// Initial joint angles (rad).
     pub q0: Vec<f64>,
     /// Link capsule radius (m).
@@ -79,7 +82,7 @@ pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
                 ))
             }
         },
-        (None, Some(path)) => crate::urdf::load_arm(std::path::Path::new(path))
+        (None, Some(path)) => forcenav_control::urdf::load_arm(std::path::Path::new(path))
             .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))?,
         _ => {
             return Err(ScenarioError::invalid(
@@ -176,19 +179,15 @@ pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
         // Any other arm: inverse kinematics of the start (paper-notes §2.16a).
         None => ik_start(&kinematics, vec2(s.start[0], s.start[1]))?,
     };
-    let known = Vec::new();
-    let cfg = forcenav_control::arm_control::ArmControlConfig {
-        period: 1.0 / s.sim.control_rate,
+    let params = ArmParams {
         k_vj: a.k_vj,
         k_o: a.k_o,
         control_point_spacing: a.control_point_spacing,
         touch_spacing: a.touch_spacing,
         touch_capacity: a.touch_capacity,
         touch_d: a.touch_d,
-        known,
         pinv_lambda: a.pinv_lambda,
         pinv_eps: a.pinv_eps,
-        f_on: 0.0,
         xd_error_limit: a.xd_error_limit,
         null_space,
     };
@@ -196,7 +195,7 @@ pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
         true_model,
         kinematics,
         dynamics,
-        cfg,
+        params,
         q0,
         link_radius: a.link_radius,
         sample_spacing: a.contact_sample_spacing,

@@ -24,7 +24,7 @@ use crate::world::shapes::PointQuery;
 #[derive(Clone, Debug)]
 pub struct Model {
     /// The κ search, when the scenario set `kappa = "auto"`.
-    pub kappa_tuning: Option<crate::fieldmap::KappaTuning>,
+    pub kappa_tuning: Option<forcenav_control::field::analysis::KappaTuning>,
     /// The manipulator, for arm scenarios.
     pub arm: Option<ArmSetup>,
     /// The spec with every default resolved (what `forcenav show` prints).
@@ -168,42 +168,7 @@ impl Spec {
             });
         }
         let c = &s.controller;
-        for (name, x) in [
-            ("controller.k_d_free", c.k_d_free),
-            ("controller.k_d_contact", c.k_d_contact),
-            ("controller.k_f", c.k_f),
-            ("controller.f_d", c.f_d),
-        ] {
-            positive(name, x)?;
-        }
-        non_negative("controller.k_i", c.k_i)?;
-        positive("controller.v_d_ratio", c.v_d_ratio)?;
-        if c.v_d_ratio >= 1.0 {
-            return Err(ScenarioError::invalid(
-                "controller.v_d_ratio",
-                format!("expected a ratio in (0, 1), found {}", c.v_d_ratio),
-            ));
-        }
-        non_negative("controller.v_min", c.v_min)?;
-        non_negative("controller.dwell_time", c.dwell_time)?;
-        non_negative("controller.approach_speed", c.approach_speed)?;
-        positive("controller.lost_timeout", c.lost_timeout)?;
-        positive("controller.integral_limit", c.integral_limit)?;
-        if !(0.0..1.0).contains(&c.windup_floor) {
-            return Err(ScenarioError::invalid(
-                "controller.windup_floor",
-                format!("expected a fraction in [0, 1), found {}", c.windup_floor),
-            ));
-        }
-        non_negative("controller.tie_tol", c.tie_tol)?;
-        if c.default_slide_sign != 1.0 && c.default_slide_sign != -1.0 {
-            return Err(ScenarioError::invalid(
-                "controller.default_slide_sign",
-                format!("expected 1 or -1, found {}", c.default_slide_sign),
-            ));
-        }
         let model_k = c.model_stiffness.unwrap_or(w.stiffness);
-        positive("controller.model_stiffness", model_k)?;
         let speed_test = match c.speed_test {
             SpeedTestChoice::Simplified => SpeedTest::Simplified,
             SpeedTestChoice::Strict => SpeedTest::Strict,
@@ -214,22 +179,22 @@ impl Spec {
             ReArmChoice::Immediate => ReArm::Immediate,
             ReArmChoice::Dwell => ReArm::Dwell(c.dwell_time),
         };
+        let robust_recovery = ContactRecovery::Robust {
+            approach_speed: c.approach_speed,
+            lost_timeout: c.lost_timeout,
+            integral_limit: c.integral_limit,
+            windup_floor: c.windup_floor,
+        };
         let contact_recovery = match c.contact_recovery {
-            RecoveryChoice::Robust => ContactRecovery::Robust {
-                approach_speed: c.approach_speed,
-                lost_timeout: c.lost_timeout,
-                integral_limit: c.integral_limit,
-                windup_floor: c.windup_floor,
-            },
+            RecoveryChoice::Robust => robust_recovery,
             RecoveryChoice::None => ContactRecovery::None,
         };
-        positive("controller.curvature_window", c.curvature_window)?;
-        positive("controller.curvature_max_accel", c.curvature_max_accel)?;
+        let measured_curvature = CurvatureCompensation::Measured {
+            window: c.curvature_window,
+            max_accel: c.curvature_max_accel,
+        };
         let curvature = match c.curvature {
-            CurvatureChoice::Measured => CurvatureCompensation::Measured {
-                window: c.curvature_window,
-                max_accel: c.curvature_max_accel,
-            },
+            CurvatureChoice::Measured => measured_curvature,
             CurvatureChoice::None => CurvatureCompensation::None,
         };
         let se = &s.sensor;
@@ -238,14 +203,7 @@ impl Spec {
             non_negative("sensor.dead_zone_k", k)?;
         }
         let f_on = se.f_on.unwrap_or(0.0);
-        non_negative("sensor.f_on", f_on)?;
         finite_pair("sensor.bias", &se.bias)?;
-        if se.detect_samples == 0 {
-            return Err(ScenarioError::invalid(
-                "sensor.detect_samples",
-                "expected at least 1 sample",
-            ));
-        }
         non_negative("sensor.drift_sigma", se.drift_sigma)?;
         non_negative("sensor.lowpass_hz", se.lowpass_hz)?;
         non_negative("sensor.saturation", se.saturation)?;
@@ -404,18 +362,33 @@ impl Spec {
             stiffness: model_k,
             inertia_bounds: (model_mass, model_mass),
         };
+        // The controller's own rules (forcenav-control's `SupervisorConfig::validate`), applied
+        // to every key of the file: the parameters of an option that is not selected (the
+        // dwell of `re_arm = "dwell"`, the robust recovery's, the curvature feed-forward's) are
+        // checked as if it were.
+        let mut every_option = supervisor.clone();
+        every_option.re_arm = ReArm::Dwell(c.dwell_time);
+        every_option.contact_recovery = robust_recovery;
+        every_option.curvature = measured_curvature;
+        for cfg in [&supervisor, &every_option] {
+            cfg.validate()
+                .map_err(|e| ScenarioError::invalid(&e.path(), e.message()))?;
+        }
         let mut kappa_tuning = None;
         if kappa_auto.is_some() && kind != FieldKind::Quadratic {
-            let t = crate::fieldmap::tune_kappa(&field, w.workspace.radius, 1e-3, 120, 1e-2)
-                .map_err(|e| ScenarioError::invalid("field.kappa", format!("κ = \"auto\": {e}")))?;
+            let t = forcenav_control::field::analysis::tune_kappa(
+                &field,
+                w.workspace.radius,
+                1e-3,
+                120,
+                1e-2,
+            )
+            .map_err(|e| ScenarioError::invalid("field.kappa", format!("κ = \"auto\": {e}")))?;
             field.kappa = t.kappa;
             kappa_tuning = Some(t);
         }
         let resolved_kappa = field.kappa;
-        let mut arm = arm;
-        if let Some(a) = arm.as_mut() {
-            a.cfg.f_on = f_on;
-            a.cfg.known = field.obstacles.clone();
+        if let Some(a) = arm.as_ref() {
             let tip = a.kinematics.tip_position(&a.q0);
             if (tip - start).norm() > 1e-6 {
                 return Err(ScenarioError::invalid(
@@ -430,7 +403,13 @@ impl Spec {
             // (`Controller::new` takes them from the robot); the model's copy, which the
             // stability monitor and `forcenav check` read, must hold the same bounds, not the
             // point mass's (m, m).
-            let robot = ArmRobot::new(a.kinematics.clone(), a.dynamics.clone(), a.cfg.clone());
+            let robot = ArmRobot::with_supervisor(
+                a.kinematics.clone(),
+                a.dynamics.clone(),
+                a.params.clone(),
+                &supervisor,
+                &field.obstacles,
+            );
             supervisor.inertia_bounds = robot.inertia_bounds();
         }
         Ok(Model {
@@ -474,29 +453,13 @@ impl Spec {
     }
 }
 
-/// Checks of the gains against the conditions (23) of Prop. 2, for the contact K_D.
-/// Returns one message per violated inequality (empty when all hold).
+/// The warnings of the gain conditions (23) of Prop. 2 for the contact K_D and the stiffness
+/// the gains were designed for: one message per violated inequality (empty when all hold).
+/// The inequalities themselves are [`SupervisorConfig::gain_conditions`].
 pub fn gain_warnings(c: &SupervisorConfig) -> Vec<String> {
-    let k = c.stiffness;
-    let mut w = Vec::new();
-    if c.k_d_contact <= 3.0 {
-        w.push(format!(
-            "(23) K_D > 3 fails: k_d_contact = {}",
-            c.k_d_contact
-        ));
-    }
-    if c.k_f <= c.k_i + c.k_d_contact / k {
-        w.push(format!(
-            "(23) K_F > K_I + K_D/K fails: {} ≤ {} + {}/{} = {}",
-            c.k_f,
-            c.k_i,
-            c.k_d_contact,
-            k,
-            c.k_i + c.k_d_contact / k
-        ));
-    }
-    if c.k_f <= 2.0 / k {
-        w.push(format!("(23) K_F > 2/K fails: {} ≤ {}", c.k_f, 2.0 / k));
-    }
-    w
+    c.gain_conditions()
+        .iter()
+        .filter(|g| g.violated())
+        .map(|g| g.message())
+        .collect()
 }

@@ -9,6 +9,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`spec`] | the serde structs of the file, defaults, obstacle shapes as data |
+//! | [`choices`] | the choice fields (`robot.kind`, `controller.speed_test`, …) as enums |
 //! | [`compile`] | validation and the [`Model`] |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`overrides`] | `--set key=value` |
@@ -19,6 +20,7 @@
 
 pub mod arm;
 pub mod builtin;
+pub mod choices;
 pub mod compile;
 pub mod diagnostics;
 pub mod overrides;

@@ -9,6 +9,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use forcenav_control::supervisor::{
+    ContactRecovery, CurvatureCompensation, SupervisorConfig, DEFAULT_DWELL_TIME,
+};
+
+pub use super::choices::{
+    CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
+    SpeedTestChoice,
+};
 use super::diagnostics::{
     finite, finite_pair, non_negative, positive, v, with_suggestion, ScenarioError,
 };
@@ -23,110 +31,6 @@ fn d_one() -> f64 {
 fn d_true() -> bool {
     true
 }
-
-/// Declares a unit enum of a scenario file's choice field: serde names in snake_case, a
-/// `Default`, and `as_str` giving the name as written.
-macro_rules! choice {
-    ($(#[$m:meta])* $name:ident { $($(#[$vm:meta])* $v:ident = $s:literal),+ $(,)? } default $d:ident) => {
-        $(#[$m])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-        pub enum $name {
-            $($(#[$vm])* #[serde(rename = $s)] $v),+
-        }
-        impl $name {
-            /// The name as written in a scenario file.
-            pub fn as_str(self) -> &'static str {
-                match self { $($name::$v => $s),+ }
-            }
-        }
-        impl Default for $name {
-            fn default() -> Self {
-                $name::$d
-            }
-        }
-        impl std::fmt::Display for $name {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.as_str())
-            }
-        }
-    };
-}
-
-choice!(
-    /// `robot.kind`.
-    RobotKind {
-        /// The point-mass mobile robot (Sec. 3.2).
-        PointMass = "point_mass",
-        /// A planar redundant manipulator (Sec. 3.4), configured in `[robot.arm]`.
-        Arm = "arm",
-    } default PointMass
-);
-
-choice!(
-    /// `robot.arm.null_space`: the form of the null-space term (14).
-    NullSpaceChoice {
-        /// K_o ∂ln β/∂θ (paper-notes).
-        Log = "log",
-        /// The literal K_o ∂β/∂θ of (14).
-        Product = "product",
-    } default Log
-);
-
-choice!(
-    /// `field.kind`: the navigation function.
-    FieldChoice {
-        /// φ = c‖x − x_D‖².
-        Quadratic = "quadratic",
-        /// Koditschek–Rimon over the known obstacles (4).
-        KoditschekRimon = "koditschek_rimon",
-        /// The paper's eq. (4) as printed.
-        PaperEq4 = "paper_eq4",
-    } default Quadratic
-);
-
-choice!(
-    /// `controller.speed_test`: the velocity condition of the exit guard (33b).
-    SpeedTestChoice {
-        /// ‖ẋ‖ below the hit speed (paper-notes).
-        Simplified = "simplified",
-        /// The strict bound of (30)–(32).
-        Strict = "strict",
-        /// V_nc decreases.
-        Lyapunov = "lyapunov",
-    } default Simplified
-);
-
-choice!(
-    /// `controller.re_arm`: when the contact detector re-arms after an exit.
-    ReArmChoice {
-        /// After the force has been seen to fall (default).
-        AfterRelease = "after_release",
-        /// At once (the literal G_nc).
-        Immediate = "immediate",
-        /// After `controller.dwell_time` in free mode.
-        Dwell = "dwell",
-    } default AfterRelease
-);
-
-choice!(
-    /// `controller.contact_recovery`: what the contact law does when the force is lost.
-    RecoveryChoice {
-        /// Re-approach along η, bounded integral, `contact_lost` after `lost_timeout`.
-        Robust = "robust",
-        /// The literal law (10).
-        None = "none",
-    } default Robust
-);
-
-choice!(
-    /// `controller.curvature`: the normal-acceleration feed-forward on curved surfaces.
-    CurvatureChoice {
-        /// From the sensed normal's rotation rate (paper-notes §2.11e).
-        Measured = "measured",
-        /// The literal law (10).
-        None = "none",
-    } default Measured
-);
 
 /// The whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -617,7 +521,7 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_lost")]
     pub lost_timeout: f64,
     /// Robust recovery: upper bound of the integral action K_I∫Δf (m/s²).
-    #[serde(default = "d_one")]
+    #[serde(default = "ControllerSpec::d_integral_limit")]
     pub integral_limit: f64,
     /// Robust recovery: lower bound of K_I∫Δf as a fraction of K_F f_d (in [0, 1)).
     #[serde(default = "ControllerSpec::d_floor")]
@@ -637,55 +541,82 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_tie")]
     pub tie_tol: f64,
     /// Slide sign on a tie: +1 (counter-clockwise of η) or −1.
-    #[serde(default = "d_one")]
+    #[serde(default = "ControllerSpec::d_slide_sign")]
     pub default_slide_sign: f64,
     /// Stiffness K the controller assumes (N/m); defaults to `world.stiffness`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_stiffness: Option<f64>,
 }
 
+/// The defaults of `[controller]` are the controller's own ([`SupervisorConfig::default`]).
 impl ControllerSpec {
+    fn dflt() -> SupervisorConfig {
+        SupervisorConfig::default()
+    }
     fn d_kd_free() -> f64 {
-        10.0
+        Self::dflt().k_d_free
     }
     fn d_kd_contact() -> f64 {
-        30.0
+        Self::dflt().k_d_contact
     }
     fn d_kf() -> f64 {
-        0.05
+        Self::dflt().k_f
     }
     fn d_ki() -> f64 {
-        0.04
+        Self::dflt().k_i
     }
     fn d_fd() -> f64 {
-        0.1
+        Self::dflt().f_d
     }
     fn d_ratio() -> f64 {
-        0.5
+        Self::dflt().v_d_ratio
     }
     fn d_vmin() -> f64 {
-        1e-3
+        Self::dflt().v_min
     }
     fn d_dwell() -> f64 {
-        0.05
+        DEFAULT_DWELL_TIME
+    }
+    fn robust() -> (f64, f64, f64, f64) {
+        match Self::dflt().contact_recovery {
+            ContactRecovery::Robust {
+                approach_speed,
+                lost_timeout,
+                integral_limit,
+                windup_floor,
+            } => (approach_speed, lost_timeout, integral_limit, windup_floor),
+            ContactRecovery::None => unreachable!("the default recovery is robust"),
+        }
     }
     fn d_approach() -> f64 {
-        5e-3
+        Self::robust().0
     }
     fn d_lost() -> f64 {
-        2.0
+        Self::robust().1
+    }
+    fn d_integral_limit() -> f64 {
+        Self::robust().2
     }
     fn d_floor() -> f64 {
-        0.5
+        Self::robust().3
+    }
+    fn measured() -> (f64, f64) {
+        match Self::dflt().curvature {
+            CurvatureCompensation::Measured { window, max_accel } => (window, max_accel),
+            CurvatureCompensation::None => unreachable!("the default feed-forward is measured"),
+        }
     }
     fn d_curvature_window() -> f64 {
-        0.1
+        Self::measured().0
     }
     fn d_curvature_max_accel() -> f64 {
-        0.1
+        Self::measured().1
     }
     fn d_tie() -> f64 {
-        1e-9
+        Self::dflt().tie_tol
+    }
+    fn d_slide_sign() -> f64 {
+        Self::dflt().default_slide_sign
     }
 }
 
@@ -730,7 +661,7 @@ pub struct SensorSpec {
 
 impl SensorSpec {
     fn d_detect() -> u32 {
-        1
+        SupervisorConfig::default().detect_samples
     }
 }
 

@@ -1,0 +1,111 @@
+//! The choice fields of a scenario file as unit enums (serde names as written in the file):
+//! `robot.kind`, `robot.arm.null_space`, `field.kind` and the `[controller]` options.
+//!
+//! What it is not: the controller's types; [`super::compile`] maps each choice onto
+//! `forcenav_control`'s (with the parameters the option takes).
+
+use serde::{Deserialize, Serialize};
+
+/// Declares a unit enum of a scenario file's choice field: serde names in snake_case, a
+/// `Default`, and `as_str` giving the name as written.
+macro_rules! choice {
+    ($(#[$m:meta])* $name:ident { $($(#[$vm:meta])* $v:ident = $s:literal),+ $(,)? } default $d:ident) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum $name {
+            $($(#[$vm])* #[serde(rename = $s)] $v),+
+        }
+        impl $name {
+            /// The name as written in a scenario file.
+            pub fn as_str(self) -> &'static str {
+                match self { $($name::$v => $s),+ }
+            }
+        }
+        impl Default for $name {
+            fn default() -> Self {
+                $name::$d
+            }
+        }
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+choice!(
+    /// `robot.kind`.
+    RobotKind {
+        /// The point-mass mobile robot (Sec. 3.2).
+        PointMass = "point_mass",
+        /// A planar redundant manipulator (Sec. 3.4), configured in `[robot.arm]`.
+        Arm = "arm",
+    } default PointMass
+);
+
+choice!(
+    /// `robot.arm.null_space`: the form of the null-space term (14).
+    NullSpaceChoice {
+        /// K_o ∂ln β/∂θ (paper-notes).
+        Log = "log",
+        /// The literal K_o ∂β/∂θ of (14).
+        Product = "product",
+    } default Log
+);
+
+choice!(
+    /// `field.kind`: the navigation function.
+    FieldChoice {
+        /// φ = c‖x − x_D‖².
+        Quadratic = "quadratic",
+        /// Koditschek–Rimon over the known obstacles (4).
+        KoditschekRimon = "koditschek_rimon",
+        /// The paper's eq. (4) as printed.
+        PaperEq4 = "paper_eq4",
+    } default Quadratic
+);
+
+choice!(
+    /// `controller.speed_test`: the velocity condition of the exit guard (33b).
+    SpeedTestChoice {
+        /// ‖ẋ‖ below the hit speed (paper-notes).
+        Simplified = "simplified",
+        /// The strict bound of (30)–(32).
+        Strict = "strict",
+        /// V_nc decreases.
+        Lyapunov = "lyapunov",
+    } default Simplified
+);
+
+choice!(
+    /// `controller.re_arm`: when the contact detector re-arms after an exit.
+    ReArmChoice {
+        /// After the force has been seen to fall (default).
+        AfterRelease = "after_release",
+        /// At once (the literal G_nc).
+        Immediate = "immediate",
+        /// After `controller.dwell_time` in free mode.
+        Dwell = "dwell",
+    } default AfterRelease
+);
+
+choice!(
+    /// `controller.contact_recovery`: what the contact law does when the force is lost.
+    RecoveryChoice {
+        /// Re-approach along η, bounded integral, `contact_lost` after `lost_timeout`.
+        Robust = "robust",
+        /// The literal law (10).
+        None = "none",
+    } default Robust
+);
+
+choice!(
+    /// `controller.curvature`: the normal-acceleration feed-forward on curved surfaces.
+    CurvatureChoice {
+        /// From the sensed normal's rotation rate (paper-notes §2.11e).
+        Measured = "measured",
+        /// The literal law (10).
+        None = "none",
+    } default Measured
+);
