@@ -42,9 +42,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if rows.len() < 2 {
         return Err(format!("{path}: need at least two samples").into());
     }
-    // The controller's integrators run at the stream's sampling period.
-    let mut cfg = SupervisorConfig::example();
-    cfg.period = rows[1][0] - rows[0][0];
+    // The controller's defaults (fig05's gains), with its integrators at the stream's sampling
+    // period; `validate` refuses a configuration the controller cannot run with (a stream
+    // whose times do not increase, say) naming the parameter.
+    let cfg = SupervisorConfig {
+        period: rows[1][0] - rows[0][0],
+        ..SupervisorConfig::default()
+    };
+    cfg.validate()
+        .map_err(|e| format!("{path}: the sampling period gives {e}"))?;
     let field = Field::quadratic(vec2(0.37, 0.6), 1.0); // fig05's goal, no prior map
     let mut ctl = Controller::new(PointMass { mass: 1.0 }, field, cfg);
 
