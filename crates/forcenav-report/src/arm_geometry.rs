@@ -37,7 +37,7 @@ pub(crate) fn scenario_links(run: &RunData) -> Vec<(Vec<f64>, LinkSource)> {
     if let Some(urdf) = &arm.urdf {
         let p = Path::new(urdf);
         for path in [p.to_path_buf(), run.dir.join(p)] {
-            if let Ok(model) = forcenav_sim::urdf::load_arm(&path) {
+            if let Ok(model) = forcenav_control::urdf::load_arm(&path) {
                 let l = model.links().iter().map(|l| l.length).collect();
                 out.push((l, LinkSource::Urdf(path)));
             }

@@ -4,6 +4,9 @@
 //! are tolerated and kept in [`TrajRow::extra`]. The columns of
 //! [`forcenav_sim::output::TRAJECTORY_HEADER`] are required; the further documented ones
 //! ([`forcenav_sim::output::TRAJECTORY_EXTRA`]) are read when present and NaN otherwise.
+//!
+//! What it is not: no figure and no check of the run's numbers; the loaded [`crate::RunData`]
+//! is what the figures, the animation and the report read.
 
 use std::collections::HashMap;
 use std::fs;

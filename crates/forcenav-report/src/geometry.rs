@@ -4,6 +4,9 @@
 //! chords no longer than the resolution); a smooth union is outlined by marching squares on
 //! its signed distance, each vertex then projected onto the zero level set by Newton steps,
 //! so every vertex lies on the true surface to rounding.
+//!
+//! What it is not: the simulator's geometry (it calls `forcenav_sim`'s shapes for the signed
+//! distance) and no drawing (the figures and the animation fill these outlines).
 
 use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI};

@@ -1,5 +1,7 @@
 //! Drawing plumbing: the embedded font, one figure to SVG and PNG, decimation, clipping,
 //! tick formatting and legend placement.
+//!
+//! What it is not: the layout of a chart (`figures::panel`) or any figure's content.
 
 use std::fmt::Display;
 use std::fs;

@@ -11,6 +11,9 @@
 //! Thick polylines are drawn segment by segment with round joins in bitmaps: plotters
 //! outlines a whole polyline with mitred joins that spike far out at sharp reversals (a
 //! noisy force signal) and at repeated points.
+//!
+//! What it is not: a general text layout engine; it only corrects plotters' placement and
+//! thick-line joins for the embedded font.
 
 use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 use plotters_backend::text_anchor::{HPos, VPos};

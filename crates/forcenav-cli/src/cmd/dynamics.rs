@@ -46,7 +46,7 @@ pub(crate) fn dynamics(
 ) -> Result<ExitCode, Failure> {
     use forcenav_control::arm::{self as a, ArmData};
     let model = match (urdf, arm.as_deref()) {
-        (Some(p), None) => forcenav_sim::urdf::load_arm(&p).map_err(Failure::usage)?,
+        (Some(p), None) => forcenav_control::urdf::load_arm(&p).map_err(Failure::usage)?,
         (None, Some("paper-3r")) => a::paper_3r(),
         (None, Some(other)) => {
             return Err(Failure::usage(format!(

@@ -1,7 +1,7 @@
 //! `forcenav field`: the scenario's navigation function sampled on a grid (field.csv), its
 //! critical points in the known free space (critical_points.json) and the field figure.
 //!
-//! What it is not: the sampling and the search (`forcenav_sim::fieldmap`) or the figure
+//! What it is not: the sampling and the search (`forcenav_control::field::analysis`) or the figure
 //! (`forcenav_report::fig_model_field`).
 
 use std::path::PathBuf;
@@ -22,7 +22,8 @@ pub(crate) fn field(
     mut set: Vec<String>,
     force: bool,
 ) -> Result<ExitCode, Failure> {
-    use forcenav_sim::fieldmap::{critical_points, sample_grid, write_field_csv, CriticalKind};
+    use forcenav_control::field::analysis::{critical_points, sample_grid, CriticalKind};
+    use forcenav_sim::output::write_field_csv;
     if !(2..=2000).contains(&grid) {
         return Err(Failure::usage("--grid must be between 2 and 2000"));
     }

@@ -3,7 +3,7 @@
 //! [`Panel`] with cells, a direction field, labels and a legend column.
 //!
 //! What it is not: it computes no field and finds no critical point; the caller samples
-//! them (`forcenav_sim::fieldmap`), as [`fig_model_field`] does for a compiled scenario.
+//! them (`forcenav_control::field::analysis`), as [`fig_model_field`] does for a compiled scenario.
 
 use std::path::{Path, PathBuf};
 
@@ -294,7 +294,7 @@ pub fn fig_model_field(
     base: &str,
     grid: usize,
 ) -> Result<Vec<PathBuf>, ReportError> {
-    use forcenav_sim::fieldmap::{critical_points, sample_grid};
+    use forcenav_control::field::analysis::{critical_points, sample_grid};
     let r = model.world.workspace_radius;
     // A window round the start, the goal and the obstacles (the whole disk would hide them).
     let (c, hw) = {
