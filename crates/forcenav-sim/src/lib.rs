@@ -3,7 +3,7 @@
 //! Everything the controller must not see lives here: the true obstacle geometry, compliant
 //! unilateral contact, the force sensor and the plants ([`world`]); scenario files compiled
 //! into an immutable model ([`scenario`]); the sampled-data run loop as named stages
-//! ([`run`]); the one schema of what a run writes ([`record`]) and the writers ([`output`]);
+//! ([`run`](mod@run)); the one schema of what a run writes ([`record`]) and the writers ([`output`]);
 //! analyses of finished runs and of a scenario's gains ([`analysis`]). The controller itself
 //! comes from `forcenav-control`.
 //!

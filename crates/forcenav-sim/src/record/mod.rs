@@ -5,7 +5,7 @@
 //!
 //! Files: `trajectory.csv` ([`Row`]), `events.csv` ([`EventRow`]), `stability.json`
 //! ([`StabilityReport`]), `summary.json` ([`Summary`]). The CSV writers and the atomic run
-//! directory are in [`crate::output`]; the values are produced by [`crate::run`] and
+//! directory are in [`crate::output`]; the values are produced by [`crate::run`](mod@crate::run)(mod@crate::run) and
 //! [`crate::analysis`].
 //!
 //! [`csv`] reads the two CSV files back into these types (the column names are shared with

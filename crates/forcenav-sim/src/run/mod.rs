@@ -1,7 +1,7 @@
 //! The sampled-data run loop: model → state → step.
 //!
 //! [`State::new`] builds everything that changes during a run (plant state, controller,
-//! sensor stream, the run's log) from an immutable [`Model`]; [`step`] advances one control
+//! sensor stream, the run's log) from an immutable [`Model`]; [`step()`] advances one control
 //! period through its named stages — sense (contact and the force sensor at t_k), control (one
 //! controller sample), observe (the run log and the row), terminate (each cause a named
 //! check), integrate (the plant over [t_k, t_{k+1}) with the command held by RK4 substeps).
@@ -11,7 +11,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`state`] | [`State`]: everything that changes during a run |
-//! | [`step`](mod@step) | the stages and [`step`] |
+//! | [`step`](mod@step) | the stages and [`step()`] |
 //! | [`observe`] | [`Observer`] and the run's own log ([`RunLog`]) |
 //! | [`termination`] | every cause that ends a run |
 //!

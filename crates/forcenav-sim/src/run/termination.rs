@@ -1,5 +1,5 @@
 //! The terminate stage: every cause that ends a run, each a named check on the sample at t_k
-//! (or on the state after integration), in the order of precedence [`super::step`] applies.
+//! (or on the state after integration), in the order of precedence [`super::step`](mod@super::step) applies.
 //!
 //! Each check returns the cause with a sentence saying when and why, or `None`.
 //!

@@ -1,7 +1,7 @@
 //! [`Spec::compile`]: validation of every value and the build of the immutable [`Model`] the
 //! simulator steps. Errors name the field by its dotted path (`world.stiffness`).
 //!
-//! What it is not: it runs nothing; the run loop is [`crate::run`].
+//! What it is not: it runs nothing; the run loop is [`crate::run`](mod@crate::run).
 
 use forcenav_control::arm_control::ArmRobot;
 use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};

@@ -14,9 +14,9 @@
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`overrides`] | `--set key=value` |
 //! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
-//! | [`builtin`] | the built-in scenarios embedded in the binary |
+//! | [`builtin`](mod@builtin) | the built-in scenarios embedded in the binary |
 //!
-//! What it is not: it runs nothing; the run loop is [`crate::run`].
+//! What it is not: it runs nothing; the run loop is [`crate::run`](mod@crate::run).
 
 pub mod arm;
 pub mod builtin;

@@ -3,7 +3,7 @@
 //! ([`sensor`]) and the two plants — the point mass ([`point_plant`]) and the planar arm
 //! ([`arm_plant`]).
 //!
-//! What it is not: the run loop ([`crate::run`]) or the scenario format ([`crate::scenario`]).
+//! What it is not: the run loop ([`crate::run`](mod@crate::run)) or the scenario format ([`crate::scenario`]).
 
 pub mod arm_plant;
 pub mod contact;
