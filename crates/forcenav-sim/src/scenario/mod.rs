@@ -9,6 +9,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`spec`] | the serde structs of the file, defaults, obstacle shapes as data |
+//! | [`obstacles`] | obstacle shapes as data: validation, conversion into world shapes |
 //! | [`choices`] | the choice fields (`robot.kind`, `controller.speed_test`, …) as enums |
 //! | [`compile`] | validation and the [`Model`] |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
@@ -23,6 +24,7 @@ pub mod builtin;
 pub mod choices;
 pub mod compile;
 pub mod diagnostics;
+pub mod obstacles;
 pub mod overrides;
 pub mod spec;
 

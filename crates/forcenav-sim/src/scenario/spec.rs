@@ -17,10 +17,8 @@ pub use super::choices::{
     CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
     SpeedTestChoice,
 };
-use super::diagnostics::{
-    finite, finite_pair, non_negative, positive, v, with_suggestion, ScenarioError,
-};
-use crate::world::shapes::Shape;
+use super::diagnostics::{with_suggestion, ScenarioError};
+pub use super::obstacles::ObstacleSpec;
 
 fn d_zero() -> f64 {
     0.0
@@ -238,144 +236,6 @@ impl Default for WorkspaceSpec {
 /// Most plant (RK4) steps per control period a scenario may ask for: 1e5 resolves a contact
 /// period of 2 µs at 1 kHz control, far beyond any stiffness in use.
 pub const MAX_SUBSTEPS: u32 = 100_000;
-
-/// One obstacle shape of a scenario file (`kind = "disk" | "capsule" | "rounded_box" | "group"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ObstacleSpec {
-    /// A disk.
-    Disk {
-        /// Centre [x, y] (m).
-        center: [f64; 2],
-        /// Radius (m).
-        radius: f64,
-    },
-    /// A segment a–b with rounded ends.
-    Capsule {
-        /// End a (m).
-        a: [f64; 2],
-        /// End b (m).
-        b: [f64; 2],
-        /// Radius (m).
-        radius: f64,
-    },
-    /// A box with rounded corners.
-    RoundedBox {
-        /// Centre (m).
-        center: [f64; 2],
-        /// Half extents of the inner box (m).
-        half_extents: [f64; 2],
-        /// Rotation (rad).
-        #[serde(default)]
-        angle: f64,
-        /// Corner radius (m).
-        radius: f64,
-    },
-    /// Several shapes forming one obstacle by polynomial smooth union.
-    Group {
-        /// Blend k (m) of the smooth minimum.
-        #[serde(default = "ObstacleSpec::d_blend")]
-        blend: f64,
-        /// Member shapes.
-        members: Vec<ObstacleSpec>,
-    },
-}
-
-impl ObstacleSpec {
-    /// The `kind` as written in a scenario file.
-    pub fn kind_name(&self) -> &'static str {
-        match self {
-            ObstacleSpec::Disk { .. } => "disk",
-            ObstacleSpec::Capsule { .. } => "capsule",
-            ObstacleSpec::RoundedBox { .. } => "rounded_box",
-            ObstacleSpec::Group { .. } => "group",
-        }
-    }
-
-    fn d_blend() -> f64 {
-        0.01
-    }
-
-    /// The simulator's shape for this obstacle (what the world is built from).
-    pub fn to_shape(&self) -> Shape {
-        match self {
-            ObstacleSpec::Disk { center, radius } => Shape::Disk {
-                center: v(*center),
-                radius: *radius,
-            },
-            ObstacleSpec::Capsule { a, b, radius } => Shape::Capsule {
-                a: v(*a),
-                b: v(*b),
-                radius: *radius,
-            },
-            ObstacleSpec::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            } => Shape::RoundedBox {
-                center: v(*center),
-                half_extents: v(*half_extents),
-                angle: *angle,
-                radius: *radius,
-            },
-            ObstacleSpec::Group { blend, members } => Shape::SmoothUnion {
-                members: members.iter().map(|m| m.to_shape()).collect(),
-                blend: *blend,
-            },
-        }
-    }
-
-    pub(crate) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
-        match self {
-            ObstacleSpec::Disk { center, radius } => {
-                finite_pair(&format!("{path}.center"), center)?;
-                positive(&format!("{path}.radius"), *radius)
-            }
-            ObstacleSpec::Capsule { a, b, radius } => {
-                finite_pair(&format!("{path}.a"), a)?;
-                finite_pair(&format!("{path}.b"), b)?;
-                positive(&format!("{path}.radius"), *radius)
-            }
-            ObstacleSpec::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            } => {
-                finite_pair(&format!("{path}.center"), center)?;
-                finite_pair(&format!("{path}.half_extents"), half_extents)?;
-                if half_extents[0] < 0.0 || half_extents[1] < 0.0 {
-                    return Err(ScenarioError::invalid(
-                        &format!("{path}.half_extents"),
-                        "half extents must be ≥ 0",
-                    ));
-                }
-                finite(&format!("{path}.angle"), *angle)?;
-                non_negative(&format!("{path}.radius"), *radius)
-            }
-            ObstacleSpec::Group { blend, members } => {
-                non_negative(&format!("{path}.blend"), *blend)?;
-                if members.is_empty() {
-                    return Err(ScenarioError::invalid(
-                        &format!("{path}.members"),
-                        "a group needs at least one member",
-                    ));
-                }
-                for (i, m) in members.iter().enumerate() {
-                    if matches!(m, ObstacleSpec::Group { .. }) {
-                        return Err(ScenarioError::invalid(
-                            &format!("{path}.members[{i}]"),
-                            "groups do not nest",
-                        ));
-                    }
-                    m.validate(&format!("{path}.members[{i}]"))?;
-                }
-                Ok(())
-            }
-        }
-    }
-}
 
 /// One obstacle of the robot's *known* map (used by `koditschek_rimon` and `paper_eq4`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
