@@ -1,174 +1,125 @@
-//! The planar arm as the report draws it: joint positions from relative joint angles, the
-//! link lengths a run's scenario names (the built-in `paper-3r`, a URDF), and link lengths
-//! fitted to the logged tip when neither is known. Used by the animation and the arm
-//! figures alike.
+//! The planar arm as the report draws it: the link lengths the run recorded (summary.json's
+//! `link_lengths`, the arm that moved) and the joint positions from `forcenav-control`'s
+//! kinematics ([`ArmModel::joint_positions_into`]) at the logged joint angles. Used by the
+//! animation and the arm figures alike.
 //!
-//! What it is not: the controller's or the simulator's kinematics (`forcenav-control` has
-//! the arm model); this is a copy kept in one place until the run record carries the link
-//! lengths and the figures use that model.
+//! What it is not: kinematics of its own, or a guess of the links — a run directory without
+//! `link_lengths` (written before the run record carried them) is an error, not fitted.
 
-use std::path::{Path, PathBuf};
+use forcenav_control::arm::{ArmModel, LinkParams};
+use forcenav_control::math::Vec2;
+use forcenav_sim::record::Row;
 
-use crate::{RunData, TrajRow};
+use crate::{ReportError, RunData};
 
-/// Link lengths of the built-in `paper-3r` arm (m).
-pub(crate) const PAPER_3R: [f64; 3] = [0.4, 0.3, 0.1];
-
-/// Where a run's link lengths came from.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum LinkSource {
-    /// `robot.arm.builtin = "paper-3r"`.
-    Paper3r,
-    /// The URDF `robot.arm.urdf`, read from this path.
-    Urdf(PathBuf),
+/// The arm of an arm run, for drawing: the kinematic model of the recorded link lengths.
+#[derive(Clone, Debug)]
+pub(crate) struct Arm {
+    model: ArmModel,
 }
 
-/// The link lengths the scenario of `run` names, in order of preference: the built-in
-/// `paper-3r`'s, then the URDF's at each path that loads (as given, then relative to the
-/// run directory). Empty when the run has no arm or its URDF cannot be read.
-pub(crate) fn scenario_links(run: &RunData) -> Vec<(Vec<f64>, LinkSource)> {
-    let mut out = Vec::new();
-    let Some(arm) = &run.spec.robot.arm else {
-        return out;
-    };
-    if arm.builtin.as_deref() == Some("paper-3r") {
-        out.push((PAPER_3R.to_vec(), LinkSource::Paper3r));
+impl Arm {
+    /// The arm `run` recorded. Errors: not an arm run (no joint columns), no `link_lengths`
+    /// in summary.json (the run predates them), or lengths that do not match the joints.
+    pub(crate) fn of_run(run: &RunData) -> Result<Arm, ReportError> {
+        let joints = run.joints();
+        if joints == 0 {
+            return Err(ReportError::Empty(format!(
+                "{}: not an arm run (no joint angles q1, q2, … in trajectory.csv)",
+                run.dir.display()
+            )));
+        }
+        let bad = |message: String| ReportError::Parse {
+            path: run.dir.join("summary.json"),
+            line: None,
+            message,
+        };
+        let Some(links) = &run.summary.link_lengths else {
+            return Err(bad(
+                "no `link_lengths`: the run predates link_lengths in summary.json; re-run it \
+                 to draw the arm"
+                    .into(),
+            ));
+        };
+        if links.len() != joints {
+            return Err(bad(format!(
+                "`link_lengths` has {} links, trajectory.csv {joints} joints",
+                links.len()
+            )));
+        }
+        // Masses do not enter the kinematics; uniform rods of 1 kg, no gravity.
+        let params = links
+            .iter()
+            .map(|&l| LinkParams::uniform_rod(l, 1.0))
+            .collect();
+        let model = ArmModel::new(params, Vec2::zeros())
+            .map_err(|e| bad(format!("`link_lengths`: {e}")))?;
+        Ok(Arm { model })
     }
-    if let Some(urdf) = &arm.urdf {
-        let p = Path::new(urdf);
-        for path in [p.to_path_buf(), run.dir.join(p)] {
-            if let Ok(model) = forcenav_control::urdf::load_arm(&path) {
-                let l = model.links().iter().map(|l| l.length).collect();
-                out.push((l, LinkSource::Urdf(path)));
+
+    /// The link lengths (m), base to tip.
+    pub(crate) fn lengths(&self) -> Vec<f64> {
+        self.model.links().iter().map(|l| l.length).collect()
+    }
+
+    /// The joint angles of a row (one per link; NaN when the row has none).
+    pub(crate) fn angles(&self, row: &Row) -> Vec<f64> {
+        let n = self.model.n_links();
+        match &row.joints {
+            Some(j) if j.n == n => j.q[..n].to_vec(),
+            _ => vec![f64::NAN; n],
+        }
+    }
+
+    /// Joint positions (base, joints, tip) at the relative joint angles `q`.
+    pub(crate) fn positions(&self, q: &[f64]) -> Vec<(f64, f64)> {
+        let mut out = vec![Vec2::zeros(); self.model.n_links() + 1];
+        self.model.joint_positions_into(q, &mut out);
+        out.into_iter().map(|p| (p.x, p.y)).collect()
+    }
+
+    /// RMS distance between the tip at the logged angles and the logged tip of `rows`
+    /// (rows with a non-finite distance skipped; infinite when none is left).
+    pub(crate) fn tip_error<'a>(&self, rows: impl Iterator<Item = &'a Row>) -> f64 {
+        let (mut s, mut n) = (0.0, 0usize);
+        for r in rows {
+            let tip = self.model.tip_position(&self.angles(r));
+            let d2 = (tip - r.x).norm_squared();
+            if d2.is_finite() {
+                s += d2;
+                n += 1;
             }
         }
-    }
-    out
-}
-
-/// Joint positions (base, joints, tip) of a planar chain with its base at the origin and
-/// relative joint angles `q`.
-pub(crate) fn forward(links: &[f64], q: &[f64]) -> Vec<(f64, f64)> {
-    let mut out = Vec::with_capacity(links.len() + 1);
-    let (mut phi, mut x, mut y) = (0.0, 0.0, 0.0);
-    out.push((x, y));
-    for (l, qi) in links.iter().zip(q) {
-        phi += qi;
-        x += l * phi.cos();
-        y += l * phi.sin();
-        out.push((x, y));
-    }
-    out
-}
-
-/// RMS distance between the tip of `links` at the logged `q` and the logged (x, y).
-pub(crate) fn tip_error(links: &[f64], qs: &[Vec<f64>], rows: &[TrajRow]) -> f64 {
-    let (mut s, mut n) = (0.0, 0usize);
-    for (q, r) in qs.iter().zip(rows) {
-        let tip = *forward(links, q).last().expect("base is pushed");
-        let d2 = (tip.0 - r.x).powi(2) + (tip.1 - r.y).powi(2);
-        if d2.is_finite() {
-            s += d2;
-            n += 1;
+        if n == 0 {
+            f64::INFINITY
+        } else {
+            (s / n as f64).sqrt()
         }
     }
-    if n == 0 {
-        f64::INFINITY
-    } else {
-        (s / n as f64).sqrt()
-    }
-}
-
-/// Link lengths fitted to the logged tip positions by least squares (the tip is linear in
-/// the lengths given the angles); `None` when the angles do not determine them.
-pub(crate) fn fit_links(qs: &[Vec<f64>], rows: &[TrajRow], n: usize) -> Option<Vec<f64>> {
-    let mut a = vec![vec![0.0; n + 1]; n];
-    for (q, r) in qs.iter().zip(rows) {
-        if !(r.x.is_finite() && r.y.is_finite() && q.iter().all(|v| v.is_finite())) {
-            continue;
-        }
-        let mut phi = 0.0;
-        let mut c = Vec::with_capacity(n);
-        let mut s = Vec::with_capacity(n);
-        for qi in q {
-            phi += qi;
-            c.push(f64::cos(phi));
-            s.push(f64::sin(phi));
-        }
-        for i in 0..n {
-            for j in 0..n {
-                a[i][j] += c[i] * c[j] + s[i] * s[j];
-            }
-            a[i][n] += c[i] * r.x + s[i] * r.y;
-        }
-    }
-    // Gaussian elimination with partial pivoting on the normal equations.
-    let scale = (0..n).map(|i| a[i][i]).fold(0.0, f64::max);
-    if scale <= 0.0 {
-        return None;
-    }
-    for k in 0..n {
-        let p = (k..n).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
-        if a[p][k].abs() < 1e-10 * scale {
-            return None;
-        }
-        a.swap(k, p);
-        let pivot = a[k].clone();
-        for row in a.iter_mut().skip(k + 1) {
-            let m = row[k] / pivot[k];
-            for (x, p) in row.iter_mut().zip(&pivot).skip(k) {
-                *x -= m * p;
-            }
-        }
-    }
-    let mut l = vec![0.0; n];
-    for k in (0..n).rev() {
-        let s: f64 = (k + 1..n).map(|j| a[k][j] * l[j]).sum();
-        l[k] = (a[k][n] - s) / a[k][k];
-    }
-    l.iter().all(|v| v.is_finite() && *v > 0.0).then_some(l)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::Mode;
+    use forcenav_control::arm::{paper_3r, PAPER_3R_LENGTHS};
 
     #[test]
-    fn forward_chain() {
-        let p = forward(&PAPER_3R, &[std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+    fn joint_positions_are_the_controllers() {
+        let links = PAPER_3R_LENGTHS
+            .iter()
+            .map(|&l| forcenav_control::arm::LinkParams::uniform_rod(l, 1.0))
+            .collect();
+        let arm = super::Arm {
+            model: forcenav_control::arm::ArmModel::new(links, super::Vec2::zeros()).unwrap(),
+        };
+        let q = [std::f64::consts::FRAC_PI_2, 0.0, 0.0];
+        let p = arm.positions(&q);
         assert_eq!(p.len(), 4);
         assert!(
             p[3].0.abs() < 1e-12 && (p[3].1 - 0.8).abs() < 1e-12,
             "{p:?}"
         );
-    }
-
-    #[test]
-    fn link_fit_recovers_lengths() {
-        let l = [0.4, 0.3, 0.1];
-        let mut qs = Vec::new();
-        let mut rows = Vec::new();
-        for k in 0..200 {
-            let s = k as f64 * 0.01;
-            let q = vec![0.3 + s, -0.8 + 0.5 * s.sin(), 0.5 - 0.7 * s];
-            let tip = *forward(&l, &q).last().unwrap();
-            rows.push(TrajRow {
-                t: s,
-                mode: Mode::Free,
-                x: tip.0,
-                y: tip.1,
-                ..TrajRow::default()
-            });
-            qs.push(q);
-        }
-        let fit = fit_links(&qs, &rows, 3).unwrap();
-        for (a, b) in fit.iter().zip(l) {
-            assert!((a - b).abs() < 1e-9, "{fit:?}");
-        }
-        assert!(tip_error(&l, &qs, &rows) < 1e-12);
-        // Angles that never change do not determine three lengths.
-        let still = vec![qs[0].clone(); 50];
-        assert!(fit_links(&still, &rows[..50], 3).is_none());
+        let tip = paper_3r().tip_position(&q);
+        assert_eq!(p[3], (tip.x, tip.y));
+        assert_eq!(arm.lengths(), PAPER_3R_LENGTHS.to_vec());
     }
 }

@@ -1,320 +1,182 @@
-//! Reading a run directory: trajectory.csv, events.csv and summary.json.
+//! Reading a run directory through the simulator's run-record schema
+//! ([`forcenav_sim::record`]): trajectory.csv into [`Row`]s and events.csv into
+//! [`EventRow`]s with [`forcenav_sim::record::csv`], and the derived quantities the figures
+//! plot ([`RowExt`]: V_nc, x₃, ‖ẋ‖₁, ‖f‖), computed from a row as the simulator writes them.
 //!
-//! Columns are found by their header names, so extra columns (an arm run's `q1..qn`, say)
-//! are tolerated and kept in [`TrajRow::extra`]. The columns of
-//! [`forcenav_sim::output::TRAJECTORY_HEADER`] are required; the further documented ones
-//! ([`forcenav_sim::output::TRAJECTORY_EXTRA`]) are read when present and NaN otherwise.
+//! summary.json and stability.json are read into the record's [`Summary`] and
+//! [`StabilityReport`](forcenav_sim::record::StabilityReport) with [`from_json`], which reads
+//! a `null` where a number is expected as NaN: serde_json writes a non-finite f64 (a speed
+//! ratio 0/0, say) as `null` and would otherwise refuse to read it back.
 //!
-//! What it is not: no figure and no check of the run's numbers; the loaded [`crate::RunData`]
+//! What it is not: no parser of its own (the column names and their meaning are the
+//! simulator's), no figure and no check of the run's numbers; the loaded [`crate::RunData`]
 //! is what the figures, the animation and the report read.
 
-use std::collections::HashMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use forcenav_sim::record::csv::CsvError;
+use forcenav_sim::record::{EventRow, Row};
+use serde::de::value::{MapDeserializer, SeqDeserializer};
+use serde::de::{DeserializeOwned, IntoDeserializer, Visitor};
+use serde::Deserializer;
+use serde_json::Value;
 
 use crate::ReportError;
 
-/// Mode of the hybrid automaton in a trajectory row.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    /// Free motion, law (6).
-    Free,
-    /// Contact (sliding along an obstacle), law (10).
-    Contact,
-}
-
-impl Mode {
-    /// True in contact mode.
-    pub fn is_contact(self) -> bool {
-        self == Mode::Contact
-    }
-}
-
-/// One row of trajectory.csv (one control sample; the mode is the one *after* the update).
-///
-/// Optional columns that the file lacks read as NaN.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrajRow {
-    /// Time t (s).
-    pub t: f64,
-    /// Mode after the supervisor's update at t.
-    pub mode: Mode,
-    /// Position x (m).
-    pub x: f64,
-    /// Position y (m).
-    pub y: f64,
-    /// Velocity x (m/s).
-    pub vx: f64,
-    /// Velocity y (m/s).
-    pub vy: f64,
-    /// Measured force, x component (N).
-    pub fx: f64,
-    /// Measured force, y component (N).
-    pub fy: f64,
-    /// Measured force norm f (N), noise included.
-    pub f: f64,
-    /// True contact force norm (N).
-    pub f_true: f64,
-    /// True penetration depth (m).
-    pub penetration: f64,
-    /// φ as the controller evaluates it.
-    pub phi: f64,
-    /// V_nc = ½‖ẋ‖² + φ.
-    pub v_nc: f64,
-    /// Contact law's integral state x₃ (m·s); NaN when the column is absent.
-    pub x3: f64,
-    /// Contact episode number (current or last); NaN when the column is absent.
-    pub episode: f64,
-    /// Values of the columns not listed above, in the order of [`RunData::extra_columns`](crate::RunData::extra_columns).
-    pub extra: Vec<f64>,
-}
-
-impl Default for TrajRow {
-    /// t = 0 in free mode; every other number NaN (an absent column), no extras.
-    fn default() -> Self {
-        let nan = f64::NAN;
-        TrajRow {
-            t: 0.0,
-            mode: Mode::Free,
-            x: nan,
-            y: nan,
-            vx: nan,
-            vy: nan,
-            fx: nan,
-            fy: nan,
-            f: nan,
-            f_true: nan,
-            penetration: nan,
-            phi: nan,
-            v_nc: nan,
-            x3: nan,
-            episode: nan,
-            extra: Vec::new(),
-        }
-    }
-}
-
-impl TrajRow {
+/// Quantities derived from a trajectory row, as the figures plot them (and as the simulator
+/// writes the corresponding trajectory.csv columns, bit for bit).
+pub trait RowExt {
+    /// V_nc = ½‖ẋ‖² + φ (the `v_nc` column).
+    fn v_nc(&self) -> f64;
+    /// The contact law's integral state x₃ = ∫Δf dσ / K (m·s) for the model stiffness K
+    /// (N/m) (the `x3` column).
+    fn x3(&self, stiffness: f64) -> f64;
     /// ‖ẋ‖₁ = |vx| + |vy| (m/s), the speed of the paper's Fig. 6.
-    pub fn speed_l1(&self) -> f64 {
-        self.vx.abs() + self.vy.abs()
+    fn speed_l1(&self) -> f64;
+    /// ‖f‖ of the measured force (N), noise included (the `f` column).
+    fn force_norm(&self) -> f64;
+    /// The position as a pair (m).
+    fn xy(&self) -> (f64, f64);
+}
+
+impl RowExt for Row {
+    fn v_nc(&self) -> f64 {
+        0.5 * self.v.norm_squared() + self.phi
+    }
+
+    fn x3(&self, stiffness: f64) -> f64 {
+        self.force_integral / stiffness
+    }
+
+    fn speed_l1(&self) -> f64 {
+        self.v.x.abs() + self.v.y.abs()
+    }
+
+    fn force_norm(&self) -> f64 {
+        self.f.norm()
+    }
+
+    fn xy(&self) -> (f64, f64) {
+        (self.x.x, self.x.y)
     }
 }
 
-/// One row of events.csv: a contact episode.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct EventRec {
-    /// Episode number (1-based).
-    pub episode: u32,
-    /// Hit time t_h (s).
-    pub t_hit: f64,
-    /// Hit point x (m).
-    pub x_hit: f64,
-    /// Hit point y (m).
-    pub y_hit: f64,
-    /// Speed at the hit (m/s).
-    pub speed_hit: f64,
-    /// φ(x_h).
-    pub phi_hit: f64,
-    /// Exit time t_e (s); `None` if the run ended in contact.
-    pub t_exit: Option<f64>,
-    /// Exit point x (m).
-    pub x_exit: Option<f64>,
-    /// Exit point y (m).
-    pub y_exit: Option<f64>,
-    /// Speed at the exit (m/s).
-    pub speed_exit: Option<f64>,
-    /// φ(x_e).
-    pub phi_exit: Option<f64>,
-    /// −∇φ(x_e)ᵀη at the exit.
-    pub neg_grad_dot_eta_exit: Option<f64>,
-    /// η at the exit, x component.
-    pub eta_exit_x: Option<f64>,
-    /// η at the exit, y component.
-    pub eta_exit_y: Option<f64>,
-    /// Slide sign (+1 counter-clockwise of η, −1).
-    pub slide_sign: f64,
-    /// Whether the slide sign came from the tie-break.
-    pub tie_break: bool,
-    /// `guard`, `contact_lost`, or the run's termination if it ended in contact.
-    pub exit_cause: String,
-}
-
-impl EventRec {
-    /// The exit point, when the episode ended.
-    pub fn exit_point(&self) -> Option<(f64, f64)> {
-        Some((self.x_exit?, self.y_exit?))
-    }
-}
-
-/// Columns that a trajectory.csv must have: the simulator's fixed header.
-fn required() -> impl Iterator<Item = &'static str> {
-    forcenav_sim::output::TRAJECTORY_HEADER.split(',')
-}
-
-/// Documented columns that are not kept in named fields (they are not put in `extra`).
-const KNOWN_UNNAMED: [&str; 15] = [
-    "grad_x",
-    "grad_y",
-    "force_integral",
-    "a_curv",
-    "eta_x",
-    "eta_y",
-    "tau_x",
-    "tau_y",
-    "ux",
-    "uy",
-    "g_force",
-    "g_phi",
-    "g_dir",
-    "g_speed",
-    "armed",
-];
-
-fn csv_err(path: &Path, e: csv::Error) -> ReportError {
+/// A CSV error of the run record as the report's error on `path`.
+fn parse_err(path: &Path, e: CsvError) -> ReportError {
     ReportError::Parse {
         path: path.to_path_buf(),
-        line: e.position().map(|p| p.line()),
-        message: e.to_string(),
+        line: e.line,
+        message: e.message,
     }
 }
 
-fn parse_f64(s: &str) -> Option<f64> {
-    let s = s.trim();
-    if s.is_empty() {
-        Some(f64::NAN)
-    } else {
-        s.parse().ok()
+/// Parses trajectory.csv text into rows.
+pub(crate) fn parse_trajectory(path: &Path, text: &str) -> Result<Vec<Row>, ReportError> {
+    forcenav_sim::record::csv::read_trajectory(text)
+        .map(|t| t.rows)
+        .map_err(|e| parse_err(path, e))
+}
+
+/// Parses events.csv text into episodes.
+pub(crate) fn parse_events(path: &Path, text: &str) -> Result<Vec<EventRow>, ReportError> {
+    forcenav_sim::record::csv::read_events(text).map_err(|e| parse_err(path, e))
+}
+
+/// Deserializes JSON text as serde_json does, except that `null` where a number is expected
+/// reads as NaN (how serde_json writes a non-finite f64). `null` for an `Option` is `None`.
+pub(crate) fn from_json<T: DeserializeOwned>(text: &str) -> Result<T, serde_json::Error> {
+    let value: Value = serde_json::from_str(text)?;
+    T::deserialize(NullAsNan(&value))
+}
+
+/// A JSON value as a deserializer that reads `null` numbers as NaN (see [`from_json`]).
+#[derive(Clone, Copy)]
+struct NullAsNan<'a>(&'a Value);
+
+impl<'de, 'a> IntoDeserializer<'de, serde_json::Error> for NullAsNan<'a> {
+    type Deserializer = Self;
+    fn into_deserializer(self) -> Self {
+        self
     }
 }
 
-/// Parses trajectory.csv text; returns the rows and the names of the extra columns.
-pub(crate) fn parse_trajectory(
-    path: &Path,
-    text: &str,
-) -> Result<(Vec<TrajRow>, Vec<String>), ReportError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .from_reader(text.as_bytes());
-    let headers = rdr.headers().map_err(|e| csv_err(path, e))?.clone();
-    let index: HashMap<&str, usize> = headers
-        .iter()
-        .enumerate()
-        .map(|(i, h)| (h.trim(), i))
-        .collect();
-    let missing: Vec<&str> = required().filter(|c| !index.contains_key(c)).collect();
-    if !missing.is_empty() {
-        return Err(ReportError::Parse {
-            path: path.to_path_buf(),
-            line: Some(1),
-            message: format!("missing column(s) {}", missing.join(", ")),
-        });
-    }
-    let col = |name: &str| index.get(name).copied();
-    let named = [
-        "t",
-        "x",
-        "y",
-        "vx",
-        "vy",
-        "fx",
-        "fy",
-        "f",
-        "f_true",
-        "penetration",
-        "phi",
-        "v_nc",
-        "x3",
-        "episode",
-    ];
-    let named_idx: Vec<Option<usize>> = named.iter().map(|n| col(n)).collect();
-    let mode_idx = index["mode"];
-    let extra: Vec<(usize, String)> = headers
-        .iter()
-        .enumerate()
-        .filter(|(_, h)| {
-            let h = h.trim();
-            h != "mode" && !named.contains(&h) && !KNOWN_UNNAMED.contains(&h)
-        })
-        .map(|(i, h)| (i, h.trim().to_string()))
-        .collect();
-    let mut rows = Vec::new();
-    let mut record = csv::StringRecord::new();
-    loop {
-        match rdr.read_record(&mut record) {
-            Ok(false) => break,
-            Ok(true) => {}
-            Err(e) => return Err(csv_err(path, e)),
-        }
-        let line = record.position().map(|p| p.line());
-        let bad = |message: String| ReportError::Parse {
-            path: path.to_path_buf(),
-            line,
-            message,
-        };
-        let get = |i: Option<usize>, name: &str| -> Result<f64, ReportError> {
-            match i {
-                None => Ok(f64::NAN),
-                Some(i) => {
-                    let s = record.get(i).unwrap_or("");
-                    parse_f64(s)
-                        .ok_or_else(|| bad(format!("column `{name}`: `{s}` is not a number")))
+impl<'de, 'a> Deserializer<'de> for NullAsNan<'a> {
+    type Error = serde_json::Error;
+
+    fn deserialize_any<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Null => v.visit_unit(),
+            Value::Bool(b) => v.visit_bool(*b),
+            Value::Number(n) => {
+                if let Some(u) = n.as_u64() {
+                    v.visit_u64(u)
+                } else if let Some(i) = n.as_i64() {
+                    v.visit_i64(i)
+                } else {
+                    v.visit_f64(n.as_f64().unwrap_or(f64::NAN))
                 }
             }
-        };
-        let mut v = [0.0; 14];
-        for (k, name) in named.iter().enumerate() {
-            v[k] = get(named_idx[k], name)?;
-        }
-        let mode = match record.get(mode_idx).map(str::trim) {
-            Some("free") => Mode::Free,
-            Some("contact") => Mode::Contact,
-            other => {
-                return Err(bad(format!(
-                    "column `mode`: expected `free` or `contact`, found `{}`",
-                    other.unwrap_or("")
-                )))
+            Value::String(s) => v.visit_str(s),
+            Value::Array(a) => {
+                let mut seq = SeqDeserializer::new(a.iter().map(NullAsNan));
+                let out = v.visit_seq(&mut seq)?;
+                seq.end()?;
+                Ok(out)
             }
-        };
-        let mut ex = Vec::with_capacity(extra.len());
-        for (i, name) in &extra {
-            ex.push(get(Some(*i), name)?);
+            Value::Object(m) => {
+                let mut map =
+                    MapDeserializer::new(m.iter().map(|(k, x)| (k.as_str(), NullAsNan(x))));
+                let out = v.visit_map(&mut map)?;
+                map.end()?;
+                Ok(out)
+            }
         }
-        rows.push(TrajRow {
-            t: v[0],
-            mode,
-            x: v[1],
-            y: v[2],
-            vx: v[3],
-            vy: v[4],
-            fx: v[5],
-            fy: v[6],
-            f: v[7],
-            f_true: v[8],
-            penetration: v[9],
-            phi: v[10],
-            v_nc: v[11],
-            x3: v[12],
-            episode: v[13],
-            extra: ex,
-        });
     }
-    Ok((rows, extra.into_iter().map(|(_, n)| n).collect()))
-}
 
-/// Parses events.csv text (columns by name; extra columns ignored).
-pub(crate) fn parse_events(path: &Path, text: &str) -> Result<Vec<EventRec>, ReportError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let mut out = Vec::new();
-    for rec in rdr.deserialize::<EventRec>() {
-        out.push(rec.map_err(|e| csv_err(path, e))?);
+    fn deserialize_f64<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Null => v.visit_f64(f64::NAN),
+            _ => self.deserialize_any(v),
+        }
     }
-    Ok(out)
+
+    fn deserialize_f32<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        self.deserialize_f64(v)
+    }
+
+    fn deserialize_option<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Null => v.visit_none(),
+            _ => v.visit_some(self),
+        }
+    }
+
+    fn deserialize_enum<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        variants: &'static [&'static str],
+        v: V,
+    ) -> Result<V::Value, Self::Error> {
+        // Unit variants as strings (how the record writes its enums); others as serde_json.
+        match self.0 {
+            Value::String(s) => v.visit_enum(s.as_str().into_deserializer()),
+            other => other.clone().deserialize_enum(name, variants, v),
+        }
+    }
+
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        v: V,
+    ) -> Result<V::Value, Self::Error> {
+        v.visit_newtype_struct(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 char str string bytes byte_buf unit
+        unit_struct seq tuple tuple_struct map struct identifier ignored_any
+    }
 }
 
 /// Reads a whole file, naming it in the error.
@@ -325,27 +187,66 @@ pub(crate) fn read(path: PathBuf) -> Result<(PathBuf, String), ReportError> {
     }
 }
 
+/// A row at time `t` in `mode` with every other number NaN (absent columns), not armed,
+/// episode 0 and no joints: for tests that build trajectories by hand.
+#[cfg(test)]
+pub(crate) fn test_row(t: f64, mode: forcenav_sim::record::Mode) -> Row {
+    use forcenav_control::math::Vec2;
+    use forcenav_control::supervisor::GuardTerms;
+    let nan = f64::NAN;
+    let v = Vec2::new(nan, nan);
+    Row {
+        t,
+        mode,
+        x: v,
+        v,
+        f: v,
+        f_true: nan,
+        penetration: nan,
+        phi: nan,
+        grad: v,
+        force_integral: nan,
+        curvature_accel: nan,
+        eta: v,
+        tau: v,
+        u: v,
+        guards: GuardTerms {
+            g_force: nan,
+            g_phi: nan,
+            g_dir: nan,
+            g_speed: nan,
+        },
+        armed: false,
+        episode: 0,
+        switched: false,
+        joints: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use forcenav_sim::record::Mode;
 
     #[test]
-    fn trajectory_by_header_names_with_extra_columns() {
+    fn trajectory_through_the_record_schema() {
         let text = "q1,t,mode,x,y,vx,vy,fx,fy,f,f_true,penetration,phi,grad_x,grad_y,v_nc,q2\n\
                     0.5,0,free,0.6,0.25,0,0,0,0,0,0,0,0.1,0,0,0.1,-1\n\
-                    0.6,0.001,contact,0.6,0.25,-1,2,0,0,0,0,0,0.1,0,0,0.1,NaN\n";
-        let (rows, extra) = parse_trajectory(Path::new("t.csv"), text).unwrap();
-        assert_eq!(extra, vec!["q1".to_string(), "q2".to_string()]);
+                    0.6,0.001,contact,0.6,0.25,-1,2,3,4,5,0,0,0.1,0,0,0.1,NaN\n";
+        let rows = parse_trajectory(Path::new("t.csv"), text).unwrap();
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[1].mode, Mode::Contact);
         assert_eq!(rows[1].speed_l1(), 3.0);
-        assert_eq!(rows[0].extra, vec![0.5, -1.0]);
-        assert!(rows[1].extra[1].is_nan());
-        assert!(rows[0].x3.is_nan());
+        assert_eq!(rows[1].force_norm(), 5.0);
+        assert_eq!(rows[1].v_nc(), 0.5 * 5.0 + 0.1);
+        let j = rows[0].joints.unwrap();
+        assert_eq!((j.n, j.q[0], j.q[1]), (2, 0.5, -1.0));
+        assert!(rows[1].joints.unwrap().q[1].is_nan());
+        assert!(rows[0].x3(1e3).is_nan());
     }
 
     #[test]
-    fn trajectory_errors_name_the_column_and_line() {
+    fn trajectory_errors_name_the_file_column_and_line() {
         let text = "t,mode,x,y\n0,free,0,0\n";
         let e = parse_trajectory(Path::new("t.csv"), text).unwrap_err();
         assert!(e.to_string().contains("missing column(s) vx"), "{e}");
@@ -353,8 +254,31 @@ mod tests {
                     0,free,0,0,0,0,0,0,0,0,0,0,0,0,0\n\
                     0,flying,0,0,0,0,0,0,0,0,0,0,0,0,0\n";
         let e = parse_trajectory(Path::new("t.csv"), text).unwrap_err();
-        assert!(e.to_string().contains("line 3"), "{e}");
-        assert!(e.to_string().contains("flying"), "{e}");
+        let s = e.to_string();
+        assert!(s.contains("t.csv") && s.contains("line 3"), "{s}");
+        assert!(s.contains("flying"), "{s}");
+    }
+
+    #[test]
+    fn json_null_numbers_read_as_nan() {
+        #[derive(serde::Deserialize)]
+        struct T {
+            a: f64,
+            b: Option<f64>,
+            c: Vec<(f64, usize)>,
+            d: forcenav_sim::record::Termination,
+            e: serde_json::Value,
+        }
+        let t: T = from_json(
+            r#"{"a": null, "b": null, "c": [[1.5, 2]], "d": "left_workspace", "e": {"x": [1]}}"#,
+        )
+        .unwrap();
+        assert!(t.a.is_nan());
+        assert_eq!(t.b, None);
+        assert_eq!(t.c, vec![(1.5, 2)]);
+        assert_eq!(t.d, forcenav_sim::record::Termination::LeftWorkspace);
+        assert_eq!(t.e, serde_json::json!({"x": [1]}));
+        assert!(from_json::<T>(r#"{"a": "x"}"#).is_err());
     }
 
     #[test]
@@ -366,9 +290,14 @@ mod tests {
         );
         let ev = parse_events(Path::new("e.csv"), &text).unwrap();
         assert_eq!(ev.len(), 2);
-        assert_eq!(ev[0].exit_point(), Some((0.51, 0.33)));
-        assert_eq!(ev[1].exit_point(), None);
+        let exit = ev[0].x_exit.unwrap();
+        assert_eq!((exit.x, exit.y), (0.51, 0.33));
+        assert!(ev[0].exit_cause.is_guard());
+        assert_eq!(ev[1].x_exit, None);
         assert!(ev[1].tie_break);
-        assert_eq!(ev[1].exit_cause, "horizon");
+        assert_eq!(
+            ev[1].exit_cause,
+            forcenav_sim::record::EpisodeEnd::Run(forcenav_sim::record::Termination::Horizon)
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! forcenav-report — figures, animations and the Section 6 report for forcenav runs.
 //!
 //! [`load_run`] reads a run directory written by `forcenav run` (trajectory.csv, events.csv,
-//! summary.json, see the workspace README); [`plot_run`] draws the figures of the paper's
+//! summary.json, stability.json, see the workspace README) through the simulator's one
+//! run-record schema ([`forcenav_sim::record`]); [`plot_run`] draws the figures of the paper's
 //! Section 6 for it, each as an SVG and a PNG:
 //!
 //! | file | figure |
@@ -23,7 +24,8 @@
 //!
 //! What it is not: apart from [`paper::write_report`], which runs the models it is given
 //! through `forcenav_sim::output::run_to_dir`, it runs nothing; and it holds no controller
-//! or simulator code (the arm's drawing geometry aside, kept in one private module).
+//! or simulator code: the rows are the simulator's [`Row`]s, the arm is drawn with
+//! `forcenav-control`'s kinematics and the link lengths the run recorded.
 #![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
@@ -38,12 +40,13 @@ mod render;
 mod text;
 
 pub use animate::animate_run;
-pub use data::{EventRec, Mode, TrajRow};
+pub use data::RowExt;
 pub use figures::{
     fig_arm_snapshots, fig_coordinates, fig_field, fig_force, fig_joint_series, fig_model_field,
     fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series, fig_xy_series_scaled,
     FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
+pub use forcenav_sim::record::{EventRow, Mode, Row, StabilityReport, Summary, Termination};
 pub use geometry::{polygonize, Outline};
 
 /// Errors reading a run or writing its figures.
@@ -88,20 +91,52 @@ pub struct RunData {
     /// The resolved scenario (summary.json's `options`).
     pub spec: forcenav_sim::Spec,
     /// trajectory.csv, one row per logged control sample.
-    pub rows: Vec<TrajRow>,
+    pub rows: Vec<Row>,
     /// events.csv, one record per contact episode.
-    pub events: Vec<EventRec>,
-    /// summary.json as it is.
-    pub summary: serde_json::Value,
-    /// Names of the trajectory columns kept in [`TrajRow::extra`] (e.g. an arm's `q1..qn`).
-    pub extra_columns: Vec<String>,
+    pub events: Vec<EventRow>,
+    /// summary.json.
+    pub summary: Summary,
+    /// stability.json (the stability monitor's report), when the directory has one.
+    pub stability: Option<StabilityReport>,
 }
 
 impl RunData {
-    /// Values of the extra trajectory column `name` (e.g. `q1`), one per row, if present.
-    pub fn extra_column(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.extra_columns.iter().position(|c| c == name)?;
-        Some(self.rows.iter().map(|r| r.extra[i]).collect())
+    /// Number of joints of an arm run (the `q1…qn` columns), 0 for the point robot.
+    pub fn joints(&self) -> usize {
+        self.rows
+            .first()
+            .and_then(|r| r.joints.as_ref())
+            .map_or(0, |j| j.n)
+    }
+
+    /// One joint quantity over the run, one value per row: `prefix` `q` (angles, rad), `qd`
+    /// (rates, rad/s) or `tau` (torques, N·m) of joint `j` (1-based), as the columns
+    /// `q1`, `qd1`, `tau1`, … name them. `None` for another prefix or a joint the run lacks.
+    pub fn joint_column(&self, prefix: &str, j: usize) -> Option<Vec<f64>> {
+        if j == 0 || j > self.joints() {
+            return None;
+        }
+        let pick = match prefix {
+            "q" => |r: &forcenav_sim::record::JointRow| r.q,
+            "qd" => |r: &forcenav_sim::record::JointRow| r.qd,
+            "tau" => |r: &forcenav_sim::record::JointRow| r.tau,
+            _ => return None,
+        };
+        Some(
+            self.rows
+                .iter()
+                .map(|r| r.joints.as_ref().map_or(f64::NAN, |jr| pick(jr)[j - 1]))
+                .collect(),
+        )
+    }
+
+    /// The model stiffness K (N/m) the run's controller used (`controller.model_stiffness`,
+    /// else the world's stiffness): x₃ = ∫Δf dσ / K, see [`RowExt::x3`].
+    pub fn model_stiffness(&self) -> f64 {
+        self.spec
+            .controller
+            .model_stiffness
+            .unwrap_or(self.spec.world.stiffness)
     }
 
     /// Force regulation per contact episode longer than `min_len` seconds: (t_hit, t_exit,
@@ -109,8 +144,14 @@ impl RunData {
     /// (median < 0.01 N for episodes longer than 3 s) is stated in. f is the *measured* force.
     ///
     /// ```
-    /// use forcenav_report::{force_regulation, Mode, TrajRow};
-    /// let row = |t: f64, mode, f| TrajRow { t, mode, f, ..TrajRow::default() };
+    /// use forcenav_report::{force_regulation, Mode, Row};
+    /// # fn blank(t: f64, mode: Mode) -> Row {
+    /// #     let text = format!("{}\n{t},{},0,0,0,0,0,0,0,0,0,0,0,0,0\n",
+    /// #         forcenav_sim::output::TRAJECTORY_HEADER, mode.as_str());
+    /// #     forcenav_sim::record::csv::read_trajectory(&text).unwrap().rows[0]
+    /// # }
+    /// // A row with the measured force (f, 0).
+    /// let row = |t: f64, mode, f| Row { f: [f, 0.0].into(), ..blank(t, mode) };
     /// let mut rows = vec![row(0.0, Mode::Free, 0.0)];
     /// for k in 1..=40 { rows.push(row(k as f64 * 0.1, Mode::Contact, if k < 20 { 1.0 } else { 0.12 })); }
     /// rows.push(row(4.1, Mode::Free, 0.0));
@@ -128,17 +169,14 @@ impl RunData {
         contact_intervals(&self.rows)
     }
 
-    /// The summary's `termination` (e.g. `converged`), or `""`.
-    pub fn termination(&self) -> &str {
-        self.summary
-            .get("termination")
-            .and_then(|v| v.as_str())
-            .unwrap_or("")
+    /// Why the run ended (summary.json's `termination`).
+    pub fn termination(&self) -> Termination {
+        self.summary.termination
     }
 }
 
 /// Force regulation of a trajectory, see [`RunData::force_regulation`].
-pub fn force_regulation(rows: &[TrajRow], f_d: f64, min_len: f64) -> Vec<(f64, f64, f64)> {
+pub fn force_regulation(rows: &[Row], f_d: f64, min_len: f64) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::new();
     for (t0, t1) in contact_intervals(rows) {
         if t1 - t0 <= min_len {
@@ -148,7 +186,7 @@ pub fn force_regulation(rows: &[TrajRow], f_d: f64, min_len: f64) -> Vec<(f64, f
         let mut err: Vec<f64> = rows
             .iter()
             .filter(|r| r.mode == Mode::Contact && r.t >= mid && r.t <= t1)
-            .map(|r| (r.f - f_d).abs())
+            .map(|r| (r.force_norm() - f_d).abs())
             .collect();
         if err.is_empty() {
             continue;
@@ -162,12 +200,12 @@ pub fn force_regulation(rows: &[TrajRow], f_d: f64, min_len: f64) -> Vec<(f64, f
 /// Largest distance (m) from a point of path `a` to the nearest point of path `b`, both
 /// sampled every `every` rows up to `t_end` (s): how far a perturbed run's path strays from
 /// a nominal one, whatever the timing. O(|a|·|b|) over the samples.
-pub fn path_deviation(a: &[TrajRow], b: &[TrajRow], every: usize, t_end: f64) -> f64 {
-    let pick = |r: &[TrajRow]| -> Vec<(f64, f64)> {
+pub fn path_deviation(a: &[Row], b: &[Row], every: usize, t_end: f64) -> f64 {
+    let pick = |r: &[Row]| -> Vec<(f64, f64)> {
         r.iter()
             .step_by(every.max(1))
             .filter(|p| p.t <= t_end)
-            .map(|p| (p.x, p.y))
+            .map(|p| p.xy())
             .collect()
     };
     let (pa, pb) = (pick(a), pick(b));
@@ -180,7 +218,7 @@ pub fn path_deviation(a: &[TrajRow], b: &[TrajRow], every: usize, t_end: f64) ->
 }
 
 /// Contact intervals of a trajectory, see [`RunData::contact_intervals`].
-pub fn contact_intervals(rows: &[TrajRow]) -> Vec<(f64, f64)> {
+pub fn contact_intervals(rows: &[Row]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut start: Option<f64> = None;
     for r in rows {
@@ -199,19 +237,20 @@ pub fn contact_intervals(rows: &[TrajRow]) -> Vec<(f64, f64)> {
     out
 }
 
-/// Reads trajectory.csv, events.csv and summary.json from `dir`.
+/// Reads trajectory.csv, events.csv, summary.json and (when present) stability.json from
+/// `dir`, as the simulator's run record ([`forcenav_sim::record`]).
 ///
-/// Trajectory columns are found by header name (extra columns are kept, see
-/// [`RunData::extra_columns`]); the scenario is parsed from summary.json's `options`.
+/// The scenario is parsed from summary.json's `options`. Errors name the file (and the
+/// line, for the CSV files).
 pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
     let (sp, summary_text) = data::read(dir.join("summary.json"))?;
-    let summary: serde_json::Value =
+    let value: serde_json::Value =
         serde_json::from_str(&summary_text).map_err(|e| ReportError::Parse {
             path: sp.clone(),
             line: Some(e.line() as u64),
             message: e.to_string(),
         })?;
-    let options = summary
+    let options = value
         .get("options")
         .cloned()
         .ok_or_else(|| ReportError::Parse {
@@ -225,8 +264,24 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
             line: None,
             message: format!("`options` is not a scenario: {e}"),
         })?;
+    let summary: Summary = data::from_json(&summary_text).map_err(|e| ReportError::Parse {
+        path: sp.clone(),
+        line: (e.line() > 0).then_some(e.line() as u64),
+        message: format!("not a run summary: {e}"),
+    })?;
+    let stp = dir.join("stability.json");
+    let stability = if stp.exists() {
+        let (stp, text) = data::read(stp)?;
+        Some(data::from_json(&text).map_err(|e| ReportError::Parse {
+            path: stp,
+            line: (e.line() > 0).then_some(e.line() as u64),
+            message: e.to_string(),
+        })?)
+    } else {
+        None
+    };
     let (tp, text) = data::read(dir.join("trajectory.csv"))?;
-    let (rows, extra_columns) = data::parse_trajectory(&tp, &text)?;
+    let rows = data::parse_trajectory(&tp, &text)?;
     drop(text);
     let (ep, text) = data::read(dir.join("events.csv"))?;
     let events = data::parse_events(&ep, &text)?;
@@ -236,7 +291,7 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
         rows,
         events,
         summary,
-        extra_columns,
+        stability,
     })
 }
 

@@ -10,7 +10,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use forcenav_report::animate::MAX_FRAMES;
-use forcenav_report::{animate_run, load_run, RunData};
+use forcenav_report::{animate_run, load_run, Mode, RunData};
 use forcenav_sim::output::run_to_dir;
 use forcenav_sim::scenario::{apply_overrides, builtin};
 
@@ -130,7 +130,7 @@ fn check_page(run: &RunData, html_path: &Path) -> serde_json::Value {
                 let k = frame_at(r.t).unwrap_or_else(|| panic!("switch row t = {} dropped", r.t));
                 assert_eq!(
                     mode[k],
-                    u8::from(r.mode.is_contact()),
+                    u8::from(r.mode == Mode::Contact),
                     "mode at t = {}",
                     r.t
                 );
@@ -229,12 +229,12 @@ fn point_mass_run_animates() {
 fn arm_run_animates() {
     let dir = scratch("fig12");
     let (run_dir, run) = simulate("fig12-arm-disk-pi", &["sim.horizon=12"], &dir);
-    assert!(run.extra_columns.iter().any(|c| c == "q3"));
+    assert_eq!(run.joints(), 3);
     let html = animate_run(&run, &dir.join("animation.html")).unwrap();
     let data = check_page(&run, &html);
     let arm = &data["arm"];
     assert_eq!(arm["links"], serde_json::json!([0.4, 0.3, 0.1]));
-    assert_eq!(arm["source"], "builtin paper-3r");
+    assert_eq!(arm["source"], "recorded (summary.json link_lengths)");
     assert!(
         arm["tip_error"].as_f64().unwrap() < 1e-6,
         "the links reproduce the logged tip: {arm}"

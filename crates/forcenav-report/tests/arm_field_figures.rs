@@ -78,13 +78,18 @@ fn arm_run_snapshots_and_joint_series() {
     let run_dir = dir.join("run");
     run_to_dir(&model, &run_dir, 10, true).unwrap();
     let run = load_run(&run_dir).unwrap();
-    for c in ["q1", "q2", "q3", "qd1", "qd2", "qd3"] {
-        assert!(
-            run.extra_column(c).is_some(),
-            "{c}: {:?}",
-            run.extra_columns
-        );
+    assert_eq!(run.joints(), 3);
+    for prefix in ["q", "qd", "tau"] {
+        for j in 1..=3 {
+            let col = run.joint_column(prefix, j).expect("a joint column");
+            assert_eq!(col.len(), run.rows.len(), "{prefix}{j}");
+        }
+        assert!(run.joint_column(prefix, 4).is_none());
     }
+    assert_eq!(
+        run.summary.link_lengths.as_deref(),
+        Some(&forcenav_control::arm::PAPER_3R_LENGTHS[..])
+    );
 
     let files = fig_arm_snapshots(&run, &dir, "arm_snapshots", 6).unwrap();
     check(&files, &["x (m)", "y (m)", "arm at t = 0 s", "tip path"]);
@@ -113,11 +118,23 @@ fn arm_run_snapshots_and_joint_series() {
         Err(ReportError::Empty(_))
     ));
     let mut not_arm = run.clone();
-    not_arm.spec.robot.arm = None;
+    for r in &mut not_arm.rows {
+        r.joints = None;
+    }
     assert!(matches!(
         fig_arm_snapshots(&not_arm, &dir, "none", 4),
         Err(ReportError::Empty(_))
     ));
+    // A run directory written before summary.json carried the link lengths: an error, no fit.
+    let mut old = run.clone();
+    old.summary.link_lengths = None;
+    let e = fig_arm_snapshots(&old, &dir, "none", 4).unwrap_err();
+    assert!(matches!(e, ReportError::Parse { .. }), "{e}");
+    assert!(e.to_string().contains("predates link_lengths"), "{e}");
+    let mut wrong = run.clone();
+    wrong.summary.link_lengths = Some(vec![0.4, 0.3]);
+    let e = fig_arm_snapshots(&wrong, &dir, "none", 4).unwrap_err();
+    assert!(e.to_string().contains("2 links"), "{e}");
 }
 
 /// φ and ∇φ of `f` on an n × n grid over [0, 1]².

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use forcenav_report::{
-    fig_overlay_xy, fig_xy_series, fig_xy_series_scaled, load_run, plot_run, Mode, RunData,
+    fig_overlay_xy, fig_xy_series, fig_xy_series_scaled, load_run, plot_run, Mode, RowExt, RunData,
+    Termination,
 };
 use forcenav_sim::output::run_to_dir;
 use forcenav_sim::scenario::{apply_overrides, builtin};
@@ -77,12 +78,12 @@ fn fig05_run_loads_and_plots() {
     // What load_run read.
     assert_eq!(run.spec.name, "fig05-disk-pi");
     assert_eq!(run.rows.len(), 30_001, "every row at --every 1");
-    assert!(run.extra_columns.is_empty(), "{:?}", run.extra_columns);
-    assert_eq!(run.termination(), "horizon");
+    assert_eq!(run.joints(), 0);
+    assert_eq!(run.termination(), Termination::Horizon);
     assert!(!run.events.is_empty(), "the disk is hit within 30 s");
     assert_eq!(run.events[0].episode, 1);
     let hit = &run.events[0];
-    assert!(((hit.x_hit - 0.535).hypot(hit.y_hit - 0.36) - 0.035).abs() < 5e-3);
+    assert!(((hit.x_hit.x - 0.535).hypot(hit.x_hit.y - 0.36) - 0.035).abs() < 5e-3);
     let iv = run.contact_intervals();
     assert_eq!(iv.len(), run.events.len());
     assert!(
@@ -92,10 +93,16 @@ fn fig05_run_loads_and_plots() {
     );
     let in_contact = run.rows.iter().filter(|r| r.mode == Mode::Contact).count();
     assert!(in_contact > 100);
-    assert!(run
-        .rows
-        .iter()
-        .all(|r| r.x3.is_finite() && r.episode.is_finite()));
+    let k = run.model_stiffness();
+    assert!(run.rows.iter().all(|r| r.x3(k).is_finite()));
+    assert!(run.rows.last().unwrap().episode >= 1);
+    let st = run.stability.as_ref().expect("stability.json is read");
+    assert_eq!(
+        st.theorem4_holds,
+        run.summary
+            .stability
+            .starts_with("Theorem 4 conditions hold")
+    );
 
     // Every figure, as SVG and PNG.
     let out = dir.join("figures");

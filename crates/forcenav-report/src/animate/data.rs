@@ -2,15 +2,15 @@
 //! rows, rounded to the digits that show), the world (obstacle outlines, workspace, view),
 //! the contact events, the arm (link lengths and where they came from) and the force scale.
 //!
-//! What it is not: the markup or the script (`template`, `assets/`); the arm's geometry is
-//! `crate::arm_geometry`.
+//! What it is not: the markup or the script (`template`, `assets/`); the arm's geometry (the
+//! recorded link lengths, `forcenav-control`'s kinematics) is `crate::arm_geometry`.
 
 use serde_json::{json, Value};
 
 use super::{frame_indices, MAX_FRAMES};
-use crate::arm_geometry::{fit_links, forward, scenario_links, tip_error, LinkSource};
+use crate::arm_geometry::Arm;
 use crate::geometry::{polygonize, shape_of};
-use crate::{ReportError, RunData, TrajRow};
+use crate::{Mode, ReportError, Row, RowExt, RunData};
 
 /// `v` rounded to `sig` significant digits (so that it prints short), non-finite as is.
 pub(super) fn round_sig(v: f64, sig: usize) -> f64 {
@@ -23,7 +23,7 @@ pub(super) fn round_sig(v: f64, sig: usize) -> f64 {
 }
 
 /// One frame column: `f` of the rows `idx`, rounded to `sig` digits, non-finite as null.
-fn column(idx: &[usize], rows: &[TrajRow], sig: usize, f: impl Fn(&TrajRow) -> f64) -> Value {
+fn column(idx: &[usize], rows: &[Row], sig: usize, f: impl Fn(&Row) -> f64) -> Value {
     Value::Array(
         idx.iter()
             .map(|&i| {
@@ -32,63 +32,6 @@ fn column(idx: &[usize], rows: &[TrajRow], sig: usize, f: impl Fn(&TrajRow) -> f
             })
             .collect(),
     )
-}
-
-/// Number of joint-angle columns `q1..qn` (consecutive from 1) of the run.
-fn joint_count(run: &RunData) -> usize {
-    (1..)
-        .take_while(|j| run.extra_columns.iter().any(|c| c == &format!("q{j}")))
-        .count()
-}
-
-/// The arm of an arm run: its link lengths and where they came from.
-fn arm_links(run: &RunData, qs: &[Vec<f64>], rows: &[TrajRow], n: usize) -> (Vec<f64>, String) {
-    let mut candidates: Vec<(Vec<f64>, String)> = Vec::new();
-    let mut have_urdf = false;
-    for (l, source) in scenario_links(run) {
-        match source {
-            LinkSource::Paper3r if l.len() == n => {
-                candidates.push((l, "builtin paper-3r".into()));
-            }
-            // The first path whose URDF has n links.
-            LinkSource::Urdf(path) if l.len() == n && !have_urdf => {
-                candidates.push((l, format!("URDF {}", path.display())));
-                have_urdf = true;
-            }
-            _ => {}
-        }
-    }
-    if let Some(l) = fit_links(qs, rows, n) {
-        candidates.push((l, "fitted to the logged tip positions".into()));
-    }
-    // The first candidate that reproduces the logged tip, else the one closest to it.
-    let mut best: Option<(f64, Vec<f64>, String)> = None;
-    for (l, src) in candidates {
-        let e = tip_error(&l, qs, rows);
-        let reach: f64 = l.iter().sum();
-        if e <= 1e-3 * reach {
-            return (l, src);
-        }
-        if best.as_ref().is_none_or(|b| e < b.0) {
-            best = Some((e, l, src));
-        }
-    }
-    match best {
-        Some((_, l, src)) => (l, src),
-        None => {
-            // Nothing known: equal links reaching the farthest logged tip.
-            let reach = rows
-                .iter()
-                .map(|r| r.x.hypot(r.y))
-                .filter(|d| d.is_finite())
-                .fold(0.0, f64::max)
-                .max(1e-3);
-            (
-                vec![reach / n as f64; n],
-                "unknown (equal links, a guess)".into(),
-            )
-        }
-    }
 }
 
 /// Smallest and largest finite values.
@@ -115,42 +58,30 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
     let radius = spec.world.workspace.radius;
 
     // The arm, if any.
-    let joints = joint_count(run);
+    let joints = run.joints();
     let is_arm = joints > 0;
     let mut arm = Value::Null;
     let mut ext: Vec<(f64, f64)> = vec![start, goal];
     let mut q_cols = Vec::new();
     if is_arm {
-        let pos: Vec<usize> = (1..=joints)
-            .map(|j| {
-                run.extra_columns
-                    .iter()
-                    .position(|c| c == &format!("q{j}"))
-                    .expect("counted above")
-            })
-            .collect();
-        let qs_all: Vec<Vec<f64>> = rows
-            .iter()
-            .map(|r| pos.iter().map(|&p| r.extra[p]).collect())
-            .collect();
-        // Fit and check on the frames only (enough rows, and bounded work).
-        let sel_q: Vec<Vec<f64>> = idx.iter().map(|&i| qs_all[i].clone()).collect();
-        let sel_r: Vec<TrajRow> = idx.iter().map(|&i| rows[i].clone()).collect();
-        let (links, source) = arm_links(run, &sel_q, &sel_r, joints);
-        let err = tip_error(&links, &sel_q, &sel_r);
+        let model = Arm::of_run(run)?;
+        // Check the links against the logged tip on the frames only (bounded work).
+        let err = model.tip_error(idx.iter().map(|&i| &rows[i]));
         ext.push((0.0, 0.0));
-        for q in &sel_q {
-            ext.extend(forward(&links, q));
+        for &i in &idx {
+            ext.extend(model.positions(&model.angles(&rows[i])));
         }
         let link_radius = spec.robot.arm.as_ref().map_or(0.01, |a| a.link_radius);
         arm = json!({
-            "links": links,
-            "source": source,
+            "links": model.lengths(),
+            "source": "recorded (summary.json link_lengths)",
             "tip_error": if err.is_finite() { json!(round_sig(err, 3)) } else { Value::Null },
             "link_radius": link_radius,
         });
-        for p in &pos {
-            q_cols.push(column(&idx, rows, 7, |r| r.extra[*p]));
+        for j in 0..joints {
+            q_cols.push(column(&idx, rows, 7, |r| {
+                r.joints.as_ref().map_or(f64::NAN, |jr| jr.q[j])
+            }));
         }
     }
 
@@ -163,7 +94,7 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
             ext.push((hi.x, hi.y));
         }
     }
-    ext.extend(idx.iter().map(|&i| (rows[i].x, rows[i].y)));
+    ext.extend(idx.iter().map(|&i| rows[i].xy()));
     let lim = if radius.is_finite() && radius > 0.0 {
         1.05 * radius
     } else {
@@ -201,8 +132,8 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
     let mut fc: Vec<f64> = idx
         .iter()
         .map(|&i| &rows[i])
-        .filter(|r| r.mode.is_contact())
-        .map(|r| r.fx.hypot(r.fy))
+        .filter(|r| r.mode == Mode::Contact)
+        .map(|r| r.f.x.hypot(r.f.y))
         .filter(|f| f.is_finite())
         .collect();
     fc.sort_by(f64::total_cmp);
@@ -211,7 +142,7 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
         p90.max(if f_d.is_finite() { f_d } else { 0.0 })
     } else {
         idx.iter()
-            .map(|&i| rows[i].fx.hypot(rows[i].fy))
+            .map(|&i| rows[i].f.x.hypot(rows[i].f.y))
             .filter(|f| f.is_finite())
             .fold(0.0, f64::max)
     };
@@ -222,20 +153,20 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
         .iter()
         .map(|e| {
             json!({
-                "hit": [e.x_hit, e.y_hit],
-                "exit": e.exit_point().map(|(x, y)| vec![x, y]),
+                "hit": [e.x_hit.x, e.x_hit.y],
+                "exit": e.x_exit.map(|p| vec![p.x, p.y]),
             })
         })
         .collect();
 
     let mut frames = json!({
         "t": column(&idx, rows, 8, |r| r.t),
-        "x": column(&idx, rows, 7, |r| r.x),
-        "y": column(&idx, rows, 7, |r| r.y),
-        "fx": column(&idx, rows, 5, |r| r.fx),
-        "fy": column(&idx, rows, 5, |r| r.fy),
+        "x": column(&idx, rows, 7, |r| r.x.x),
+        "y": column(&idx, rows, 7, |r| r.x.y),
+        "fx": column(&idx, rows, 5, |r| r.f.x),
+        "fy": column(&idx, rows, 5, |r| r.f.y),
         "phi": column(&idx, rows, 5, |r| r.phi),
-        "mode": idx.iter().map(|&i| u8::from(rows[i].mode.is_contact())).collect::<Vec<u8>>(),
+        "mode": idx.iter().map(|&i| u8::from(rows[i].mode == Mode::Contact)).collect::<Vec<u8>>(),
     });
     if is_arm {
         frames["q"] = Value::Array(q_cols);
@@ -244,7 +175,7 @@ pub(super) fn page_data(run: &RunData) -> Result<Value, ReportError> {
         "format": "forcenav-animate/1",
         "name": spec.name,
         "description": spec.description,
-        "termination": run.termination(),
+        "termination": run.termination().as_str(),
         "start": [start.0, start.1],
         "goal": [goal.0, goal.1],
         "workspace_radius": radius,

@@ -50,7 +50,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::{ReportError, RunData, TrajRow};
+use crate::{ReportError, Row, RunData};
 
 mod data;
 mod template;
@@ -90,13 +90,10 @@ pub fn animation_html(run: &RunData) -> Result<String, ReportError> {
         .replace('<', "\\u003c");
     let name = html_escape(&run.spec.name);
     let mut desc = run.spec.description.trim().to_string();
-    let term = run.termination();
-    if !term.is_empty() {
-        if !desc.is_empty() {
-            desc.push_str(" — ");
-        }
-        let _ = write!(desc, "termination: {term}");
+    if !desc.is_empty() {
+        desc.push_str(" — ");
     }
+    let _ = write!(desc, "termination: {}", run.termination());
     Ok(fill(
         PAGE,
         &[
@@ -113,7 +110,7 @@ pub fn animation_html(run: &RunData) -> Result<String, ReportError> {
 /// Indices of the rows that become frames: all of them if there are at most `max`, else
 /// every k-th row, the last row and the rows on both sides of each mode switch (at most
 /// `max` in all; when the switch rows alone exceed that they are thinned evenly).
-pub fn frame_indices(rows: &[TrajRow], max: usize) -> Vec<usize> {
+pub fn frame_indices(rows: &[Row], max: usize) -> Vec<usize> {
     let n = rows.len();
     let max = max.max(2);
     if n <= max {
@@ -150,30 +147,13 @@ mod tests {
     use super::*;
     use crate::Mode;
 
-    fn row(t: f64, mode: Mode) -> TrajRow {
-        TrajRow {
-            t,
-            mode,
-            x: t,
-            y: 0.0,
-            vx: 0.0,
-            vy: 0.0,
-            fx: 0.0,
-            fy: 0.0,
-            f: 0.0,
-            f_true: 0.0,
-            penetration: 0.0,
-            phi: 0.0,
-            v_nc: 0.0,
-            x3: 0.0,
-            episode: 0.0,
-            extra: vec![],
-        }
+    fn row(t: f64, mode: Mode) -> Row {
+        crate::data::test_row(t, mode)
     }
 
     #[test]
     fn frames_keep_switches_and_ends() {
-        let rows: Vec<TrajRow> = (0..100_001)
+        let rows: Vec<Row> = (0..100_001)
             .map(|i| {
                 let m = if (i / 777) % 2 == 1 {
                     Mode::Contact
@@ -197,7 +177,7 @@ mod tests {
         // Short runs: every row.
         assert_eq!(frame_indices(&rows[..500], MAX_FRAMES).len(), 500);
         // More switches than frames: thinned, still bounded.
-        let chatter: Vec<TrajRow> = (0..50_000)
+        let chatter: Vec<Row> = (0..50_000)
             .map(|i| {
                 row(
                     i as f64,

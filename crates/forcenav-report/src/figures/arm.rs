@@ -2,7 +2,8 @@
 //! joint series against time (Fig. 14, angles; Fig. 16, rates).
 //!
 //! What it is not: the tip's own figures (path, force, …) are the run figures of `run`; the
-//! arm's geometry (forward kinematics, link lengths) is `crate::arm_geometry`.
+//! arm's geometry (the recorded link lengths, `forcenav-control`'s kinematics) is
+//! `crate::arm_geometry`.
 
 use std::path::{Path, PathBuf};
 
@@ -18,35 +19,14 @@ use super::style::{
 };
 use super::world::{obstacle_extent, obstacle_polygons, push_start_goal};
 use super::{FIGURE_SIZE, MAX_POINTS};
-use crate::arm_geometry::{forward, scenario_links};
+use crate::arm_geometry::Arm;
 use crate::render::{decimate_minmax, decimate_stride};
-use crate::{ReportError, RunData};
+use crate::{ReportError, RowExt, RunData};
 
-/// Link lengths of an arm run: the first the scenario names (the built-in `paper-3r` or the
-/// links of its URDF, read from the path as given or relative to the run directory).
-fn arm_link_lengths(run: &RunData) -> Result<Vec<f64>, ReportError> {
-    let Some(arm) = run.spec.robot.arm.as_ref() else {
-        return Err(ReportError::Empty(format!(
-            "{}: not an arm run (no [robot.arm] in the scenario)",
-            run.dir.display()
-        )));
-    };
-    match scenario_links(run).into_iter().next() {
-        Some((l, _)) => Ok(l),
-        None => Err(ReportError::Empty(format!(
-            "{}: link lengths of the arm unknown (builtin {:?}, urdf {:?})",
-            run.dir.display(),
-            arm.builtin,
-            arm.urdf
-        ))),
-    }
-}
-
-/// The extra columns `prefix1, prefix2, …` (consecutive from 1) of a run.
+/// The joint columns `prefix1, prefix2, …` (`q`, `qd` or `tau`, see
+/// [`RunData::joint_column`]) of a run; empty for another prefix or the point robot.
 fn numbered_columns(run: &RunData, prefix: &str) -> Vec<Vec<f64>> {
-    (1..)
-        .map_while(|j| run.extra_column(&format!("{prefix}{j}")))
-        .collect()
+    (1..).map_while(|j| run.joint_column(prefix, j)).collect()
 }
 
 /// Subscript digits of a number (`12` → `₁₂`).
@@ -61,8 +41,9 @@ fn subscript(k: usize) -> String {
 /// Arm snapshots (paper Fig. 12–13): the obstacles from their true geometry, the arm's links
 /// base → elbow → wrist → tip at `n_snapshots` regular times over the run (light to dark
 /// with time, joints as small circles), the tip path, start and goal; equal axis scaling.
-/// Link lengths come from `run.spec.robot.arm` (the built-in `paper-3r` or a URDF);
-/// [`ReportError::Empty`] when they, the joint angles `q1..qn` or the rows are missing.
+/// The links are drawn with `forcenav-control`'s kinematics and the link lengths the run
+/// recorded (summary.json's `link_lengths`): [`ReportError::Parse`] when the run predates
+/// them, [`ReportError::Empty`] when the joint angles `q1..qn` or the rows are missing.
 /// Writes `out/base.svg` and `out/base.png`.
 pub fn fig_arm_snapshots(
     run: &RunData,
@@ -76,18 +57,8 @@ pub fn fig_arm_snapshots(
             "{base}: no snapshots asked for"
         )));
     }
-    let links = arm_link_lengths(run)?;
-    let qs = numbered_columns(run, "q");
-    if qs.len() != links.len() {
-        return Err(ReportError::Empty(format!(
-            "{}: {} joint-angle columns q1.. for an arm of {} links",
-            run.dir.display(),
-            qs.len(),
-            links.len()
-        )));
-    }
+    let arm = Arm::of_run(run)?;
     let rows = &run.rows;
-    let angles_at = |i: usize| -> Vec<f64> { qs.iter().map(|q| q[i]).collect() };
     // Rows nearest to the regular times (the first and the last row included).
     let mut snaps: Vec<usize> = (0..n_snapshots)
         .map(|k| {
@@ -112,10 +83,10 @@ pub fn fig_arm_snapshots(
     let goal = (run.spec.goal[0], run.spec.goal[1]);
     let keep = switch_mask(rows);
     let idx = decimate_stride(rows.len(), &keep, MAX_POINTS);
-    let tip: Vec<(f64, f64)> = idx.iter().map(|&i| (rows[i].x, rows[i].y)).collect();
+    let tip: Vec<(f64, f64)> = idx.iter().map(|&i| rows[i].xy()).collect();
     let arms: Vec<Vec<(f64, f64)>> = snaps
         .iter()
-        .map(|&i| forward(&links, &angles_at(i)))
+        .map(|&i| arm.positions(&arm.angles(&rows[i])))
         .collect();
     let mut ext = vec![start, goal, (0.0, 0.0)];
     ext.extend(obstacle_extent(&run.spec.world.obstacles));
@@ -172,14 +143,15 @@ pub fn fig_arm_snapshots(
     p.extent = ext;
     let what = format!(
         "arm snapshots ({} links, {} times)",
-        links.len(),
+        arm.lengths().len(),
         arms.len()
     );
     render_fig(out, base, title(run, &what), vec![(1.0, p)])
 }
 
-/// Joint series (paper Fig. 14, joint angles; Fig. 16, joint rates): every extra column
-/// `prefix1..prefixN` of the run against t (s), contact intervals shaded. The legend reads
+/// Joint series (paper Fig. 14, joint angles; Fig. 16, joint rates): every joint column
+/// `prefix1..prefixN` of the run (`prefix` `q`, `qd` or `tau`, see
+/// [`RunData::joint_column`]) against t (s), contact intervals shaded. The legend reads
 /// θ₁..θ_N for `q`, dθ₁/dt..dθ_N/dt for `qd` (rates), the column names otherwise; a θ̇ in
 /// `y_label` is written dθ/dt, as the PNG text has no combining dot. Writes `out/base.svg`
 /// and `out/base.png`.
@@ -194,9 +166,10 @@ pub fn fig_joint_series(
     let cols = numbered_columns(run, prefix);
     if cols.is_empty() {
         return Err(ReportError::Empty(format!(
-            "{}: no columns {prefix}1, {prefix}2, … (extra columns: {:?})",
+            "{}: no columns {prefix}1, {prefix}2, … (the run has {} joints; q, qd and tau \
+             are the joint columns)",
             run.dir.display(),
-            run.extra_columns
+            run.joints()
         )));
     }
     // The PNG text path draws no combining marks, so θ̇ (θ + U+0307) would read as θ.

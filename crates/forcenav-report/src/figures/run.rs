@@ -14,10 +14,10 @@ use super::style::{fmt_g, BLUE, GREY, ORANGE, PALETTE, PURPLE, RED};
 use super::world::{obstacle_extent, obstacle_polygons, push_start_goal};
 use super::MAX_POINTS;
 use crate::render::{clip_polyline, decimate_minmax, decimate_stride};
-use crate::{Mode, ReportError, RunData, TrajRow};
+use crate::{Mode, ReportError, Row, RowExt, RunData};
 
 /// Rows where the mode differs from the previous or the next row (kept by decimation).
-pub(super) fn switch_mask(rows: &[TrajRow]) -> Vec<bool> {
+pub(super) fn switch_mask(rows: &[Row]) -> Vec<bool> {
     let n = rows.len();
     (0..n)
         .map(|i| {
@@ -28,11 +28,7 @@ pub(super) fn switch_mask(rows: &[TrajRow]) -> Vec<bool> {
 }
 
 /// A time series of the run, min/max-decimated to [`MAX_POINTS`].
-pub(super) fn series(
-    rows: &[TrajRow],
-    keep: &[bool],
-    f: impl Fn(&TrajRow) -> f64,
-) -> Vec<(f64, f64)> {
+pub(super) fn series(rows: &[Row], keep: &[bool], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
     let ys: Vec<f64> = rows.iter().map(&f).collect();
     decimate_minmax(&ys, keep, MAX_POINTS)
         .into_iter()
@@ -87,7 +83,7 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
     let obstacles = &run.spec.world.obstacles;
     let mut ext = vec![start, goal];
     ext.extend(obstacle_extent(obstacles));
-    ext.extend(idx.iter().map(|&i| (rows[i].x, rows[i].y)));
+    ext.extend(idx.iter().map(|&i| rows[i].xy()));
     let (x0, x1) = finite_range(ext.iter().map(|q| q.0)).unwrap_or((-1.0, 1.0));
     let (y0, y1) = finite_range(ext.iter().map(|q| q.1)).unwrap_or((-1.0, 1.0));
     let span = (x1 - x0).max(y1 - y0).max(1e-6);
@@ -125,7 +121,7 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
     let mut prev: Option<Mode> = None;
     for &i in &idx {
         let r = &rows[i];
-        let q = (r.x, r.y);
+        let q = r.xy();
         if let Some(m) = prev {
             if m != r.mode {
                 // Close the old segment at this point and break it.
@@ -151,14 +147,18 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
 
     p.markers.push(Markers {
         label: "hit points x_h".into(),
-        pts: run.events.iter().map(|e| (e.x_hit, e.y_hit)).collect(),
+        pts: run.events.iter().map(|e| (e.x_hit.x, e.x_hit.y)).collect(),
         color: ORANGE,
         kind: MarkerKind::Triangle,
         size: 6,
     });
     p.markers.push(Markers {
         label: "exit points x_e".into(),
-        pts: run.events.iter().filter_map(|e| e.exit_point()).collect(),
+        pts: run
+            .events
+            .iter()
+            .filter_map(|e| e.x_exit.map(|p| (p.x, p.y)))
+            .collect(),
         color: PURPLE,
         kind: MarkerKind::Ring,
         size: 6,
@@ -166,19 +166,15 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
     push_start_goal(&mut p, start, goal);
     p.extent = ext;
 
-    let mut what = String::from("path");
-    let term = run.termination();
-    if !term.is_empty() {
-        what.push_str(&format!(" ({term}"));
-        if let Some(t) = run.summary.get("t_converged").and_then(|v| v.as_f64()) {
-            what.push_str(&format!(" at t = {} s", fmt_g(t)));
-        }
-        let n = run.events.len();
-        what.push_str(&format!(
-            ", {n} contact episode{})",
-            if n == 1 { "" } else { "s" }
-        ));
+    let mut what = format!("path ({}", run.termination());
+    if let Some(t) = run.summary.t_converged {
+        what.push_str(&format!(" at t = {} s", fmt_g(t)));
     }
+    let n = run.events.len();
+    what.push_str(&format!(
+        ", {n} contact episode{})",
+        if n == 1 { "" } else { "s" }
+    ));
     render_fig(out, base, title(run, &what), vec![(1.0, p)])
 }
 
@@ -190,7 +186,7 @@ pub fn fig_speed(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, 
     let keep = switch_mask(&run.rows);
     p.lines.push(Line::new(
         "‖ẋ‖₁ = |ẋ| + |ẏ|",
-        series(&run.rows, &keep, TrajRow::speed_l1),
+        series(&run.rows, &keep, Row::speed_l1),
         BLUE,
     ));
     render_fig(out, base, title(run, "speed ‖ẋ‖₁"), vec![(1.0, p)])
@@ -203,9 +199,9 @@ pub fn fig_coordinates(run: &RunData, out: &Path, base: &str) -> Result<Vec<Path
     let keep = switch_mask(&run.rows);
     let (t0, t1) = time_range(run)?;
     p.lines
-        .push(Line::new("x", series(&run.rows, &keep, |r| r.x), BLUE));
+        .push(Line::new("x", series(&run.rows, &keep, |r| r.x.x), BLUE));
     p.lines
-        .push(Line::new("y", series(&run.rows, &keep, |r| r.y), ORANGE));
+        .push(Line::new("y", series(&run.rows, &keep, |r| r.x.y), ORANGE));
     let g = run.spec.goal;
     p.lines.push(
         Line::new(
@@ -240,12 +236,12 @@ pub fn fig_force(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, 
     let keep = switch_mask(&run.rows);
     let (t0, t1) = time_range(run)?;
     let f_d = run.spec.controller.f_d;
-    let f = series(&run.rows, &keep, |r| r.f);
+    let f = series(&run.rows, &keep, Row::force_norm);
     let (peak_t, peak) = run
         .rows
         .iter()
-        .filter(|r| r.f.is_finite())
-        .map(|r| (r.t, r.f))
+        .filter(|r| r.force_norm().is_finite())
+        .map(|r| (r.t, r.force_norm()))
         .fold(
             (f64::NAN, f64::NEG_INFINITY),
             |a, b| if b.1 > a.1 { b } else { a },
@@ -300,7 +296,7 @@ pub fn fig_phi(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, Re
     p.lines.push(
         Line::new(
             "V_nc = ½‖ẋ‖² + φ",
-            series(&run.rows, &keep, |r| r.v_nc),
+            series(&run.rows, &keep, Row::v_nc),
             ORANGE,
         )
         .width(1),
@@ -357,11 +353,17 @@ pub fn fig_overlay_xy(
         let c = PALETTE[k % PALETTE.len()];
         p.lines.push(Line::new(
             format!("{label}: x"),
-            series(&run.rows, &keep, |r| r.x),
+            series(&run.rows, &keep, |r| r.x.x),
             c,
         ));
-        p.lines
-            .push(Line::new(format!("{label}: y"), series(&run.rows, &keep, |r| r.y), c).dashed());
+        p.lines.push(
+            Line::new(
+                format!("{label}: y"),
+                series(&run.rows, &keep, |r| r.x.y),
+                c,
+            )
+            .dashed(),
+        );
     }
     p.x_range = Some((t0, t1));
     render_fig(out, base, title.to_string(), vec![(1.0, p)])

@@ -89,7 +89,7 @@ pub(super) fn singularity(cx: &Ctx) -> Option<Section> {
             ),
             format!(
                 "trap-pi (beyond the paper): the goal sits in a pocket that a plain potential-field planner cannot leave; the robot {}.",
-                cx.get("trap-pi").map(|r| r.termination()).unwrap_or("—")
+                cx.get("trap-pi").map_or("—", |r| r.termination().as_str())
             ),
         ],
         tables: vec![],

@@ -113,11 +113,11 @@ fn rep_err(e: ReportError) -> OutputError {
 /// ended otherwise.
 fn guard_sentence(r: &RunData) -> String {
     let n = r.events.len();
-    let guard = r.events.iter().filter(|e| e.exit_cause == "guard").count();
+    let guard = r.events.iter().filter(|e| e.exit_cause.is_guard()).count();
     let ok = r
         .events
         .iter()
-        .filter(|e| e.exit_cause == "guard")
+        .filter(|e| e.exit_cause.is_guard())
         .all(|e| {
             e.phi_exit.is_some_and(|p| p < e.phi_hit)
                 && e.neg_grad_dot_eta_exit.is_some_and(|g| g < 0.0)
@@ -125,7 +125,7 @@ fn guard_sentence(r: &RunData) -> String {
     let other: Vec<String> = r
         .events
         .iter()
-        .filter(|e| e.exit_cause != "guard")
+        .filter(|e| !e.exit_cause.is_guard())
         .map(|e| format!("episode {} ended `{}`", e.episode, e.exit_cause))
         .collect();
     format!(

@@ -32,10 +32,14 @@ pub(super) fn all_runs(cx: &Ctx) -> Section {
             format!("{:.3}", r.max_force),
             e3(r.max_penetration),
             regulation_or_dash(cx.get(&r.scenario)),
-            if r.stability.starts_with("Theorem 4 conditions hold") {
-                "hold".into()
-            } else {
-                "violated".into()
+            match cx
+                .get(&r.scenario)
+                .and_then(|d| d.stability.as_ref())
+                .map(|st| st.theorem4_holds)
+            {
+                Some(true) => "hold".into(),
+                Some(false) => "violated".into(),
+                None => "— (no stability.json)".into(),
             },
         ]);
     }

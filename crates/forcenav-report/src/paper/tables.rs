@@ -7,7 +7,7 @@
 
 use std::fmt::Write as _;
 
-use crate::{EventRec, RunData};
+use crate::{EventRow, RunData};
 
 /// A table: a header row and body rows of cells, as plain text.
 #[derive(Clone, Debug)]
@@ -59,14 +59,14 @@ pub(super) fn fixed_or_dash(v: Option<f64>, decimals: usize) -> String {
 
 /// Tables 1 and 2: one column per exit.
 pub(super) fn exit_table(r: &RunData) -> Table {
-    let exits: Vec<&EventRec> = r.events.iter().filter(|e| e.t_exit.is_some()).collect();
+    let exits: Vec<&EventRow> = r.events.iter().filter(|e| e.t_exit.is_some()).collect();
     let mut head = vec!["switching criteria".to_string()];
     head.extend(
         exits
             .iter()
             .map(|e| format!("episode {} ({})", e.episode, e.exit_cause)),
     );
-    let row = |name: &str, f: &dyn Fn(&EventRec) -> String| {
+    let row = |name: &str, f: &dyn Fn(&EventRow) -> String| {
         let mut v = vec![name.to_string()];
         v.extend(exits.iter().map(|e| f(e)));
         v
