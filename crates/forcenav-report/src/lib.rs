@@ -264,19 +264,22 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
             line: None,
             message: format!("`options` is not a scenario: {e}"),
         })?;
-    let summary: Summary = data::from_json(&summary_text).map_err(|e| ReportError::Parse {
-        path: sp.clone(),
-        line: (e.line() > 0).then_some(e.line() as u64),
-        message: format!("not a run summary: {e}"),
-    })?;
+    let summary: Summary =
+        forcenav_sim::record::json::from_json(&summary_text).map_err(|e| ReportError::Parse {
+            path: sp.clone(),
+            line: (e.line() > 0).then_some(e.line() as u64),
+            message: format!("not a run summary: {e}"),
+        })?;
     let stp = dir.join("stability.json");
     let stability = if stp.exists() {
         let (stp, text) = data::read(stp)?;
-        Some(data::from_json(&text).map_err(|e| ReportError::Parse {
-            path: stp,
-            line: (e.line() > 0).then_some(e.line() as u64),
-            message: e.to_string(),
-        })?)
+        Some(
+            forcenav_sim::record::json::from_json(&text).map_err(|e| ReportError::Parse {
+                path: stp,
+                line: (e.line() > 0).then_some(e.line() as u64),
+                message: e.to_string(),
+            })?,
+        )
     } else {
         None
     };

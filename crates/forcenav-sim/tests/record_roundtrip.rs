@@ -58,3 +58,29 @@ fn a_bad_cell_names_its_line_and_column() {
     let e = read_trajectory("t,mode\n0,free\n").unwrap_err();
     assert!(e.message.contains("missing column(s) x, y"), "{e}");
 }
+
+#[test]
+fn summary_and_stability_json_read_back_into_the_record() {
+    use forcenav_sim::record::json::from_json;
+    use forcenav_sim::record::{StabilityReport, Summary};
+    // fig08's noise run has exits with a 0/0 speed ratio: NaN, written as null.
+    for (name, set) in [
+        ("fig05-disk-pi", "sim.horizon=30"),
+        ("fig08-noise-1mN", "sim.horizon=5"),
+        ("fig12-arm-disk-pi", "sim.horizon=5"),
+    ] {
+        let m = model(name, &[set]);
+        let dir = std::env::temp_dir().join(format!("forcenav-json-{name}-{}", std::process::id()));
+        let (_, summary) = forcenav_sim::output::run_to_dir(&m, &dir, 1000, true).unwrap();
+        let s: Summary = from_json(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+            .unwrap_or_else(|e| panic!("{name}: summary.json: {e}"));
+        let st: StabilityReport =
+            from_json(&std::fs::read_to_string(dir.join("stability.json")).unwrap())
+                .unwrap_or_else(|e| panic!("{name}: stability.json: {e}"));
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(s.termination, summary.termination, "{name}");
+        assert_eq!(s.episodes, summary.episodes);
+        assert_eq!(s.link_lengths, summary.link_lengths);
+        assert_eq!(s.stability, st.verdict);
+    }
+}

@@ -8,7 +8,7 @@
 //! directory are in [`crate::output`]; the values are produced by [`crate::run`](mod@crate::run)(mod@crate::run) and
 //! [`crate::analysis`].
 //!
-//! [`csv`] reads the two CSV files back into these types (the column names are shared with
+//! [`csv`] and [`json`] read the files back into these types (the column names are shared with
 //! the writers).
 //!
 //! What it is not: it computes nothing.
@@ -16,6 +16,7 @@
 use std::fmt;
 
 pub mod csv;
+pub mod json;
 
 use forcenav_control::arm::MAX_LINKS;
 use forcenav_control::math::Vec2;
