@@ -22,6 +22,18 @@
 //! [`paper::write_report`] the whole Section 6 report (runs, figures, tables, prose) that
 //! `forcenav paper` writes.
 //!
+//! The modules:
+//!
+//! | module | what |
+//! |---|---|
+//! | `data` | a run directory read through the record schema; [`RowExt`]: V_nc, x₃, ‖ẋ‖₁, ‖f‖ of a row |
+//! | `figures/` | `panel` (the small plotting framework: axes, ticks, legends), `run`, `arm`, `field`, `world` (obstacle outlines) |
+//! | [`animate`] | the HTML player (its HTML/CSS/JS are assets included at build time) |
+//! | [`paper`] | the Section 6 report: one function per section, markdown → HTML |
+//! | [`geometry`] | obstacle outlines (polygonized signed distance) for drawing |
+//! | `arm_geometry` | the arm's links drawn with `forcenav-control`'s kinematics |
+//! | `render`, `text` | SVG/PNG output and text placement with the embedded font |
+//!
 //! What it is not: apart from [`paper::write_report`], which runs the models it is given
 //! through `forcenav_sim::output::run_to_dir`, it runs nothing; and it holds no controller
 //! or simulator code: the rows are the simulator's [`Row`]s, the arm is drawn with
