@@ -322,3 +322,29 @@ fn a_non_positive_mass_is_refused() {
         &["bad.toml", "robot.mass", "positive"],
     );
 }
+
+#[test]
+fn an_error_in_the_second_obstacle_names_it_and_its_line() {
+    let two = GOOD.replace(
+        "[sim]",
+        "[[world.obstacles]]\nkind = \"disk\"\ncenter = [0.1, 0.1]\nbogus_key = 1\nradius = 0.01\n[sim]",
+    );
+    refused(
+        "obstacle1",
+        &two,
+        &["bad.toml", "world.obstacles[1]", "bogus_key", "line 13"],
+    );
+    let member = GOOD.replace(
+        "[sim]",
+        "[[world.obstacles]]\nkind = \"group\"\nblend = 0.01\nmembers = [\n  { kind = \"disk\", center = [0.1, 0.1], radius = 0.01 },\n  { kind = \"disk\", center = [0.2, 0.1], radius = 0.01 },\n  { kind = \"capsule\", a = [0.1, 0.2], b = [0.2, 0.2], radius = \"x\" },\n]\n[sim]",
+    );
+    refused(
+        "member2",
+        &member,
+        &[
+            "bad.toml",
+            "world.obstacles[1].members[2].radius",
+            "line 16",
+        ],
+    );
+}

@@ -235,3 +235,174 @@ pub fn key_at(src: &str, offset: usize) -> Option<String> {
     let doc = DeTable::parse(src).ok()?;
     walk(doc.get_ref(), offset, "")
 }
+
+/// The span of the key a parser error is about, when the parser's `span` only points at an
+/// array of tables (`[[world.obstacles]]`: the obstacle shapes are buffered for their `kind`
+/// tag, so the toml crate reports the span of the whole array, at its first header, whatever
+/// element is wrong). The key is found by name inside the array's elements, nested arrays of
+/// inline tables included: the key of "unknown field `k`" (preferring an element whose other
+/// keys are all among the expected ones), or the key whose value is the one of
+/// "invalid type: string \"x\", …" / "invalid value: …" / "unknown variant `v`". Any other
+/// span, or no match, is returned unchanged.
+pub fn refine_parse_span(src: &str, message: &str, span: Range<usize>) -> Range<usize> {
+    use toml::de::DeTable;
+    let Ok(doc) = DeTable::parse(src) else {
+        return span;
+    };
+    let Some(scope) = array_scope(doc.get_ref(), span.start) else {
+        return span;
+    };
+    let mut leaves = Vec::new();
+    collect_leaves(scope, &mut leaves);
+    let msg = message.trim();
+    if let Some(rest) = msg.strip_prefix("unknown field `") {
+        let Some((bad, expected)) = rest.split_once('`') else {
+            return span;
+        };
+        let expected: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+        let fits = |t: &DeTable<'_>| {
+            t.iter().all(|(k, _)| {
+                let k: &str = k.get_ref();
+                k == bad || k == "kind" || expected.contains(&k)
+            })
+        };
+        let hits: Vec<&Leaf<'_, '_>> = leaves.iter().filter(|l| l.key == bad).collect();
+        return hits
+            .iter()
+            .find(|l| fits(l.table))
+            .or(hits.first())
+            .map(|l| l.key_span.clone())
+            .unwrap_or(span);
+    }
+    let Some(wanted) = unexpected_value(msg) else {
+        return span;
+    };
+    leaves
+        .iter()
+        .find(|l| wanted.matches(l.value))
+        .map(|l| l.key_span.clone())
+        .unwrap_or(span)
+}
+
+/// A key with its table, for [`refine_parse_span`].
+struct Leaf<'a, 'i> {
+    key: &'a str,
+    key_span: Range<usize>,
+    value: &'a toml::de::DeValue<'i>,
+    table: &'a toml::de::DeTable<'i>,
+}
+
+/// The value serde's "invalid type: …" / "invalid value: …" / "unknown variant `…`" names.
+enum Unexpected {
+    Str(String),
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+}
+
+impl Unexpected {
+    fn matches(&self, v: &toml::de::DeValue<'_>) -> bool {
+        use toml::de::DeValue;
+        match (self, v) {
+            (Unexpected::Str(s), DeValue::String(x)) => x.as_ref() == s,
+            (Unexpected::Int(i), DeValue::Integer(x)) => {
+                i64::from_str_radix(&x.as_str().replace('_', ""), x.radix()).ok() == Some(*i)
+            }
+            (Unexpected::Float(f), DeValue::Float(x)) => {
+                x.as_str().replace('_', "").parse::<f64>().ok() == Some(*f)
+            }
+            (Unexpected::Bool(b), DeValue::Boolean(x)) => b == x,
+            _ => false,
+        }
+    }
+}
+
+/// The value a serde message says was found, if it names one.
+fn unexpected_value(msg: &str) -> Option<Unexpected> {
+    if let Some(rest) = msg.strip_prefix("unknown variant `") {
+        return Some(Unexpected::Str(rest.split_once('`')?.0.to_string()));
+    }
+    let rest = msg
+        .strip_prefix("invalid type: ")
+        .or_else(|| msg.strip_prefix("invalid value: "))?;
+    let found = rest.rsplit_once(", expected")?.0;
+    if let Some(s) = found.strip_prefix("string ") {
+        // serde writes the string with Rust's `{:?}`: undo the common escapes.
+        let s = s.strip_prefix('"')?.strip_suffix('"')?;
+        return Some(Unexpected::Str(
+            s.replace("\\\"", "\"").replace("\\\\", "\\"),
+        ));
+    }
+    let tick = |p: &str| found.strip_prefix(p)?.strip_prefix('`')?.strip_suffix('`');
+    if let Some(i) = tick("integer ") {
+        return i.parse().ok().map(Unexpected::Int);
+    }
+    if let Some(f) = tick("floating point ") {
+        return f.parse().ok().map(Unexpected::Float);
+    }
+    if let Some(b) = tick("boolean ") {
+        return b.parse().ok().map(Unexpected::Bool);
+    }
+    None
+}
+
+/// The innermost array of tables whose span, or one of whose elements' spans, contains
+/// `offset`.
+fn array_scope<'a, 'i>(
+    t: &'a toml::de::DeTable<'i>,
+    offset: usize,
+) -> Option<&'a toml::de::DeArray<'i>> {
+    use toml::de::DeValue;
+    let inside = |r: &Range<usize>| r.start <= offset && offset < r.end.max(r.start + 1);
+    for (_, v) in t.iter() {
+        match v.get_ref() {
+            DeValue::Table(t) => {
+                if let Some(a) = array_scope(t, offset) {
+                    return Some(a);
+                }
+            }
+            DeValue::Array(a) => {
+                let tables = a.iter().all(|i| matches!(i.get_ref(), DeValue::Table(_)));
+                let hit = inside(&v.span()) || a.iter().any(|i| inside(&i.span()));
+                for item in a.iter() {
+                    if let DeValue::Table(t) = item.get_ref() {
+                        if let Some(inner) = array_scope(t, offset) {
+                            return Some(inner);
+                        }
+                    }
+                }
+                if tables && hit && !a.is_empty() {
+                    return Some(a);
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Every key of the tables in `a` (and of the tables nested in them, arrays of inline tables
+/// included), in source order.
+fn collect_leaves<'a, 'i>(a: &'a toml::de::DeArray<'i>, out: &mut Vec<Leaf<'a, 'i>>) {
+    use toml::de::{DeTable, DeValue};
+    fn table<'a, 'i>(t: &'a DeTable<'i>, out: &mut Vec<Leaf<'a, 'i>>) {
+        for (k, v) in t.iter() {
+            out.push(Leaf {
+                key: k.get_ref(),
+                key_span: k.span(),
+                value: v.get_ref(),
+                table: t,
+            });
+            match v.get_ref() {
+                DeValue::Table(t) => table(t, out),
+                DeValue::Array(a) => collect_leaves(a, out),
+                _ => {}
+            }
+        }
+    }
+    for item in a.iter() {
+        if let DeValue::Table(t) = item.get_ref() {
+            table(t, out);
+        }
+    }
+}

@@ -31,7 +31,7 @@ pub mod spec;
 pub use arm::ArmSetup;
 pub use builtin::{builtin, BUILTIN};
 pub use compile::{gain_warnings, Model};
-pub use diagnostics::{field_span, key_at, with_suggestion, ScenarioError};
+pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, ScenarioError};
 pub use overrides::apply_overrides;
 pub use spec::{
     ArmSpec, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec, KappaSpec, KnownSpec,

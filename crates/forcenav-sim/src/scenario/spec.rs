@@ -17,7 +17,7 @@ pub use super::choices::{
     CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
     SpeedTestChoice,
 };
-use super::diagnostics::{with_suggestion, ScenarioError};
+use super::diagnostics::{refine_parse_span, with_suggestion, ScenarioError};
 pub use super::obstacles::ObstacleSpec;
 
 fn d_zero() -> f64 {
@@ -624,7 +624,7 @@ impl Spec {
     pub fn from_toml(src: &str) -> Result<Spec, ScenarioError> {
         toml::from_str(src).map_err(|e| ScenarioError::Parse {
             message: with_suggestion(e.message()),
-            span: e.span(),
+            span: e.span().map(|s| refine_parse_span(src, e.message(), s)),
         })
     }
 
