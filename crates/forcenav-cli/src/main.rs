@@ -222,10 +222,12 @@ fn real_main() -> Result<ExitCode, Failure> {
 }
 
 fn main() -> ExitCode {
-    // Ctrl-C: remove the temporary output directories so nothing half-written stays behind.
+    // Ctrl-C, SIGTERM (timeout, kill, systemd, Slurm) and SIGHUP (ctrlc's `termination`
+    // feature): remove the temporary output directories and this process's output locks so
+    // nothing half-written stays behind, and exit 130. ctrlc does not say which signal came.
     let _ = ctrlc::set_handler(|| {
         forcenav_sim::output::cleanup_pending();
-        eprintln!("interrupted: no output written");
+        eprintln!("interrupted (SIGINT/SIGTERM/SIGHUP): partial output removed, no output written");
         std::process::exit(130);
     });
     // Long messages stay on one line: they name file, line and field, and scripts grep them.

@@ -359,3 +359,139 @@ fn usage_errors_exit_2() {
     let o = forcenav(&[], &d);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// Every entry of `dir` (hidden ones included), sorted.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Sends `signal` (a `kill` name: TERM, HUP, INT) to `child` and returns its output.
+fn signal(child: Child, signal: &str) -> Output {
+    let k = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(k.success());
+    child.wait_with_output().unwrap()
+}
+
+/// `signal` to a long `run`: exit 130, a one-line message, nothing beside the output.
+fn signal_ends_a_run_cleanly(name: &str, sig: &str) {
+    let d = tmp(name);
+    let child = start_long_run(&d);
+    let o = signal(child, sig);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "SIG{sig} must exit 130: {err}");
+    assert!(
+        err.contains("interrupted") && err.contains(&format!("SIG{sig}")),
+        "stderr: {err}"
+    );
+    assert!(err.contains("partial output removed"), "stderr: {err}");
+    assert_eq!(
+        entries(&d),
+        Vec::<String>::new(),
+        "SIG{sig} left something beside the output"
+    );
+}
+
+#[test]
+fn sigterm_removes_the_temporary_and_exits_130() {
+    signal_ends_a_run_cleanly("sigterm", "TERM");
+}
+
+#[test]
+fn sighup_removes_the_temporary_and_exits_130() {
+    signal_ends_a_run_cleanly("sighup", "HUP");
+}
+
+#[test]
+fn sigterm_during_paper_removes_the_temporary_and_exits_130() {
+    let d = tmp("sigterm-paper");
+    let child = bin()
+        .args(["paper", "--out", "report"])
+        .current_dir(&d)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let t0 = Instant::now();
+    while temp_dirs(&d, "report").is_empty() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "no .report.tmp-* directory within 20 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // Let the parallel runs write into report's temporary for a while.
+    std::thread::sleep(Duration::from_secs(1));
+    let o = signal(child, "TERM");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "SIGTERM must exit 130: {err}");
+    assert!(
+        err.contains("SIGTERM") && err.contains("partial output removed"),
+        "stderr: {err}"
+    );
+    assert_eq!(
+        entries(&d),
+        Vec::<String>::new(),
+        "SIGTERM left something beside report/"
+    );
+}
+
+/// Equal-length runs started together into one `--out` (several rounds of three): each
+/// exits 0 or 1, never 3, the later ones wait for the writer and say so, and afterwards only
+/// the complete output directory remains beside it.
+#[test]
+fn two_runs_into_one_out_do_not_race() {
+    let d = tmp("race");
+    let start = || {
+        bin()
+            .args([
+                "run",
+                "fig05-disk-pi",
+                "--out",
+                "same",
+                "--set",
+                "sim.horizon=20",
+            ])
+            .current_dir(&d)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary starts")
+    };
+    let mut waited = 0;
+    for round in 0..6 {
+        let children: Vec<Child> = (0..3).map(|_| start()).collect();
+        for c in children {
+            let o = c.wait_with_output().unwrap();
+            waited += stderr(&o).contains("waiting for PID ") as usize;
+            assert!(
+                matches!(o.status.code(), Some(0 | 1)),
+                "round {round}: a concurrent run exited {:?}: {}",
+                o.status.code(),
+                stderr(&o)
+            );
+        }
+        assert_eq!(
+            entries(&d),
+            ["same"],
+            "round {round}: only the output directory may remain beside it"
+        );
+        for f in RUN_FILES {
+            assert!(d.join("same").join(f).is_file(), "same/{f} missing");
+        }
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("same/summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(s["scenario"], "fig05-disk-pi");
+    }
+    // Started together, the later ones wait for the writer (each run takes ~0.2 s, far
+    // longer than the start-up skew), saying so.
+    assert!(waited > 0, "no run waited for another one's lock");
+}

@@ -293,13 +293,108 @@ fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
 /// Temporary directories being written, removed by [`cleanup_pending`] (e.g. on Ctrl-C).
 static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
-/// Removes every temporary directory still being written (call from a signal handler before
-/// exiting), so that an interrupted run leaves nothing half-written.
+/// Lock files held by this process (see [`write_dir_atomically`]), removed by
+/// [`cleanup_pending`].
+static HELD_LOCKS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes every temporary directory still being written and every output lock file this
+/// process holds (call from a signal handler before exiting), so that an interrupted run
+/// leaves nothing half-written beside its output. The locks themselves are released when the
+/// process exits.
 pub fn cleanup_pending() {
     if let Ok(mut v) = PENDING.lock() {
         for p in v.drain(..) {
             let _ = fs::remove_dir_all(p);
         }
+    }
+    if let Ok(mut v) = HELD_LOCKS.lock() {
+        for p in v.drain(..) {
+            let _ = fs::remove_file(p);
+        }
+    }
+}
+
+/// An exclusive advisory lock on `.NAME.lock` beside an output directory; dropping it removes
+/// the file and then releases the lock.
+struct OutputLock {
+    path: PathBuf,
+    file: fs::File,
+}
+
+/// True when `file` is still the file at `path` (it was not removed, or removed and
+/// recreated, by the previous holder while this process waited for it).
+#[cfg(unix)]
+fn same_file(file: &fs::File, path: &Path) -> io::Result<bool> {
+    use std::os::unix::fs::MetadataExt;
+    let a = file.metadata()?;
+    Ok(match fs::metadata(path) {
+        Ok(b) => a.dev() == b.dev() && a.ino() == b.ino(),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => false,
+        Err(e) => return Err(e),
+    })
+}
+
+#[cfg(not(unix))]
+fn same_file(_file: &fs::File, path: &Path) -> io::Result<bool> {
+    Ok(path.exists())
+}
+
+impl OutputLock {
+    /// Takes the lock at `path`, waiting (with one line on stderr naming the holder's pid)
+    /// while another process holds it.
+    fn acquire(path: PathBuf, dir: &Path) -> Result<OutputLock, OutputError> {
+        let mut told = false;
+        loop {
+            let file = fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(io_err(&path))?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(fs::TryLockError::WouldBlock) => {
+                    if !told {
+                        let holder = fs::read_to_string(&path).unwrap_or_default();
+                        let holder = holder.trim();
+                        let holder = if holder.is_empty() { "?" } else { holder };
+                        eprintln!(
+                            "waiting for PID {holder} which is writing {}",
+                            dir.display()
+                        );
+                        told = true;
+                    }
+                    file.lock().map_err(io_err(&path))?;
+                }
+                Err(fs::TryLockError::Error(e)) => return Err(io_err(&path)(e)),
+            }
+            // The previous holder removes the file before releasing it: a lock on a removed
+            // (or since recreated) file locks nothing, so start again on the current one.
+            if !same_file(&file, &path).map_err(io_err(&path))? {
+                continue;
+            }
+            file.set_len(0).map_err(io_err(&path))?;
+            (&file)
+                .write_all(format!("{}\n", std::process::id()).as_bytes())
+                .map_err(io_err(&path))?;
+            if let Ok(mut v) = HELD_LOCKS.lock() {
+                v.push(path.clone());
+            }
+            return Ok(OutputLock { path, file });
+        }
+    }
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        if let Ok(mut v) = HELD_LOCKS.lock() {
+            v.retain(|q| q != &self.path);
+        }
+        // Removed while still held, so no other process can hold (or be about to take) a
+        // lock on the name this one removes; a waiter on this file sees it gone and retries.
+        let _ = fs::remove_file(&self.path);
+        let _ = self.file.unlock();
     }
 }
 
@@ -341,6 +436,20 @@ fn pending(p: &Path, add: bool) {
 
 /// Writes into a fresh temporary sibling of `dir` with `fill`, then moves it into place,
 /// replacing an old forcenav directory (or any directory when `force`).
+///
+/// Concurrent writers to one `dir` are serialized by an exclusive advisory lock
+/// ([`fs::File::lock`], `flock` on Unix) on the sibling file `.NAME.lock`, held from before
+/// the existence check until the new directory is in place: a second process prints
+/// "waiting for PID … which is writing DIR" on stderr, waits for the first to finish, then
+/// replaces its output as usual. The holder writes its pid into the file and removes the
+/// file *before* releasing the lock; a waiter that then gets the lock checks that the file
+/// it locked is still the one at that path (same device and inode) and otherwise starts
+/// again on the current file, so two processes never both believe they hold the lock and no
+/// process removes a lock file another one holds. Afterwards only `dir` remains beside it,
+/// whichever process came last. A lock file left by a killed process holds no lock (the
+/// kernel released it) and is taken over and removed by the next writer. The lock is per
+/// name, so parallel writers of different directories in one parent do not wait for each
+/// other.
 pub fn write_dir_atomically<T>(
     dir: &Path,
     force: bool,
@@ -360,6 +469,13 @@ pub fn write_dir_atomically<T>(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
+    let _lock = OutputLock::acquire(parent.join(format!(".{name}.lock")), dir)?;
+    // Checked again under the lock: the previous holder may have written `dir` meanwhile.
+    if dir.exists() && !force && !dir.join(MARKER).exists() {
+        return Err(OutputError::Exists {
+            path: dir.to_path_buf(),
+        });
+    }
     remove_stale_temporaries(parent, &name);
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     if tmp.exists() {
