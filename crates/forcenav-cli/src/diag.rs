@@ -62,6 +62,9 @@ pub(crate) struct Source {
     pub(crate) file: String,
     /// The TOML text.
     pub(crate) text: String,
+    /// The file's directory, against which its relative paths (`robot.arm.urdf`) are
+    /// resolved; `None` for a built-in.
+    pub(crate) dir: Option<std::path::PathBuf>,
 }
 
 /// A scenario error as a usage failure: the message with the field and its line and column,

@@ -16,6 +16,7 @@ pub(crate) fn load_source(name: &str) -> Result<Source, Failure> {
         return Ok(Source {
             file: format!("<built-in {name}>"),
             text: text.to_string(),
+            dir: None,
         });
     }
     let p = Path::new(name);
@@ -24,9 +25,15 @@ pub(crate) fn load_source(name: &str) -> Result<Source, Failure> {
             code: 3,
             report: miette::miette!("cannot read {}: {e}", p.display()),
         })?;
+        // The directory relative paths in the file (robot.arm.urdf) are resolved against.
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
         return Ok(Source {
             file: p.display().to_string(),
             text,
+            dir: Some(dir),
         });
     }
     Err(Failure::usage(ScenarioError::Unknown {
@@ -38,6 +45,8 @@ pub(crate) fn load_source(name: &str) -> Result<Source, Failure> {
 pub(crate) fn load_model(name: &str, set: &[String]) -> Result<(Source, Spec, Model), Failure> {
     let src = load_source(name)?;
     let spec = apply_overrides(&src.text, set).map_err(|e| scenario_failure(&src, e))?;
-    let model = spec.compile().map_err(|e| scenario_failure(&src, e))?;
+    let model = spec
+        .compile_in(src.dir.as_deref())
+        .map_err(|e| scenario_failure(&src, e))?;
     Ok((src, spec, model))
 }

@@ -348,3 +348,43 @@ fn an_error_in_the_second_obstacle_names_it_and_its_line() {
         ],
     );
 }
+
+#[test]
+fn a_relative_urdf_is_read_next_to_the_scenario_file() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let d = tmp("urdf-rel");
+    let sc = d.join("scenarios");
+    std::fs::create_dir_all(&sc).unwrap();
+    std::fs::copy(root.join("robots/paper-3r.urdf"), sc.join("paper-3r.urdf")).unwrap();
+    let text = std::fs::read_to_string(root.join("scenarios/paper/fig17-arm-error-50.toml"))
+        .unwrap()
+        .replace("builtin = \"paper-3r\"", "urdf = \"paper-3r.urdf\"");
+    assert!(text.contains("urdf = \"paper-3r.urdf\""));
+    std::fs::write(sc.join("scenario.toml"), &text).unwrap();
+    let elsewhere = d.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    // An absolute scenario path, run from a directory without the URDF.
+    let abs = sc.join("scenario.toml");
+    let o = forcenav(&["validate", abs.to_str().unwrap()], &elsewhere);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A relative scenario path from its parent directory.
+    let o = forcenav(&["validate", "scenarios/scenario.toml"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // An absolute URDF path is used as is.
+    let urdf = sc.join("paper-3r.urdf");
+    std::fs::write(
+        elsewhere.join("abs.toml"),
+        text.replace(
+            "urdf = \"paper-3r.urdf\"",
+            &format!("urdf = {:?}", urdf.to_str().unwrap()),
+        ),
+    )
+    .unwrap();
+    let o = forcenav(&["validate", "abs.toml"], &elsewhere);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A relative URDF that is not next to the scenario is refused.
+    std::fs::write(elsewhere.join("missing.toml"), &text).unwrap();
+    let o = forcenav(&["validate", "elsewhere/missing.toml"], &d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("robot.arm.urdf"), "{}", stderr(&o));
+}

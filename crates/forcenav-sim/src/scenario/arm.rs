@@ -64,7 +64,11 @@ pub struct ArmSetup {
     pub sample_spacing: f64,
 }
 
-pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
+/// The arm of `s`; a relative `robot.arm.urdf` is resolved against `base_dir` when given.
+pub(crate) fn compile_arm(
+    s: &Spec,
+    base_dir: Option<&std::path::Path>,
+) -> Result<ArmSetup, ScenarioError> {
     use forcenav_control::arm::{paper_3r, paper_3r_start};
     let a = s.robot.arm.clone().ok_or_else(|| {
         ScenarioError::invalid(
@@ -82,8 +86,15 @@ pub(crate) fn compile_arm(s: &Spec) -> Result<ArmSetup, ScenarioError> {
                 ))
             }
         },
-        (None, Some(path)) => forcenav_control::urdf::load_arm(std::path::Path::new(path))
-            .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))?,
+        (None, Some(path)) => {
+            let path = std::path::Path::new(path);
+            let path = match base_dir {
+                Some(dir) if path.is_relative() => dir.join(path),
+                _ => path.to_path_buf(),
+            };
+            forcenav_control::urdf::load_arm(&path)
+                .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))?
+        }
         _ => {
             return Err(ScenarioError::invalid(
                 "robot.arm",

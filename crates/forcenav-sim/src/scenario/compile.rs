@@ -72,8 +72,17 @@ pub struct Model {
 }
 
 impl Spec {
-    /// Validates the spec and builds the [`Model`].
+    /// Validates the spec and builds the [`Model`]; a relative `robot.arm.urdf` is read from
+    /// the working directory (see [`Spec::compile_in`] for a scenario read from a file).
     pub fn compile(&self) -> Result<Model, ScenarioError> {
+        self.compile_in(None)
+    }
+
+    /// [`Spec::compile`] for a scenario read from a file in directory `base_dir`: a relative
+    /// `robot.arm.urdf` is resolved against `base_dir`, as URDF and MJCF tools resolve the
+    /// files a model names; an absolute path is used as is. `None` (a built-in scenario, or
+    /// text without a file) resolves against the working directory.
+    pub fn compile_in(&self, base_dir: Option<&std::path::Path>) -> Result<Model, ScenarioError> {
         if self.sensor.f_on.is_some() && self.sensor.dead_zone_k.is_some() {
             if let (Some(f_on), Some(k)) = (self.sensor.f_on, self.sensor.dead_zone_k) {
                 if (f_on - k * self.sensor.noise_sigma).abs() > 1e-15 * f_on.abs().max(1.0) {
@@ -88,7 +97,7 @@ impl Spec {
         finite_pair("start", &s.start)?;
         finite_pair("goal", &s.goal)?;
         let arm = match s.robot.kind {
-            RobotKind::Arm => Some(compile_arm(&s)?),
+            RobotKind::Arm => Some(compile_arm(&s, base_dir)?),
             RobotKind::PointMass => {
                 if s.robot.arm.is_some() {
                     return Err(ScenarioError::invalid(
