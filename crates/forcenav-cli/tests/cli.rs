@@ -388,3 +388,19 @@ fn a_relative_urdf_is_read_next_to_the_scenario_file() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("robot.arm.urdf"), "{}", stderr(&o));
 }
+
+#[test]
+fn show_writes_long_floats_in_exponent_form() {
+    let o = forcenav(&["show", "fig05-disk-pi"], &tmp("show-floats"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    for key in [
+        "tie_tol = 1e-9\n",
+        "max_plant_steps = 1e10\n",
+        "control_rate = 1000.0\n",
+        "k_d_free = 10.0\n",
+    ] {
+        assert!(s.contains(key), "`{key}` not in show output:\n{s}");
+    }
+    assert!(!s.contains("0.000000001"), "{s}");
+}

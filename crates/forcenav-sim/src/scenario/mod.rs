@@ -15,6 +15,7 @@
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`overrides`] | `--set key=value` |
 //! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
+//! | `toml_floats` | shorter float literals in [`Spec::to_toml`]'s output (`1e-9`, `1e10`) |
 //! | [`builtin`](mod@builtin) | the built-in scenarios embedded in the binary |
 //!
 //! What it is not: it runs nothing; the run loop is [`crate::run`](mod@crate::run).
@@ -27,6 +28,7 @@ pub mod diagnostics;
 pub mod obstacles;
 pub mod overrides;
 pub mod spec;
+mod toml_floats;
 
 pub use arm::ArmSetup;
 pub use builtin::{builtin, BUILTIN};

@@ -649,8 +649,13 @@ impl Spec {
         s
     }
 
-    /// The resolved spec as TOML.
+    /// The resolved spec as TOML, each float in the shorter of its decimal and exponent
+    /// forms that reads back to the same `f64` (the decimal form kept on a tie and when at
+    /// most three characters longer: `10.0`, `1000.0` and `0.00001` stay, `10000000000.0`
+    /// becomes `1e10`, `0.000000001` becomes `1e-9`).
     pub fn to_toml(&self) -> String {
-        toml::to_string(&self.resolved()).expect("a spec always serialises")
+        super::toml_floats::shorten_floats(
+            &toml::to_string(&self.resolved()).expect("a spec always serialises"),
+        )
     }
 }
