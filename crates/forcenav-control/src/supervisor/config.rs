@@ -475,7 +475,9 @@ impl GainCondition {
 
     /// The warning for a violated inequality, as a run reports it, e.g.
     /// `"(23) K_D > 3 fails: k_d_contact = 2"` or
-    /// `"(23) K_F > 2/K fails: 0.0001 ≤ 0.0002"`.
+    /// `"(23) K_F > 2/K fails: 0.0001 ≤ 0.0002"`. The gains and K are written as given; the
+    /// derived right-hand sides (K_I + K_D/K, 2/K) to 4 significant digits (`0.043`, not
+    /// `0.043000000000000003`).
     pub fn message(&self) -> String {
         let (k_d, k_f, k_i, k) = (self.k_d, self.k_f, self.k_i, self.stiffness);
         match self.inequality {
@@ -484,29 +486,39 @@ impl GainCondition {
             }
             GainInequality::ForceGainAboveIntegral => format!(
                 "(23) K_F > K_I + K_D/K fails: {k_f} ≤ {k_i} + {k_d}/{k} = {}",
-                self.rhs
+                sig4(self.rhs)
             ),
             GainInequality::ForceGainAboveTwoOverK => {
-                format!("(23) K_F > 2/K fails: {k_f} ≤ {}", self.rhs)
+                format!("(23) K_F > 2/K fails: {k_f} ≤ {}", sig4(self.rhs))
             }
         }
     }
 
     /// The inequality with its numbers, whether it holds or not, as a design check lists it,
-    /// e.g. `"(23) K_D > 3: K_D = 30"` or `"(23) K_F > 2/K: 0.05 > 0.0002"`.
+    /// e.g. `"(23) K_D > 3: K_D = 30"` or `"(23) K_F > 2/K: 0.05 > 0.0002"`; numbers as in
+    /// [`message`](Self::message).
     pub fn statement(&self) -> String {
         let (k_d, k_f, k_i, k) = (self.k_d, self.k_f, self.k_i, self.stiffness);
         match self.inequality {
             GainInequality::DampingAboveThree => format!("(23) K_D > 3: K_D = {k_d}"),
             GainInequality::ForceGainAboveIntegral => format!(
                 "(23) K_F > K_I + K_D/K: {k_f} > {k_i} + {k_d}/{k} = {}",
-                self.rhs
+                sig4(self.rhs)
             ),
             GainInequality::ForceGainAboveTwoOverK => {
-                format!("(23) K_F > 2/K: {k_f} > {}", self.rhs)
+                format!("(23) K_F > 2/K: {k_f} > {}", sig4(self.rhs))
             }
         }
     }
+}
+
+/// `x` rounded to 4 significant digits, for printing a derived number with `{}`
+/// (`0.043000000000000003` → `0.043`, `2/3e4` → `0.00006667`); zero and non-finite unchanged.
+fn sig4(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{x:.3e}").parse().unwrap_or(x)
 }
 
 impl fmt::Display for GainCondition {
@@ -533,7 +545,8 @@ pub fn strict_speed_bound(k_d: f64, k_f: f64, k: f64, (lmin, lmax): (f64, f64)) 
 mod tests {
     use super::*;
 
-    /// forcenav-sim's `gain_warnings` as it was written (scenario.rs) before this function.
+    /// forcenav-sim's `gain_warnings` as it was written (scenario.rs) before this function,
+    /// with the derived numbers to 4 significant digits.
     fn old_gain_warnings(c: &SupervisorConfig) -> Vec<String> {
         let k = c.stiffness;
         let mut w = Vec::new();
@@ -550,16 +563,21 @@ mod tests {
                 c.k_i,
                 c.k_d_contact,
                 k,
-                c.k_i + c.k_d_contact / k
+                sig4(c.k_i + c.k_d_contact / k)
             ));
         }
         if c.k_f <= 2.0 / k {
-            w.push(format!("(23) K_F > 2/K fails: {} ≤ {}", c.k_f, 2.0 / k));
+            w.push(format!(
+                "(23) K_F > 2/K fails: {} ≤ {}",
+                c.k_f,
+                sig4(2.0 / k)
+            ));
         }
         w
     }
 
-    /// forcenav-sim's check.rs conditions as they were written.
+    /// forcenav-sim's check.rs conditions as they were written, with the derived numbers to 4
+    /// significant digits.
     fn old_check(c: &SupervisorConfig, k: f64) -> Vec<(String, bool)> {
         let (kd, kf, ki) = (c.k_d_contact, c.k_f, c.k_i);
         vec![
@@ -567,12 +585,43 @@ mod tests {
             (
                 format!(
                     "(23) K_F > K_I + K_D/K: {kf} > {ki} + {kd}/{k} = {}",
-                    ki + kd / k
+                    sig4(ki + kd / k)
                 ),
                 kf > ki + kd / k,
             ),
-            (format!("(23) K_F > 2/K: {kf} > {}", 2.0 / k), kf > 2.0 / k),
+            (
+                format!("(23) K_F > 2/K: {kf} > {}", sig4(2.0 / k)),
+                kf > 2.0 / k,
+            ),
         ]
+    }
+
+    #[test]
+    fn gain_messages_print_derived_numbers_to_4_significant_digits() {
+        let c = SupervisorConfig {
+            k_d_contact: 30.0,
+            k_f: 0.04,
+            k_i: 0.04,
+            stiffness: 1e4,
+            ..SupervisorConfig::default()
+        };
+        // 0.04 + 30/1e4 is 0.043000000000000003 in f64.
+        assert_ne!(format!("{}", 0.04 + 30.0 / 1e4), "0.043");
+        let g = c.gain_conditions();
+        assert_eq!(
+            g[1].message(),
+            "(23) K_F > K_I + K_D/K fails: 0.04 ≤ 0.04 + 30/10000 = 0.043"
+        );
+        let g = SupervisorConfig { k_f: 0.05, ..c }.gain_conditions_for(3e4);
+        assert_eq!(
+            g[1].statement(),
+            "(23) K_F > K_I + K_D/K: 0.05 > 0.04 + 30/30000 = 0.041"
+        );
+        assert_eq!(g[2].statement(), "(23) K_F > 2/K: 0.05 > 0.00006667");
+        let g = SupervisorConfig { k_f: 1e-5, ..c }.gain_conditions_for(3e4);
+        assert_eq!(g[2].message(), "(23) K_F > 2/K fails: 0.00001 ≤ 0.00006667");
+        assert_eq!(sig4(123456.0), 123500.0);
+        assert!(sig4(f64::NAN).is_nan());
     }
 
     #[test]
