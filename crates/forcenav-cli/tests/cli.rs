@@ -404,3 +404,29 @@ fn show_writes_long_floats_in_exponent_form() {
     }
     assert!(!s.contains("0.000000001"), "{s}");
 }
+
+#[test]
+fn plot_and_animate_on_a_directory_without_a_run_say_so() {
+    // What went wrong: `forcenav plot DIR` on a directory holding no run said
+    // "DIR/summary.json: No such file or directory (os error 2)".
+    let d = tmp("notarun");
+    std::fs::create_dir_all(d.join("empty")).unwrap();
+    for cmd in ["plot", "animate"] {
+        let o = forcenav(&[cmd, "empty"], &d);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("empty is not a run directory (no summary.json)"),
+            "{cmd}: {e}"
+        );
+        assert!(!e.contains("os error"), "{cmd}: {e}");
+        let o = forcenav(&[cmd, "missing"], &d);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        assert!(
+            stderr(&o)
+                .contains("missing is not a run directory (no summary.json): no such directory"),
+            "{cmd}: {}",
+            stderr(&o)
+        );
+    }
+}

@@ -93,6 +93,12 @@ pub enum ReportError {
     /// Nothing to draw (no rows, no series).
     #[error("{0}")]
     Empty(String),
+    /// A directory that holds no run (no summary.json in it), or no directory at all.
+    #[error("{} is not a run directory (no summary.json){}", dir.display(), if dir.is_dir() { "" } else { ": no such directory" })]
+    NotARun {
+        /// The directory given.
+        dir: PathBuf,
+    },
 }
 
 /// A run directory, read.
@@ -255,6 +261,11 @@ pub fn contact_intervals(rows: &[Row]) -> Vec<(f64, f64)> {
 /// The scenario is parsed from summary.json's `options`. Errors name the file (and the
 /// line, for the CSV files).
 pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
+    if !dir.join("summary.json").is_file() {
+        return Err(ReportError::NotARun {
+            dir: dir.to_path_buf(),
+        });
+    }
     let (sp, summary_text) = data::read(dir.join("summary.json"))?;
     let value: serde_json::Value =
         serde_json::from_str(&summary_text).map_err(|e| ReportError::Parse {
