@@ -430,3 +430,56 @@ fn plot_and_animate_on_a_directory_without_a_run_say_so() {
         );
     }
 }
+
+#[test]
+fn a_control_rate_too_slow_for_the_gains_fails_check_and_is_warned() {
+    // What went wrong: at sim.control_rate = 10 fig05 ended `left_workspace` at 2.6 s while
+    // `forcenav check` said "all conditions hold": the loops were only checked in continuous
+    // time. The sampled sliding loop has ρ = |1 − K_D T| = 2 there.
+    let d = tmp("slowrate");
+    let set = ["--set", "sim.control_rate=10"];
+    let o = forcenav(&[&["check", "fig05-disk-pi"][..], &set].concat(), &d);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(
+        out.contains("FAIL sampled sliding loop (10): ρ = |1 − K_D T| = 2"),
+        "{out}"
+    );
+    assert!(out.contains("a condition fails"), "{out}");
+    let o = forcenav(&["check", "fig05-disk-pi"], &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // validate: a warning, an error with --strict.
+    let file = d.join("slow.toml");
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/fig05-disk-pi.toml"
+    ))
+    .unwrap()
+    .replace("control_rate = 1000.0", "control_rate = 10.0");
+    std::fs::write(&file, src).unwrap();
+    let o = forcenav(&["validate", "slow.toml"], &d);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(
+        stderr(&o).contains("warning: sampled sliding loop"),
+        "{}",
+        stderr(&o)
+    );
+    let o = forcenav(&["validate", "--strict", "slow.toml"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid (--strict: a sampled loop is unstable at the control rate)"),
+        "{}",
+        stderr(&o)
+    );
+    // run: the warning comes before the run's own lines.
+    let o = forcenav(
+        &[&["run", "fig05-disk-pi", "--out", "r"][..], &set].concat(),
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with("warning: sampled sliding loop"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -76,3 +76,17 @@ fn choice_fields_parse_as_enums_and_suggest_on_a_typo() {
         );
     }
 }
+
+#[test]
+fn every_builtin_is_stable_as_sampled() {
+    // The sampled-data conditions (free, sliding and normal loops at the control period) hold
+    // for every built-in, so `forcenav run` warns of none of them.
+    for (name, src) in forcenav_sim::scenario::BUILTIN {
+        let m = forcenav_sim::Spec::from_toml(src)
+            .unwrap()
+            .compile()
+            .unwrap();
+        let w = forcenav_sim::analysis::check::sampled_data_warnings(&m);
+        assert!(w.is_empty(), "{name}: {w:?}");
+    }
+}

@@ -65,6 +65,9 @@ pub(crate) fn check(
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        for c in &r.sampled_loops {
+            say_fmt!("  {} {}", mark(c.holds), c.what);
+        }
         say_fmt!(
             "  info strict speed bound (paper-notes 6): ‖ẋ_e‖/‖ẋ_h‖ < {:.4e}",
             r.strict_speed_bound

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use forcenav_sim::analysis::check::sampled_data_warnings;
 use forcenav_sim::output::run_to_dir;
 use forcenav_sim::record::Summary;
 use forcenav_sim::Termination;
@@ -26,6 +27,10 @@ pub(crate) fn run(
         return Err(Failure::usage("--every must be at least 1"));
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&model.spec.name));
+    // Said before the run starts: a loop unstable as sampled will not end well.
+    for w in sampled_data_warnings(&model) {
+        eprintln!("warning: {w}");
+    }
     let (_, summary) = run_to_dir(&model, &dir, every, force).map_err(Failure::output)?;
     print_summary(&summary, &dir);
     Ok(if summary.termination == Termination::Converged {

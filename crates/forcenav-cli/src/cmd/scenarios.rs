@@ -5,6 +5,7 @@
 
 use std::process::ExitCode;
 
+use forcenav_sim::analysis::check::sampled_data_warnings;
 use forcenav_sim::scenario::{self, gain_warnings};
 use forcenav_sim::Spec;
 
@@ -29,12 +30,19 @@ pub(crate) fn validate(scenarios: &[String], strict: bool) -> Result<ExitCode, F
     for name in scenarios {
         match load_model(name, &[]) {
             Ok((src, _, model)) => {
-                let w = gain_warnings(&model.supervisor);
+                let mut w = gain_warnings(&model.supervisor);
+                let sampled = sampled_data_warnings(&model);
+                let why = match (w.is_empty(), sampled.is_empty()) {
+                    (false, true) => "gains break (23)",
+                    (true, false) => "a sampled loop is unstable at the control rate",
+                    _ => "gains break (23) and a sampled loop is unstable at the control rate",
+                };
+                w.extend(sampled);
                 for x in &w {
                     eprintln!("{}: warning: {x}", src.file);
                 }
                 if strict && !w.is_empty() {
-                    eprintln!("{}: invalid (--strict: gains break (23))", src.file);
+                    eprintln!("{}: invalid (--strict: {why})", src.file);
                     bad = true;
                 } else {
                     say_fmt!("{}: ok", src.file);

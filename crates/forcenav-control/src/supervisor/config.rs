@@ -514,7 +514,7 @@ impl GainCondition {
 
 /// `x` rounded to 4 significant digits, for printing a derived number with `{}`
 /// (`0.043000000000000003` → `0.043`, `2/3e4` → `0.00006667`); zero and non-finite unchanged.
-fn sig4(x: f64) -> f64 {
+pub(crate) fn sig4(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }

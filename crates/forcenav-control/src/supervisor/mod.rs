@@ -26,6 +26,7 @@
 pub mod config;
 pub mod curvature;
 pub mod guards;
+pub mod sampled;
 
 pub use config::{
     strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, ReArm, Reason,

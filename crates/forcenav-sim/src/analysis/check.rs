@@ -56,6 +56,9 @@ pub struct CheckReport {
     pub push_available: f64,
     /// K_F f_d / K_D (m/s).
     pub reapproach_speed: f64,
+    /// The closed loops sampled at the control period with the command held (free, sliding,
+    /// normal; `forcenav_control::supervisor::sampled`): each holds when ρ < 1.
+    pub sampled_loops: Vec<Condition>,
     /// Warnings (do not fail the check).
     pub warnings: Vec<String>,
     /// Every condition holds.
@@ -161,7 +164,15 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
             "K_F·f_d = {push:.3e} m/s² is below v_d²/ρ = {need:.3e} m/s² (v_d = {v_d} m/s, ρ = {rho} m): the proportional force loop alone cannot hold a surface that curves this tightly; the integral must, and the literal law loses it when the integral has wound up"
         ));
     }
-    let ok = ineq.iter().all(|c| c.holds) && a_hurwitz && p_pd;
+    let sampled: Vec<Condition> = c
+        .sampled_loops(field_curvature(model))
+        .iter()
+        .map(|l| Condition {
+            what: l.statement(),
+            holds: l.holds(),
+        })
+        .collect();
+    let ok = ineq.iter().all(|c| c.holds) && a_hurwitz && p_pd && sampled.iter().all(|c| c.holds);
     CheckReport {
         inequalities_23: ineq,
         eigenvalues_a: eig_a,
@@ -176,9 +187,29 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
         centripetal_need: need,
         push_available: push,
         reapproach_speed: reapproach,
+        sampled_loops: sampled,
         warnings,
         ok,
     }
+}
+
+/// The largest eigenvalue of ∇²φ at the goal (1/s²): the stiffness of the free loop (6).
+pub fn field_curvature(model: &Model) -> f64 {
+    let h = model.field.hessian(model.goal);
+    let (a, b, d) = (h[(0, 0)], 0.5 * (h[(0, 1)] + h[(1, 0)]), h[(1, 1)]);
+    0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()
+}
+
+/// The sampled-data conditions that fail for `model`, as warnings (`forcenav validate`, and
+/// `forcenav run` before it starts): each names the loop and its spectral radius.
+pub fn sampled_data_warnings(model: &Model) -> Vec<String> {
+    model
+        .supervisor
+        .sampled_loops(field_curvature(model))
+        .iter()
+        .filter(|l| !l.holds())
+        .map(|l| format!("{} fails", l.statement()))
+        .collect()
 }
 
 #[cfg(test)]
@@ -186,6 +217,35 @@ mod tests {
     use super::*;
     use crate::scenario::builtin;
     use crate::Spec;
+
+    #[test]
+    fn fig05_at_10_hz_fails_the_sampled_sliding_loop() {
+        // What went wrong: at sim.control_rate = 10 fig05 left the workspace 1.3 s after the
+        // hit (each period multiplied the sliding-velocity error by 1 − K_D T = −2) while
+        // `forcenav check` said every condition held.
+        let m = crate::scenario::apply_overrides(
+            builtin("fig05-disk-pi").unwrap(),
+            &["sim.control_rate=10".into()],
+        )
+        .unwrap()
+        .compile()
+        .unwrap();
+        let r = check(&m, 0.066, None);
+        assert!(!r.ok);
+        assert!(!r.sampled_loops[1].holds, "{:?}", r.sampled_loops);
+        assert!(r.sampled_loops[1]
+            .what
+            .contains("ρ = |1 − K_D T| = 2 < 1 at T = 0.1 s"));
+        let w = sampled_data_warnings(&m);
+        assert_eq!(w.len(), 1, "{w:?}");
+        // At 1 kHz every sampled loop holds and nothing is warned.
+        let m = Spec::from_toml(builtin("fig05-disk-pi").unwrap())
+            .unwrap()
+            .compile()
+            .unwrap();
+        assert!(sampled_data_warnings(&m).is_empty());
+        assert!(check(&m, 0.066, None).sampled_loops.iter().all(|c| c.holds));
+    }
 
     #[test]
     fn fig05_passes_and_its_normal_loop_matches_the_cubic() {
