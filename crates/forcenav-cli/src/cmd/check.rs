@@ -84,18 +84,40 @@ pub(crate) fn check(
         for w in &r.warnings {
             say_fmt!("  warn {w}");
         }
-        say_fmt!(
-            "{}",
-            if r.ok {
-                "all conditions hold"
-            } else {
-                "a condition fails"
-            }
-        );
+        say_fmt!("{}", headline(&r));
     }
     Ok(if r.ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The last line of `forcenav check`: what holds or fails, counted, and the warnings named as
+/// warnings (they do not fail the check) so the line is true of everything printed above.
+fn headline(r: &forcenav_sim::analysis::check::CheckReport) -> String {
+    let failed: Vec<&str> = r
+        .inequalities_23
+        .iter()
+        .chain(&r.sampled_loops)
+        .filter(|c| !c.holds)
+        .map(|c| c.what.split(':').next().unwrap_or(&c.what))
+        .chain((!r.a_hurwitz).then_some("A (17) Hurwitz"))
+        .chain((!r.p_positive_definite).then_some("P (21) positive definite"))
+        .collect();
+    let n = r.warnings.len();
+    let warned = match n {
+        0 => String::new(),
+        1 => "; 1 warning above (it does not fail the check)".to_string(),
+        n => format!("; {n} warnings above (they do not fail the check)"),
+    };
+    if failed.is_empty() {
+        format!("every condition holds: (23), A (17) Hurwitz, P (21) positive definite, the sampled loops{warned}")
+    } else {
+        format!(
+            "{} condition(s) FAIL: {}{warned}",
+            failed.len(),
+            failed.join("; ")
+        )
+    }
 }
