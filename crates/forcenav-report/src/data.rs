@@ -1,7 +1,7 @@
 //! Reading a run directory through the simulator's run-record schema
 //! ([`forcenav_sim::record`]): trajectory.csv into [`Row`]s and events.csv into
 //! [`EventRow`]s with [`forcenav_sim::record::csv`], and the derived quantities the figures
-//! plot ([`RowExt`]: V_nc, x₃, ‖ẋ‖₁, ‖f‖), computed from a row as the simulator writes them.
+//! plot (the record's [`Row::v_nc`] and [`Row::x3`]; [`RowExt`]: ‖ẋ‖₁, ‖f‖, the position).
 //!
 //! summary.json and stability.json are read into the record's [`Summary`] and
 //! [`StabilityReport`](forcenav_sim::record::StabilityReport) with
@@ -21,14 +21,9 @@ use forcenav_sim::record::{EventRow, Row};
 
 use crate::ReportError;
 
-/// Quantities derived from a trajectory row, as the figures plot them (and as the simulator
-/// writes the corresponding trajectory.csv columns, bit for bit).
+/// Quantities the figures plot that the record's [`Row`] does not define (V_nc and x₃ are
+/// [`Row::v_nc`] and [`Row::x3`], the simulator's own, as it writes them).
 pub trait RowExt {
-    /// V_nc = ½‖ẋ‖² + φ (the `v_nc` column).
-    fn v_nc(&self) -> f64;
-    /// The contact law's integral state x₃ = ∫Δf dσ / K (m·s) for the model stiffness K
-    /// (N/m) (the `x3` column).
-    fn x3(&self, stiffness: f64) -> f64;
     /// ‖ẋ‖₁ = |vx| + |vy| (m/s), the speed of the paper's Fig. 6.
     fn speed_l1(&self) -> f64;
     /// ‖f‖ of the measured force (N), noise included (the `f` column).
@@ -38,14 +33,6 @@ pub trait RowExt {
 }
 
 impl RowExt for Row {
-    fn v_nc(&self) -> f64 {
-        0.5 * self.v.norm_squared() + self.phi
-    }
-
-    fn x3(&self, stiffness: f64) -> f64 {
-        self.force_integral / stiffness
-    }
-
     fn speed_l1(&self) -> f64 {
         self.v.x.abs() + self.v.y.abs()
     }

@@ -26,7 +26,7 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | `data` | a run directory read through the record schema; [`RowExt`]: V_nc, x₃, ‖ẋ‖₁, ‖f‖ of a row |
+//! | `data` | a run directory read through the record schema; V_nc and x₃ from the record's `Row`; [`RowExt`]: ‖ẋ‖₁, ‖f‖ |
 //! | `figures/` | `panel` (the small plotting framework: axes, ticks, legends), `run`, `arm`, `field`, `world` (obstacle outlines) |
 //! | [`animate`] | the HTML player (its HTML/CSS/JS are assets included at build time) |
 //! | [`paper`] | the Section 6 report: one function per section, markdown → HTML |
@@ -149,7 +149,7 @@ impl RunData {
     }
 
     /// The model stiffness K (N/m) the run's controller used (`controller.model_stiffness`,
-    /// else the world's stiffness): x₃ = ∫Δf dσ / K, see [`RowExt::x3`].
+    /// else the world's stiffness): x₃ = ∫Δf dσ / K, see [`Row::x3`].
     pub fn model_stiffness(&self) -> f64 {
         self.spec
             .controller

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use forcenav_report::{
-    fig_overlay_xy, fig_xy_series, fig_xy_series_scaled, load_run, plot_run, Mode, RowExt, RunData,
+    fig_overlay_xy, fig_xy_series, fig_xy_series_scaled, load_run, plot_run, Mode, RunData,
     Termination,
 };
 use forcenav_sim::output::run_to_dir;

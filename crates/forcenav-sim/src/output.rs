@@ -71,8 +71,7 @@ impl<W: Write> CsvObserver<W> {
 /// Formats one trajectory row (no newline) into `s`.
 pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
     s.clear();
-    let speed2 = r.v.norm_squared();
-    let v_nc = 0.5 * speed2 + r.phi;
+    let v_nc = r.v_nc();
     let _ = write!(
         s,
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -95,7 +94,7 @@ pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
     let _ = write!(
         s,
         ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.force_integral / stiffness,
+        r.x3(stiffness),
         r.force_integral,
         r.curvature_accel,
         r.eta.x,

@@ -188,6 +188,19 @@ pub struct Row {
     pub joints: Option<JointRow>,
 }
 
+impl Row {
+    /// V_nc = ½‖ẋ‖² + φ (Prop. 3, corrected): the `v_nc` column.
+    pub fn v_nc(&self) -> f64 {
+        0.5 * self.v.norm_squared() + self.phi
+    }
+
+    /// The contact law's integral state x₃ = ∫Δf dσ / K of (17) (m·s) for the stiffness K
+    /// (N/m) the gains were designed for: the `x3` column.
+    pub fn x3(&self, stiffness: f64) -> f64 {
+        self.force_integral / stiffness
+    }
+}
+
 /// The joint part of a row (arm runs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointRow {
