@@ -154,7 +154,7 @@ pub struct CriticalPoint {
 }
 
 /// Eigenvalues (smaller, larger) of the symmetric part of a 2 × 2 matrix.
-fn sym_eigenvalues(h: Mat2) -> (f64, f64) {
+pub fn sym_eigenvalues(h: Mat2) -> (f64, f64) {
     let a = h[(0, 0)];
     let d = h[(1, 1)];
     let b = 0.5 * (h[(0, 1)] + h[(1, 0)]);

@@ -195,9 +195,7 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
 
 /// The largest eigenvalue of ∇²φ at the goal (1/s²): the stiffness of the free loop (6).
 pub fn field_curvature(model: &Model) -> f64 {
-    let h = model.field.hessian(model.goal);
-    let (a, b, d) = (h[(0, 0)], 0.5 * (h[(0, 1)] + h[(1, 0)]), h[(1, 1)]);
-    0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()
+    forcenav_control::field::analysis::sym_eigenvalues(model.field.hessian(model.goal)).1
 }
 
 /// The sampled-data conditions that fail for `model`, as warnings (`forcenav validate`, and
