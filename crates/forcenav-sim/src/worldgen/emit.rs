@@ -1,0 +1,59 @@
+//! A generated world as a scenario file: a comment header saying what it is (family, seed,
+//! reachability, narrowest passage, how it was checked) above the resolved scenario
+//! ([`Spec::to_toml`](crate::Spec::to_toml)), which `forcenav run` and `forcenav validate`
+//! read like any other.
+//!
+//! Comments carry the provenance because the scenario format has no key for it (and a key
+//! the parser does not know would be refused); the description repeats the essentials.
+//!
+//! What it is not: the file writing (the command line's).
+
+use super::{GeneratedWorld, AMBIGUITY_CLEARANCES, CLEARANCE, GENERATOR_VERSION, REACH_CLEARANCE};
+
+/// A width in millimetres to 0.1 mm, with `≥` when it is the cap.
+pub(crate) fn passage_text(w: f64, cap: f64) -> String {
+    if w >= cap {
+        format!("≥ {:.1} mm", cap * 1e3)
+    } else {
+        format!("{:.1} mm", w * 1e3)
+    }
+}
+
+/// The scenario file of `world`: the comment header, each line of `provenance` as a further
+/// comment line (e.g. the command that made it), then the TOML.
+pub fn to_toml(world: &GeneratedWorld, provenance: &[String]) -> String {
+    let mm = |x: f64| format!("{:.1}", x * 1e3);
+    let mut s = String::new();
+    s += &format!(
+        "# Random world, worldgen v{GENERATOR_VERSION}, world seed {}: family {}.\n",
+        world.seed, world.family
+    );
+    for line in provenance {
+        s += &format!("# {line}\n");
+    }
+    s += &format!(
+        "# goal reachable: {} (4-connected flood fill on a 0.5 mm grid over the points at \
+         signed distance >= {} mm from every obstacle and the workspace circle; the same at {} \
+         and {} mm, so no passage is 1-3 mm wide)\n",
+        if world.reachable { "yes" } else { "no" },
+        mm(REACH_CLEARANCE),
+        mm(AMBIGUITY_CLEARANCES[0]),
+        mm(AMBIGUITY_CLEARANCES[1]),
+    );
+    if let Some(w) = world.narrowest_passage {
+        s += &format!(
+            "# narrowest passage on the widest start-goal route: {}\n",
+            passage_text(w, 2.0 * CLEARANCE)
+        );
+    }
+    if let Some(g) = world.gap {
+        s += &format!("# designed gap: {} mm\n", mm(g));
+    }
+    s += &format!(
+        "# start and goal >= {} mm from every obstacle; drawn in {} attempt(s)\n\n",
+        mm(CLEARANCE),
+        world.attempts
+    );
+    s += &world.spec.to_toml();
+    s
+}
