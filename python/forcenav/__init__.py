@@ -1,0 +1,44 @@
+"""forcenav — hybrid velocity/force control for touch-based robot navigation.
+
+A reference implementation of D. Palejiya and H. G. Tanner, *Hybrid Velocity/Force Control
+for Robot Navigation in Compliant Unknown Environments* (Robotica 24(6), 2006), in Rust.
+
+From Python:
+
+- ``forcenav.run(scenario, set=None, every=1)`` runs a scenario in forcenav's own simulator
+  and returns a :class:`Run` (trajectory as numpy arrays, events, summary) — the same numbers
+  as ``forcenav run`` writes into trajectory.csv, events.csv and summary.json;
+- ``forcenav.list_scenarios()``, ``forcenav.show(scenario)``, ``forcenav.validate(scenario)``;
+- ``forcenav.Controller(scenario)`` and ``forcenav.ArmController(scenario)``: the controller,
+  one control sample per ``step`` call, for a plant of your own (MuJoCo, hardware);
+- ``forcenav.ScenarioError`` (a ValueError) with ``file``, ``line``, ``column``, ``field``.
+
+A scenario is a built-in name (``forcenav.list_scenarios()``), a path to a TOML scenario
+file, or a dict with the file's structure (``forcenav.show`` returns one).
+
+``forcenav.sweep`` is not provided yet.
+"""
+
+from ._forcenav import (
+    ArmController,
+    Controller,
+    ScenarioError,
+    __version__,
+    list_scenarios,
+    show,
+    validate,
+)
+from ._run import MODE_NAMES, Run, run
+
+__all__ = [
+    "ArmController",
+    "Controller",
+    "MODE_NAMES",
+    "Run",
+    "ScenarioError",
+    "__version__",
+    "list_scenarios",
+    "run",
+    "show",
+    "validate",
+]
