@@ -499,3 +499,48 @@ fn a_control_rate_too_slow_for_the_gains_fails_check_and_is_warned() {
         stderr(&o)
     );
 }
+
+#[test]
+fn run_stability_headline_is_true_of_what_it_asserts() {
+    // What went wrong: `forcenav run --set controller.k_f=0.01` printed "Theorem 4 conditions
+    // hold: … P NOT positive definite", and at sim.control_rate = 10 "Theorem 4 conditions
+    // hold" for a run that left the workspace: the headline counted only the two Lyapunov
+    // sequences. It now counts P (21) and the sampled loops too, and names what fails.
+    let d = tmp("headline");
+    let verdict = |set: &[&str]| -> String {
+        let out = d.join(format!("r{}", set.len()));
+        let o = forcenav(
+            &[
+                &["run", "fig05-disk-pi", "--every", "1000000000", "--out"][..],
+                &[out.to_str().unwrap()],
+                set,
+            ]
+            .concat(),
+            &d,
+        );
+        let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+        all.lines()
+            .find(|l| l.starts_with("Theorem 4"))
+            .unwrap_or_else(|| panic!("no verdict line in {all}"))
+            .to_string()
+    };
+    let v = verdict(&[]);
+    assert!(
+        v.starts_with("Theorem 4 conditions hold: V_nc decreased at 3/3 free entries, V_c at 2/2 contact entries, P (21) positive definite, the sampled loops stable"),
+        "{v}"
+    );
+    assert!(
+        v.contains("(informational: the speed test is simplified)"),
+        "{v}"
+    );
+    let v = verdict(&["--set", "controller.k_f=0.01"]);
+    assert!(
+        v.starts_with("Theorem 4 conditions do NOT hold: P (21) is not positive definite"),
+        "{v}"
+    );
+    let v = verdict(&["--set", "sim.control_rate=10"]);
+    assert!(
+        v.starts_with("Theorem 4 conditions do NOT hold: sampled sliding loop (10)"),
+        "{v}"
+    );
+}

@@ -193,10 +193,7 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
     }
 }
 
-/// The largest eigenvalue of ∇²φ at the goal (1/s²): the stiffness of the free loop (6).
-pub fn field_curvature(model: &Model) -> f64 {
-    forcenav_control::field::analysis::sym_eigenvalues(model.field.hessian(model.goal)).1
-}
+pub use super::monitor::field_curvature;
 
 /// The sampled-data conditions that fail for `model`, as warnings (`forcenav validate`, and
 /// `forcenav run` before it starts): each names the loop and its spectral radius.

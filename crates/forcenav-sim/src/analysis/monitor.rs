@@ -14,14 +14,15 @@
 //! It reads only logged quantities; it is an analysis, not part of the controller.
 
 use forcenav_control::math::Vec2;
-use forcenav_control::supervisor::Mode;
+use forcenav_control::supervisor::sampled::SampledLoop;
+use forcenav_control::supervisor::{Mode, SpeedTest};
 use nalgebra::{Matrix4, Vector4};
 
 use crate::record::{Entry, ExitCheck, HitPair, StabilityReport, SwitchRecord};
 use crate::scenario::Model;
 
 /// Gains and constants the monitor needs.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct MonitorParams {
     /// Contact K_D.
     pub k_d: f64,
@@ -35,6 +36,14 @@ pub struct MonitorParams {
     pub f_d: f64,
     /// Inertia eigenvalue bounds (kg).
     pub inertia_bounds: (f64, f64),
+    /// The closed loops sampled at the control period (free (6), sliding and normal (10);
+    /// `forcenav_control::supervisor::sampled`). Theorem 4 is a continuous-time result: it
+    /// says nothing of a run whose sampled loops are unstable (ρ ≥ 1), so the verdict counts
+    /// them among its conditions. Empty when unknown.
+    pub sampled_loops: Vec<SampledLoop>,
+    /// The exit speed test in use: under [`SpeedTest::Simplified`] the strict bound is
+    /// informational (no guard enforces it).
+    pub speed_test: SpeedTest,
 }
 
 impl MonitorParams {
@@ -48,6 +57,11 @@ impl MonitorParams {
             stiffness: model.world.stiffness,
             f_d: model.supervisor.f_d,
             inertia_bounds: model.supervisor.inertia_bounds,
+            sampled_loops: model
+                .supervisor
+                .sampled_loops(field_curvature(model))
+                .to_vec(),
+            speed_test: model.supervisor.speed_test,
         }
     }
 
@@ -80,6 +94,11 @@ impl MonitorParams {
         let y = Vector4::new(x1, x2.x, x2.y, x3);
         0.5 * (y.transpose() * self.p_matrix(eta) * y)[(0, 0)]
     }
+}
+
+/// The largest eigenvalue of ∇²φ at the goal (1/s²): the stiffness of the free loop (6).
+pub fn field_curvature(model: &Model) -> f64 {
+    forcenav_control::field::analysis::sym_eigenvalues(model.field.hessian(model.goal)).1
 }
 
 fn mark(values: Vec<(f64, f64)>) -> (Vec<Entry>, bool) {
@@ -168,37 +187,68 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
         .symmetric_eigenvalues()
         .iter()
         .all(|&l| l > 0.0);
-    let theorem4_holds = v_nc_decreasing && v_c_decreasing;
     let count = |v: &[Entry]| v.iter().filter(|e| e.decreased).count();
+    let (n_nc, n_c) = (count(&v_nc_entries), count(&v_c_entries));
+    // The conditions Theorem 4 rests on, each named when it fails: the two sequences, P of
+    // (21) (V_c is a Lyapunov function only when P ≻ 0) and the sampled loops (the theorem is
+    // continuous-time).
+    let mut failed = Vec::new();
+    if !v_nc_decreasing {
+        failed.push(format!(
+            "V_nc did not decrease at {}/{} free entries",
+            v_nc_entries.len() - n_nc,
+            v_nc_entries.len()
+        ));
+    }
+    if !v_c_decreasing {
+        failed.push(format!(
+            "V_c did not decrease at {}/{} contact entries",
+            v_c_entries.len() - n_c,
+            v_c_entries.len()
+        ));
+    }
+    if !p_pd {
+        failed.push("P (21) is not positive definite".to_string());
+    }
+    for l in p.sampled_loops.iter().filter(|l| !l.holds()) {
+        failed.push(format!("{} fails", l.statement()));
+    }
+    let theorem4_holds = failed.is_empty();
     let n5 = exits.iter().filter(|e| e.prop5_conditions).count();
     let ns = exits.iter().filter(|e| e.strict_bound_held).count();
     let nh = successive_hits
         .iter()
         .filter(|h| h.strict_bound_held)
         .count();
-    let verdict = format!(
-        "{}: V_nc decreased at {}/{} free entries, V_c at {}/{} contact entries; Prop. 5 conditions held at {}/{} exits; strict bound {:.3e} held at {}/{} exits and {}/{} successive hits; P {}",
-        if theorem4_holds {
-            "Theorem 4 conditions hold"
-        } else {
-            "Theorem 4 conditions VIOLATED"
-        },
-        count(&v_nc_entries),
+    let sequences = format!(
+        "V_nc decreased at {n_nc}/{} free entries, V_c at {n_c}/{} contact entries",
         v_nc_entries.len(),
-        count(&v_c_entries),
-        v_c_entries.len(),
-        n5,
+        v_c_entries.len()
+    );
+    let headline = if theorem4_holds {
+        let loops = if p.sampled_loops.is_empty() {
+            ""
+        } else {
+            ", the sampled loops stable (ρ < 1)"
+        };
+        format!("Theorem 4 conditions hold: {sequences}, P (21) positive definite{loops}")
+    } else {
+        format!(
+            "Theorem 4 conditions do NOT hold: {} ({sequences})",
+            failed.join("; ")
+        )
+    };
+    let strict_role = if p.speed_test == SpeedTest::Simplified {
+        " (informational: the speed test is simplified)"
+    } else {
+        ""
+    };
+    let verdict = format!(
+        "{headline}. Beside it: Prop. 5 conditions held at {n5}/{} exits; strict bound {:.3e} held at {ns}/{} exits and {nh}/{} successive hits{strict_role}",
         exits.len(),
         bound,
-        ns,
         exits.len(),
-        nh,
         successive_hits.len(),
-        if p_pd {
-            "positive definite"
-        } else {
-            "NOT positive definite"
-        }
     );
     StabilityReport {
         v_nc_entries,
@@ -227,6 +277,8 @@ mod tests {
             stiffness: 1e4,
             f_d: 0.1,
             inertia_bounds: (1.0, 1.0),
+            sampled_loops: Vec::new(),
+            speed_test: SpeedTest::Simplified,
         }
     }
 
@@ -280,7 +332,50 @@ mod tests {
         assert!(!rep.v_c_decreasing);
         assert!(!rep.v_nc_entries[2].decreased);
         assert!(!rep.exits[1].prop5_conditions);
-        assert!(rep.verdict.contains("VIOLATED"), "{}", rep.verdict);
+        assert!(
+            rep.verdict.starts_with(
+                "Theorem 4 conditions do NOT hold: V_nc did not decrease at 1/3 free entries; V_c did not decrease at 1/2 contact entries"
+            ),
+            "{}",
+            rep.verdict
+        );
+    }
+
+    #[test]
+    fn decreasing_sequences_do_not_hold_theorem_4_when_p_or_a_sampled_loop_fails() {
+        // Decreasing sequences are not enough: V_c is a Lyapunov function only when P (21)
+        // is positive definite, and the continuous-time theorem says nothing of a run whose
+        // sampled loops are unstable.
+        let r = [
+            rec(0.0, Mode::Free, 0.0, 1.0),
+            rec(1.0, Mode::Contact, 0.06, 0.5),
+            rec(2.0, Mode::Free, 0.03, 0.4),
+        ];
+        let mut p = params();
+        p.k_f = 0.01; // K_D + K_F K − 1 = 129 but P's Schur complement goes negative
+        let rep = analyse(&r, &p);
+        assert!(!rep.p_positive_definite);
+        assert!(!rep.theorem4_holds);
+        assert!(
+            rep.verdict
+                .starts_with("Theorem 4 conditions do NOT hold: P (21) is not positive definite"),
+            "{}",
+            rep.verdict
+        );
+        let mut p = params();
+        p.sampled_loops = vec![SampledLoop {
+            kind: forcenav_control::supervisor::sampled::LoopKind::Sliding,
+            period: 0.1,
+            radius: 2.0,
+        }];
+        let rep = analyse(&r, &p);
+        assert!(rep.p_positive_definite && rep.v_nc_decreasing && rep.v_c_decreasing);
+        assert!(!rep.theorem4_holds);
+        assert!(
+            rep.verdict.contains("sampled sliding loop (10)"),
+            "{}",
+            rep.verdict
+        );
     }
 
     #[test]
