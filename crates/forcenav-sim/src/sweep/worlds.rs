@@ -1,0 +1,48 @@
+//! `[worlds]`: the random worlds of a sweep, world k generated from the base scenario (with
+//! `[set]` applied) by [`crate::worldgen::generate`] with seed
+//! [`crate::worldgen::world_seed`]`(seed, k)`, in parallel; each world's scenario is then the
+//! starting text of its grid points.
+//!
+//! What it is not: the generator itself ([`crate::worldgen`]).
+
+use super::file::{Parsed, WorldsSpec};
+use super::plan::WorldInfo;
+use super::SweepError;
+use crate::worldgen::{generate, world_seed, Mix};
+use crate::Spec;
+
+/// Each world's scenario text and record, world 0 first.
+pub(crate) fn generate_all(
+    parsed: &Parsed,
+    base: &Spec,
+    w: &WorldsSpec,
+) -> Result<(Vec<String>, Vec<WorldInfo>), SweepError> {
+    use rayon::prelude::*;
+    let mix: Mix =
+        toml::Value::String(w.mix.clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                parsed.invalid(
+                    "worlds",
+                    Some("mix"),
+                    crate::scenario::with_suggestion(e.message()),
+                )
+            })?;
+    let worlds: Vec<Result<(String, WorldInfo), SweepError>> = (0..w.count)
+        .into_par_iter()
+        .map(|k| {
+            let g = generate(base, world_seed(w.seed, k), mix)
+                .map_err(|e| parsed.invalid("worlds", None, format!("world {k}: {e}")))?;
+            let text = toml::to_string(&g.spec).expect("a spec always serialises");
+            Ok((
+                text,
+                WorldInfo {
+                    family: g.family.to_string(),
+                    reachable: g.reachable,
+                },
+            ))
+        })
+        .collect();
+    let worlds = worlds.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(worlds.into_iter().unzip())
+}
