@@ -237,6 +237,14 @@ impl Shape {
                 };
                 let (mut d, mut g) = first.gradient(p);
                 for m in it {
+                    // A member whose distance exceeds d + blend leaves the fold unchanged
+                    // (smooth_min returns (d, 0), and g·1 + gm·0 = g): skip its query.
+                    // Bit for bit only when no component of g is −0, which gm·0 could turn
+                    // into +0; then the member is evaluated.
+                    let neg_zero = |c: f64| c == 0.0 && c.is_sign_negative();
+                    if !(neg_zero(g.x) || neg_zero(g.y)) && m.surely_beyond(p, d + blend.max(0.0)) {
+                        continue;
+                    }
                     let (dm, gm) = m.gradient(p);
                     let (ds, w) = smooth_min(d, dm, *blend);
                     g = g * (1.0 - w) + gm * w;
@@ -244,6 +252,51 @@ impl Shape {
                 }
                 (d, g)
             }
+        }
+    }
+
+    /// Whether the signed distance at `p` is certainly above `bound` by more than rounding:
+    /// a cheap test without square roots or trigonometry, used to cull members of a smooth
+    /// union. `false` means "unknown" (always for nested unions, whose value is not a
+    /// distance, and for a non-finite `bound`).
+    #[inline]
+    fn surely_beyond(&self, p: Vec2, bound: f64) -> bool {
+        // Rounding margin: the squared comparisons below are exact to a few ulps of values
+        // of order 1 m², far inside 1e-9 m.
+        const MARGIN: f64 = 1e-9;
+        if !bound.is_finite() {
+            return false;
+        }
+        let reach = |r: f64| {
+            let rr = bound + r + MARGIN;
+            (rr > 0.0).then_some(rr * rr)
+        };
+        match self {
+            Shape::Disk { center, radius } => {
+                reach(*radius).is_some_and(|r2| (p - center).norm_squared() > r2)
+            }
+            Shape::Capsule { a, b, radius } => reach(*radius).is_some_and(|r2| {
+                let ab = b - a;
+                let ap = p - a;
+                let t = ap.dot(&ab);
+                let l2 = ab.norm_squared();
+                if t <= 0.0 || l2 == 0.0 {
+                    ap.norm_squared() > r2
+                } else if t >= l2 {
+                    (p - b).norm_squared() > r2
+                } else {
+                    let c = ab.x * ap.y - ab.y * ap.x;
+                    c * c > r2 * l2
+                }
+            }),
+            Shape::RoundedBox {
+                center,
+                half_extents,
+                radius,
+                ..
+            } => reach(half_extents.norm() + radius)
+                .is_some_and(|r2| (p - center).norm_squared() > r2),
+            Shape::SmoothUnion { .. } => false,
         }
     }
 
@@ -329,6 +382,10 @@ impl PointQuery for Shape {
                 };
                 let mut d = first.signed_distance(p);
                 for m in it {
+                    // As in `gradient`: a member beyond d + blend leaves d unchanged.
+                    if m.surely_beyond(p, d + blend.max(0.0)) {
+                        continue;
+                    }
                     d = smooth_min(d, m.signed_distance(p), *blend).0;
                 }
                 d
@@ -836,6 +893,54 @@ mod tests {
         )
     }
 
+    /// The smooth-union fold without the member cull: what `gradient` computed before it.
+    fn gradient_unculled(s: &Shape, p: Vec2) -> (f64, Vec2) {
+        match s {
+            Shape::SmoothUnion { members, blend } => {
+                let mut it = members.iter();
+                let Some(first) = it.next() else {
+                    return (f64::INFINITY, Vec2::zeros());
+                };
+                let (mut d, mut g) = gradient_unculled(first, p);
+                for m in it {
+                    let (dm, gm) = gradient_unculled(m, p);
+                    let (ds, w) = smooth_min(d, dm, *blend);
+                    g = g * (1.0 - w) + gm * w;
+                    d = ds;
+                }
+                (d, g)
+            }
+            leaf => leaf.gradient(p),
+        }
+    }
+
+    fn bits(d: f64, g: Vec2) -> [u64; 3] {
+        [d.to_bits(), g.x.to_bits(), g.y.to_bits()]
+    }
+
+    #[test]
+    fn member_cull_is_bit_exact_on_the_axis_aligned_pi() {
+        // The Π of fig05: horizontal capsules have gradients with a −0 x component, which the
+        // full fold's g·1 + gm·0 can turn into +0; the cull must not skip that.
+        let pi = Shape::SmoothUnion {
+            members: vec![
+                capsule(vec2(0.32, 0.55), vec2(0.44, 0.55), 0.01),
+                capsule(vec2(0.32, 0.66), vec2(0.44, 0.66), 0.01),
+                capsule(vec2(0.44, 0.55), vec2(0.44, 0.66), 0.01),
+            ],
+            blend: 0.01,
+        };
+        for i in 0..200 {
+            for j in 0..200 {
+                let p = vec2(0.28 + 0.001 * i as f64, 0.50 + 0.001 * j as f64);
+                let (d, g) = pi.gradient(p);
+                let (dr, gr) = gradient_unculled(&pi, p);
+                assert_eq!(bits(d, g), bits(dr, gr), "at {p:?}");
+                assert_eq!(pi.signed_distance(p).to_bits(), dr.to_bits(), "at {p:?}");
+            }
+        }
+    }
+
     fn arb_query() -> impl Strategy<Value = (Vec2, usize, Vec2, bool)> {
         (
             arb_vec(-1.5, 1.5),
@@ -847,6 +952,18 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 2048, max_global_rejects: 20_000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn member_cull_changes_no_bit(
+            shape in arb_shape(),
+            (seed, pick, offset, near) in arb_query(),
+        ) {
+            let p = query_point(&shape, seed, pick, offset, near);
+            let (d, g) = shape.gradient(p);
+            let (dr, gr) = gradient_unculled(&shape, p);
+            prop_assert_eq!(bits(d, g), bits(dr, gr));
+            prop_assert_eq!(shape.signed_distance(p).to_bits(), dr.to_bits());
+        }
 
         #[test]
         fn gradient_matches_central_differences(
