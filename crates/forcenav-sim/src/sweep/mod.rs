@@ -115,7 +115,7 @@ pub enum SweepError {
         /// Which point (`base scenario fig05-disk-pi`, `grid point 3 (controller.k_f = 0.1)`).
         context: String,
         /// The scenario error.
-        source: ScenarioError,
+        source: Box<ScenarioError>,
         /// Span of the sweep file entry responsible (the grid key, or `base`).
         span: Option<Range<usize>>,
     },

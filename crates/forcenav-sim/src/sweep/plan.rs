@@ -231,7 +231,7 @@ impl Plan {
             SweepError::Scenario {
                 file: parsed.path.clone(),
                 context,
-                source,
+                source: Box::new(source),
                 span,
             }
         };
