@@ -155,6 +155,39 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a sweep file: a grid of overrides × noise seeds (× random worlds) in parallel,
+    /// into runs.csv, summary.json and, for a two-key grid, heat maps (docs/sweeps.md).
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        /// Output directory (default `runs/<sweep file name>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only slice I of N (I from 0, as Slurm's SLURM_ARRAY_TASK_ID): the runs whose
+        /// index is I modulo N.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Continue the sweep in --out: drop a torn last line, run the missing indices.
+        #[arg(long)]
+        resume: bool,
+        /// Also write every run's directory under OUT/runs/<index>/.
+        #[arg(long)]
+        keep_runs: bool,
+        /// With --keep-runs: keep every N-th trajectory row (switch rows are always kept).
+        #[arg(long, default_value_t = 1)]
+        every: u64,
+    },
+    /// Merge the shard directories of one sweep into OUT (exit 1 when runs are missing).
+    SweepMerge {
+        /// The merged directory.
+        out: PathBuf,
+        /// The shard directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+    },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
         /// Output directory.
@@ -193,6 +226,16 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd::run::run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd::paper::paper(&out, force),
+        Cmd::Sweep {
+            file,
+            out,
+            threads,
+            shard,
+            resume,
+            keep_runs,
+            every,
+        } => cmd::sweep::sweep(&file, out, threads, shard, resume, keep_runs, every),
+        Cmd::SweepMerge { out, dirs } => cmd::sweep::merge(&out, &dirs),
         Cmd::Animate { run, out } => cmd::view::animate(&run, out),
         Cmd::Plot { run, out } => cmd::view::plot(&run, out),
         Cmd::Field {
@@ -225,9 +268,19 @@ fn main() -> ExitCode {
     // Ctrl-C, SIGTERM (timeout, kill, systemd, Slurm) and SIGHUP (ctrlc's `termination`
     // feature): remove the temporary output directories and this process's output locks so
     // nothing half-written stays behind, and exit 130. ctrlc does not say which signal came.
+    // A sweep keeps its journal: the append in progress completes, and the message says how
+    // many runs runs.csv holds.
     let _ = ctrlc::set_handler(|| {
+        let sweep = forcenav_sim::sweep::interrupt_note();
         forcenav_sim::output::cleanup_pending();
-        eprintln!("interrupted (SIGINT/SIGTERM/SIGHUP): partial output removed, no output written");
+        match sweep {
+            Some(note) => eprintln!(
+                "interrupted (SIGINT/SIGTERM/SIGHUP): {note}; unfinished runs' temporaries removed"
+            ),
+            None => eprintln!(
+                "interrupted (SIGINT/SIGTERM/SIGHUP): partial output removed, no output written"
+            ),
+        }
         std::process::exit(130);
     });
     // Long messages stay on one line: they name file, line and field, and scripts grep them.

@@ -58,6 +58,7 @@ pub use figures::{
     fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series, fig_xy_series_scaled,
     FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
+pub use figures::{fig_sweep_heatmaps, load_sweep_summary};
 pub use forcenav_sim::record::{EventRow, Mode, Row, StabilityReport, Summary, Termination};
 pub use geometry::{polygonize, Outline};
 

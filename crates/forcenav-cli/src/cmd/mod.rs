@@ -10,6 +10,7 @@
 //! | `dynamics` | `dynamics` |
 //! | `view` | `plot`, `animate` |
 //! | `paper` | `paper` |
+//! | `sweep` | `sweep`, `sweep-merge` |
 //!
 //! What it is not: the command line itself (`main.rs` declares it with clap), and none of
 //! the work — running (`forcenav_sim`), figures and the report (`forcenav_report`).
@@ -20,4 +21,5 @@ pub(crate) mod field;
 pub(crate) mod paper;
 pub(crate) mod run;
 pub(crate) mod scenarios;
+pub(crate) mod sweep;
 pub(crate) mod view;

@@ -14,12 +14,14 @@
 //! | `run` | the figures of a run, of several runs, of a sweep |
 //! | `arm` | arm snapshots and joint series |
 //! | `field` | the potential-field figure |
+//! | `heatmap` | heat maps of a two-key sweep grid (spurious-contact share, termination) |
 //!
 //! What it is not: it reads no files (see [`crate::load_run`]) and runs nothing.
 
 mod arm;
 mod axis;
 mod field;
+mod heatmap;
 mod legend;
 mod panel;
 mod run;
@@ -28,6 +30,7 @@ mod world;
 
 pub use arm::{fig_arm_snapshots, fig_joint_series};
 pub use field::{fig_field, fig_model_field, FieldGridView};
+pub use heatmap::{fig_sweep_heatmaps, load_sweep_summary};
 pub use run::{
     fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
     fig_xy_series_scaled,

@@ -1,0 +1,251 @@
+//! Heat maps of a two-key sweep grid (`forcenav sweep`'s summary.json): the share of
+//! contact-mode time spent without true contact (the literal law (10) losing the surface)
+//! and the termination of each grid point — cells on the keys' values (midpoint cell edges
+//! for numeric keys, equally spaced cells otherwise), a banded colour key, and optional
+//! overlay lines (the boundary K_F = K_I + K_D/K of (23), say).
+//!
+//! What it is not: it runs nothing; it reads only a sweep's summary.json ([`load_sweep_summary`]).
+
+use std::path::{Path, PathBuf};
+
+use forcenav_sim::sweep::SweepSummary;
+use plotters::style::{RGBColor, BLACK, WHITE};
+
+use super::legend::ColorKey;
+use super::panel::{render_fig, LegendAt, Line, Panel};
+use super::style::{fmt_g, mix_rgb, BLUE, GREEN, GREY, ORANGE, PURPLE, RED};
+use crate::ReportError;
+
+/// Width of the key column right of the map (px).
+const KEY_WIDTH: u32 = 210;
+
+/// Bands of the spurious-share key.
+const SHARE_BANDS: usize = 5;
+
+/// Colour of cells without contact.
+const NO_CONTACT: RGBColor = RGBColor(225, 225, 225);
+
+/// Colour of each termination (unknown ones grey).
+fn termination_colour(t: &str) -> RGBColor {
+    match t {
+        "converged" => GREEN,
+        "horizon" => ORANGE,
+        "zeno" => PURPLE,
+        "unreachable" => BLUE,
+        "diverged" => RED,
+        _ => GREY,
+    }
+}
+
+/// One axis of the grid: each value's position and its cell's edges, and whether the
+/// positions are the values themselves.
+struct GridAxis {
+    pos: Vec<f64>,
+    edges: Vec<(f64, f64)>,
+    numeric: bool,
+}
+
+impl GridAxis {
+    fn of(values: &[String]) -> GridAxis {
+        let nums: Option<Vec<f64>> = values.iter().map(|v| v.parse::<f64>().ok()).collect();
+        let sorted = nums
+            .as_ref()
+            .is_some_and(|n| n.windows(2).all(|w| w[0] < w[1]) && n.iter().all(|x| x.is_finite()));
+        let (pos, numeric) = match nums {
+            Some(n) if sorted => (n, true),
+            _ => ((0..values.len()).map(|k| k as f64).collect(), false),
+        };
+        let n = pos.len();
+        let edges = (0..n)
+            .map(|k| {
+                let lo = if k > 0 {
+                    0.5 * (pos[k - 1] + pos[k])
+                } else if n > 1 {
+                    pos[0] - 0.5 * (pos[1] - pos[0])
+                } else {
+                    pos[0] - 0.5
+                };
+                let hi = if k + 1 < n {
+                    0.5 * (pos[k] + pos[k + 1])
+                } else if n > 1 {
+                    pos[n - 1] + 0.5 * (pos[n - 1] - pos[n - 2])
+                } else {
+                    pos[0] + 0.5
+                };
+                (lo, hi)
+            })
+            .collect();
+        GridAxis {
+            pos,
+            edges,
+            numeric,
+        }
+    }
+
+    fn range(&self) -> (f64, f64) {
+        (self.edges[0].0, self.edges[self.edges.len() - 1].1)
+    }
+}
+
+/// The base panel of a heat map over the two keys of `s`, with `overlay` lines on it.
+fn grid_panel(
+    s: &SweepSummary,
+    overlay: &[(String, Vec<(f64, f64)>)],
+) -> Result<(Panel, GridAxis, GridAxis), ReportError> {
+    if s.keys.len() != 2 || s.values.len() != 2 {
+        return Err(ReportError::Empty(format!(
+            "a heat map needs a grid of two keys; this sweep has {} ({})",
+            s.keys.len(),
+            s.keys.join(", ")
+        )));
+    }
+    let (xa, ya) = (GridAxis::of(&s.values[0]), GridAxis::of(&s.values[1]));
+    let label = |k: &str, ax: &GridAxis| {
+        if ax.numeric {
+            k.to_string()
+        } else {
+            format!("{k} (value number)")
+        }
+    };
+    let mut p = Panel::new(&label(&s.keys[0], &xa), &label(&s.keys[1], &ya));
+    p.x_range = Some(xa.range());
+    p.y_range = Some(ya.range());
+    for (name, pts) in overlay {
+        p.lines.push(
+            Line::new(name.clone(), pts.clone(), BLACK)
+                .dashed()
+                .width(2),
+        );
+    }
+    Ok((p, xa, ya))
+}
+
+/// The cell of grid point `g` (the second key fastest).
+fn cell(xa: &GridAxis, ya: &GridAxis, g: usize) -> [(f64, f64); 2] {
+    let ny = ya.pos.len();
+    let (i, j) = (g / ny, g % ny);
+    [
+        (xa.edges[i].0, ya.edges[j].0),
+        (xa.edges[i].1, ya.edges[j].1),
+    ]
+}
+
+/// A legend entry of colour `c` (a wide stroke; its one point draws nothing on the map).
+fn swatch(label: &str, c: RGBColor, at: (f64, f64)) -> Line {
+    Line::new(label, vec![at], c).width(10)
+}
+
+/// The two heat maps of the two-key sweep `s`, `title` over each: `out/heatmap-spurious`
+/// (per grid point, the pooled share of contact-mode time without true contact, in
+/// [`SHARE_BANDS`] bands; grey where no run touched) and `out/heatmap-termination` (the
+/// most frequent termination of the point's runs), each as SVG and PNG, with `overlay`
+/// lines `(label, points in key units)` on both. [`ReportError::Empty`] unless the grid has
+/// exactly two keys.
+pub fn fig_sweep_heatmaps(
+    s: &SweepSummary,
+    out: &Path,
+    title: &str,
+    overlay: &[(String, Vec<(f64, f64)>)],
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    // Spurious share.
+    let (mut p, xa, ya) = grid_panel(s, overlay)?;
+    let band_colour = |b: usize| mix_rgb(WHITE, RED, (b as f64 + 0.5) / SHARE_BANDS as f64);
+    let mut any_none = None;
+    for pt in &s.points {
+        let c = cell(&xa, &ya, pt.point);
+        let colour = match pt.stats.spurious_contact_share {
+            Some(share) => {
+                band_colour(((share * SHARE_BANDS as f64) as usize).min(SHARE_BANDS - 1))
+            }
+            None => {
+                any_none = Some(c[0]);
+                NO_CONTACT
+            }
+        };
+        p.cells.push((c, colour));
+    }
+    if let Some(at) = any_none {
+        p.lines.push(swatch("no contact", NO_CONTACT, at));
+    }
+    p.legend = LegendAt::Column {
+        width: KEY_WIDTH,
+        key: Some(ColorKey {
+            title: "spurious share".into(),
+            colors: (0..SHARE_BANDS).map(band_colour).collect(),
+            edges: (0..=SHARE_BANDS)
+                .map(|k| fmt_g(k as f64 / SHARE_BANDS as f64))
+                .collect(),
+        }),
+    };
+    files.extend(render_fig(
+        out,
+        "heatmap-spurious",
+        format!("{title}: contact time without contact"),
+        vec![(1.0, p)],
+    )?);
+    // Termination.
+    let (mut p, xa, ya) = grid_panel(s, overlay)?;
+    let mut seen: Vec<(String, (f64, f64))> = Vec::new();
+    for pt in &s.points {
+        let c = cell(&xa, &ya, pt.point);
+        let Some((t, _)) = pt
+            .stats
+            .terminations
+            .iter()
+            .max_by(|a, b| a.1.cmp(b.1).then_with(|| b.0.cmp(a.0)))
+        else {
+            continue;
+        };
+        if !seen.iter().any(|(s, _)| s == t) {
+            seen.push((t.clone(), c[0]));
+        }
+        p.cells.push((c, termination_colour(t)));
+    }
+    seen.sort_by(|a, b| a.0.cmp(&b.0));
+    for (t, at) in &seen {
+        p.lines.push(swatch(t, termination_colour(t), *at));
+    }
+    p.legend = LegendAt::Column {
+        width: KEY_WIDTH,
+        key: None,
+    };
+    files.extend(render_fig(
+        out,
+        "heatmap-termination",
+        format!("{title}: termination"),
+        vec![(1.0, p)],
+    )?);
+    Ok(files)
+}
+
+/// Reads a finished sweep directory's summary.json (written by `forcenav sweep` or
+/// `forcenav sweep-merge` once every run is in).
+pub fn load_sweep_summary(dir: &Path) -> Result<SweepSummary, ReportError> {
+    let p = dir.join("summary.json");
+    let text = std::fs::read_to_string(&p).map_err(|source| ReportError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| ReportError::Parse {
+        path: p,
+        line: Some(e.line() as u64),
+        message: format!("not a sweep summary: {e}"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GridAxis;
+
+    #[test]
+    fn numeric_axes_put_edges_at_midpoints() {
+        let a = GridAxis::of(&["0.01".into(), "0.02".into(), "0.04".into()]);
+        assert!(a.numeric);
+        assert_eq!(a.edges[1], (0.015, 0.03));
+        assert!((a.edges[0].0 - 0.005).abs() < 1e-15 && (a.edges[2].1 - 0.05).abs() < 1e-15);
+        let b = GridAxis::of(&["none".into(), "robust".into()]);
+        assert!(!b.numeric);
+        assert_eq!(b.range(), (-0.5, 1.5));
+    }
+}
