@@ -306,3 +306,48 @@ fn errors_carry_the_span_of_the_sweep_file_entry() {
         e => panic!("{e:?}"),
     }
 }
+
+#[test]
+fn random_worlds_are_runs_with_their_family_and_reachability() {
+    let d = tmp("worlds");
+    let f = write(
+        &d,
+        "w.toml",
+        "base = \"fig05-disk-pi\"\n[set]\n\"sim.horizon\" = 1.0\n[grid]\n\"controller.k_f\" = [0.05, 0.1]\n[worlds]\ncount = 3\nseed = 7\n",
+    );
+    let plan = Plan::load(&f).unwrap();
+    assert_eq!(plan.total(), 6);
+    // World k is worldgen's world of seed world_seed(7, k), whatever the grid point.
+    let base = forcenav_sim::scenario::apply_overrides(
+        forcenav_sim::scenario::builtin("fig05-disk-pi").unwrap(),
+        &["sim.horizon=1.0".into()],
+    )
+    .unwrap();
+    for k in 0..3u64 {
+        let g = forcenav_sim::worldgen::generate(
+            &base,
+            forcenav_sim::worldgen::world_seed(7, k),
+            Default::default(),
+        )
+        .unwrap();
+        for p in 0..2 {
+            let m = &plan.points[k as usize * 2 + p].model;
+            assert_eq!(m.spec.start, g.spec.start);
+            assert_eq!(m.spec.world.obstacles, g.spec.world.obstacles);
+        }
+        assert_eq!(plan.worlds[k as usize].family, g.family.to_string());
+        assert_eq!(plan.worlds[k as usize].reachable, g.reachable);
+    }
+    run(&plan, &d.join("o"), &opts(2, None));
+    let rows = without_wall(&d.join("o/runs.csv"));
+    assert!(rows[0].starts_with("index,controller.k_f,seed,world,reachable,family,termination"));
+    assert!(rows[3].starts_with(&format!(
+        "2,0.05,1,1,{},{},",
+        plan.worlds[1].reachable, plan.worlds[1].family
+    )));
+    let s: sweep::SweepSummary =
+        serde_json::from_str(&std::fs::read_to_string(d.join("o/summary.json")).unwrap()).unwrap();
+    let reachable = plan.worlds.iter().filter(|w| w.reachable).count() as u64;
+    assert_eq!(s.overall.reachable, Some(2 * reachable));
+    assert_eq!(s.worlds, Some(3));
+}
