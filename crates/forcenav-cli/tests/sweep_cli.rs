@@ -104,7 +104,7 @@ fn runs_csv_is_identical_across_threads_and_shards() {
     }
     let svg = std::fs::read_to_string(d.join("t1/heatmap-spurious.svg")).unwrap();
     assert!(
-        svg.contains("K_F = K_I + K_D/K"),
+        svg.contains("(23) K_F = K_I + 0.003"),
         "the (23) boundary is drawn"
     );
 }

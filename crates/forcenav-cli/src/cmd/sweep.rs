@@ -128,7 +128,7 @@ fn gain_boundary(plan: &Plan) -> Vec<(String, Vec<(f64, f64)>)> {
         let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         (lo - (hi - lo), hi + (hi - lo))
     };
-    let label = format!("(23): K_F = K_I + K_D/K, K_D/K = {c}");
+    let label = format!("(23) K_F = K_I + {c}");
     match (plan.keys[0].as_str(), plan.keys[1].as_str()) {
         ("controller.k_i", "controller.k_f") => {
             let (lo, hi) = span(&a);
