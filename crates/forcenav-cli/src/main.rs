@@ -61,6 +61,14 @@ enum Cmd {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Print the scenario file's JSON Schema (for editors) or its reference
+    /// (docs/scenario-format.md): every key, type, unit, default and meaning.
+    Schema {
+        /// `json` (the JSON Schema, docs/scenario.schema.json) or `markdown`
+        /// (docs/scenario-format.md).
+        #[arg(long, value_enum, default_value = "json")]
+        format: cmd::schema::SchemaFormat,
+    },
     /// Run one scenario and write trajectory.csv, events.csv and summary.json.
     Run {
         /// Built-in name or path to a .toml file.
@@ -218,6 +226,7 @@ fn real_main() -> Result<ExitCode, Failure> {
         Cmd::List => cmd::scenarios::list(),
         Cmd::Validate { scenarios, strict } => cmd::scenarios::validate(&scenarios, strict),
         Cmd::Show { scenario, set } => cmd::scenarios::show(&scenario, &set),
+        Cmd::Schema { format } => cmd::schema::schema(format),
         Cmd::Run {
             scenario,
             out,

@@ -4,6 +4,7 @@
 //! | module | commands |
 //! |---|---|
 //! | `scenarios` | `list`, `validate`, `show` |
+//! | `schema` | `schema` (the JSON Schema and the scenario reference) |
 //! | `run` | `run` (and the divergence hint) |
 //! | `check` | `check` |
 //! | `field` | `field` |
@@ -21,5 +22,6 @@ pub(crate) mod field;
 pub(crate) mod paper;
 pub(crate) mod run;
 pub(crate) mod scenarios;
+pub(crate) mod schema;
 pub(crate) mod sweep;
 pub(crate) mod view;

@@ -61,10 +61,11 @@ pub(crate) fn validate(scenarios: &[String], strict: bool) -> Result<ExitCode, F
     })
 }
 
-/// `forcenav show`: the resolved scenario as TOML, gain warnings on stderr.
+/// `forcenav show`: the resolved scenario as TOML after one comment line naming the
+/// reference of its keys, gain warnings on stderr.
 pub(crate) fn show(scenario: &str, set: &[String]) -> Result<ExitCode, Failure> {
     let (_, spec, model) = load_model(scenario, set)?;
-    print!("{}", spec.to_toml());
+    print!("# reference: docs/scenario-format.md\n{}", spec.to_toml());
     for w in gain_warnings(&model.supervisor) {
         eprintln!("warning: {w}");
     }

@@ -4,6 +4,7 @@
 //! What it is not: the controller's types; [`super::compile`] maps each choice onto
 //! `forcenav_control`'s (with the parameters the option takes).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Declares a unit enum of a scenario file's choice field: serde names in snake_case, a
@@ -11,7 +12,7 @@ use serde::{Deserialize, Serialize};
 macro_rules! choice {
     ($(#[$m:meta])* $name:ident { $($(#[$vm:meta])* $v:ident = $s:literal),+ $(,)? } default $d:ident) => {
         $(#[$m])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
         pub enum $name {
             $($(#[$vm])* #[serde(rename = $s)] $v),+
         }
@@ -47,7 +48,7 @@ choice!(
 choice!(
     /// `robot.arm.null_space`: the form of the null-space term (14).
     NullSpaceChoice {
-        /// K_o ∂ln β/∂θ (paper-notes).
+        /// K_o ∂ln β/∂θ: the same direction as (14), scaled by 1/β (paper-notes §2.16a).
         Log = "log",
         /// The literal K_o ∂β/∂θ of (14).
         Product = "product",
@@ -57,11 +58,11 @@ choice!(
 choice!(
     /// `field.kind`: the navigation function.
     FieldChoice {
-        /// φ = c‖x − x_D‖².
+        /// φ = c γ: no prior knowledge of the obstacles.
         Quadratic = "quadratic",
-        /// Koditschek–Rimon over the known obstacles (4).
+        /// Koditschek–Rimon over the known obstacles: φ = c γ / (γ^κ + β)^{1/κ}, β of (5).
         KoditschekRimon = "koditschek_rimon",
-        /// The paper's eq. (4) as printed.
+        /// The paper's eq. (4) as printed: φ = c γ / exp(β^{1/κ}).
         PaperEq4 = "paper_eq4",
     } default Quadratic
 );
@@ -69,11 +70,11 @@ choice!(
 choice!(
     /// `controller.speed_test`: the velocity condition of the exit guard (33b).
     SpeedTestChoice {
-        /// ‖ẋ‖ below the hit speed (paper-notes).
+        /// ‖ẋ‖ below the hit speed, exact for a point mass (paper-notes §2.10).
         Simplified = "simplified",
         /// The strict bound of (30)–(32).
         Strict = "strict",
-        /// V_nc decreases.
+        /// V_nc = ½‖ẋ‖² + φ decreases across the switch (Theorem 4).
         Lyapunov = "lyapunov",
     } default Simplified
 );
@@ -81,11 +82,11 @@ choice!(
 choice!(
     /// `controller.re_arm`: when the contact detector re-arms after an exit.
     ReArmChoice {
-        /// After the force has been seen to fall (default).
+        /// After the force has been seen to fall below f_on (paper-notes §2.9).
         AfterRelease = "after_release",
         /// At once (the literal G_nc).
         Immediate = "immediate",
-        /// After `controller.dwell_time` in free mode.
+        /// After `controller.dwell_time` in free mode (paper-notes §2.9).
         Dwell = "dwell",
     } default AfterRelease
 );
@@ -93,7 +94,8 @@ choice!(
 choice!(
     /// `controller.contact_recovery`: what the contact law does when the force is lost.
     RecoveryChoice {
-        /// Re-approach along η, bounded integral, `contact_lost` after `lost_timeout`.
+        /// Re-approach along η, bounded integral, exit `contact_lost` after `lost_timeout`
+        /// (paper-notes §2.11).
         Robust = "robust",
         /// The literal law (10).
         None = "none",

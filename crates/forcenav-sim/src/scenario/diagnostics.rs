@@ -220,10 +220,16 @@ pub fn key_at(src: &str, offset: usize) -> Option<String> {
                 }
                 DeValue::Array(a) => {
                     for (i, item) in a.iter().enumerate() {
+                        let n = format!("{name}[{i}]");
                         if let DeValue::Table(t) = item.get_ref() {
-                            if let Some(n) = walk(t, offset, &format!("{name}[{i}]")) {
+                            if let Some(n) = walk(t, offset, &n) {
                                 return Some(n);
                             }
+                        }
+                        // The element's own `[[…]]` header (its span).
+                        let s = item.span();
+                        if s.start <= offset && offset < s.end.max(s.start + 1) {
+                            return Some(n);
                         }
                     }
                 }
@@ -405,4 +411,70 @@ fn collect_leaves<'a, 'i>(a: &'a toml::de::DeArray<'i>, out: &mut Vec<Leaf<'a, '
             table(t, out);
         }
     }
+}
+
+/// The span of the element that a "missing field `k`" error is about, when the parser's
+/// `span` points elsewhere (inside `[[world.obstacles]]` the toml crate reports the whole
+/// array, at its first header). `element_error(array, element)` deserializes one element of
+/// the array at dotted `array` (indices left out: `world.obstacles`,
+/// `world.obstacles.members`) as its type and returns its error message, `None` when it parses
+/// or the array is not one it knows. The first element, in source order, that fails with this
+/// message is the one (the parser stops at the first error); when one of its own arrays of
+/// tables holds a failing element (a group's `members`), that inner one. The span returned is
+/// the element's: its own `[[…]]` header, or the inline table's braces. Any other message, or
+/// no match, returns `span` unchanged.
+pub fn refine_missing_span(
+    src: &str,
+    message: &str,
+    span: Range<usize>,
+    element_error: &dyn Fn(&str, &toml::Spanned<toml::de::DeValue<'_>>) -> Option<String>,
+) -> Range<usize> {
+    let msg = message.trim();
+    if !msg.starts_with("missing field `") {
+        return span;
+    }
+    let Ok(doc) = toml::de::DeTable::parse(src) else {
+        return span;
+    };
+    missing_in(doc.get_ref(), "", msg, element_error).unwrap_or(span)
+}
+
+/// The span of the first element of an array of tables under `t` (at dotted `prefix`) that
+/// fails with `msg`, for [`refine_missing_span`].
+fn missing_in(
+    t: &toml::de::DeTable<'_>,
+    prefix: &str,
+    msg: &str,
+    element_error: &dyn Fn(&str, &toml::Spanned<toml::de::DeValue<'_>>) -> Option<String>,
+) -> Option<Range<usize>> {
+    use toml::de::DeValue;
+    for (k, v) in t.iter() {
+        let path = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        match v.get_ref() {
+            DeValue::Table(inner) => {
+                if let Some(s) = missing_in(inner, &path, msg, element_error) {
+                    return Some(s);
+                }
+            }
+            DeValue::Array(a) => {
+                for item in a.iter() {
+                    if element_error(&path, item).as_deref().map(str::trim) != Some(msg) {
+                        continue;
+                    }
+                    if let DeValue::Table(inner) = item.get_ref() {
+                        if let Some(s) = missing_in(inner, &path, msg, element_error) {
+                            return Some(s);
+                        }
+                    }
+                    return Some(item.span());
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }

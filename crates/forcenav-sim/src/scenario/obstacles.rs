@@ -3,49 +3,66 @@
 //!
 //! What it is not: the geometry queries, which are [`crate::world::shapes`]'s.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
 use crate::world::shapes::Shape;
 
-/// One obstacle shape of a scenario file (`kind = "disk" | "capsule" | "rounded_box" | "group"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One obstacle of the true world (`[[world.obstacles]]`): a compact set with a smooth
+/// boundary, selected by `kind = "disk" | "capsule" | "rounded_box" | "group"`. The robot
+/// does not see it: it feels it through the contact force (7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleSpec {
     /// A disk.
     Disk {
         /// Centre [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         center: [f64; 2],
-        /// Radius (m).
+        /// Radius (m, > 0).
+        #[schemars(extend("x-unit" = "m"))]
         radius: f64,
     },
-    /// A segment a–b with rounded ends.
+    /// A segment a–b with rounded ends: the points within `radius` of the segment.
     Capsule {
-        /// End a (m).
+        /// End a [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         a: [f64; 2],
-        /// End b (m).
+        /// End b [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         b: [f64; 2],
-        /// Radius (m).
+        /// Radius (m, > 0).
+        #[schemars(extend("x-unit" = "m"))]
         radius: f64,
     },
-    /// A box with rounded corners.
+    /// A box with rounded corners: the points within `radius` of the inner box.
     RoundedBox {
-        /// Centre (m).
+        /// Centre [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         center: [f64; 2],
-        /// Half extents of the inner box (m).
+        /// Half extents [hx, hy] of the inner box (m, ≥ 0), before the rotation.
+        #[schemars(extend("x-unit" = "m"))]
         half_extents: [f64; 2],
-        /// Rotation (rad).
+        /// Rotation of the box about its centre, counter-clockwise (rad).
         #[serde(default)]
+        #[schemars(extend("x-unit" = "rad"))]
         angle: f64,
-        /// Corner radius (m).
+        /// Corner radius (m, ≥ 0): the outer box is the inner one grown by it.
+        #[schemars(extend("x-unit" = "m"))]
         radius: f64,
     },
-    /// Several shapes forming one obstacle by polynomial smooth union.
+    /// Several shapes forming one obstacle by polynomial smooth union (its boundary stays
+    /// smooth, as the paper's obstacles are).
     Group {
-        /// Blend k (m) of the smooth minimum.
+        /// Blend width k of the polynomial smooth minimum (m, ≥ 0): where two members'
+        /// distances differ by less than k their surfaces are blended (outer corners move out
+        /// by k/4, inner corners are filleted); 0 is the plain union.
         #[serde(default = "ObstacleSpec::d_blend")]
+        #[schemars(extend("x-unit" = "m"))]
         blend: f64,
-        /// Member shapes.
+        /// Member shapes: inline tables `{ kind = "disk" | "capsule" | "rounded_box", … }`
+        /// (groups do not nest), at least one.
         members: Vec<ObstacleSpec>,
     },
 }

@@ -7,6 +7,7 @@
 //! What it is not: it validates nothing beyond types and key names; [`super::compile`] checks
 //! values and builds the [`super::Model`].
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use forcenav_control::supervisor::{
@@ -17,7 +18,7 @@ pub use super::choices::{
     CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
     SpeedTestChoice,
 };
-use super::diagnostics::{refine_parse_span, with_suggestion, ScenarioError};
+use super::diagnostics::{refine_missing_span, refine_parse_span, with_suggestion, ScenarioError};
 pub use super::obstacles::ObstacleSpec;
 
 fn d_zero() -> f64 {
@@ -30,31 +31,53 @@ fn d_true() -> bool {
     true
 }
 
-/// The whole scenario file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The parse error of one element of an array of tables (`world.obstacles`, a group's
+/// `members`, `field.known`) as its own type, for [`refine_missing_span`]; `None` when it
+/// parses or `array` is none of these.
+fn element_error(array: &str, element: &toml::Spanned<toml::de::DeValue<'_>>) -> Option<String> {
+    use serde::de::IntoDeserializer;
+    let de = element.clone().into_deserializer();
+    let message = |e: toml::de::Error| e.message().to_string();
+    match array {
+        "world.obstacles" | "world.obstacles.members" => {
+            ObstacleSpec::deserialize(de).err().map(message)
+        }
+        "field.known" => KnownSpec::deserialize(de).err().map(message),
+        _ => None,
+    }
+}
+
+/// A forcenav scenario file: the robot, the true world, the robot's known map (the navigation
+/// function), the controller's gains, the force sensor and the simulation settings
+/// (reference: docs/scenario-format.md).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(title = "forcenav scenario")]
 pub struct Spec {
-    /// Scenario name (used for the default output directory).
+    /// Scenario name: the default output directory is `runs/<name>`.
     pub name: String,
     /// One line saying what the scenario shows.
     #[serde(default)]
     pub description: String,
-    /// Start position [x, y] (m); the robot starts at rest.
+    /// Start position [x, y] (m); the robot starts at rest (for an arm: where its tip starts).
+    #[schemars(extend("x-unit" = "m"))]
     pub start: [f64; 2],
-    /// Goal x_D [x, y] (m).
+    /// Goal x_D [x, y] (m): the minimum of the navigation function φ, eq. (4).
+    #[schemars(extend("x-unit" = "m"))]
     pub goal: [f64; 2],
-    /// The robot.
+    /// The robot: point mass (Sec. 3.2) or planar arm (Sec. 3.4).
     #[serde(default)]
     pub robot: RobotSpec,
-    /// The true world (only the simulator sees it).
+    /// The true world: contact model (7), workspace and obstacles (only the simulator sees
+    /// it).
     pub world: WorldSpec,
-    /// The navigation function (the robot's known map).
+    /// The navigation function φ, eq. (4), over the robot's known map.
     #[serde(default)]
     pub field: FieldSpec,
-    /// Gains and supervisor options.
+    /// Gains of the free law (6) and the contact law (10), and the supervisor's options.
     #[serde(default)]
     pub controller: ControllerSpec,
-    /// The force sensor.
+    /// The force sensor the controller reads.
     #[serde(default)]
     pub sensor: SensorSpec,
     /// Sampling, integration and termination.
@@ -62,85 +85,120 @@ pub struct Spec {
     pub sim: SimSpec,
 }
 
-/// `[robot]`: the point-mass mobile robot.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[robot]`: the robot; a point-mass mobile robot (Sec. 3.2) unless `kind = "arm"`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// Robot kind; `"point_mass"` (the manipulator comes with its own kind).
+    /// Robot kind.
     #[serde(default)]
     pub kind: RobotKind,
-    /// True mass (kg).
+    /// True mass M of the point robot (kg), eq. (1).
     #[serde(default = "d_one")]
+    #[schemars(extend("x-unit" = "kg"))]
     pub mass: f64,
-    /// Mass the controller's model (3) uses (kg); defaults to `mass`.
+    /// Mass the controller's model (3) assumes (kg); defaults to `mass` (an exact model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64", extend("x-unit" = "kg", "x-default-text" = "= robot.mass"))]
     pub model_mass: Option<f64>,
-    /// The manipulator, for `kind = "arm"` (`[robot.arm]`).
+    /// The manipulator, for `kind = "arm"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "ArmSpec", extend("x-default-text" = "none; required by kind = \"arm\""))]
     pub arm: Option<ArmSpec>,
 }
 
-/// `[robot.arm]`: a planar redundant manipulator (Sec. 3.4, 6.2).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[robot.arm]`: a planar redundant manipulator whose tip carries the force sensor
+/// (Sec. 3.4, 6.2), controlled by the redundancy resolution (12)–(16).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
-    /// Built-in arm: `"paper-3r"` (links 0.4, 0.3, 0.1 m, 1 kg uniform rods).
+    /// Built-in arm: `"paper-3r"` (links 0.4, 0.3, 0.1 m, 1 kg uniform rods, Sec. 6.2).
+    /// Exactly one of `builtin` and `urdf`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "String",
+        extend("enum" = ["paper-3r"], "x-default-text" = "none; set builtin or urdf")
+    )]
     pub builtin: Option<String>,
-    /// Or a URDF file (a planar revolute chain about z), relative to the working directory.
+    /// A URDF file describing a planar revolute chain about z, relative to the scenario
+    /// file's directory (absolute paths as written). Exactly one of `builtin` and `urdf`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "String", extend("x-default-text" = "none; set builtin or urdf"))]
     pub urdf: Option<String>,
-    /// Initial joint angles (rad); default for paper-3r: the canonical IK solution for the
-    /// start (θ1 + θ2 + θ3 = 0, θ2 < 0); for any other arm: damped least-squares inverse
-    /// kinematics of the start from zig-zag seeds (paper-notes §2.16a).
+    /// Initial joint angles θ(0) (rad), one per joint. Default for paper-3r: the canonical
+    /// inverse-kinematics solution of the start (θ1 + θ2 + θ3 = 0, θ2 < 0); for any other arm:
+    /// damped least-squares inverse kinematics of the start from zig-zag seeds
+    /// (paper-notes §2.16a).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "Vec<f64>",
+        extend("x-unit" = "rad", "x-default-text" = "inverse kinematics of start")
+    )]
     pub q0: Option<Vec<f64>>,
-    /// Table 3 model error: the computed-torque model's lengths × this factor.
+    /// Table 3 model error: the computed-torque model's link lengths are the true ones × this
+    /// factor (dimensionless; 1 = exact).
     #[serde(default = "d_one")]
     pub model_length_scale: f64,
-    /// Table 3 model error: the computed-torque model's masses × this factor.
+    /// Table 3 model error: the computed-torque model's link masses are the true ones × this
+    /// factor (dimensionless; 1 = exact).
     #[serde(default = "d_one")]
     pub model_mass_scale: f64,
-    /// Whether the controller's kinematics also use the scaled lengths (default: nominal).
+    /// Whether the controller's kinematics (J, the tip position) also use the scaled lengths;
+    /// false: only the dynamics model is wrong.
     #[serde(default)]
     pub model_error_in_kinematics: bool,
-    /// In-plane gravity [gx, gy] (m/s²), zero by default (horizontal plane).
+    /// In-plane gravity [gx, gy] (m/s²); zero: a horizontal plane, as in the paper.
     #[serde(default)]
+    #[schemars(extend("x-unit" = "m/s²"))]
     pub gravity: [f64; 2],
-    /// K_vj of (16) (1/s).
+    /// Joint-rate gain K_vj of the joint-space law (16) (1/s).
     #[serde(default = "ArmSpec::d_kvj")]
+    #[schemars(extend("x-unit" = "1/s"))]
     pub k_vj: f64,
-    /// K_o of (14); 0 turns the null-space avoidance off.
+    /// Null-space gain K_o of h (14) (1/s with the `log` form); 0 turns the null-space
+    /// obstacle avoidance off.
     #[serde(default = "ArmSpec::d_ko")]
+    #[schemars(extend("x-unit" = "1/s"))]
     pub k_o: f64,
-    /// Control points every this many metres along each link (m).
+    /// Control points every this many metres along each link, where β of (14) is evaluated
+    /// (m).
     #[serde(default = "ArmSpec::d_cps")]
+    #[schemars(extend("x-unit" = "m"))]
     pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory (m).
+    /// Thinning distance of the touched-point memory: a new touched point closer than this to
+    /// a kept one is dropped (m).
     #[serde(default = "ArmSpec::d_touch_spacing")]
+    #[schemars(extend("x-unit" = "m"))]
     pub touch_spacing: f64,
-    /// Capacity of the touched-point memory.
+    /// Capacity of the touched-point memory (points; 1 … 4194304).
     #[serde(default = "ArmSpec::d_touch_capacity")]
     pub touch_capacity: usize,
-    /// Influence distance d of touched points in β (m).
+    /// Influence distance d of a touched point in β of (5), (14) (m).
     #[serde(default = "ArmSpec::d_touch_d")]
+    #[schemars(extend("x-unit" = "m"))]
     pub touch_d: f64,
-    /// Link capsule radius for contact (m).
+    /// Radius of each link's capsule for the simulated contact (m).
     #[serde(default = "ArmSpec::d_link_radius")]
+    #[schemars(extend("x-unit" = "m"))]
     pub link_radius: f64,
-    /// Sampling spacing along links for contact detection (m).
+    /// Sampling spacing along the links for the simulator's contact detection (m).
     #[serde(default = "ArmSpec::d_sample")]
+    #[schemars(extend("x-unit" = "m"))]
     pub contact_sample_spacing: f64,
-    /// Maximum damping λ of the damped pseudoinverse.
+    /// Largest damping λ of the damped pseudoinverse J† of (13), (15) (m, as J's singular
+    /// values).
     #[serde(default = "ArmSpec::d_pinv")]
+    #[schemars(extend("x-unit" = "m"))]
     pub pinv_lambda: f64,
-    /// σ_min below which the pseudoinverse is damped.
+    /// Smallest singular value σ_min of J below which J† is damped (m).
     #[serde(default = "ArmSpec::d_pinv")]
+    #[schemars(extend("x-unit" = "m"))]
     pub pinv_eps: f64,
-    /// Anti-windup of ẋ_d (12): max ‖ẋ_d − ẋ‖ (m/s); `inf` is the literal integrator.
+    /// Anti-windup of the reference velocity ẋ_d of (12): the largest ‖ẋ_d − ẋ‖ (m/s); `inf`
+    /// is the literal integrator.
     #[serde(default = "ArmSpec::d_xd_limit")]
+    #[schemars(extend("x-unit" = "m/s"))]
     pub xd_error_limit: f64,
-    /// `"log"` (default: K_o ∂ln β/∂θ) or `"product"` (the literal K_o ∂β/∂θ of (14)).
+    /// Form of the null-space term h of (14).
     #[serde(default)]
     pub null_space: NullSpaceChoice,
 }
@@ -191,23 +249,28 @@ impl Default for RobotSpec {
     }
 }
 
-/// `[world]`: contact model, workspace and obstacles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[world]`: the true world, which only the simulator sees: the compliant contact model
+/// (7), the workspace and the obstacles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSpec {
-    /// Obstacle stiffness K (N/m), eq. (7).
+    /// Obstacle stiffness K of the contact model f = K δ, eq. (7) (N/m).
     #[serde(default = "WorldSpec::d_stiffness")]
+    #[schemars(extend("x-unit" = "N/m"))]
     pub stiffness: f64,
-    /// Hunt–Crossley damping coefficient c (s/m): f_n = K δ (1 + c δ̇), 0 by default.
+    /// Hunt–Crossley damping coefficient c: f_n = K δ (1 + c δ̇) (s/m); 0: the paper's
+    /// purely elastic (7).
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "s/m"))]
     pub damping: f64,
-    /// Coulomb friction coefficient μ (regularised), 0 by default (frictionless, as the paper).
+    /// Coulomb friction coefficient μ (dimensionless, regularised); 0: frictionless, as the
+    /// paper assumes (forces normal to the surface).
     #[serde(default = "d_zero")]
     pub friction: f64,
     /// The workspace disk.
     #[serde(default)]
     pub workspace: WorkspaceSpec,
-    /// The obstacles (each one compact, smooth).
+    /// The obstacles, each a compact set with a smooth boundary (`[[world.obstacles]]`).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
 }
@@ -218,12 +281,14 @@ impl WorldSpec {
     }
 }
 
-/// `[world.workspace]`: the disk of radius R centred at the origin.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[world.workspace]`: the workspace, a disk of radius R centred at the origin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WorkspaceSpec {
-    /// Radius R (m): a run that goes beyond it ends `left_workspace`.
+    /// Radius R (m): a run that goes beyond it ends `left_workspace`; with
+    /// `field.boundary = true` it is also the boundary term β_c0 of (5).
     #[serde(default = "d_one")]
+    #[schemars(extend("x-unit" = "m"))]
     pub radius: f64,
 }
 
@@ -237,72 +302,84 @@ impl Default for WorkspaceSpec {
 /// period of 2 µs at 1 kHz control, far beyond any stiffness in use.
 pub const MAX_SUBSTEPS: u32 = 100_000;
 
-/// One obstacle of the robot's *known* map (used by `koditschek_rimon` and `paper_eq4`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One obstacle of the robot's *known* map (`[[field.known]]`, used by `koditschek_rimon` and
+/// `paper_eq4`): a factor β_co of β, eq. (5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum KnownSpec {
-    /// A point felt within distance d (the paper's β_co).
+    /// A point felt within distance d (the paper's β_co of a touched point).
     Point {
-        /// Position (m).
+        /// Position [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         center: [f64; 2],
         /// Influence distance d (m).
+        #[schemars(extend("x-unit" = "m"))]
         d: f64,
     },
-    /// A disk (β = 0 on its circle).
+    /// A disk: β_co = 0 on its circle.
     Disk {
-        /// Centre (m).
+        /// Centre [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
         center: [f64; 2],
         /// Radius (m).
+        #[schemars(extend("x-unit" = "m"))]
         radius: f64,
         /// Influence parameter d (m).
+        #[schemars(extend("x-unit" = "m"))]
         d: f64,
     },
 }
 
 /// κ as written in a scenario: a number or `"auto"`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(untagged)]
 pub enum KappaSpec {
-    /// A fixed κ.
+    /// A fixed κ (> 0).
     Value(f64),
-    /// `"auto"`.
-    Word(String),
+    /// `"auto"`: tuned when the scenario is compiled.
+    Word(#[schemars(extend("enum" = ["auto"]))] String),
 }
 
-/// `[field]`: the navigation function.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[field]`: the navigation function φ, eq. (4), over the robot's known map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FieldSpec {
-    /// `"quadratic"` (default), `"koditschek_rimon"` or `"paper_eq4"`.
+    /// Formula of φ (γ = ‖x − x_D‖²).
     #[serde(default)]
     pub kind: FieldChoice,
-    /// Scale c of φ.
+    /// Scale c multiplying φ (dimensionless; φ is then in m² for the quadratic field).
     #[serde(default = "d_one")]
     pub scale: f64,
-    /// κ of (4): a number, or `"auto"` to tune it at compile time so that a free-space scan of
-    /// the known map finds no minimum but the goal (written to summary.json).
+    /// Tuning constant κ of (4) (dimensionless, > 0): a number, or `"auto"` to tune it at
+    /// compile time so that a free-space scan of the known map finds no minimum but the goal
+    /// (written to summary.json). Unused by the quadratic field.
     #[serde(default = "FieldSpec::d_kappa")]
     pub kappa: KappaSpec,
-    /// Whether the workspace boundary enters β (β_c0, corrected).
+    /// Whether the workspace boundary enters β as the factor β_c0 of (5) (the printed term
+    /// corrected, paper-notes §1.1).
     #[serde(default)]
     pub boundary: bool,
-    /// d of the boundary term (m).
+    /// Influence distance d of the boundary term β_c0 (m).
     #[serde(default = "FieldSpec::d_boundary_d")]
+    #[schemars(extend("x-unit" = "m"))]
     pub boundary_d: f64,
-    /// Known obstacles.
+    /// The known obstacles, factors β_co of (5) (`[[field.known]]`).
     #[serde(default)]
     pub known: Vec<KnownSpec>,
     /// Experiment (Sec. 3.1, "obstacle points can be included on the fly"): after each contact
     /// episode, add its touched points (thinned to `learn_spacing`) to the field as points felt
-    /// within `learn_d`, and re-tune κ. Off by default: the guard's φ(x_e) < φ(x_h) then
-    /// compares different fields. Mobile robot with `koditschek_rimon` or `paper_eq4` only.
+    /// within `learn_d`, and re-tune κ. Off by default: the guard's φ(x_e) < φ(x_h) of (33b)
+    /// then compares different fields. Mobile robot with `koditschek_rimon` or `paper_eq4`
+    /// only.
     #[serde(default)]
     pub learn_touched: bool,
-    /// Thinning of learned points (m).
+    /// Thinning distance of learned points (m).
     #[serde(default = "FieldSpec::d_learn_spacing")]
+    #[schemars(extend("x-unit" = "m"))]
     pub learn_spacing: f64,
     /// Influence distance d of learned points (m).
     #[serde(default = "FieldSpec::d_learn_d")]
+    #[schemars(extend("x-unit" = "m"))]
     pub learn_d: f64,
 }
 
@@ -337,74 +414,96 @@ impl Default for FieldSpec {
     }
 }
 
-/// `[controller]`: gains of (6) and (10) and the supervisor's options.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[controller]`: the gains of the free law (6) and the contact law (10), and the
+/// supervisor's options (guards (33a), (33b)). The gains act on a unit task-space mass: the
+/// robot's model (3) multiplies the command u_s by M.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
-    /// K_D of the free law (6) (1/s).
+    /// Damping gain K_D of the free law (6) (1/s).
     #[serde(default = "ControllerSpec::d_kd_free")]
+    #[schemars(extend("x-unit" = "1/s"))]
     pub k_d_free: f64,
-    /// K_D of the contact law (10) (1/s).
+    /// Damping gain K_D of the contact law (10) (1/s); (23) asks K_D > 3.
     #[serde(default = "ControllerSpec::d_kd_contact")]
+    #[schemars(extend("x-unit" = "1/s"))]
     pub k_d_contact: f64,
-    /// K_F of (10).
+    /// Proportional force gain K_F of (10) ((m/s²)/N); (23) asks K_F > K_I + K_D/K and
+    /// K_F > 2/K.
     #[serde(default = "ControllerSpec::d_kf")]
+    #[schemars(extend("x-unit" = "(m/s²)/N"))]
     pub k_f: f64,
-    /// K_I of (10).
+    /// Integral force gain K_I of (10) ((m/s²)/(N·s)).
     #[serde(default = "ControllerSpec::d_ki")]
+    #[schemars(extend("x-unit" = "(m/s²)/(N·s)"))]
     pub k_i: f64,
-    /// Desired contact force f_d (N).
+    /// Desired contact force f_d of (8)–(10) (N).
     #[serde(default = "ControllerSpec::d_fd")]
+    #[schemars(extend("x-unit" = "N"))]
     pub f_d: f64,
-    /// v_d = max(v_d_ratio ‖ẋ(t_h)‖, v_min).
+    /// Slide speed v_d of (10) as a fraction of the hit speed: v_d = max(v_d_ratio ‖ẋ(t_h)‖,
+    /// v_min) (dimensionless, < 1).
     #[serde(default = "ControllerSpec::d_ratio")]
     pub v_d_ratio: f64,
-    /// Floor of v_d (m/s).
+    /// Floor v_min of the slide speed v_d (m/s).
     #[serde(default = "ControllerSpec::d_vmin")]
+    #[schemars(extend("x-unit" = "m/s"))]
     pub v_min: f64,
-    /// `"simplified"` (default), `"strict"` or `"lyapunov"`.
+    /// The velocity condition of the exit guard (33b).
     #[serde(default)]
     pub speed_test: SpeedTestChoice,
-    /// `"after_release"` (default), `"immediate"` or `"dwell"`.
+    /// When the contact detector (33a) re-arms after an exit.
     #[serde(default)]
     pub re_arm: ReArmChoice,
     /// Minimum free-mode time before re-arming with `re_arm = "dwell"` (s).
     #[serde(default = "ControllerSpec::d_dwell")]
+    #[schemars(extend("x-unit" = "s"))]
     pub dwell_time: f64,
-    /// `"robust"` (default) or `"none"` (the literal law).
+    /// What the contact law (10) does when the force is lost.
     #[serde(default)]
     pub contact_recovery: RecoveryChoice,
     /// Robust recovery: re-approach speed along η while the force is lost (m/s).
     #[serde(default = "ControllerSpec::d_approach")]
+    #[schemars(extend("x-unit" = "m/s"))]
     pub approach_speed: f64,
     /// Robust recovery: time without force before the exit `contact_lost` (s).
     #[serde(default = "ControllerSpec::d_lost")]
+    #[schemars(extend("x-unit" = "s"))]
     pub lost_timeout: f64,
-    /// Robust recovery: upper bound of the integral action K_I∫Δf (m/s²).
+    /// Robust recovery: upper bound of the integral action K_I∫Δf of (10) (m/s²).
     #[serde(default = "ControllerSpec::d_integral_limit")]
+    #[schemars(extend("x-unit" = "m/s²"))]
     pub integral_limit: f64,
-    /// Robust recovery: lower bound of K_I∫Δf as a fraction of K_F f_d (in [0, 1)).
+    /// Robust recovery: lower bound of K_I∫Δf as a fraction of K_F f_d (dimensionless, in
+    /// [0, 1)).
     #[serde(default = "ControllerSpec::d_floor")]
     pub windup_floor: f64,
-    /// `"measured"` (default): feed-forward of the normal acceleration a curved surface
-    /// needs, from the sensed normal's rotation rate; `"none"`: the literal law (10).
+    /// Normal-acceleration feed-forward of the contact law on curved surfaces.
     #[serde(default)]
     pub curvature: CurvatureChoice,
     /// Regression window of the normal's rotation rate (s); at most 512 control periods are
     /// used (51 ms at 10 kHz).
     #[serde(default = "ControllerSpec::d_curvature_window")]
+    #[schemars(extend("x-unit" = "s"))]
     pub curvature_window: f64,
     /// Bound on the curvature feed-forward (m/s²).
     #[serde(default = "ControllerSpec::d_curvature_max_accel")]
+    #[schemars(extend("x-unit" = "m/s²"))]
     pub curvature_max_accel: f64,
-    /// Relative tolerance of the slide-direction tie.
+    /// Relative tolerance under which the two slide directions ±τ of (10) tie (dimensionless,
+    /// paper-notes §2.18).
     #[serde(default = "ControllerSpec::d_tie")]
     pub tie_tol: f64,
-    /// Slide sign on a tie: +1 (counter-clockwise of η) or −1.
+    /// Slide sign on a tie: +1 (τ counter-clockwise of η) or −1.
     #[serde(default = "ControllerSpec::d_slide_sign")]
     pub default_slide_sign: f64,
-    /// Stiffness K the controller assumes (N/m); defaults to `world.stiffness`.
+    /// Obstacle stiffness K the controller assumes in (3), (23) (N/m); defaults to
+    /// `world.stiffness` (an exact model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "f64",
+        extend("x-unit" = "N/m", "x-default-text" = "= world.stiffness")
+    )]
     pub model_stiffness: Option<f64>,
 }
 
@@ -486,36 +585,52 @@ impl Default for ControllerSpec {
     }
 }
 
-/// `[sensor]`: the force sensor.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[sensor]`: the force sensor at the robot (or the arm's tip) that the controller reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
-    /// σ of the Gaussian noise on each force component (N).
+    /// Standard deviation σ of the Gaussian noise on each force component (N), Sec. 5.3.
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "N"))]
     pub noise_sigma: f64,
-    /// Contact-detection threshold f_on (N); 0 by default (the literal G_nc).
+    /// Contact-detection threshold f_on of the guard G_nc (33a) (N); 0 is the literal G_nc.
+    /// Exclusive with `dead_zone_k`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "f64",
+        extend(
+            "x-unit" = "N",
+            "x-default-text" = "dead_zone_k × noise_sigma, else 0"
+        )
+    )]
     pub f_on: Option<f64>,
     /// Consecutive samples above f_on that detect a contact (1 = the literal G_nc).
     #[serde(default = "SensorSpec::d_detect")]
     pub detect_samples: u32,
-    /// Dead-zone of Sec. 5.3.2: f_on = k σ (k = 3 in the paper). Exclusive with `f_on`.
+    /// Dead-zone of Sec. 5.3.2: f_on = k σ (k = 3 in the paper; dimensionless). Exclusive
+    /// with `f_on`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64", extend("x-default-text" = "none (f_on applies)"))]
     pub dead_zone_k: Option<f64>,
-    /// Constant bias [bx, by] (N).
+    /// Constant bias [bx, by] added to the measured force (N).
     #[serde(default)]
+    #[schemars(extend("x-unit" = "N"))]
     pub bias: [f64; 2],
-    /// Random-walk drift density (N/√s); 0 = none.
+    /// Random-walk drift density of the bias (N/√s); 0 = none.
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "N/√s"))]
     pub drift_sigma: f64,
-    /// First-order low-pass cut-off (Hz); 0 = none.
+    /// First-order low-pass filter cut-off (Hz); 0 = none.
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "Hz"))]
     pub lowpass_hz: f64,
-    /// Saturation per component (N); 0 = none.
+    /// Saturation of each component (N); 0 = none.
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "N"))]
     pub saturation: f64,
-    /// Quantization step per component (N); 0 = none.
+    /// Quantization step of each component (N); 0 = none.
     #[serde(default = "d_zero")]
+    #[schemars(extend("x-unit" = "N"))]
     pub quantization: f64,
 }
 
@@ -531,50 +646,66 @@ impl Default for SensorSpec {
     }
 }
 
-/// `[sim]`: sampling, integration, termination.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[sim]`: sampling, integration and termination.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
-    /// Control and sensing rate (Hz).
+    /// Control and sensing rate 1/T (Hz): the controller runs sampled, with the command held
+    /// between samples.
     #[serde(default = "SimSpec::d_rate")]
+    #[schemars(extend("x-unit" = "Hz"))]
     pub control_rate: f64,
-    /// RK4 plant substeps per control period.
+    /// RK4 plant substeps per control period (1 … 100000).
     #[serde(default = "SimSpec::d_substeps")]
     pub plant_substeps: u32,
     /// Alternatively, the plant rate (Hz): must be a whole multiple of `control_rate`, and then
     /// sets `plant_substeps = plant_rate / control_rate`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "f64",
+        extend("x-unit" = "Hz", "x-default-text" = "none (plant_substeps applies)")
+    )]
     pub plant_rate: Option<f64>,
-    /// Simulated time limit (s).
+    /// Simulated time limit (s): a run still going then ends `horizon`.
     #[serde(default = "SimSpec::d_horizon")]
+    #[schemars(extend("x-unit" = "s"))]
     pub horizon: f64,
-    /// Seed of the sensor-noise stream.
+    /// Seed of the sensor-noise stream (same seed, same run, bit for bit).
     #[serde(default = "SimSpec::d_seed")]
     pub seed: u64,
     /// Stop the run when it has converged.
     #[serde(default = "d_true")]
     pub stop_at_convergence: bool,
-    /// Mode switches per second, sustained over `zeno_window`, that end the run as `zeno`;
-    /// defaults to half the control rate; 0 turns the check off.
+    /// Mode switches per second, sustained over `zeno_window`, that end the run as `zeno`
+    /// (1/s); 0 turns the check off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(
+        with = "f64",
+        extend("x-unit" = "1/s", "x-default-text" = "control_rate / 2")
+    )]
     pub zeno_rate: Option<f64>,
     /// Window of the Zeno check (s).
     #[serde(default = "d_one")]
+    #[schemars(extend("x-unit" = "s"))]
     pub zeno_window: f64,
-    /// Convergence: ‖x − x_D‖ below this (m), in free mode.
+    /// Convergence: ‖x − x_D‖ below this, in free mode (m).
     #[serde(default = "SimSpec::d_tol")]
+    #[schemars(extend("x-unit" = "m"))]
     pub converge_tol: f64,
     /// Convergence: ‖ẋ‖ below this (m/s).
     #[serde(default = "SimSpec::d_tol")]
+    #[schemars(extend("x-unit" = "m/s"))]
     pub converge_speed: f64,
     /// A speed no motion of this world can reach (m/s): exceeding it ends the run `diverged`
     /// (a numerical blow-up that stays finite, e.g. a plant step too coarse for the stiffness).
     #[serde(default = "SimSpec::d_max_speed")]
+    #[schemars(extend("x-unit" = "m/s"))]
     pub max_speed: f64,
     /// Loop-closure distance of the `unreachable` test (m); 0 turns it off.
     #[serde(default = "SimSpec::d_loop")]
+    #[schemars(extend("x-unit" = "m"))]
     pub loop_tol: f64,
-    /// Refuse scenarios needing more control steps than this.
+    /// Refuse scenarios needing more control steps than this (horizon × control_rate).
     #[serde(default = "SimSpec::d_max_steps")]
     pub max_steps: u64,
     /// Refuse scenarios needing more plant (RK4) steps than this in all: 1e10 is about an
@@ -624,8 +755,24 @@ impl Spec {
     pub fn from_toml(src: &str) -> Result<Spec, ScenarioError> {
         toml::from_str(src).map_err(|e| ScenarioError::Parse {
             message: with_suggestion(e.message()),
-            span: e.span().map(|s| refine_parse_span(src, e.message(), s)),
+            span: e.span().map(|s| {
+                let s = refine_parse_span(src, e.message(), s);
+                refine_missing_span(src, e.message(), s, &element_error)
+            }),
         })
+    }
+
+    /// The JSON Schema (draft 7) of a scenario file, generated from these types: each key's
+    /// type, `default` and `description` (its doc comment: meaning, unit, paper equation),
+    /// with two extensions that validators ignore: `x-unit` (the SI unit) and
+    /// `x-default-text` (a default that depends on other keys, or none). Editors with a TOML
+    /// language server (Taplo, Even Better TOML) complete and check scenario files with it;
+    /// `forcenav schema` prints it and docs/scenario-format.md is generated from it.
+    pub fn json_schema() -> serde_json::Value {
+        let schema = schemars::generate::SchemaSettings::draft07()
+            .into_generator()
+            .into_root_schema_for::<Spec>();
+        serde_json::to_value(schema).expect("a schema is JSON")
     }
 
     /// The spec with every default written out (`zeno_rate`, `f_on`, model parameters).
