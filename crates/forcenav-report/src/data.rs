@@ -67,12 +67,51 @@ pub(crate) fn parse_events(path: &Path, text: &str) -> Result<Vec<EventRow>, Rep
     forcenav_sim::record::csv::read_events(text).map_err(|e| parse_err(path, e))
 }
 
-/// Reads a whole file, naming it in the error.
+/// Reads a whole file, naming it in the error; when `path` does not exist but `path.gz`
+/// does (the report's compacted runs gzip `stability.json`), the decompressed `path.gz`.
 pub(crate) fn read(path: PathBuf) -> Result<(PathBuf, String), ReportError> {
+    let gz = gz_path(&path);
+    if !path.exists() && gz.is_file() {
+        return match read_gz(&gz) {
+            Ok(s) => Ok((gz, s)),
+            Err(source) => Err(ReportError::Io { path: gz, source }),
+        };
+    }
     match fs::read_to_string(&path) {
         Ok(s) => Ok((path, s)),
         Err(source) => Err(ReportError::Io { path, source }),
     }
+}
+
+/// `path` with `.gz` appended.
+pub(crate) fn gz_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_os_string();
+    s.push(".gz");
+    PathBuf::from(s)
+}
+
+/// The text of a gzipped file.
+fn read_gz(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let mut s = String::new();
+    flate2::read::GzDecoder::new(fs::File::open(path)?).read_to_string(&mut s)?;
+    Ok(s)
+}
+
+/// The text of a run file `path` (`dir/stability.json`, say), or of `path.gz` when only the
+/// gzipped file exists, as the report's compacted runs hold `stability.json`. Errors name
+/// the file read.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("forcenav-doc-gz-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// std::fs::write(dir.join("a.txt"), "plain").unwrap();
+/// assert_eq!(forcenav_report::read_run_text(&dir.join("a.txt")).unwrap(), "plain");
+/// assert!(forcenav_report::read_run_text(&dir.join("none.txt")).is_err());
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub fn read_run_text(path: &Path) -> Result<String, ReportError> {
+    read(path.to_path_buf()).map(|(_, s)| s)
 }
 
 /// A row at time `t` in `mode` with every other number NaN (absent columns), not armed,

@@ -52,11 +52,11 @@ mod render;
 mod text;
 
 pub use animate::animate_run;
-pub use data::RowExt;
+pub use data::{read_run_text, RowExt};
 pub use figures::{
     fig_arm_snapshots, fig_coordinates, fig_field, fig_force, fig_joint_series, fig_model_field,
-    fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series, fig_xy_series_scaled,
-    FieldGridView, FIGURE_SIZE, MAX_POINTS,
+    fig_overlay_xy, fig_path, fig_path_deviation, fig_phi, fig_small_multiples_xy, fig_speed,
+    fig_xy_series, fig_xy_series_scaled, FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
 pub use figures::{fig_sweep_heatmaps, load_sweep_summary};
 pub use forcenav_sim::record::{EventRow, Mode, Row, StabilityReport, Summary, Termination};
@@ -216,24 +216,56 @@ pub fn force_regulation(rows: &[Row], f_d: f64, min_len: f64) -> Vec<(f64, f64, 
     out
 }
 
-/// Largest distance (m) from a point of path `a` to the nearest point of path `b`, both
-/// sampled every `every` rows up to `t_end` (s): how far a perturbed run's path strays from
-/// a nominal one, whatever the timing. O(|a|·|b|) over the samples.
+/// The rows of a run whose distance from the nominal path the report's Table 3 and its
+/// deviation figure ([`fig_path_deviation`]) take: every 5th logged row (50 ms in the
+/// report), bounding the O(rows²) work.
+pub const DEVIATION_EVERY: usize = 5;
+
+/// Largest distance (m) from a point of path `a` (sampled every `every` rows) to the path
+/// `b` (the polyline through all its rows), both up to `t_end` (s): how far a perturbed
+/// run's path strays from a nominal one, whatever the timing. The distance is to the
+/// polyline's segments, not to its vertices, so the spacing of `b`'s rows adds nothing
+/// (distances to the vertices once read 0.93 mm for a path within 0.38 mm).
+/// O(|a| / every · |b|).
+///
+/// ```
+/// # fn row(t: f64, x: f64, y: f64) -> forcenav_report::Row {
+/// #     let text = format!("{}\n{t},free,{x},{y},0,0,0,0,0,0,0,0,0,0,0\n",
+/// #         forcenav_sim::output::TRAJECTORY_HEADER);
+/// #     forcenav_sim::record::csv::read_trajectory(&text).unwrap().rows[0]
+/// # }
+/// let b = [row(0.0, 0.0, 0.0), row(1.0, 1.0, 0.0)];
+/// let a = [row(0.0, 0.5, 0.2), row(1.0, 1.0, 0.0)];
+/// assert!((forcenav_report::path_deviation(&a, &b, 1, 10.0) - 0.2).abs() < 1e-12);
+/// ```
 pub fn path_deviation(a: &[Row], b: &[Row], every: usize, t_end: f64) -> f64 {
-    let pick = |r: &[Row]| -> Vec<(f64, f64)> {
-        r.iter()
-            .step_by(every.max(1))
-            .filter(|p| p.t <= t_end)
-            .map(|p| p.xy())
-            .collect()
-    };
-    let (pa, pb) = (pick(a), pick(b));
-    let near = |p: &(f64, f64)| {
-        pb.iter()
-            .map(|q| (p.0 - q.0).hypot(p.1 - q.1))
-            .fold(f64::INFINITY, f64::min)
-    };
-    pa.iter().map(near).fold(0.0, f64::max)
+    let path: Vec<(f64, f64)> = b.iter().filter(|p| p.t <= t_end).map(|p| p.xy()).collect();
+    a.iter()
+        .step_by(every.max(1))
+        .filter(|p| p.t <= t_end)
+        .map(|p| distance_to_path(p.xy(), &path))
+        .fold(0.0, f64::max)
+}
+
+/// Distance (m) from `p` to the polyline through `path` (to its only point when it has
+/// one; infinite when it has none).
+pub fn distance_to_path(p: (f64, f64), path: &[(f64, f64)]) -> f64 {
+    if let [q] = path {
+        return (p.0 - q.0).hypot(p.1 - q.1);
+    }
+    path.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len2 = dx * dx + dy * dy;
+            let s = if len2 > 0.0 {
+                (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p.0 - a.0 - s * dx).hypot(p.1 - a.1 - s * dy)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Contact intervals of a trajectory, see [`RunData::contact_intervals`].
@@ -256,8 +288,9 @@ pub fn contact_intervals(rows: &[Row]) -> Vec<(f64, f64)> {
     out
 }
 
-/// Reads trajectory.csv, events.csv, summary.json and (when present) stability.json from
-/// `dir`, as the simulator's run record ([`forcenav_sim::record`]).
+/// Reads trajectory.csv, events.csv, summary.json and (when present) stability.json (or
+/// stability.json.gz, as the report's runs hold it) from `dir`, as the simulator's run record
+/// ([`forcenav_sim::record`]).
 ///
 /// The scenario is parsed from summary.json's `options`. Errors name the file (and the
 /// line, for the CSV files).
@@ -295,7 +328,7 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
             message: format!("not a run summary: {e}"),
         })?;
     let stp = dir.join("stability.json");
-    let stability = if stp.exists() {
+    let stability = if stp.exists() || data::gz_path(&stp).is_file() {
         let (stp, text) = data::read(stp)?;
         Some(
             forcenav_sim::record::json::from_json(&text).map_err(|e| ReportError::Parse {

@@ -34,11 +34,11 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
             .map_err(Failure::output)?;
     for s in &summaries {
         say_fmt!(
-            "{:<26} {:<14} final {:.2e} m, {} episodes, peak {:.3} N",
+            "{:<26} {:<14} final {:.2e} m, {}, peak {:.3} N",
             s.scenario,
             s.termination.as_str(),
             s.final_distance,
-            s.episodes,
+            forcenav_report::paper::counted(s.episodes, "episode"),
             s.max_force
         );
     }

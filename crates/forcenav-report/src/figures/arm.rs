@@ -7,17 +7,17 @@
 
 use std::path::{Path, PathBuf};
 
-use plotters::style::{RGBColor, BLACK};
+use plotters::style::BLACK;
 
 use super::axis::finite_range;
 use super::legend::MarkerKind;
 use super::panel::{render_fig, Line, Markers, Panel};
 use super::run::{switch_mask, time_panel, time_range, title};
 use super::style::{
-    fmt_g, mix_rgb, MARGIN_BOTTOM, MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, ORANGE, PALETTE,
+    fmt_g, viridis, MARGIN_BOTTOM, MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, ORANGE, PALETTE,
     TITLE_PX, X_LABEL_AREA, Y_LABEL_AREA,
 };
-use super::world::{obstacle_extent, obstacle_polygons, push_start_goal};
+use super::world::{obstacle_extent, obstacle_polygons, push_start_goal, smooth_union_note};
 use super::{FIGURE_SIZE, MAX_POINTS};
 use crate::arm_geometry::Arm;
 use crate::render::{decimate_minmax, decimate_stride};
@@ -39,8 +39,10 @@ fn subscript(k: usize) -> String {
 }
 
 /// Arm snapshots (paper Fig. 12–13): the obstacles from their true geometry, the arm's links
-/// base → elbow → wrist → tip at `n_snapshots` regular times over the run (light to dark
-/// with time, joints as small circles), the tip path, start and goal; equal axis scaling.
+/// base → elbow → wrist → tip at `n_snapshots` regular times from the start to the
+/// convergence time (the end of the run when it does not converge), coloured along a
+/// sequential colormap (viridis) with each time in the legend, joints as small circles, the
+/// tip path, start and goal; equal axis scaling.
 /// The links are drawn with `forcenav-control`'s kinematics and the link lengths the run
 /// recorded (summary.json's `link_lengths`): [`ReportError::Parse`] when the run predates
 /// them, [`ReportError::Empty`] when the joint angles `q1..qn` or the rows are missing.
@@ -59,7 +61,13 @@ pub fn fig_arm_snapshots(
     }
     let arm = Arm::of_run(run)?;
     let rows = &run.rows;
-    // Rows nearest to the regular times (the first and the last row included).
+    // Up to convergence: after it the arm no longer moves and the snapshots would pile up.
+    let t1 = run
+        .summary
+        .t_converged
+        .filter(|&tc| tc > t0 && tc < t1)
+        .unwrap_or(t1);
+    // Rows nearest to the regular times (the first row and the one at t1 included).
     let mut snaps: Vec<usize> = (0..n_snapshots)
         .map(|k| {
             let t = if n_snapshots == 1 {
@@ -97,9 +105,10 @@ pub fn fig_arm_snapshots(
     let span = (x1 - x0).max(y1 - y0).max(1e-6);
     p.polygons = obstacle_polygons(&run.spec.world.obstacles, span / 1200.0);
     p.polygon_label = Some("obstacle (true geometry)".into());
+    p.caption = smooth_union_note(&run.spec.world.obstacles);
 
-    let light = RGBColor(158, 202, 225);
-    let dark = RGBColor(8, 48, 107);
+    // A sequential colormap (viridis, dark purple → green, its pale yellow end left out so
+    // that the last arm reads on white), each snapshot's time in the legend.
     for (k, (arm, &i)) in arms.iter().zip(&snaps).enumerate() {
         let s = if arms.len() > 1 {
             k as f64 / (arms.len() - 1) as f64
@@ -110,7 +119,7 @@ pub fn fig_arm_snapshots(
             Line::new(
                 format!("arm at t = {} s", fmt_g(rows[i].t)),
                 arm.clone(),
-                mix_rgb(light, dark, s),
+                viridis(0.85 * s),
             )
             .width(4),
         );
@@ -142,9 +151,15 @@ pub fn fig_arm_snapshots(
     p.y_range = Some((y0 + 0.5 * ys - 0.5 * s * ph, y0 + 0.5 * ys + 0.5 * s * ph));
     p.extent = ext;
     let what = format!(
-        "arm snapshots ({} links, {} times)",
-        arm.lengths().len(),
-        arms.len()
+        "arm snapshots ({}, {} to t = {} s{})",
+        crate::paper::counted(arm.lengths().len(), "link"),
+        crate::paper::count(arms.len(), "time", "times"),
+        fmt_g(t1),
+        if run.summary.t_converged == Some(t1) {
+            ", converged"
+        } else {
+            ""
+        }
     );
     render_fig(out, base, title(run, &what), vec![(1.0, p)])
 }

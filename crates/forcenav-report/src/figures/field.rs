@@ -12,8 +12,8 @@ use plotters::style::{RGBColor, BLACK, MAGENTA, WHITE};
 use super::axis::{finite_range, pad_range};
 use super::legend::{ColorKey, MarkerKind};
 use super::panel::{render_fig, LegendAt, Line, Markers, Panel};
-use super::style::{mix_rgb, RED};
-use super::world::obstacle_polygons;
+use super::style::{mix_rgb, viridis, RED};
+use super::world::{obstacle_polygons, smooth_union_note};
 use crate::render::fmt_tick;
 use crate::ReportError;
 
@@ -49,30 +49,10 @@ const FIELD_BANDS: usize = 12;
 /// Width of the key column right of the map (px).
 const KEY_WIDTH: u32 = 200;
 
-/// Viridis, sampled (perceptually uniform, dark to light).
-const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 44, 122),
-    (59, 81, 139),
-    (44, 113, 142),
-    (33, 144, 141),
-    (39, 173, 129),
-    (92, 200, 99),
-    (170, 220, 50),
-    (253, 231, 37),
-];
-
-/// The ramp at `s` ∈ [0, 1], lightened towards white so that black arrows read on it.
+/// The ramp at `s` ∈ [0, 1]: viridis, lightened towards white so that black arrows read
+/// on it.
 fn ramp(s: f64) -> RGBColor {
-    let s = s.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
-    let k = (s.floor() as usize).min(VIRIDIS.len() - 2);
-    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
-    let c = mix_rgb(
-        RGBColor(a.0, a.1, a.2),
-        RGBColor(b.0, b.1, b.2),
-        s - k as f64,
-    );
-    mix_rgb(c, WHITE, 0.3)
+    mix_rgb(viridis(s), WHITE, 0.3)
 }
 
 /// Quantile band edges of the finite values: `bands` bands holding about equal numbers of
@@ -178,8 +158,8 @@ fn quiver(g: &FieldGridView) -> Vec<(f64, f64)> {
     pts
 }
 
-/// A potential field: filled bands of φ (12 quantile levels on a viridis ramp, each grid
-/// node's cell coloured by its band), a quiver of −∇φ (unit arrows on a subgrid of about
+/// A potential field: filled bands of φ (12 quantile levels of the nodes outside the
+/// obstacles on a viridis ramp, each grid node's cell coloured by its band), a quiver of −∇φ (unit arrows on a subgrid of about
 /// 20 × 20 nodes), the obstacles filled grey from their true geometry on top, start, goal
 /// and the critical points `(x, y, kind)` (`"minimum"`, `"saddle"`, `"maximum"`) marked and
 /// labelled, a key with the band edges; equal axis scaling. [`ReportError::Empty`] when the
@@ -210,7 +190,20 @@ pub fn fig_field(
             g.grad.len()
         )));
     }
-    let edges = quantile_edges(g.phi, FIELD_BANDS)
+    // The band edges from the nodes outside every obstacle: inside one φ is meaningless and
+    // can be huge (a Koditschek–Rimon field blows up there), which once labelled the top
+    // band "102" over free-space values below 0.2. Nodes inside are drawn in the top or
+    // bottom band and covered by the obstacles.
+    let shapes: Vec<_> = obstacles.iter().map(crate::geometry::shape_of).collect();
+    let free: Vec<f64> = (0..nx * ny)
+        .filter(|&k| {
+            let (x, y) = (g.xs[k % nx], g.ys[k / nx]);
+            shapes.iter().all(|s| crate::geometry::sdf(s, x, y) > 0.0)
+        })
+        .map(|k| g.phi[k])
+        .collect();
+    let edges = quantile_edges(&free, FIELD_BANDS)
+        .or_else(|| quantile_edges(g.phi, FIELD_BANDS))
         .ok_or_else(|| ReportError::Empty(format!("{base}: φ has no finite value")))?;
     let span = (g.xs[nx - 1] - g.xs[0])
         .abs()
@@ -247,6 +240,7 @@ pub fn fig_field(
     );
     p.polygons = obstacle_polygons(obstacles, span / 1200.0);
     p.polygon_label = Some("obstacle".into());
+    p.caption = smooth_union_note(obstacles);
     let mut mark = |label: &str, pts, color, kind, size| {
         p.markers.push(Markers {
             label: label.into(),
@@ -285,7 +279,8 @@ pub fn fig_field(
 }
 
 /// The field figure of a compiled scenario: φ sampled on a `grid` × `grid` window round the
-/// start, the goal and the obstacles (1.3 × their half-extent, at most the workspace), its
+/// start, the goal and the obstacles (1.3 × their half-extent, at most the workspace; nodes
+/// outside the workspace, where φ is undefined, left blank), its
 /// critical points in the known free space, drawn by [`fig_field`] with the title
 /// `<name>: φ (<kind>, κ = …) and −∇φ`. Writes `out/base.svg` and `out/base.png`.
 pub fn fig_model_field(
@@ -310,7 +305,33 @@ pub fn fig_model_field(
         (c, hw)
     };
     let g = sample_grid(&model.field, c, hw, grid);
-    let grad: Vec<(f64, f64)> = g.grad.iter().map(|v| (v.x, v.y)).collect();
+    // φ is defined inside the workspace only (the Koditschek–Rimon field blows up at its
+    // boundary, which once labelled the top band "102"): nodes outside are left undrawn.
+    let n = g.xs.len();
+    let phi: Vec<f64> = g
+        .phi
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            if g.xs[k % n].hypot(g.ys[k / n]) < r {
+                v
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let grad: Vec<(f64, f64)> = g
+        .grad
+        .iter()
+        .zip(&phi)
+        .map(|(v, p)| {
+            if p.is_finite() {
+                (v.x, v.y)
+            } else {
+                (f64::NAN, f64::NAN)
+            }
+        })
+        .collect();
     let crit = critical_points(&model.field, r, 1e-3, grid.max(100));
     let labels: Vec<(f64, f64, String)> = crit
         .iter()
@@ -330,7 +351,7 @@ pub fn fig_model_field(
         &FieldGridView {
             xs: &g.xs,
             ys: &g.ys,
-            phi: &g.phi,
+            phi: &phi,
             grad: &grad,
         },
         &model.spec.world.obstacles,

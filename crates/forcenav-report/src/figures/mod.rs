@@ -12,6 +12,7 @@
 //! | `panel` | the framework: `Panel`, `Line`, `Markers`, `Fig`, `draw_panel`, `render_fig` |
 //! | `world` | obstacles from their true geometry, start and goal markers |
 //! | `run` | the figures of a run, of several runs, of a sweep |
+//! | `compare` | runs against a reference run: small multiples, deviation from its path |
 //! | `arm` | arm snapshots and joint series |
 //! | `field` | the potential-field figure |
 //! | `heatmap` | heat maps of a two-key sweep grid (spurious-contact share, termination) |
@@ -20,6 +21,7 @@
 
 mod arm;
 mod axis;
+mod compare;
 mod field;
 mod heatmap;
 mod legend;
@@ -29,6 +31,7 @@ mod style;
 mod world;
 
 pub use arm::{fig_arm_snapshots, fig_joint_series};
+pub use compare::{fig_path_deviation, fig_small_multiples_xy};
 pub use field::{fig_field, fig_model_field, FieldGridView};
 pub use heatmap::{fig_sweep_heatmaps, load_sweep_summary};
 pub use run::{

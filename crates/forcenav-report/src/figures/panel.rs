@@ -278,7 +278,18 @@ pub(super) fn render_fig(
     title: String,
     panels: Vec<(f64, Panel)>,
 ) -> Result<Vec<PathBuf>, ReportError> {
-    render(out, base, FIGURE_SIZE, &Fig { title, panels })
+    render_fig_sized(out, base, FIGURE_SIZE, title, panels)
+}
+
+/// [`render_fig`] at `size` pixels (a figure of small multiples is taller).
+pub(super) fn render_fig_sized(
+    out: &Path,
+    base: &str,
+    size: (u32, u32),
+    title: String,
+    panels: Vec<(f64, Panel)>,
+) -> Result<Vec<PathBuf>, ReportError> {
+    render(out, base, size, &Fig { title, panels })
 }
 
 /// Share of each of `n` equal columns of the axis range `xr` covered by the intervals
@@ -525,11 +536,14 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
     }
 
     for m in &p.markers {
+        // One glyph per pixel: thousands of hits of a chattering run fall on a few pixels.
+        let mut seen = std::collections::HashSet::new();
         let pts: Vec<(f64, f64)> = m
             .pts
             .iter()
             .map(|&q| ax(q))
             .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
+            .filter(|q| seen.insert(chart.backend_coord(q)))
             .collect();
         if pts.is_empty() {
             continue;
@@ -617,6 +631,44 @@ fn draw_shading<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The points of a polyline that change what is drawn at whole pixels (`px`: data → pixel):
+/// of each run of consecutive points in one pixel column, the first, the lowest, the highest
+/// and the last (in their order), and no point on the same pixel as the one before. The
+/// line through them covers the same pixels, with far fewer points in the SVG (a chattering
+/// run logs tens of thousands of switch rows).
+pub(super) fn thin_to_pixels(
+    pts: Vec<(f64, f64)>,
+    px: impl Fn(&(f64, f64)) -> (i32, i32),
+) -> Vec<(f64, f64)> {
+    if pts.len() <= 4 {
+        return pts;
+    }
+    let p: Vec<(i32, i32)> = pts.iter().map(&px).collect();
+    let mut keep: Vec<usize> = Vec::with_capacity(pts.len().min(4096));
+    let mut s = 0;
+    while s < pts.len() {
+        let mut e = s + 1;
+        while e < pts.len() && p[e].0 == p[s].0 {
+            e += 1;
+        }
+        let (lo, hi) = (s..e).fold((s, s), |(lo, hi), i| {
+            (
+                if p[i].1 < p[lo].1 { i } else { lo },
+                if p[i].1 > p[hi].1 { i } else { hi },
+            )
+        });
+        let mut g = [s, lo, hi, e - 1];
+        g.sort_unstable();
+        for i in g {
+            if keep.last().is_none_or(|&k| k != i && p[k] != p[i]) {
+                keep.push(i);
+            }
+        }
+        s = e;
+    }
+    keep.into_iter().map(|i| pts[i]).collect()
+}
+
 /// One line, clipped to the view; its label goes with its first visible piece.
 fn draw_line<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
@@ -628,7 +680,19 @@ fn draw_line<DB: DrawingBackend>(
     let pts: Vec<(f64, f64)> = l.pts.iter().map(|&q| ax(q)).collect();
     let style = l.color.stroke_width(l.width);
     let mut first = true;
-    for piece in clip_polyline(&pts, xr, yr) {
+    // Thinned to whole pixels; a piece that covers one pixel, or exactly the pixels of a
+    // piece already drawn (a chattering run's path crosses the same spot thousands of
+    // times), is left out: what is drawn is the same, the SVG much smaller.
+    let mut seen = std::collections::HashSet::new();
+    let pieces: Vec<Vec<(f64, f64)>> = clip_polyline(&pts, xr, yr)
+        .into_iter()
+        .map(|piece| thin_to_pixels(piece, |q| chart.backend_coord(q)))
+        .filter(|piece| {
+            let px: Vec<(i32, i32)> = piece.iter().map(|q| chart.backend_coord(q)).collect();
+            px.windows(2).any(|w| w[0] != w[1]) && seen.insert(px)
+        })
+        .collect();
+    for piece in pieces {
         let anno = if l.dashed {
             chart
                 .draw_series(DashedLineSeries::new(piece, 8, 5, style))

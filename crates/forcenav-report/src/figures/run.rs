@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use super::axis::finite_range;
 use super::legend::MarkerKind;
 use super::panel::{render_fig, Line, Markers, Panel};
-use super::style::{fmt_g, BLUE, GREY, ORANGE, PALETTE, PURPLE, RED};
-use super::world::{obstacle_extent, obstacle_polygons, push_start_goal};
+use super::style::{fmt_g, BLUE, GREY, ORANGE, PALETTE, PINK, PURPLE, RED};
+use super::world::{obstacle_extent, obstacle_polygons, push_start_goal, smooth_union_note};
 use super::MAX_POINTS;
 use crate::render::{clip_polyline, decimate_minmax, decimate_stride};
 use crate::{Mode, ReportError, Row, RowExt, RunData};
@@ -66,8 +66,20 @@ pub(super) fn time_panel(run: &RunData, y_desc: &str) -> Result<Panel, ReportErr
 // ------------------------------------------------------------------------------------------
 // The figures of a run
 
+/// The line a row of the path belongs to: 0 free motion, 1 contact mode with a measured
+/// force (sliding), 2 contact mode with none (drifting off the surface: `contact_lost`).
+pub(super) fn path_kind(r: &Row) -> usize {
+    match r.mode {
+        Mode::Free => 0,
+        Mode::Contact if r.force_norm() > 0.0 => 1,
+        Mode::Contact => 2,
+    }
+}
+
 /// The path (paper Fig. 5, 9, 11): obstacles filled from their true geometry, the path
-/// coloured by mode, hit and exit points (events.csv), start and goal; equal axis scaling.
+/// coloured by mode (contact-mode rows without a measured force dashed pink: the drift
+/// that ends `contact_lost`), hit and exit points (events.csv), start and goal; equal axis
+/// scaling.
 /// Writes `out/base.svg` and `out/base.png`.
 pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
     time_range(run)?;
@@ -91,6 +103,7 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
     // Obstacles: outer outlines filled, holes (odd nesting depth) white.
     p.polygons = obstacle_polygons(obstacles, span / 1200.0);
     p.polygon_label = Some("obstacle (true geometry)".into());
+    p.caption = smooth_union_note(obstacles);
 
     // The workspace boundary where it is in view.
     let r = run.spec.world.workspace.radius;
@@ -115,35 +128,35 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
         p.lines.push(l);
     }
 
-    // The path by mode: each switch row ends one segment and starts the next.
-    let mut free = Line::new("free motion (law 6)", Vec::new(), BLUE);
-    let mut contact = Line::new("contact, sliding (law 10)", Vec::new(), RED);
-    let mut prev: Option<Mode> = None;
+    // The path by kind of row: each change of kind ends one segment and starts the next.
+    // A contact-mode row with no measured force (the robot has slid off and drifts until
+    // the episode ends `contact_lost`) is drawn apart from sliding.
+    let mut lines = [
+        Line::new("free motion (law 6)", Vec::new(), BLUE),
+        Line::new("contact, sliding (law 10)", Vec::new(), RED),
+        Line::new(
+            "contact mode, ‖f‖ = 0: drifting (contact_lost)",
+            Vec::new(),
+            PINK,
+        )
+        .dashed(),
+    ];
+    let mut prev: Option<usize> = None;
     for &i in &idx {
         let r = &rows[i];
         let q = r.xy();
+        let kind = path_kind(r);
         if let Some(m) = prev {
-            if m != r.mode {
+            if m != kind {
                 // Close the old segment at this point and break it.
-                let old = if m == Mode::Free {
-                    &mut free
-                } else {
-                    &mut contact
-                };
-                old.pts.push(q);
-                old.pts.push((f64::NAN, f64::NAN));
+                lines[m].pts.push(q);
+                lines[m].pts.push((f64::NAN, f64::NAN));
             }
         }
-        let cur = if r.mode == Mode::Free {
-            &mut free
-        } else {
-            &mut contact
-        };
-        cur.pts.push(q);
-        prev = Some(r.mode);
+        lines[kind].pts.push(q);
+        prev = Some(kind);
     }
-    p.lines.push(free);
-    p.lines.push(contact);
+    p.lines.extend(lines);
 
     p.markers.push(Markers {
         label: "hit points x_h".into(),
@@ -231,21 +244,28 @@ pub fn fig_coordinates(run: &RunData, out: &Path, base: &str) -> Result<Vec<Path
 
 /// Contact force (paper Fig. 10): the measured force f (N) against t (s), f_d
 /// (`controller.f_d`) dashed, contact intervals shaded. When impact spikes dwarf f_d a
-/// second panel zooms on [0, 2.5 f_d]. Writes `out/base.svg` and `out/base.png`.
+/// second panel zooms on [0, 2.5 f_d]; the peak quoted is summary.json's `max_force` (the
+/// true force over plant substeps), not a logged row's. Writes `out/base.svg` and
+/// `out/base.png`.
 pub fn fig_force(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
     let keep = switch_mask(&run.rows);
     let (t0, t1) = time_range(run)?;
     let f_d = run.spec.controller.f_d;
     let f = series(&run.rows, &keep, Row::force_norm);
-    let (peak_t, peak) = run
+    // The peak quoted is summary.json's (the true force over plant substeps, the number the
+    // report's tables give), never one of the logged (decimated) rows; its time is that of
+    // the largest true force among the logged rows.
+    let peak = run.summary.max_force;
+    let peak_t = run
         .rows
         .iter()
-        .filter(|r| r.force_norm().is_finite())
-        .map(|r| (r.t, r.force_norm()))
+        .filter(|r| r.f_true.is_finite())
+        .map(|r| (r.t, r.f_true))
         .fold(
             (f64::NAN, f64::NEG_INFINITY),
             |a, b| if b.1 > a.1 { b } else { a },
-        );
+        )
+        .0;
     let make = |zoom: bool| -> Result<Panel, ReportError> {
         let mut p = time_panel(run, "f (N)")?;
         p.y_from_zero = true;
@@ -268,8 +288,7 @@ pub fn fig_force(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, 
     let panels = if peak.is_finite() && peak > 5.0 * f_d {
         let mut full = make(false)?;
         full.caption = Some(format!(
-            "full range: peak {} N at t = {} s",
-            fmt_g(peak),
+            "full range: peak true force {peak:.3} N (plant substeps) near t = {} s",
             fmt_g(peak_t)
         ));
         let mut zoom = make(true)?;

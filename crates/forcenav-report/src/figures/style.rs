@@ -27,7 +27,7 @@ pub(super) const GREEN: RGBColor = RGBColor(44, 160, 44);
 pub(super) const RED: RGBColor = RGBColor(214, 39, 40);
 pub(super) const PURPLE: RGBColor = RGBColor(148, 103, 189);
 const BROWN: RGBColor = RGBColor(140, 86, 75);
-const PINK: RGBColor = RGBColor(227, 119, 194);
+pub(super) const PINK: RGBColor = RGBColor(227, 119, 194);
 pub(super) const GREY: RGBColor = RGBColor(127, 127, 127);
 const OLIVE: RGBColor = RGBColor(188, 189, 34);
 const CYAN: RGBColor = RGBColor(23, 190, 207);
@@ -41,6 +41,31 @@ pub(super) const OBSTACLE_FILL: RGBColor = RGBColor(170, 170, 170);
 pub(super) const OBSTACLE_EDGE: RGBColor = RGBColor(80, 80, 80);
 pub(super) const GRID_BOLD: RGBColor = RGBColor(215, 215, 215);
 pub(super) const GRID_LIGHT: RGBColor = RGBColor(238, 238, 238);
+
+/// Viridis, sampled (perceptually uniform, dark to light).
+const VIRIDIS: [(u8, u8, u8); 9] = [
+    (68, 1, 84),
+    (71, 44, 122),
+    (59, 81, 139),
+    (44, 113, 142),
+    (33, 144, 141),
+    (39, 173, 129),
+    (92, 200, 99),
+    (170, 220, 50),
+    (253, 231, 37),
+];
+
+/// The viridis colormap at `s` ∈ [0, 1] (dark purple at 0, yellow at 1), interpolated.
+pub(super) fn viridis(s: f64) -> RGBColor {
+    let s = s.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
+    let k = (s.floor() as usize).min(VIRIDIS.len() - 2);
+    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
+    mix_rgb(
+        RGBColor(a.0, a.1, a.2),
+        RGBColor(b.0, b.1, b.2),
+        s - k as f64,
+    )
+}
 
 /// Mixes `a` into `b` by `t` ∈ [0, 1].
 pub(super) fn mix_rgb(a: RGBColor, b: RGBColor, t: f64) -> RGBColor {

@@ -10,6 +10,7 @@ use super::panel::{Markers, Panel};
 use super::style::{fmt_g, GREEN, OBSTACLE_EDGE, OBSTACLE_FILL};
 use crate::geometry::{polygonize, shape_of, signed_area, Outline};
 use forcenav_sim::scenario::ObstacleSpec;
+use forcenav_sim::world::shapes::Shape;
 
 /// Obstacles of a scenario as filled polygons (true geometry, chords ≤ `resolution`):
 /// outer outlines grey, holes (odd nesting depth) white.
@@ -31,6 +32,21 @@ pub(super) fn obstacle_polygons(
         }
     }
     out
+}
+
+/// A note for the caption of a map of these obstacles when one of them is a smooth union
+/// with a positive blend: its joins bulge into fillets on purpose. The outline drawn is the
+/// zero level set of the union's smooth-min distance (what the simulator's contact model
+/// touches), not a drawing error. `None` for other worlds.
+pub(super) fn smooth_union_note(obstacles: &[ObstacleSpec]) -> Option<String> {
+    obstacles
+        .iter()
+        .map(shape_of)
+        .any(|s| matches!(s, Shape::SmoothUnion { blend, .. } if blend > 0.0))
+        .then(|| {
+            "rounded joins: the true surface of a smooth union (smooth-min of its members)"
+                .to_string()
+        })
 }
 
 /// Corners of the finite bounding boxes of the obstacles.

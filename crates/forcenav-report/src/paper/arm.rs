@@ -11,13 +11,13 @@ use forcenav_sim::output::OutputError;
 use forcenav_sim::record::{Summary, UnsensedContact};
 
 use super::tables::{e3, exit_table, fixed_or_dash, regulation_or_dash, Table};
-use super::{fig, guard_sentence, rep_err, Ctx, Section, ARM_ABLATIONS};
+use super::{counted, fig, guard_sentence, rep_err, Ctx, Section, ARM_ABLATIONS};
 use crate::RunData;
 
 /// The nominal arm run.
 const NOMINAL: &str = "fig12-arm-disk-pi";
 
-/// Sec. 6.2 (writes the arm figures, the k_o = 0 snapshots and fig17-overlay), `None`
+/// Sec. 6.2 (writes the arm figures, the k_o = 0 snapshots and fig17-deviation), `None`
 /// without the nominal run.
 pub(super) fn arm(cx: &Ctx) -> Result<Option<Section>, OutputError> {
     let (Some(r), Some(s)) = (cx.get(NOMINAL), cx.sum(NOMINAL)) else {
@@ -25,8 +25,8 @@ pub(super) fn arm(cx: &Ctx) -> Result<Option<Section>, OutputError> {
     };
     arm_figures(r, &cx.figs)?;
     let mut text = vec![format!(
-        "The 3-link arm's tip follows the same hybrid law: {} episodes, {} at t = {} s, peak tip force {:.2} N, largest joint rate {:.2} rad/s. Link penetrations the controller could not sense: {} m (links 1–3).",
-        r.events.len(),
+        "The 3-link arm's tip follows the same hybrid law: {}, {} at t = {} s, peak tip force {:.3} N, largest joint rate {:.2} rad/s. Link penetrations the controller could not sense: {} m (links 1–3).",
+        counted(r.events.len(), "episode"),
         s.termination,
         fixed_or_dash(s.t_converged, 2),
         s.max_force,
@@ -44,7 +44,7 @@ pub(super) fn arm(cx: &Ctx) -> Result<Option<Section>, OutputError> {
             cx.get(&x.scenario).map(|d| {
                 (
                     x.scenario.clone(),
-                    crate::path_deviation(&d.rows, &r.rows, 10, t_end),
+                    crate::path_deviation(&d.rows, &r.rows, crate::DEVIATION_EVERY, t_end),
                 )
             })
         })
@@ -67,7 +67,7 @@ pub(super) fn arm(cx: &Ctx) -> Result<Option<Section>, OutputError> {
         crate::fig_arm_snapshots(d, &cx.figs, &base, 8).map_err(rep_err)?;
         ablation_figure = Some((
             base,
-            "Without the null-space term (k_o = 0): arm configurations at regular times (compare Fig. 12–13)".to_string(),
+            "Without the null-space term (k_o = 0): arm configurations at regular times over the run, which does not converge (compare Fig. 12–13)".to_string(),
         ));
     }
     if !errs.is_empty() {
@@ -82,30 +82,42 @@ pub(super) fn arm(cx: &Ctx) -> Result<Option<Section>, OutputError> {
             .map(|e| (e.max_force - s.max_force).abs())
             .fold(0.0, f64::max);
         text.push(format!("Table 3 (model errors of 10, 20, 50 % in the computed-torque model's lengths and masses): convergence times differ from the nominal run by at most {spread:.2} s, the tip paths stay within {:.1} mm of the nominal one and the peak tip force differs by at most {dforce:.3} N — the near immunity the paper reports.", dev * 1e3));
-        let overlay: Vec<(&str, &RunData)> = std::iter::once(("nominal", r))
-            .chain(
-                errs.iter()
-                    .filter_map(|e| cx.get(&e.scenario).map(|d| (e.scenario.as_str(), d))),
-            )
+        let labels: Vec<String> = errs
+            .iter()
+            .map(|e| {
+                format!(
+                    "{} % error",
+                    e.scenario.trim_start_matches("fig17-arm-error-")
+                )
+            })
             .collect();
-        crate::fig_overlay_xy(
-            &overlay,
+        let compared: Vec<(&str, &RunData)> = errs
+            .iter()
+            .zip(&labels)
+            .filter_map(|(e, l)| cx.get(&e.scenario).map(|d| (l.as_str(), d)))
+            .collect();
+        crate::fig_path_deviation(
+            ("nominal", r),
+            &compared,
             &cx.figs,
-            "fig17-overlay",
-            "Fig. 17–19: tip state with 10/20/50 % model error over the nominal",
+            "fig17-deviation",
+            "Fig. 17–19: tip path with 10/20/50 % model error against the nominal",
         )
         .map_err(rep_err)?;
     }
     let figures = [
         (
             "fig13-arm-snapshots".into(),
-            "Fig. 12–13: arm configurations at regular times".into(),
+            "Fig. 12–13: arm configurations at regular times up to convergence, dark to light with time".into(),
         ),
         (fig(NOMINAL, "path"), "The tip's path".into()),
         ("fig14-joint-angles".into(), "Fig. 14: joint angles".into()),
         (fig(NOMINAL, "force"), "Fig. 15: tip force".into()),
         ("fig16-joint-rates".into(), "Fig. 16: joint rates".into()),
-        ("fig17-overlay".into(), "Fig. 17–19: model errors".into()),
+        (
+            "fig17-deviation".into(),
+            "Fig. 17–19: model errors — the nominal tip coordinates, and each run's distance from the nominal tip path (the four paths overlaid would be indistinguishable)".into(),
+        ),
     ];
     Ok(Some(Section {
         title: "6.2 Redundant manipulator (Fig. 12–19, Table 3)".into(),
@@ -280,10 +292,10 @@ fn k_o_sentence(cx: &Ctx, s: &Summary) -> Option<String> {
         })
         .collect();
     Some(format!(
-        "Without the null-space term (k_o = 0) the run ends `{}`, {:.3} m from the goal after {} episodes{}.",
+        "Without the null-space term (k_o = 0) the run ends `{}`, {:.3} m from the goal after {}{}.",
         k0.termination,
         k0.final_distance,
-        k0.episodes,
+        counted(k0.episodes, "episode"),
         if extra.is_empty() {
             String::new()
         } else {

@@ -6,15 +6,44 @@
 //! (`arm`); the per-run figures it names are drawn by `write_report` beforehand.
 
 use super::tables::{exit_table, fixed_or_dash};
-use super::{fig, guard_sentence, Ctx, Section};
+use super::{counted, fig, guard_sentence, Ctx, Section};
+use crate::RunData;
+
+/// How many distinct obstacles the run's hit points lie on: for each hit, the obstacle
+/// nearest to it (least signed distance of its true geometry).
+fn obstacles_touched(r: &RunData) -> usize {
+    let shapes: Vec<_> = r
+        .spec
+        .world
+        .obstacles
+        .iter()
+        .map(crate::geometry::shape_of)
+        .collect();
+    let mut hit: Vec<usize> = r
+        .events
+        .iter()
+        .filter_map(|e| {
+            shapes
+                .iter()
+                .map(|s| crate::geometry::sdf(s, e.x_hit.x, e.x_hit.y))
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(k, _)| k)
+        })
+        .collect();
+    hit.sort_unstable();
+    hit.dedup();
+    hit.len()
+}
 
 /// Sec. 6.1.1 from `fig05-disk-pi`, `None` without that run.
 pub(super) fn navigation(cx: &Ctx) -> Option<Section> {
     let (r, s) = (cx.get("fig05-disk-pi")?, cx.sum("fig05-disk-pi")?);
     let t = exit_table(r);
     let mut text = vec![format!(
-        "The robot starts at (0.6, 0.25) and, knowing nothing of the obstacles (quadratic φ), touches {} obstacle(s) and converges to (0.37, 0.6) at t = {} s (final distance {:.2e} m, peak contact force {:.2} N). The paper shows the same two episodes — the disk, then the Π — within 100 s.",
-        r.events.len(),
+        "The robot starts at (0.6, 0.25) and, knowing nothing of the obstacles (quadratic φ), touches {} in {} and converges to (0.37, 0.6) at t = {} s (final distance {:.2e} m, peak contact force {:.3} N). The paper shows the same two episodes — the disk, then the Π — within 100 s.",
+        counted(obstacles_touched(r), "obstacle"),
+        counted(r.events.len(), "contact episode"),
         fixed_or_dash(s.t_converged, 2),
         s.final_distance,
         s.max_force
@@ -57,8 +86,8 @@ pub(super) fn maze(cx: &Ctx) -> Option<Section> {
         title: "6.1.3 Cluttered environment (Fig. 9–10, Table 2)".into(),
         text: vec![
             format!(
-                "From inside the box the robot follows the maze's contour out and round the outer wall: {} episodes, converged at t = {} s, peak force {:.2} N. The paper's Table 2 lists three exits on its maze and one on the Π; our canonical maze (scenarios.md) is a box open at the bottom plus one wall, and the robot needs one episode on each.",
-                r.events.len(),
+                "From inside the box the robot follows the maze's contour out and round the outer wall: {}, converged at t = {} s, peak force {:.3} N. The paper's Table 2 lists three exits on its maze and one on the Π; our canonical maze (scenarios.md) is a box open at the bottom plus one wall, and the robot needs one episode on each.",
+                counted(r.events.len(), "episode"),
                 fixed_or_dash(s.t_converged, 2),
                 s.max_force
             ),

@@ -5,13 +5,17 @@
 //! Output of [`write_report`] in its directory: `report.md` (images linked), `index.html`
 //! (the same markdown converted by pulldown-cmark, figures inline as SVG),
 //! `figures/*.svg|png`, `animations/*.html` and `runs/<name>/` with each run's files
-//! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row).
+//! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row; once the
+//! figures are drawn, trajectory.csv is compacted to every [`COMPACT_STRIDE`]-th of those
+//! rows and every row next to a mode switch, and stability.json is gzipped, so that the
+//! report stays under 50 MB).
 //!
 //! The modules: `overview` (all runs, verdicts, known maps), `mobile` (Sec. 6.1.1, 6.1.3,
 //! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations) — one
 //! function per section, each returning a `Section` — and `tables` (the table type and
-//! the tables several sections share), `markdown` (sections to report.md), `html`
-//! (report.md to index.html).
+//! the tables several sections share), `words` (counts with their nouns), `compact` (the
+//! run directories made small), `markdown` (sections to report.md), `html` (report.md to
+//! index.html).
 //!
 //! What it is not: it does not choose the models (the CLI compiles the built-ins and
 //! [`ARM_ABLATIONS`]) nor write atomically (the CLI runs [`write_report`] inside
@@ -26,6 +30,7 @@ use forcenav_sim::Model;
 use crate::{ReportError, RunData};
 
 mod arm;
+mod compact;
 mod html;
 mod markdown;
 mod mobile;
@@ -33,11 +38,16 @@ mod noise;
 mod overview;
 mod stiffness;
 mod tables;
+mod words;
 
+pub use compact::COMPACT_STRIDE;
 use tables::Table;
+pub use words::{count, counted, noun};
 
-/// Rows kept in each report run's trajectory.csv: every 10th (10 ms) plus every switch row,
-/// so the report stays under ~100 MB; `forcenav run` writes every row by default.
+/// Rows each report run logs and its figures are drawn from: every 10th control sample
+/// (10 ms) plus every switch row; `forcenav run` writes every row by default. Once the
+/// figures are drawn, trajectory.csv is compacted to every [`COMPACT_STRIDE`]-th of these
+/// rows plus every switch row and its neighbours (`compact`).
 pub const REPORT_EVERY: u64 = 10;
 
 /// Variants of fig12 that the report runs beside the built-ins: (run name, `--set`).
@@ -129,7 +139,8 @@ fn guard_sentence(r: &RunData) -> String {
         .map(|e| format!("episode {} ended `{}`", e.episode, e.exit_cause))
         .collect();
     format!(
-        "{guard} of {n} episodes ended by the guard G_c (33b){}{}.",
+        "{guard} of {} ended by the guard G_c (33b){}{}.",
+        counted(n, "episode"),
         if ok {
             ", each with φ(x_e) < φ(x_h) and −∇φ(x_e)ᵀη < 0"
         } else {
@@ -188,11 +199,29 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
     sections.extend(overview::known_maps(&cx));
     sections.push(overview::verdicts(&cx));
 
-    // Animations of the two headline runs.
+    // The run directories compacted (report/ stays small), then the animations of the two
+    // headline runs from the rows their trajectory.csv keeps (the page plays what is there).
+    let kept: Vec<Vec<usize>> = runs
+        .par_iter()
+        .map(|(name, r)| {
+            let modes: Vec<crate::Mode> = r.rows.iter().map(|x| x.mode).collect();
+            let keep = compact::kept_rows(&modes, compact::COMPACT_STRIDE);
+            compact::compact_run(&tmp.join("runs").join(name), &keep, r.rows.len())?;
+            Ok(keep)
+        })
+        .collect::<Result<_, OutputError>>()?;
     for name in ["fig05-disk-pi", "fig12-arm-disk-pi"] {
-        if let Some(r) = cx.get(name) {
-            crate::animate_run(r, &tmp.join("animations").join(format!("{name}.html")))
-                .map_err(rep_err)?;
+        if let Some(k) = runs.iter().position(|(n, _)| n == name) {
+            let r = &runs[k].1;
+            let compacted = RunData {
+                rows: compact::pick(&r.rows, &kept[k]),
+                ..r.clone()
+            };
+            crate::animate_run(
+                &compacted,
+                &tmp.join("animations").join(format!("{name}.html")),
+            )
+            .map_err(rep_err)?;
         }
     }
     let md = markdown::report(tmp, &sections);

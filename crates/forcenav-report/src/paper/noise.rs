@@ -19,7 +19,7 @@ const RUNS: [&str; 5] = [
     "fig08-noise-5mN-deadzone",
 ];
 
-/// Sec. 6.1.2 (writes figures/fig08-overlay), `None` with fewer than two of its runs.
+/// Sec. 6.1.2 (writes figures/fig08-noise), `None` with fewer than two of its runs.
 pub(super) fn noise(cx: &Ctx) -> Result<Option<Section>, OutputError> {
     let noise: Vec<(&str, &RunData)> = RUNS
         .iter()
@@ -28,10 +28,12 @@ pub(super) fn noise(cx: &Ctx) -> Result<Option<Section>, OutputError> {
     if noise.len() <= 1 {
         return Ok(None);
     }
-    crate::fig_overlay_xy(
-        &noise,
+    let noisy: Vec<(&str, &RunData)> = noise[1..].to_vec();
+    crate::fig_small_multiples_xy(
+        ("noise-free", noise[0].1),
+        &noisy,
         &cx.figs,
-        "fig08-overlay",
+        "fig08-noise",
         "Fig. 8: state response with force-sensor noise",
     )
     .map_err(rep_err)?;
@@ -76,8 +78,11 @@ pub(super) fn noise(cx: &Ctx) -> Result<Option<Section>, OutputError> {
         tables: vec![t],
         figures: vec![
             (
-                "fig08-overlay".into(),
-                "Fig. 8: x and y of the noise runs over the noise-free one".into(),
+                "fig08-noise".into(),
+                format!(
+                    "Fig. 8: x and y of each noise run (one panel each) over the noise-free {} in grey; contact shaded by its share of time",
+                    noise[0].0
+                ),
             ),
             (
                 fig("fig08-noise-1mN", "speed"),

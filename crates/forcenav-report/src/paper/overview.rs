@@ -4,7 +4,7 @@
 //! What it is not: a section of one of the paper's figures (`mobile`, `noise`, `arm`, …).
 
 use super::tables::{e3, fixed_or_dash, regulation_or_dash, Table};
-use super::{fig, Ctx, Section};
+use super::{counted, fig, Ctx, Section};
 
 /// "All runs": one row per run (termination, distances, times, episodes, forces,
 /// regulation, Theorem 4).
@@ -63,8 +63,11 @@ pub(super) fn known_maps(cx: &Ctx) -> Option<Section> {
             .iter()
             .map(|s| {
                 format!(
-                    "{}: {} ({} episodes, κ = {}).",
-                    s.scenario, s.termination, s.episodes, s.kappa
+                    "{}: {} ({}, κ = {}).",
+                    s.scenario,
+                    s.termination,
+                    counted(s.episodes, "episode"),
+                    s.kappa
                 )
             })
             .collect(),
