@@ -5,12 +5,12 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`file`] | the sweep file's serde image ([`SweepFile`]) and its TOML spans |
+//! | [`file`](mod@file) | the sweep file's serde image ([`SweepFile`]) and its TOML spans |
 //! | [`plan`] | the run index set worlds × grid points × seeds, one compiled [`Model`](crate::Model) per point, shards |
 //! | [`journal`] | `runs.csv`: its columns, the append-and-flush journal, reading it back, the final rewrite in index order |
-//! | [`execute`] | one run → one row; the whole sweep in parallel (resume, interruption) |
+//! | [`execute`](mod@execute) | one run → one row; the whole sweep in parallel (resume, interruption) |
 //! | [`stats`] | `summary.json`: success rates with Wilson intervals, quantiles, termination counts |
-//! | [`merge`] | `sweep-merge`: shards of one sweep into one directory |
+//! | [`merge`](mod@merge) | `sweep-merge`: shards of one sweep into one directory |
 //!
 //! A sweep directory holds `sweep.json` ([`Meta`]: the sweep hash, forcenav version and
 //! commit, the keys and their values), `runs.csv`, and once every index is present

@@ -2,7 +2,7 @@
 //! (the base with `[set]` and the point's `[grid]` values applied, as `--set` would) compiled
 //! once into a [`Model`] that all its runs share, the sweep hash, and shards.
 //!
-//! What it is not: it runs nothing ([`super::execute`]).
+//! What it is not: it runs nothing ([`super::execute()`]).
 
 use std::path::{Path, PathBuf};
 
@@ -21,14 +21,7 @@ pub struct Point {
     pub model: Model,
 }
 
-/// What a random world records besides its scenario.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WorldInfo {
-    /// The generator's family of this world (`clutter`, `u_shape`, …).
-    pub family: String,
-    /// Whether the goal is reachable from the start (the generator's flood fill).
-    pub reachable: bool,
-}
+pub use super::worlds::WorldInfo;
 
 /// `--shard I/N`: the runs whose index is I modulo N.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,10 +6,18 @@
 //! What it is not: the generator itself ([`crate::worldgen`]).
 
 use super::file::{Parsed, WorldsSpec};
-use super::plan::WorldInfo;
 use super::SweepError;
 use crate::worldgen::{generate, world_seed, Mix};
 use crate::Spec;
+
+/// What a random world records besides its scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldInfo {
+    /// The generator's family of this world (`clutter`, `u_shape`, …).
+    pub family: String,
+    /// Whether the goal is reachable from the start (the generator's flood fill).
+    pub reachable: bool,
+}
 
 /// Each world's scenario text and record, world 0 first.
 pub(crate) fn generate_all(
