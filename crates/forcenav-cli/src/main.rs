@@ -181,7 +181,7 @@ enum Cmd {
         /// Continue the sweep in --out: drop a torn last line, run the missing indices.
         #[arg(long)]
         resume: bool,
-        /// Also write every run's directory under OUT/runs/<index>/.
+        /// Also write every run's directory under `OUT/runs/<index>/`.
         #[arg(long)]
         keep_runs: bool,
         /// With --keep-runs: keep every N-th trajectory row (switch rows are always kept).
