@@ -144,7 +144,7 @@ fn toml_literal(v: &Bound<'_, PyAny>, key: &str) -> PyResult<String> {
         .into());
     }
     if v.is_instance_of::<PyInt>() {
-        return Ok(v.str()?.extract()?);
+        return v.str()?.extract();
     }
     if v.is_instance_of::<PyFloat>() {
         let x: f64 = v.extract()?;
