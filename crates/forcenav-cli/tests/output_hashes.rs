@@ -6,7 +6,8 @@
 //! alters a hash on purpose updates the file in its own commit, naming the runs and why. This
 //! test only reads the file; it never writes it.
 //!
-//! `summary.json` is hashed without its `"wall_time_s"` line, the only timing field.
+//! `summary.json` is hashed without its `"wall_time_s"` line, the only timing field; a paper
+//! run's `stability.json` is stored gzipped (`stability.json.gz`) and its content hashed.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -33,7 +34,15 @@ fn expected() -> BTreeMap<String, String> {
 }
 
 fn hash_file(path: &Path, name: &str) -> String {
-    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    // The report's runs hold stability.json gzipped (report/ under 50 MB): the content is
+    // hashed, so that its hash is the plain file's.
+    let bytes = if !path.exists() && name == "stability.json" {
+        forcenav_report::read_run_text(path)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .into_bytes()
+    } else {
+        std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    };
     let bytes = if name == "summary.json" {
         let text = String::from_utf8(bytes).expect("summary.json is UTF-8");
         let kept: String = text
