@@ -15,9 +15,11 @@
      directly), solimp with dmin = dmax = 0.01: a small constant impedance. On the 1 kg body
      K_eff = force / penetration is measured by mujoco_fig05.py (≈ 1e4 N/m, forcenav's
      world.stiffness).
-     MuJoCo steps at 10 kHz (timestep 1e-4 s); the controller runs at 1 kHz. -->
+     MuJoCo steps at 10 kHz (timestep 1e-4 s) with its default semi-implicit Euler integrator
+     (forcenav integrates its own plant by RK4; RK4 here gives the same table to 1 ms and
+     0.1 N at 4x the cost); the controller runs at 1 kHz. -->
 <mujoco model="forcenav-fig05-disk-pi">
-  <option timestep="1e-4" gravity="0 0 0" integrator="RK4"/>
+  <option timestep="1e-4" gravity="0 0 0" integrator="Euler"/>
   <default>
     <geom condim="1" solref="-1e4 -0" solimp="0.01 0.01 0.001 0.5 2" friction="0 0 0"/>
   </default>

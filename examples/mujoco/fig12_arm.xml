@@ -25,9 +25,11 @@
      whole path (measured), not the arm's true inertia along the normal (0.29-0.38 kg there).
      mujoco_fig12.py scales the stiffness by body_invweight0 (-2885) to give the tip
      forcenav's 1e4 N/m, and measures it.
-     MuJoCo steps at 10 kHz (timestep 1e-4 s); the controller runs at 1 kHz. -->
+     MuJoCo steps at 10 kHz (timestep 1e-4 s) with its default semi-implicit Euler integrator
+     (forcenav integrates its own plant by RK4; RK4 here gives the same table to 1 ms and
+     0.1 N at 4x the cost); the controller runs at 1 kHz. -->
 <mujoco model="forcenav-fig12-arm-disk-pi">
-  <option timestep="1e-4" gravity="0 0 0" integrator="RK4"/>
+  <option timestep="1e-4" gravity="0 0 0" integrator="Euler"/>
   <default>
     <geom condim="1" solref="-1e4 -0" solimp="0.01 0.01 0.001 0.5 2" friction="0 0 0" mass="0"/>
     <joint type="hinge" axis="0 0 1" damping="0" armature="0"/>
