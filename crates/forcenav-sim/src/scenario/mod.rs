@@ -12,6 +12,7 @@
 //! | [`obstacles`] | obstacle shapes as data: validation, conversion into world shapes |
 //! | [`choices`] | the choice fields (`robot.kind`, `controller.speed_test`, …) as enums |
 //! | [`compile`] | validation and the [`Model`] |
+//! | [`arm_spec`] | `[robot.arm]` as data: the manipulator's keys and defaults |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`overrides`] | `--set key=value` |
 //! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
@@ -21,6 +22,7 @@
 //! What it is not: it runs nothing; the run loop is [`crate::run`](mod@crate::run).
 
 pub mod arm;
+pub mod arm_spec;
 pub mod builtin;
 pub mod choices;
 pub mod compile;

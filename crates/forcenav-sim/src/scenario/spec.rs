@@ -14,6 +14,7 @@ use forcenav_control::supervisor::{
     ContactRecovery, CurvatureCompensation, SupervisorConfig, DEFAULT_DWELL_TIME,
 };
 
+pub use super::arm_spec::ArmSpec;
 pub use super::choices::{
     CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
     SpeedTestChoice,
@@ -104,136 +105,6 @@ pub struct RobotSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "ArmSpec", extend("x-default-text" = "none; required by kind = \"arm\""))]
     pub arm: Option<ArmSpec>,
-}
-
-/// `[robot.arm]`: a planar redundant manipulator whose tip carries the force sensor
-/// (Sec. 3.4, 6.2), controlled by the redundancy resolution (12)–(16).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ArmSpec {
-    /// Built-in arm: `"paper-3r"` (links 0.4, 0.3, 0.1 m, 1 kg uniform rods, Sec. 6.2).
-    /// Exactly one of `builtin` and `urdf`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(
-        with = "String",
-        extend("enum" = ["paper-3r"], "x-default-text" = "none; set builtin or urdf")
-    )]
-    pub builtin: Option<String>,
-    /// A URDF file describing a planar revolute chain about z, relative to the scenario
-    /// file's directory (absolute paths as written). Exactly one of `builtin` and `urdf`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(with = "String", extend("x-default-text" = "none; set builtin or urdf"))]
-    pub urdf: Option<String>,
-    /// Initial joint angles θ(0) (rad), one per joint. Default for paper-3r: the canonical
-    /// inverse-kinematics solution of the start (θ1 + θ2 + θ3 = 0, θ2 < 0); for any other arm:
-    /// damped least-squares inverse kinematics of the start from zig-zag seeds
-    /// (paper-notes §2.16a).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(
-        with = "Vec<f64>",
-        extend("x-unit" = "rad", "x-default-text" = "inverse kinematics of start")
-    )]
-    pub q0: Option<Vec<f64>>,
-    /// Table 3 model error: the computed-torque model's link lengths are the true ones × this
-    /// factor (dimensionless; 1 = exact).
-    #[serde(default = "d_one")]
-    pub model_length_scale: f64,
-    /// Table 3 model error: the computed-torque model's link masses are the true ones × this
-    /// factor (dimensionless; 1 = exact).
-    #[serde(default = "d_one")]
-    pub model_mass_scale: f64,
-    /// Whether the controller's kinematics (J, the tip position) also use the scaled lengths;
-    /// false: only the dynamics model is wrong.
-    #[serde(default)]
-    pub model_error_in_kinematics: bool,
-    /// In-plane gravity [gx, gy] (m/s²); zero: a horizontal plane, as in the paper.
-    #[serde(default)]
-    #[schemars(extend("x-unit" = "m/s²"))]
-    pub gravity: [f64; 2],
-    /// Joint-rate gain K_vj of the joint-space law (16) (1/s).
-    #[serde(default = "ArmSpec::d_kvj")]
-    #[schemars(extend("x-unit" = "1/s"))]
-    pub k_vj: f64,
-    /// Null-space gain K_o of h (14) (1/s with the `log` form); 0 turns the null-space
-    /// obstacle avoidance off.
-    #[serde(default = "ArmSpec::d_ko")]
-    #[schemars(extend("x-unit" = "1/s"))]
-    pub k_o: f64,
-    /// Control points every this many metres along each link, where β of (14) is evaluated
-    /// (m).
-    #[serde(default = "ArmSpec::d_cps")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory: a new touched point closer than this to
-    /// a kept one is dropped (m).
-    #[serde(default = "ArmSpec::d_touch_spacing")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub touch_spacing: f64,
-    /// Capacity of the touched-point memory (points; 1 … 4194304).
-    #[serde(default = "ArmSpec::d_touch_capacity")]
-    pub touch_capacity: usize,
-    /// Influence distance d of a touched point in β of (5), (14) (m).
-    #[serde(default = "ArmSpec::d_touch_d")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub touch_d: f64,
-    /// Radius of each link's capsule for the simulated contact (m).
-    #[serde(default = "ArmSpec::d_link_radius")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub link_radius: f64,
-    /// Sampling spacing along the links for the simulator's contact detection (m).
-    #[serde(default = "ArmSpec::d_sample")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub contact_sample_spacing: f64,
-    /// Largest damping λ of the damped pseudoinverse J† of (13), (15) (m, as J's singular
-    /// values).
-    #[serde(default = "ArmSpec::d_pinv")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub pinv_lambda: f64,
-    /// Smallest singular value σ_min of J below which J† is damped (m).
-    #[serde(default = "ArmSpec::d_pinv")]
-    #[schemars(extend("x-unit" = "m"))]
-    pub pinv_eps: f64,
-    /// Anti-windup of the reference velocity ẋ_d of (12): the largest ‖ẋ_d − ẋ‖ (m/s); `inf`
-    /// is the literal integrator.
-    #[serde(default = "ArmSpec::d_xd_limit")]
-    #[schemars(extend("x-unit" = "m/s"))]
-    pub xd_error_limit: f64,
-    /// Form of the null-space term h of (14).
-    #[serde(default)]
-    pub null_space: NullSpaceChoice,
-}
-
-impl ArmSpec {
-    fn d_kvj() -> f64 {
-        100.0
-    }
-    fn d_ko() -> f64 {
-        0.02
-    }
-    fn d_cps() -> f64 {
-        0.025
-    }
-    fn d_touch_spacing() -> f64 {
-        0.005
-    }
-    fn d_touch_capacity() -> usize {
-        4096
-    }
-    fn d_touch_d() -> f64 {
-        0.05
-    }
-    fn d_link_radius() -> f64 {
-        0.01
-    }
-    fn d_sample() -> f64 {
-        0.002
-    }
-    fn d_pinv() -> f64 {
-        0.05
-    }
-    fn d_xd_limit() -> f64 {
-        0.02
-    }
 }
 
 impl RobotSpec {}
