@@ -196,6 +196,11 @@ enum Cmd {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
+    /// Generate scenario files: `world random` writes a seeded random world.
+    World {
+        #[command(subcommand)]
+        cmd: cmd::world::WorldCmd,
+    },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
         /// Output directory.
@@ -235,6 +240,7 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd::run::run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd::paper::paper(&out, force),
+        Cmd::World { cmd } => cmd::world::world(cmd),
         Cmd::Sweep {
             file,
             out,

@@ -11,6 +11,7 @@
 //! | `dynamics` | `dynamics` |
 //! | `view` | `plot`, `animate` |
 //! | `paper` | `paper` |
+//! | `world` | `world random` (a seeded random world as a scenario file) |
 //! | `sweep` | `sweep`, `sweep-merge` |
 //!
 //! What it is not: the command line itself (`main.rs` declares it with clap), and none of
@@ -25,3 +26,4 @@ pub(crate) mod scenarios;
 pub(crate) mod schema;
 pub(crate) mod sweep;
 pub(crate) mod view;
+pub(crate) mod world;

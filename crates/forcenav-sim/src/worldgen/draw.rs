@@ -4,8 +4,8 @@
 //! `×`, `÷` and `sqrt` (each correctly rounded by IEEE 754, so the same on every platform) and
 //! then rounded to 0.1 mm ([`q`]): no `sin`, `cos`, `exp` or `atan2`, whose last bits differ
 //! between libms. Directions are random unit vectors normalised with `sqrt`, rotations by
-//! fixed angles use exact `(cos, sin)` pairs built from `sqrt` ([`rotation`]), and uniform
-//! draws take 53 bits of one `u64` ([`Draw::u01`]) instead of a distribution whose algorithm
+//! fixed angles use exact `(cos, sin)` pairs built from `sqrt` (`rotation`), and uniform
+//! draws take 53 bits of one `u64` (`Draw::u01`) instead of a distribution whose algorithm
 //! could change with a `rand` release.
 //!
 //! What it is not: the choice of shapes (`families`) or the checks (`reach`).
@@ -226,7 +226,7 @@ mod tests {
         assert_eq!(q(-0.000_01), 0.0);
         assert!(q(-0.000_01).is_sign_positive());
         assert_eq!(format!("{}", q(0.3 + 1e-9)), "0.3");
-        assert_eq!(format!("{}", q(-0.7071067)), "-0.7071");
+        assert_eq!(format!("{}", q(-0.123_456)), "-0.1235");
     }
 
     #[test]

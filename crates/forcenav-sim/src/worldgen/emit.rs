@@ -34,7 +34,7 @@ pub fn to_toml(world: &GeneratedWorld, provenance: &[String]) -> String {
     s += &format!(
         "# goal reachable: {} (4-connected flood fill on a 0.5 mm grid over the points at \
          signed distance >= {} mm from every obstacle and the workspace circle; the same at {} \
-         and {} mm, so no passage is 1-3 mm wide)\n",
+         and {} mm, so the answer does not hinge on a passage 1-3 mm wide)\n",
         if world.reachable { "yes" } else { "no" },
         mm(REACH_CLEARANCE),
         mm(AMBIGUITY_CLEARANCES[0]),

@@ -22,10 +22,10 @@ const TRIES: u32 = 100;
 
 /// Start and goal are drawn within this radius (m), inside [`POINT_LIMIT`].
 const DRAW_RADIUS: f64 = 0.8;
+const _: () = assert!(DRAW_RADIUS <= POINT_LIMIT);
 
 /// A candidate of `family`.
 pub(crate) fn candidate(family: Family, d: &mut Draw) -> Option<Candidate> {
-    debug_assert!(DRAW_RADIUS <= POINT_LIMIT);
     match family {
         Family::Clutter => clutter(d),
         Family::UShape => u_shape(d),

@@ -156,6 +156,12 @@ fn splitmix64(x: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The family world seed `seed` gets in `mix` (the first draw of its stream; what
+/// [`generate`] builds is of this family).
+pub fn family(seed: u64, mix: Mix) -> Family {
+    mix.draw(&mut draw::Draw::new(seed))
+}
+
 /// What a family's generator draws: start, goal, obstacles and the designed gap, if any.
 pub(crate) struct Candidate {
     pub(crate) start: Vec2,

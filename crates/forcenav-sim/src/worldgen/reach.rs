@@ -18,7 +18,8 @@
 //! What it is not: a planner (it says whether a path exists, not which), and it knows
 //! nothing of the robot's dynamics or the controller: a reachable goal can still be missed.
 
-use std::collections::VecDeque;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 use forcenav_control::math::{vec2, Vec2};
 
@@ -33,6 +34,7 @@ const TILE: usize = 32;
 const SUB: usize = 8;
 /// Sub-tiles per tile side.
 const SUBS: usize = TILE / SUB;
+const _: () = assert!(SUB < 32 && TILE == 32 && TILE.is_multiple_of(SUB));
 /// A tile whose every cell is free.
 const FULL: [u32; TILE] = [u32::MAX; TILE];
 
@@ -54,30 +56,51 @@ fn slack(shape: &Shape) -> f64 {
     }
 }
 
+/// What one tile's cells are at one clearance.
+#[derive(Clone, Copy, PartialEq)]
+enum Class {
+    /// Not classified yet.
+    Unseen,
+    /// No cell is free.
+    Empty,
+    /// Every cell is free.
+    Full,
+    /// Some are: the index of its free bitset.
+    Mixed(u32),
+}
+
 /// The free space of one world at any clearance up to `t_max`, with the sdf values it has
 /// needed so far cached (a flood fill at a second clearance reuses them).
 pub struct FreeSpace<'a> {
     obstacles: &'a [Shape],
+    boxes: Vec<(Vec2, Vec2)>,
     radius: f64,
     t_max: f64,
     origin: f64,
     tiles: usize,
-    /// Per tile: minimum sdf at its centre over the obstacles that can matter and the
-    /// workspace circle.
-    tile_min: Vec<f64>,
-    /// Per tile: the obstacles that can come within `t_max` of one of its cells
-    /// (`rel[rel_at[k]..rel_at[k + 1]]`).
-    rel_at: Vec<usize>,
+    /// Per tile, once needed: the minimum sdf at its centre over the obstacles that can
+    /// matter and the workspace circle, and the range of `rel` listing those obstacles
+    /// (the ones that can come within `t_max` of one of its cells).
+    tile_info: Vec<Option<(f64, u32, u32)>>,
     rel: Vec<u16>,
-    /// Per sub-tile: minimum sdf at its centre (NaN until needed).
-    sub_min: Vec<f64>,
-    /// Per sub-tile: the sdf at each of its 64 cells, when needed.
-    sub_cells: Vec<Option<Box<[f64; SUB * SUB]>>>,
+    /// Per tile, once a fill needed its sub-tiles: their cached sdf values.
+    subs: Vec<Option<Box<SubCache>>>,
+}
+
+/// The sdf values of one tile's sub-tiles, computed as needed.
+struct SubCache {
+    /// Minimum sdf at each sub-tile's centre.
+    centre: [f64; SUBS * SUBS],
+    /// Per sub-tile, bit `i` set when the tile's `i`-th relevant obstacle can come within
+    /// `t_max` of one of its cells (the first 64; any beyond are always evaluated).
+    rel: [u64; SUBS * SUBS],
+    /// The sdf at each cell of a sub-tile, once needed.
+    cells: [Option<Box<[f64; SUB * SUB]>>; SUBS * SUBS],
 }
 
 impl<'a> FreeSpace<'a> {
     /// The free space among `obstacles` inside the workspace disk of radius `radius` (m),
-    /// for clearances up to `t_max` (m).
+    /// for clearances up to `t_max` (m). Nothing is evaluated until a fill needs it.
     ///
     /// # Panics
     /// With more than 65 535 obstacles.
@@ -86,50 +109,17 @@ impl<'a> FreeSpace<'a> {
             obstacles.len() <= usize::from(u16::MAX),
             "too many obstacles"
         );
-        let h = SPACING;
-        let tiles = ((2.0 * radius) / (TILE as f64 * h)).ceil() as usize;
-        let origin = -((tiles * TILE) as f64) * h / 2.0;
-        let hd = TILE as f64 / 2.0 * h * std::f64::consts::SQRT_2;
-        let boxes: Vec<_> = obstacles.iter().map(|o| o.aabb()).collect();
-        let mut tile_min = Vec::with_capacity(tiles * tiles);
-        let mut rel_at = Vec::with_capacity(tiles * tiles + 1);
-        let mut rel = Vec::new();
-        rel_at.push(0);
-        for ty in 0..tiles {
-            for tx in 0..tiles {
-                let c = vec2(
-                    origin + ((tx * TILE) as f64 + TILE as f64 / 2.0) * h,
-                    origin + ((ty * TILE) as f64 + TILE as f64 / 2.0) * h,
-                );
-                let mut m = radius - (c.x * c.x + c.y * c.y).sqrt();
-                if m + hd >= 0.0 {
-                    for (k, o) in obstacles.iter().enumerate() {
-                        if box_bound(o, boxes[k], c) - hd >= t_max {
-                            continue;
-                        }
-                        let d = o.signed_distance(c);
-                        if d - hd < t_max {
-                            rel.push(k as u16);
-                        }
-                        m = m.min(d);
-                    }
-                }
-                tile_min.push(m);
-                rel_at.push(rel.len());
-            }
-        }
-        let subs = tiles * SUBS;
+        let tiles = ((2.0 * radius) / (TILE as f64 * SPACING)).ceil() as usize;
         FreeSpace {
             obstacles,
+            boxes: obstacles.iter().map(|o| o.aabb()).collect(),
             radius,
             t_max,
-            origin,
+            origin: -((tiles * TILE) as f64) * SPACING / 2.0,
             tiles,
-            tile_min,
-            rel_at,
-            rel,
-            sub_min: vec![f64::NAN; subs * subs],
-            sub_cells: vec![None; subs * subs],
+            tile_info: vec![None; tiles * tiles],
+            rel: Vec::new(),
+            subs: (0..tiles * tiles).map(|_| None).collect(),
         }
     }
 
@@ -138,13 +128,79 @@ impl<'a> FreeSpace<'a> {
         self.t_max
     }
 
-    /// Minimum of the workspace term and the tile's relevant obstacles' sdf at `p`.
-    fn sdf(&self, tile: usize, p: Vec2) -> f64 {
+    /// Tile `k`'s centre minimum and its relevant obstacles (computed once).
+    fn info(&mut self, k: usize) -> (f64, u32, u32) {
+        if let Some(i) = self.tile_info[k] {
+            return i;
+        }
+        let h = SPACING;
+        let hd = TILE as f64 / 2.0 * h * std::f64::consts::SQRT_2;
+        let (tx, ty) = (k % self.tiles, k / self.tiles);
+        let c = vec2(
+            self.origin + ((tx * TILE) as f64 + TILE as f64 / 2.0) * h,
+            self.origin + ((ty * TILE) as f64 + TILE as f64 / 2.0) * h,
+        );
+        let mut m = self.radius - (c.x * c.x + c.y * c.y).sqrt();
+        let from = self.rel.len() as u32;
+        if m + hd >= 0.0 {
+            for (i, o) in self.obstacles.iter().enumerate() {
+                if box_bound(o, self.boxes[i], c) - hd >= self.t_max {
+                    continue;
+                }
+                let d = o.signed_distance(c);
+                if d - hd < self.t_max {
+                    self.rel.push(i as u16);
+                }
+                m = m.min(d);
+            }
+        }
+        let i = (m, from, self.rel.len() as u32);
+        self.tile_info[k] = Some(i);
+        i
+    }
+
+    /// Minimum of the workspace term and the sdf at `p` of the relevant obstacles
+    /// `rel[from..to]` whose bit is set in `mask` (bit `i` for the `i`-th, all beyond 63).
+    fn sdf(&self, (from, to): (u32, u32), mask: u64, p: Vec2) -> f64 {
         let mut m = self.radius - (p.x * p.x + p.y * p.y).sqrt();
-        for &k in &self.rel[self.rel_at[tile]..self.rel_at[tile + 1]] {
-            m = m.min(self.obstacles[usize::from(k)].signed_distance(p));
+        for (i, &k) in self.rel[from as usize..to as usize].iter().enumerate() {
+            if i >= 64 || mask & (1 << i) != 0 {
+                m = m.min(self.obstacles[usize::from(k)].signed_distance(p));
+            }
         }
         m
+    }
+
+    /// The sub-tile cache of tile `k` (its centres evaluated on first use).
+    fn sub_cache(&mut self, k: usize, (from, to): (u32, u32)) -> &mut SubCache {
+        if self.subs[k].is_none() {
+            let h = SPACING;
+            let hd_s = SUB as f64 / 2.0 * h * std::f64::consts::SQRT_2;
+            let (tx, ty) = (k % self.tiles, k / self.tiles);
+            let mut c = SubCache {
+                centre: [0.0; SUBS * SUBS],
+                rel: [0; SUBS * SUBS],
+                cells: std::array::from_fn(|_| None),
+            };
+            for s in 0..SUBS * SUBS {
+                let (gx, gy) = (tx * SUBS + s % SUBS, ty * SUBS + s / SUBS);
+                let p = vec2(
+                    self.origin + ((gx * SUB) as f64 + SUB as f64 / 2.0) * h,
+                    self.origin + ((gy * SUB) as f64 + SUB as f64 / 2.0) * h,
+                );
+                let mut m = self.radius - (p.x * p.x + p.y * p.y).sqrt();
+                for (i, &o) in self.rel[from as usize..to as usize].iter().enumerate() {
+                    let d = self.obstacles[usize::from(o)].signed_distance(p);
+                    if i < 64 && d - hd_s < self.t_max {
+                        c.rel[s] |= 1 << i;
+                    }
+                    m = m.min(d);
+                }
+                c.centre[s] = m;
+            }
+            self.subs[k] = Some(Box::new(c));
+        }
+        self.subs[k].as_mut().expect("just filled")
     }
 
     /// The cell `(i, j)` containing `p`, clamped to the grid.
@@ -154,164 +210,110 @@ impl<'a> FreeSpace<'a> {
         (f(p.x), f(p.y))
     }
 
-    /// The free cells of tile `k` at clearance `t` as 32 rows of 32 bits (bit `c` of row `r`
-    /// is the cell in column `c`, row `r`).
-    fn free_mask(&mut self, k: usize, t: f64) -> [u32; TILE] {
+    /// Tile `k` at clearance `t`: `Some(false)` when no cell is free, `Some(true)` when all
+    /// are, else `None` with its free cells in `mask` as 32 rows of 32 bits (bit `c` of row
+    /// `r` is the cell in column `c`, row `r`).
+    fn classify(&mut self, k: usize, t: f64, mask: &mut [u32; TILE]) -> Option<bool> {
         let h = SPACING;
         let hd_t = TILE as f64 / 2.0 * h * std::f64::consts::SQRT_2;
-        let m = self.tile_min[k];
+        let (m, from, to) = self.info(k);
         if m - hd_t >= t {
-            return FULL;
+            return Some(true);
         }
         if m + hd_t < t {
-            return [0; TILE];
+            return Some(false);
         }
         let hd_s = SUB as f64 / 2.0 * h * std::f64::consts::SQRT_2;
         let (tx, ty) = (k % self.tiles, k / self.tiles);
-        let subs = self.tiles * SUBS;
-        let mut mask = [0u32; TILE];
-        for sy in 0..SUBS {
-            for sx in 0..SUBS {
-                let (gx, gy) = (tx * SUBS + sx, ty * SUBS + sy);
-                let s = gy * subs + gx;
-                if self.sub_min[s].is_nan() {
-                    let c = vec2(
-                        self.origin + ((gx * SUB) as f64 + SUB as f64 / 2.0) * h,
-                        self.origin + ((gy * SUB) as f64 + SUB as f64 / 2.0) * h,
-                    );
-                    self.sub_min[s] = self.sdf(k, c);
-                }
-                let sm = self.sub_min[s];
-                let block: [u8; SUB] = if sm - hd_s >= t {
-                    [u8::MAX; SUB]
-                } else if sm + hd_s < t {
-                    [0; SUB]
-                } else {
-                    if self.sub_cells[s].is_none() {
-                        let mut cells = Box::new([0.0; SUB * SUB]);
-                        for j in 0..SUB {
-                            for i in 0..SUB {
-                                let p = vec2(
-                                    self.origin + ((gx * SUB + i) as f64 + 0.5) * h,
-                                    self.origin + ((gy * SUB + j) as f64 + 0.5) * h,
-                                );
-                                cells[j * SUB + i] = self.sdf(k, p);
-                            }
-                        }
-                        self.sub_cells[s] = Some(cells);
-                    }
-                    let cells = self.sub_cells[s].as_ref().expect("just filled");
-                    let mut b = [0u8; SUB];
-                    for (j, row) in b.iter_mut().enumerate() {
+        let ones = (1u32 << SUB) - 1;
+        *mask = [0u32; TILE];
+        for s in 0..SUBS * SUBS {
+            let (sx, sy) = (s % SUBS, s / SUBS);
+            let sm = self.sub_cache(k, (from, to)).centre[s];
+            let block: [u32; SUB] = if sm - hd_s >= t {
+                [ones; SUB]
+            } else if sm + hd_s < t {
+                [0; SUB]
+            } else {
+                if self.sub_cache(k, (from, to)).cells[s].is_none() {
+                    let rel = self.sub_cache(k, (from, to)).rel[s];
+                    let (gx, gy) = (tx * SUBS + sx, ty * SUBS + sy);
+                    let mut cells = Box::new([0.0; SUB * SUB]);
+                    for j in 0..SUB {
                         for i in 0..SUB {
-                            if cells[j * SUB + i] >= t {
-                                *row |= 1 << i;
-                            }
+                            let p = vec2(
+                                self.origin + ((gx * SUB + i) as f64 + 0.5) * h,
+                                self.origin + ((gy * SUB + j) as f64 + 0.5) * h,
+                            );
+                            cells[j * SUB + i] = self.sdf((from, to), rel, p);
                         }
                     }
-                    b
-                };
-                for (j, &row) in block.iter().enumerate() {
-                    mask[sy * SUB + j] |= u32::from(row) << (sx * SUB);
+                    self.sub_cache(k, (from, to)).cells[s] = Some(cells);
                 }
+                let cells = self.sub_cache(k, (from, to)).cells[s]
+                    .as_ref()
+                    .expect("just filled");
+                let mut b = [0u32; SUB];
+                for (j, row) in b.iter_mut().enumerate() {
+                    for i in 0..SUB {
+                        if cells[j * SUB + i] >= t {
+                            *row |= 1 << i;
+                        }
+                    }
+                }
+                b
+            };
+            for (j, &row) in block.iter().enumerate() {
+                mask[sy * SUB + j] |= row << (sx * SUB);
             }
         }
-        mask
+        if *mask == FULL {
+            Some(true)
+        } else if *mask == [0; TILE] {
+            Some(false)
+        } else {
+            None
+        }
     }
 
     /// Whether `goal` is in the same 4-connected component of free cells as `start` at
     /// clearance `t` (m, `≤ t_max`). `false` when either cell is not free.
     ///
+    /// Two fills run in turns, one from each end, each expanding first the tile nearest its
+    /// target (best-first): a reachable goal is found after a walk of about the start–goal
+    /// distance, and an unreachable one as soon as the smaller of the two components is
+    /// exhausted. Tiles are classified as a fill reaches them; a tile whose cells are all free
+    /// is one node, and only tiles with some blocked cells carry bitsets.
+    ///
     /// # Panics
     /// When `t > t_max`.
     pub fn connected(&mut self, start: Vec2, goal: Vec2, t: f64) -> bool {
         assert!(t <= self.t_max, "clearance {t} beyond t_max {}", self.t_max);
-        let n = self.tiles;
-        let (si, sj) = self.cell(start);
-        let (gi, gj) = self.cell(goal);
-        let tile_of = |i: usize, j: usize| (j / TILE) * n + i / TILE;
-        let (ks, kg) = (tile_of(si, sj), tile_of(gi, gj));
-        let (gr, gbit) = (gj % TILE, 1u32 << (gi % TILE));
-        let mut free: Vec<Option<[u32; TILE]>> = vec![None; n * n];
-        let mut reached = vec![[0u32; TILE]; n * n];
-        let mut queued = vec![false; n * n];
-        let fs = self.free_mask(ks, t);
-        let (sr, sbit) = (sj % TILE, 1u32 << (si % TILE));
-        if fs[sr] & sbit == 0 {
+        let mut grid = Grid {
+            class: vec![Class::Unseen; self.tiles * self.tiles],
+            free: Vec::new(),
+            t,
+        };
+        let (Some(mut a), Some(mut b)) = (
+            Fill::new(self, &mut grid, start, goal),
+            Fill::new(self, &mut grid, goal, start),
+        ) else {
             return false;
-        }
-        free[ks] = Some(fs);
-        reached[ks][sr] = sbit;
-        let mut queue = VecDeque::from([ks]);
-        queued[ks] = true;
-        while let Some(k) = queue.pop_front() {
-            queued[k] = false;
-            let f = free[k].expect("a queued tile is classified");
-            let r = &mut reached[k];
-            if f == FULL {
-                *r = FULL;
-            } else {
-                fill_tile(r, &f);
-            }
-            let r = *r;
-            if k == kg && r[gr] & gbit != 0 {
-                return true;
-            }
-            let (tx, ty) = (k % n, k / n);
-            let mut seeds: [(Option<usize>, [u32; TILE]); 4] = [(None, [0; TILE]); 4];
-            if tx + 1 < n && r.iter().any(|w| w >> 31 != 0) {
-                let mut s = [0; TILE];
-                for (y, w) in r.iter().enumerate() {
-                    s[y] = w >> 31;
-                }
-                seeds[0] = (Some(k + 1), s);
-            }
-            if tx > 0 && r.iter().any(|w| w & 1 != 0) {
-                let mut s = [0; TILE];
-                for (y, w) in r.iter().enumerate() {
-                    s[y] = (w & 1) << 31;
-                }
-                seeds[1] = (Some(k - 1), s);
-            }
-            if ty + 1 < n && r[TILE - 1] != 0 {
-                let mut s = [0; TILE];
-                s[0] = r[TILE - 1];
-                seeds[2] = (Some(k + n), s);
-            }
-            if ty > 0 && r[0] != 0 {
-                let mut s = [0; TILE];
-                s[TILE - 1] = r[0];
-                seeds[3] = (Some(k - n), s);
-            }
-            for (nb, s) in seeds {
-                let Some(nb) = nb else { continue };
-                let fnb = match free[nb] {
-                    Some(f) => f,
-                    None => {
-                        let f = self.free_mask(nb, t);
-                        free[nb] = Some(f);
-                        f
-                    }
-                };
-                let mut grew = false;
-                for y in 0..TILE {
-                    let add = s[y] & fnb[y] & !reached[nb][y];
-                    if add != 0 {
-                        reached[nb][y] |= add;
-                        grew = true;
-                    }
-                }
-                if grew && !queued[nb] {
-                    queued[nb] = true;
-                    queue.push_back(nb);
+        };
+        loop {
+            for f in [&mut a, &mut b] {
+                match f.step(self, &mut grid) {
+                    Step::Found => return true,
+                    Step::Exhausted => return false,
+                    Step::Going => {}
                 }
             }
         }
-        false
     }
 
     /// The largest clearance in `[lo, t_max]` at which `start` and `goal` are connected, to
-    /// within `tol` (m), by bisection; `None` when they are not connected at `lo`.
+    /// within `tol` (m), by bisection (taking connectivity to shrink as the clearance grows);
+    /// `None` when they are not connected at `lo`.
     pub fn bottleneck(&mut self, start: Vec2, goal: Vec2, lo: f64, tol: f64) -> Option<f64> {
         if !self.connected(start, goal, lo) {
             return None;
@@ -329,6 +331,163 @@ impl<'a> FreeSpace<'a> {
             }
         }
         Some(lo)
+    }
+}
+
+/// The tiles' classes at one clearance, shared by the two fills of [`FreeSpace::connected`].
+struct Grid {
+    class: Vec<Class>,
+    free: Vec<[u32; TILE]>,
+    t: f64,
+}
+
+impl Grid {
+    fn class(&mut self, fs: &mut FreeSpace, k: usize) -> Class {
+        if self.class[k] == Class::Unseen {
+            let mut mask = [0; TILE];
+            self.class[k] = match fs.classify(k, self.t, &mut mask) {
+                Some(true) => Class::Full,
+                Some(false) => Class::Empty,
+                None => {
+                    self.free.push(mask);
+                    Class::Mixed((self.free.len() - 1) as u32)
+                }
+            };
+        }
+        self.class[k]
+    }
+}
+
+/// One outcome of [`Fill::step`].
+enum Step {
+    Found,
+    Exhausted,
+    Going,
+}
+
+/// A best-first flood fill from one cell towards a target cell.
+struct Fill {
+    n: usize,
+    target: (usize, usize, u32),
+    target_tile: (usize, usize),
+    /// Per tile: not reached, a full tile reached whole, or the index of its reached bits.
+    reached: Vec<u32>,
+    bits: Vec<[u32; TILE]>,
+    queued: Vec<bool>,
+    queue: BinaryHeap<(Reverse<usize>, usize)>,
+}
+
+/// [`Fill::reached`]: not reached.
+const NONE: u32 = u32::MAX;
+/// [`Fill::reached`]: a full tile, reached.
+const WHOLE: u32 = u32::MAX - 1;
+
+impl Fill {
+    /// The fill from `from` towards `to`; `None` when `from`'s cell is not free.
+    fn new(fs: &mut FreeSpace, grid: &mut Grid, from: Vec2, to: Vec2) -> Option<Fill> {
+        let n = fs.tiles;
+        let (si, sj) = fs.cell(from);
+        let (gi, gj) = fs.cell(to);
+        let mut f = Fill {
+            n,
+            target: ((gj / TILE) * n + gi / TILE, gj % TILE, 1 << (gi % TILE)),
+            target_tile: (gi / TILE, gj / TILE),
+            reached: vec![NONE; n * n],
+            bits: Vec::new(),
+            queued: vec![false; n * n],
+            queue: BinaryHeap::new(),
+        };
+        let k = (sj / TILE) * n + si / TILE;
+        let mut seed = [0u32; TILE];
+        seed[sj % TILE] = 1 << (si % TILE);
+        f.add(fs, grid, k, &seed).then_some(f)
+    }
+
+    /// Marks the cells `seed` of tile `k` (those that are free) as reached and queues the
+    /// tile if that reached anything new; whether it did.
+    fn add(&mut self, fs: &mut FreeSpace, grid: &mut Grid, k: usize, seed: &[u32; TILE]) -> bool {
+        let grew = match grid.class(fs, k) {
+            Class::Unseen | Class::Empty => false,
+            Class::Full => {
+                let g = self.reached[k] == NONE;
+                self.reached[k] = WHOLE;
+                g
+            }
+            Class::Mixed(m) => {
+                if self.reached[k] == NONE {
+                    self.bits.push([0; TILE]);
+                    self.reached[k] = (self.bits.len() - 1) as u32;
+                }
+                let f = &grid.free[m as usize];
+                let r = &mut self.bits[self.reached[k] as usize];
+                let mut grew = false;
+                for y in 0..TILE {
+                    let add = seed[y] & f[y] & !r[y];
+                    if add != 0 {
+                        r[y] |= add;
+                        grew = true;
+                    }
+                }
+                grew
+            }
+        };
+        if grew && !self.queued[k] {
+            self.queued[k] = true;
+            let (tx, ty) = (k % self.n, k / self.n);
+            let d = tx.abs_diff(self.target_tile.0) + ty.abs_diff(self.target_tile.1);
+            self.queue.push((Reverse(d), k));
+        }
+        grew
+    }
+
+    /// Expands the queued tile nearest the target.
+    fn step(&mut self, fs: &mut FreeSpace, grid: &mut Grid) -> Step {
+        let Some((_, k)) = self.queue.pop() else {
+            return Step::Exhausted;
+        };
+        self.queued[k] = false;
+        let r = match self.reached[k] {
+            WHOLE => FULL,
+            i => {
+                let Class::Mixed(m) = grid.class[k] else {
+                    unreachable!("only mixed tiles carry bits")
+                };
+                let r = &mut self.bits[i as usize];
+                fill_tile(r, &grid.free[m as usize]);
+                *r
+            }
+        };
+        let (kt, row, bit) = self.target;
+        if k == kt && r[row] & bit != 0 {
+            return Step::Found;
+        }
+        let n = self.n;
+        let (tx, ty) = (k % n, k / n);
+        if tx + 1 < n && r.iter().any(|w| w >> 31 != 0) {
+            let mut s = [0; TILE];
+            for (y, w) in r.iter().enumerate() {
+                s[y] = w >> 31;
+            }
+            self.add(fs, grid, k + 1, &s);
+        }
+        if tx > 0 && r.iter().any(|w| w & 1 != 0) {
+            let mut s = [0; TILE];
+            for (y, w) in r.iter().enumerate() {
+                s[y] = (w & 1) << 31;
+            }
+            self.add(fs, grid, k - 1, &s);
+        }
+        if ty + 1 < n && r[TILE - 1] != 0 {
+            let mut s = [0; TILE];
+            s[0] = r[TILE - 1];
+            self.add(fs, grid, k + n, &s);
+        }
+        if ty > 0 && r[0] != 0 {
+            let mut s = [0; TILE];
+            s[TILE - 1] = r[0];
+            self.add(fs, grid, k - n, &s);
+        }
+        Step::Going
     }
 }
 
@@ -399,8 +558,8 @@ mod tests {
     fn tile_fill_follows_a_serpentine_and_stops_at_walls() {
         // Free: rows 0, 2, 4, … fully, joined alternately at column 31 and column 0.
         let mut f = [0u32; TILE];
-        for y in 0..TILE {
-            f[y] = if y % 2 == 0 {
+        for (y, w) in f.iter_mut().enumerate() {
+            *w = if y % 2 == 0 {
                 u32::MAX
             } else if y % 4 == 1 {
                 1 << 31
@@ -419,6 +578,121 @@ mod tests {
         fill_tile(&mut r, &f);
         assert!(r[..9].iter().zip(&f[..9]).all(|(a, b)| a == b));
         assert!(r[9..].iter().all(|&w| w == 0));
+    }
+
+    /// The same question answered the slow way: every cell's sdf, then a breadth-first
+    /// search over the whole grid.
+    fn brute_force(obstacles: &[Shape], radius: f64, start: Vec2, goal: Vec2, t: f64) -> bool {
+        let fs = FreeSpace::new(obstacles, radius, t);
+        let n = fs.tiles * TILE;
+        let free: Vec<bool> = (0..n * n)
+            .map(|c| {
+                let p = vec2(
+                    fs.origin + ((c % n) as f64 + 0.5) * SPACING,
+                    fs.origin + ((c / n) as f64 + 0.5) * SPACING,
+                );
+                let ws = radius - (p.x * p.x + p.y * p.y).sqrt();
+                obstacles
+                    .iter()
+                    .map(|o| o.signed_distance(p))
+                    .fold(ws, f64::min)
+                    >= t
+            })
+            .collect();
+        let (si, sj) = fs.cell(start);
+        let (gi, gj) = fs.cell(goal);
+        let (s, g) = (sj * n + si, gj * n + gi);
+        if !free[s] || !free[g] {
+            return false;
+        }
+        let mut seen = vec![false; n * n];
+        let mut q = std::collections::VecDeque::from([s]);
+        seen[s] = true;
+        while let Some(c) = q.pop_front() {
+            if c == g {
+                return true;
+            }
+            let (i, j) = (c % n, c / n);
+            let mut nb = Vec::new();
+            if i + 1 < n {
+                nb.push(c + 1);
+            }
+            if i > 0 {
+                nb.push(c - 1);
+            }
+            if j + 1 < n {
+                nb.push(c + n);
+            }
+            if j > 0 {
+                nb.push(c - n);
+            }
+            for d in nb {
+                if free[d] && !seen[d] {
+                    seen[d] = true;
+                    q.push_back(d);
+                }
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn tiled_fill_agrees_with_brute_force_on_random_worlds() {
+        use crate::worldgen::draw::Draw;
+        let mut d = Draw::new(12);
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..60 {
+            // A small workspace (a 0.16 m square grid of 320² cells) crowded with walls and
+            // blobs, so that both answers occur.
+            let radius = 0.08;
+            let mut obstacles = Vec::new();
+            for _ in 0..d.int(3, 12) {
+                let c = d.in_disk(radius);
+                obstacles.push(match d.below(3) {
+                    0 => Shape::Disk {
+                        center: c,
+                        radius: d.range(0.002, 0.02),
+                    },
+                    1 => {
+                        let u = d.unit() * d.range(0.01, 0.06);
+                        Shape::Capsule {
+                            a: c - u,
+                            b: c + u,
+                            radius: d.range(0.0005, 0.004),
+                        }
+                    }
+                    _ => Shape::SmoothUnion {
+                        members: vec![
+                            Shape::Capsule {
+                                a: c,
+                                b: c + d.unit() * 0.04,
+                                radius: 0.002,
+                            },
+                            Shape::RoundedBox {
+                                center: c,
+                                half_extents: vec2(d.range(0.0, 0.01), d.range(0.0, 0.01)),
+                                angle: d.range(0.0, 3.0),
+                                radius: 0.001,
+                            },
+                        ],
+                        blend: d.range(0.0, 0.01),
+                    },
+                });
+            }
+            let (s, g) = (d.in_disk(radius), d.in_disk(radius));
+            let t = [0.0, 5e-4, 1e-3, 2e-3][case % 4];
+            let expected = brute_force(&obstacles, radius, s, g, t);
+            let mut fs = FreeSpace::new(&obstacles, radius, 0.004);
+            assert_eq!(fs.connected(s, g, t), expected, "case {case}");
+            // Twice, and in the other direction, with the caches warm.
+            assert_eq!(fs.connected(g, s, t), expected, "case {case} reversed");
+            if expected {
+                yes += 1;
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes >= 10 && no >= 10, "{yes} connected, {no} not");
     }
 
     #[test]
