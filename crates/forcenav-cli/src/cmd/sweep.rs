@@ -106,42 +106,6 @@ fn failure(e: SweepError) -> Failure {
     }
 }
 
-/// The boundary K_F = K_I + K_D/K of (23) in the heat map's key units, when the two grid
-/// keys are `controller.k_f` and `controller.k_i` (K_D and K of the plan's first point).
-fn gain_boundary(plan: &Plan) -> Vec<(String, Vec<(f64, f64)>)> {
-    let nums = |k: usize| -> Option<Vec<f64>> {
-        plan.values[k]
-            .iter()
-            .map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-            .collect()
-    };
-    if plan.keys.len() != 2 {
-        return Vec::new();
-    }
-    let Some(a) = nums(0) else {
-        return Vec::new();
-    };
-    let sup = &plan.points[0].model.supervisor;
-    let c = sup.k_d_contact / sup.stiffness;
-    let span = |v: &[f64]| {
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (lo - (hi - lo), hi + (hi - lo))
-    };
-    let label = format!("(23) K_F = K_I + {c}");
-    match (plan.keys[0].as_str(), plan.keys[1].as_str()) {
-        ("controller.k_i", "controller.k_f") => {
-            let (lo, hi) = span(&a);
-            vec![(label, vec![(lo, lo + c), (hi, hi + c)])]
-        }
-        ("controller.k_f", "controller.k_i") => {
-            let (lo, hi) = span(&a);
-            vec![(label, vec![(lo, lo - c), (hi, hi - c)])]
-        }
-        _ => Vec::new(),
-    }
-}
-
 /// Writes the heat maps of the two-key sweep in `out` (from its summary.json) into a
 /// temporary directory and moves them into `out`; returns the files.
 fn write_heatmaps(
@@ -253,7 +217,7 @@ pub(crate) fn sweep(
             o.success_wilson95[1],
             o.runs
         );
-        for f in write_heatmaps(&out, &stem, &gain_boundary(&plan))? {
+        for f in write_heatmaps(&out, &stem, &forcenav_report::gain_boundary(&plan))? {
             say_fmt!("wrote {}", f.display());
         }
     }

@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use forcenav_sim::sweep::SweepSummary;
+use forcenav_sim::sweep::{Plan, SweepSummary};
 use plotters::style::{RGBColor, BLACK, WHITE};
 
 use super::legend::ColorKey;
@@ -217,6 +217,44 @@ pub fn fig_sweep_heatmaps(
         vec![(1.0, p)],
     )?);
     Ok(files)
+}
+
+/// The overlay for [`fig_sweep_heatmaps`] of a K_I × K_F grid: the boundary
+/// K_F = K_I + K_D/K of (23) in the keys' units, when the two grid keys are
+/// `controller.k_i` and `controller.k_f` (either order; K_D and the model stiffness K of the
+/// plan's first point); empty for any other grid.
+pub fn gain_boundary(plan: &Plan) -> Vec<(String, Vec<(f64, f64)>)> {
+    let nums = |k: usize| -> Option<Vec<f64>> {
+        plan.values[k]
+            .iter()
+            .map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+            .collect()
+    };
+    if plan.keys.len() != 2 {
+        return Vec::new();
+    }
+    let Some(a) = nums(0) else {
+        return Vec::new();
+    };
+    let sup = &plan.points[0].model.supervisor;
+    let c = sup.k_d_contact / sup.stiffness;
+    let span = |v: &[f64]| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo - (hi - lo), hi + (hi - lo))
+    };
+    let label = format!("(23) K_F = K_I + {c}");
+    match (plan.keys[0].as_str(), plan.keys[1].as_str()) {
+        ("controller.k_i", "controller.k_f") => {
+            let (lo, hi) = span(&a);
+            vec![(label, vec![(lo, lo + c), (hi, hi + c)])]
+        }
+        ("controller.k_f", "controller.k_i") => {
+            let (lo, hi) = span(&a);
+            vec![(label, vec![(lo, lo - c), (hi, hi - c)])]
+        }
+        _ => Vec::new(),
+    }
 }
 
 /// Reads a finished sweep directory's summary.json (written by `forcenav sweep` or

@@ -33,7 +33,7 @@ mod world;
 pub use arm::{fig_arm_snapshots, fig_joint_series};
 pub use compare::{fig_path_deviation, fig_small_multiples_xy};
 pub use field::{fig_field, fig_model_field, FieldGridView};
-pub use heatmap::{fig_sweep_heatmaps, load_sweep_summary};
+pub use heatmap::{fig_sweep_heatmaps, gain_boundary, load_sweep_summary};
 pub use run::{
     fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
     fig_xy_series_scaled,
