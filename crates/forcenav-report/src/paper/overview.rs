@@ -45,7 +45,7 @@ pub(super) fn all_runs(cx: &Ctx) -> Section {
     }
     Section {
         title: "All runs".into(),
-        text: vec!["Every built-in scenario run to its full horizon (`stop_at_convergence = false`, so the time axes match the paper's); `t converged` is when the convergence condition first held. Each run's files are under `runs/<name>/`.".into()],
+        text: vec!["Every built-in scenario run to its full horizon (`stop_at_convergence = false`, so the time axes match the paper's); `t converged` is when the convergence condition first held. Each run's files are under `runs/<name>/`; the figures are drawn from every 10th control sample, and trajectory.csv then keeps every 200th sample (0.2 s) and every mode switch with the rows either side of it, stability.json is gzipped (`forcenav run <name>` writes every row).".into()],
         tables: vec![all],
         figures: vec![],
     }
