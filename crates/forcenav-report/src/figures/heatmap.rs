@@ -1,7 +1,8 @@
 //! Heat maps of a two-key sweep grid (`forcenav sweep`'s summary.json): the share of
 //! contact-mode time spent without true contact (the literal law (10) losing the surface)
 //! and the termination of each grid point — cells on the keys' values (midpoint cell edges
-//! for numeric keys, equally spaced cells otherwise), a banded colour key, and optional
+//! for numeric keys, geometric ones on a log axis when the values span a factor of 10 or
+//! more, equally spaced cells for other keys), a banded colour key, and optional
 //! overlay lines (the boundary K_F = K_I + K_D/K of (23), say).
 //!
 //! What it is not: it runs nothing; it reads only a sweep's summary.json ([`load_sweep_summary`]).
@@ -43,6 +44,8 @@ struct GridAxis {
     pos: Vec<f64>,
     edges: Vec<(f64, f64)>,
     numeric: bool,
+    /// Positive values spanning a factor of 10 or more: a log axis, geometric cell edges.
+    log: bool,
 }
 
 impl GridAxis {
@@ -56,6 +59,15 @@ impl GridAxis {
             _ => ((0..values.len()).map(|k| k as f64).collect(), false),
         };
         let n = pos.len();
+        let log = numeric && pos[0] > 0.0 && pos[n - 1] >= 10.0 * pos[0];
+        // Midpoints in axis units (log10 on a log axis).
+        let pos_ax: Vec<f64> = pos
+            .iter()
+            .map(|&p| if log { p.log10() } else { p })
+            .collect();
+        let from_ax = |v: f64| if log { 10f64.powf(v) } else { v };
+        let pos_data = pos;
+        let pos = pos_ax;
         let edges = (0..n)
             .map(|k| {
                 let lo = if k > 0 {
@@ -72,13 +84,14 @@ impl GridAxis {
                 } else {
                     pos[0] + 0.5
                 };
-                (lo, hi)
+                (from_ax(lo), from_ax(hi))
             })
             .collect();
         GridAxis {
-            pos,
+            pos: pos_data,
             edges,
             numeric,
+            log,
         }
     }
 
@@ -110,6 +123,8 @@ fn grid_panel(
     let mut p = Panel::new(&label(&s.keys[0], &xa), &label(&s.keys[1], &ya));
     p.x_range = Some(xa.range());
     p.y_range = Some(ya.range());
+    p.log_x = xa.log;
+    p.log_y = ya.log;
     for (name, pts) in overlay {
         p.lines.push(
             Line::new(name.clone(), pts.clone(), BLACK)
@@ -238,20 +253,16 @@ pub fn gain_boundary(plan: &Plan) -> Vec<(String, Vec<(f64, f64)>)> {
     };
     let sup = &plan.points[0].model.supervisor;
     let c = sup.k_d_contact / sup.stiffness;
-    let span = |v: &[f64]| {
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (lo - (hi - lo), hi + (hi - lo))
-    };
+    // Sampled (geometrically) beyond the grid on both sides: straight on linear axes, the
+    // curve it is on log axes; the panel clips it to the map.
+    let lo = a.iter().copied().fold(f64::INFINITY, f64::min).max(1e-300) / 4.0;
+    let hi = a.iter().copied().fold(f64::NEG_INFINITY, f64::max) * 4.0;
+    let xs = (0..=200).map(|k| lo * (hi / lo).powf(k as f64 / 200.0));
     let label = format!("(23) K_F = K_I + {c}");
     match (plan.keys[0].as_str(), plan.keys[1].as_str()) {
-        ("controller.k_i", "controller.k_f") => {
-            let (lo, hi) = span(&a);
-            vec![(label, vec![(lo, lo + c), (hi, hi + c)])]
-        }
+        ("controller.k_i", "controller.k_f") => vec![(label, xs.map(|x| (x, x + c)).collect())],
         ("controller.k_f", "controller.k_i") => {
-            let (lo, hi) = span(&a);
-            vec![(label, vec![(lo, lo - c), (hi, hi - c)])]
+            vec![(label, xs.filter(|&x| x > c).map(|x| (x, x - c)).collect())]
         }
         _ => Vec::new(),
     }
@@ -282,8 +293,13 @@ mod tests {
         assert!(a.numeric);
         assert_eq!(a.edges[1], (0.015, 0.03));
         assert!((a.edges[0].0 - 0.005).abs() < 1e-15 && (a.edges[2].1 - 0.05).abs() < 1e-15);
+        assert!(!a.log);
+        let g = GridAxis::of(&["0.001".into(), "0.01".into(), "0.1".into()]);
+        assert!(g.log);
+        assert!((g.edges[0].1 - 0.001f64.sqrt() * 0.01f64.sqrt()).abs() < 1e-15);
+        assert!((g.edges[0].0 - 0.0001f64.sqrt() * 0.001f64.sqrt()).abs() < 1e-15);
         let b = GridAxis::of(&["none".into(), "robust".into()]);
-        assert!(!b.numeric);
+        assert!(!b.numeric && !b.log);
         assert_eq!(b.range(), (-0.5, 1.5));
     }
 }
