@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Every test of forcenav, as the README's one test command:
+#   1. the Rust workspace, in the release profile, so that it reuses every dependency the
+#      main job (`cargo run --release -- paper`) built;
+#   2. the Python package (python/) and its MuJoCo examples (examples/mujoco/), in a venv
+#      under target/python-venv that python/test.sh creates and fills from
+#      python/requirements-test.txt.
+# A missing Python or a failed install fails the command: nothing is skipped.
+set -euo pipefail
+cd "$(dirname "$0")"
+cargo test --workspace --release "$@"
+bash python/test.sh
