@@ -39,6 +39,29 @@ fn same_seed_gives_the_same_file_and_different_seeds_differ() {
     assert_eq!(back.world.stiffness, 1e4);
 }
 
+/// FNV-1a, 64 bits: a fingerprint of the generated files.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Same seed ⇒ same file on every platform, and across builds: the first 50 worlds of sweep
+/// seed 1 are pinned. A change that alters them must bump `GENERATOR_VERSION` (which is in
+/// every file's header) and this fingerprint in the same commit.
+#[test]
+fn the_first_50_worlds_of_seed_1_are_pinned() {
+    let mut all = String::new();
+    for k in 0..50 {
+        all += &worldgen::to_toml(&world(world_seed(1, k)), &[]);
+    }
+    assert_eq!(worldgen::GENERATOR_VERSION, 1);
+    assert_eq!(
+        format!("{:016x}", fnv1a(all.as_bytes())),
+        "1a682b16049d7032"
+    );
+}
+
 #[test]
 fn world_seeds_do_not_collide() {
     let mut seen = std::collections::HashSet::new();
@@ -326,9 +349,70 @@ fn census_of_1000_worlds() {
         println!("| {f} | {n} | {r} | {a} |");
     }
     let reachable = worlds.iter().filter(|w| w.reachable).count();
+    let gaps: Vec<f64> = worlds.iter().filter_map(|w| w.gap).collect();
+    let lo = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = gaps.iter().copied().fold(0.0, f64::max);
+    println!("narrow gaps: {} from {lo} to {hi} m", gaps.len());
     println!(
         "1000 worlds in {:.2} s ({reachable} reachable)",
         wall.as_secs_f64()
     );
     assert_eq!(rows.values().map(|r| r.0).sum::<u32>(), 1000);
+}
+
+/// A wall across the workspace through `c` along the unit vector `u`, with a gap of width
+/// `w` at `c`.
+fn tilted_wall_with_gap(c: Vec2, u: Vec2, w: f64) -> Vec<Shape> {
+    let r = 0.005;
+    let end = |s: f64| c + u * s;
+    vec![
+        Shape::Capsule {
+            a: end(-2.5),
+            b: end(-w / 2.0 - r),
+            radius: r,
+        },
+        Shape::Capsule {
+            a: end(w / 2.0 + r),
+            b: end(2.5),
+            radius: r,
+        },
+    ]
+}
+
+#[test]
+fn every_passage_1_to_3_mm_wide_is_caught_as_ambiguous_whatever_its_angle() {
+    // The answers at 0.1, 1 and 1.5 mm clearance, for gaps in walls at 12 angles (not aligned
+    // with the grid) through points off the cell centres.
+    let answers = |walls: &[Shape], s: Vec2, g: Vec2| {
+        let mut fs = reach::FreeSpace::new(walls, 1.0, CLEARANCE);
+        let mut a = vec![fs.connected(s, g, REACH_CLEARANCE)];
+        for t in worldgen::AMBIGUITY_CLEARANCES {
+            a.push(fs.connected(s, g, t));
+        }
+        a
+    };
+    for i in 0..12 {
+        let x = f64::from(i) / 12.0 * 2.0 - 1.0;
+        let u = vec2(1.0, x * 1.7 + 0.05);
+        let u = u / u.norm();
+        let n = vec2(-u.y, u.x);
+        let c = vec2(0.01 * x + 0.000_13, -0.02 + 0.000_37 * f64::from(i));
+        let (s, g) = (c - n * 0.4, c + n * 0.4);
+        for w_mm in [1.05, 1.3, 1.6, 2.0, 2.4, 2.7, 2.95] {
+            let a = answers(&tilted_wall_with_gap(c, u, w_mm * 1e-3), s, g);
+            assert!(
+                a.iter().any(|&x| x != a[0]),
+                "angle {i}: a {w_mm} mm gap gave {a:?} at 1, 0.1 and 1.5 mm: not caught"
+            );
+        }
+        // Clearly shut and clearly open gaps agree at all three.
+        assert_eq!(
+            answers(&tilted_wall_with_gap(c, u, 0.4e-3), s, g),
+            [false; 3]
+        );
+        assert_eq!(
+            answers(&tilted_wall_with_gap(c, u, 3.8e-3), s, g),
+            [true; 3]
+        );
+    }
 }

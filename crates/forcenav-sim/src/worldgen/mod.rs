@@ -13,8 +13,12 @@
 //!   distance `≥` [`REACH_CLEARANCE`] (1 mm) from every obstacle and from the workspace
 //!   circle. A passage of width `w` between two obstacles is open at that clearance when
 //!   `w ≥ 2 mm`; no world is emitted whose narrowest passage is within 1 mm of that, i.e.
-//!   of width 1–3 mm: the fill runs at clearances 0.5, 1 and 1.5 mm (widths 1, 2 and 3 mm)
-//!   and a world where the three disagree is ambiguous and redrawn.
+//!   of width 1–3 mm: the fill also runs at clearances [`AMBIGUITY_CLEARANCES`] = 0.1 and
+//!   1.5 mm, and a world where the three answers differ is ambiguous and redrawn. On the
+//!   grid, a strip of free points wider than a cell diagonal (0.71 mm) always holds a
+//!   4-connected path, so a passage wider than 1 mm is open at 0.1 mm (strip ≥ 0.8 mm) and
+//!   one narrower than 3 mm is shut at 1.5 mm: both cases are caught. (Passages of 3 to
+//!   about 3.7 mm may look shut at 1.5 mm on the grid and are redrawn too.)
 //!
 //! A draw that fails a check is replaced by the next draw from the same stream, so the result
 //! depends on the seed alone. Every emitted number is computed from the ChaCha8 stream with
@@ -65,8 +69,8 @@ pub const OBSTACLE_LIMIT: f64 = 0.95;
 pub const REACH_CLEARANCE: f64 = 1e-3;
 
 /// Clearances of the ambiguity check (m): a world is redrawn unless the fill agrees at
-/// 0.5 mm, 1 mm and 1.5 mm (passage widths 1, 2 and 3 mm).
-pub const AMBIGUITY_CLEARANCES: [f64; 2] = [5e-4, 1.5e-3];
+/// 0.1 mm, 1 mm and 1.5 mm (any passage 1–3 mm wide makes the answers differ).
+pub const AMBIGUITY_CLEARANCES: [f64; 2] = [1e-4, 1.5e-3];
 
 /// Draws per world before [`generate`] gives up.
 pub const MAX_ATTEMPTS: u32 = 10_000;
