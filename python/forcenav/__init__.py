@@ -11,24 +11,27 @@ From Python:
 - ``forcenav.list_scenarios()``, ``forcenav.show(scenario)``, ``forcenav.validate(scenario)``;
 - ``forcenav.Controller(scenario)`` and ``forcenav.ArmController(scenario)``: the controller,
   one control sample per ``step`` call, for a plant of your own (MuJoCo, hardware);
-- ``forcenav.ScenarioError`` (a ValueError) with ``file``, ``line``, ``column``, ``field``.
+- ``forcenav.sweep(path, threads=None, out=None, ...)`` runs a sweep file as ``forcenav sweep``
+  does and returns a :class:`Sweep` (runs.csv as numpy columns, summary.json as a dict);
+- ``forcenav.ScenarioError`` and ``forcenav.SweepError`` (ValueErrors) with ``file``, ``line``,
+  ``column``, ``field``.
 
 A scenario is a built-in name (``forcenav.list_scenarios()``), a path to a TOML scenario
 file, or a dict with the file's structure (``forcenav.show`` returns one).
-
-``forcenav.sweep`` is not provided yet.
 """
 
 from ._forcenav import (
     ArmController,
     Controller,
     ScenarioError,
+    SweepError,
     __version__,
     list_scenarios,
     show,
     validate,
 )
 from ._run import MODE_NAMES, Run, run
+from ._sweep import Sweep, sweep
 
 __all__ = [
     "ArmController",
@@ -36,9 +39,12 @@ __all__ = [
     "MODE_NAMES",
     "Run",
     "ScenarioError",
+    "Sweep",
+    "SweepError",
     "__version__",
     "list_scenarios",
     "run",
     "show",
+    "sweep",
     "validate",
 ]

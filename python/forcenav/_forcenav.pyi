@@ -21,10 +21,27 @@ class ScenarioError(ValueError):
     field: Optional[str]
     message: str
 
+class SweepError(ValueError):
+    """An invalid sweep file; `field` is its entry (`grid."controller.k_f"`, `seeds`, `base`)."""
+
+    file: str
+    line: Optional[int]
+    column: Optional[int]
+    field: Optional[str]
+    message: str
+
 def list_scenarios() -> List[Tuple[str, str]]: ...
 def show(scenario: Scenario, set: Overrides = None) -> Dict[str, Any]: ...
 def validate(scenario: Scenario, set: Overrides = None) -> List[str]: ...
 def _run(scenario: Scenario, set: Overrides = None, every: int = 1) -> Dict[str, Any]: ...
+def _sweep(
+    path: Union[str, os.PathLike[str]],
+    out: Union[str, os.PathLike[str]],
+    threads: Optional[int] = None,
+    shard: Optional[str] = None,
+    resume: bool = False,
+    keep_every: Optional[int] = None,
+) -> Dict[str, Any]: ...
 
 class Controller:
     """forcenav's controller for a point-mass robot, one control sample per step()."""

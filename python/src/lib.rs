@@ -1,7 +1,7 @@
 //! `forcenav` for Python (PyO3): scenarios, runs and the stepwise controller.
 //!
 //! The extension module `forcenav._forcenav`; the package `forcenav` (python/forcenav/)
-//! re-exports it and adds the `Run` class. What each Python function does is in its
+//! re-exports it and adds the `Run` and `Sweep` classes. What each Python function does is in its
 //! docstring (`help(forcenav.run)`); the Rust side is split by concern:
 //!
 //! | module | what |
@@ -9,10 +9,11 @@
 //! | [`load`] | a scenario argument (built-in name, path or dict) and `set` overrides into a compiled model; [`load::ScenarioError`] with file, line and field |
 //! | [`runs`] | `run`: a whole run with the GIL released, its trajectory as numpy columns |
 //! | [`scenarios`] | `list_scenarios`, `show`, `validate` |
+//! | [`sweeps`] | `sweep`: a sweep file run by `forcenav_sim::sweep` with the GIL released, runs.csv and summary.json read back; [`sweeps::SweepError`] |
 //! | [`controller`] | `Controller` and `ArmController`: one control sample per call |
 //! | [`convert`] | numpy/JSON conversions and the checks of shapes and finiteness |
 //!
-//! What it is not: no physics or control is written here — every number comes from
+//! What it is not: no physics, control or sweep logic is written here — every number comes from
 //! `forcenav-sim` and `forcenav-control`, built exactly as the CLI builds them.
 
 use pyo3::prelude::*;
@@ -22,6 +23,7 @@ pub mod convert;
 pub mod load;
 pub mod runs;
 pub mod scenarios;
+pub mod sweeps;
 
 /// The extension module `forcenav._forcenav`.
 #[pymodule]
@@ -31,7 +33,9 @@ fn _forcenav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenarios::list_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::show, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::validate, m)?)?;
+    m.add("SweepError", py.get_type::<sweeps::SweepError>())?;
     m.add_function(wrap_pyfunction!(runs::run_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_raw, m)?)?;
     m.add_class::<controller::Controller>()?;
     m.add_class::<controller::ArmController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
