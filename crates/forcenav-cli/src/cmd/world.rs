@@ -33,13 +33,13 @@ pub(crate) enum WorldCmd {
     /// a mix of families (clutter, U-shapes, rooms, narrow gaps, …) in the unit disk, with
     /// whether the goal is reachable; fig05-disk-pi's settings, sim.horizon = 300 s.
     Random {
-        /// World seed; with --index, the seed of a sweep's [worlds] block.
+        /// World seed; with --index, the seed of a sweep's `[worlds]` block.
         #[arg(long)]
         seed: u64,
         /// The mix of families (`default`).
         #[arg(long, default_value = "default")]
         mix: String,
-        /// Write world INDEX of the sweep whose [worlds] block has this seed and mix.
+        /// Write world INDEX of the sweep whose `[worlds]` block has this seed and mix.
         #[arg(long)]
         index: Option<u64>,
         /// The scenario file to write.
