@@ -1,5 +1,6 @@
-//! `forcenav paper`: every built-in scenario to its full horizon and the fig12 ablations,
-//! written atomically as the Section 6 report.
+//! `forcenav paper`: every built-in scenario to its full horizon, the fig12 ablations and
+//! the gain-map sweep (`examples/sweeps/gain-map.toml`, stamped with this build), written
+//! atomically as the Section 6 report.
 //!
 //! What it is not: the report (`forcenav_report::paper::write_report` runs the models,
 //! draws the figures and writes the prose).
@@ -29,10 +30,12 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
         models.push(m);
     }
     let t0 = std::time::Instant::now();
-    let summaries =
-        forcenav_sim::output::write_dir_atomically(out, force, |tmp| write_report(&models, tmp))
-            .map_err(Failure::output)?;
-    for s in &summaries {
+    let build = crate::cmd::sweep::build();
+    let written = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {
+        write_report(&models, &build, tmp)
+    })
+    .map_err(Failure::output)?;
+    for s in &written.summaries {
         say_fmt!(
             "{:<26} {:<14} final {:.2e} m, {}, peak {:.3} N",
             s.scenario,
@@ -42,6 +45,12 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
             s.max_force
         );
     }
+    say_fmt!(
+        "gain map: {} in {:.1} s ({})",
+        forcenav_report::paper::counted(written.gain_map_runs as usize, "run"),
+        written.gain_map_wall_s,
+        out.join("sweeps/gain-map").display()
+    );
     say_fmt!(
         "wrote {} and {} in {:.1} s",
         out.join("report.md").display(),

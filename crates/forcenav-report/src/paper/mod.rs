@@ -4,14 +4,16 @@
 //!
 //! Output of [`write_report`] in its directory: `report.md` (images linked), `index.html`
 //! (the same markdown converted by pulldown-cmark, figures inline as SVG),
-//! `figures/*.svg|png`, `animations/*.html` and `runs/<name>/` with each run's files
+//! `figures/*.svg|png`, `animations/*.html`, `sweeps/gain-map/` (the gain-map sweep's
+//! sweep.json, runs.csv and summary.json) and `runs/<name>/` with each run's files
 //! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row; once the
 //! figures are drawn, trajectory.csv is compacted to every [`COMPACT_STRIDE`]-th of those
 //! rows and every row next to a mode switch, and stability.json is gzipped, so that the
 //! report stays under 50 MB).
 //!
 //! The modules: `overview` (all runs, verdicts, known maps), `mobile` (Sec. 6.1.1, 6.1.3,
-//! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations) — one
+//! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations),
+//! `gain_map` (the K_I × K_F sweep of the literal law and its heat maps) — one
 //! function per section, each returning a `Section` — and `tables` (the table type and
 //! the tables several sections share), `words` (counts with their nouns), `compact` (the
 //! run directories made small), `markdown` (sections to report.md), `html` (report.md to
@@ -25,12 +27,14 @@ use std::path::{Path, PathBuf};
 
 use forcenav_sim::output::{run_to_dir, OutputError};
 use forcenav_sim::record::Summary;
+use forcenav_sim::sweep::Build;
 use forcenav_sim::Model;
 
 use crate::{ReportError, RunData};
 
 mod arm;
 mod compact;
+mod gain_map;
 mod html;
 mod markdown;
 mod mobile;
@@ -62,6 +66,17 @@ pub const ARM_ABLATIONS: [(&str, &str); 2] = [
         "controller.curvature=\"none\"",
     ),
 ];
+
+/// What [`write_report`] did: the runs' summaries and the gain-map sweep's size and time.
+#[derive(Clone, Debug)]
+pub struct Written {
+    /// The summaries, in the order of the models.
+    pub summaries: Vec<Summary>,
+    /// Runs of the gain-map sweep (`sweeps/gain-map/`).
+    pub gain_map_runs: u64,
+    /// Wall time of the gain-map sweep: compiling its points and running them (s).
+    pub gain_map_wall_s: f64,
+}
 
 /// One section of the report: a heading, generated prose, tables and figures.
 struct Section {
@@ -154,16 +169,19 @@ fn guard_sentence(r: &RunData) -> String {
     )
 }
 
-/// Runs every model (full horizons) into `tmp/runs`, draws the figures into `tmp/figures`,
-/// the animations of fig05 and fig12 into `tmp/animations`, and writes report.md and
-/// index.html. Returns the summaries, in the order of `models`.
+/// Runs every model (full horizons) into `tmp/runs`, the gain-map sweep into
+/// `tmp/sweeps/gain-map` (stamped with `build`, as `forcenav sweep` stamps its sweeps),
+/// draws the figures into `tmp/figures`, the animations of fig05 and fig12 into
+/// `tmp/animations`, and writes report.md and index.html. Returns the summaries, in the
+/// order of `models`, and the sweep's size and wall time.
 ///
-/// A progress bar is drawn on stderr when it is a terminal. Errors: a run or a file that
-/// cannot be written ([`OutputError::Io`]; figure errors are reported with the path
-/// `figures`).
-pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError> {
+/// A progress bar is drawn on stderr when it is a terminal. Errors: a run, the sweep or a
+/// file that cannot be written ([`OutputError::Io`]; figure errors are reported with the
+/// path `figures`, sweep errors with the sweep's directory).
+pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Written, OutputError> {
     use rayon::prelude::*;
     let summaries = run_models(models, tmp)?;
+    let gain_map = gain_map::run(tmp, build, rayon::current_num_threads())?;
     let figs = tmp.join("figures");
     std::fs::create_dir_all(&figs).map_err(io(&figs))?;
     let runs: Vec<(String, RunData)> = summaries
@@ -198,6 +216,7 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
     sections.extend(arm::arm(&cx)?);
     sections.extend(overview::known_maps(&cx));
     sections.push(overview::verdicts(&cx));
+    sections.push(gain_map::section(&cx, tmp, &gain_map)?);
 
     // The run directories compacted (report/ stays small), then the animations of the two
     // headline runs from the rows their trajectory.csv keeps (the page plays what is there).
@@ -229,7 +248,11 @@ pub fn write_report(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, Output
     std::fs::write(&p, &md).map_err(io(&p))?;
     let p = tmp.join("index.html");
     std::fs::write(&p, html::page(&md, tmp)).map_err(io(&p))?;
-    Ok(summaries)
+    Ok(Written {
+        summaries,
+        gain_map_runs: gain_map.runs,
+        gain_map_wall_s: gain_map.wall_s,
+    })
 }
 
 /// Runs the models in parallel into `tmp/runs/<name>`, a progress bar on stderr (indicatif
