@@ -92,19 +92,27 @@ def test_sweep_gives_the_clis_runs_csv_and_summary(forcenav_bin, sweep_file, tmp
     # Not trivially equal: the table varies over the grid and holds contact.
     assert len(set(s.runs["peak_force"])) > 1
     assert s.runs["episodes"].max() >= 1
-    assert s.summary == json.loads((cli / "summary.json").read_text())
+    # summary.json (and sweep.json) store the build; its commit is HEAD when each was built,
+    # and in a shared tree HEAD may move between building the extension and the CLI.
+    cli_summary = json.loads((cli / "summary.json").read_text())
+    nobuild = lambda d: {k: v for k, v in d.items() if k != "build"}  # noqa: E731
+    assert nobuild(s.summary) == nobuild(cli_summary)
+    assert s.summary["build"] == s.meta["build"]
+    assert s.summary["build"]["version"] == cli_summary["build"]["version"] == forcenav.__version__
     # The Python run wrote the CLI's files: runs.csv equal apart from wall_s, summary.json
-    # byte for byte, sweep.json with the same hash, keys, values and version.
+    # byte for byte but the build, sweep.json with the same hash, keys, values and version.
     py_header, py_rows = read_csv(tmp_path / "py" / "runs.csv")
     wall = header.index("wall_s")
     strip = lambda rs: [r[:wall] + r[wall + 1:] for r in rs]  # noqa: E731
     assert py_header == header and strip(py_rows) == strip(rows)
-    assert (tmp_path / "py" / "summary.json").read_bytes() == (cli / "summary.json").read_bytes()
+    py_text = (tmp_path / "py" / "summary.json").read_text()
+    cli_text = (cli / "summary.json").read_text()
+    same_build = py_text.replace(s.summary["build"]["commit"], cli_summary["build"]["commit"])
+    assert same_build == cli_text
     cli_meta = json.loads((cli / "sweep.json").read_text())
     assert s.meta["sweep_hash"] == cli_meta["sweep_hash"]
     assert s.meta["build"]["version"] == cli_meta["build"]["version"] == forcenav.__version__
-    assert {k: v for k, v in s.meta.items() if k not in ("build", "sweep_file")} == \
-        {k: v for k, v in cli_meta.items() if k not in ("build", "sweep_file")}
+    assert nobuild(s.meta) == nobuild(cli_meta)
     assert s.out == tmp_path / "py"
     assert s.report["ran"] == 8 and s.report["summary_written"]
 
