@@ -282,3 +282,22 @@ def test_help_is_useful():
                  "runs.csv", "summary.json"):
         assert word in doc, word
     assert "field" in forcenav.SweepError.__doc__
+
+
+def test_grid_columns_are_typed_as_their_values(tmp_path):
+    p = tmp_path / "kinds.toml"
+    p.write_text('''\
+base = "fig05-disk-pi"
+[set]
+"sim.horizon" = 0.5
+[grid]
+"controller.contact_recovery" = ["none", "robust"]
+"sim.plant_substeps" = [10, 20]
+"start" = [[0.3, 0.55], [0.31, 0.55]]
+''')
+    s = forcenav.sweep(p, threads=2)
+    rec, sub, start = (s.runs[k] for k in s.keys)
+    assert rec.dtype == object and list(rec) == ["none"] * 4 + ["robust"] * 4
+    assert sub.dtype == np.int64 and list(sub) == [10, 10, 20, 20] * 2
+    # A list value stays the text runs.csv holds.
+    assert start.dtype == object and list(start[:2]) == ["[0.3, 0.55]", "[0.31, 0.55]"]
