@@ -152,7 +152,7 @@ fn swatch(label: &str, c: RGBColor, at: (f64, f64)) -> Line {
 
 /// The two heat maps of the two-key sweep `s`, `title` over each: `out/heatmap-spurious`
 /// (per grid point, the pooled share of contact-mode time without true contact, in
-/// [`SHARE_BANDS`] bands; grey where no run touched) and `out/heatmap-termination` (the
+/// `SHARE_BANDS` equal bands; grey where no run touched) and `out/heatmap-termination` (the
 /// most frequent termination of the point's runs), each as SVG and PNG, with `overlay`
 /// lines `(label, points in key units)` on both. [`ReportError::Empty`] unless the grid has
 /// exactly two keys.
