@@ -125,6 +125,7 @@ fn grid_panel(
     p.y_range = Some(ya.range());
     p.log_x = xa.log;
     p.log_y = ya.log;
+    p.under.extend(cell_borders(&xa, &ya));
     for (name, pts) in overlay {
         p.lines.push(
             Line::new(name.clone(), pts.clone(), BLACK)
@@ -133,6 +134,23 @@ fn grid_panel(
         );
     }
     Ok((p, xa, ya))
+}
+
+/// Thin white lines between neighbouring cells (not in the legend), so that the grid's
+/// points can be counted where neighbours have one colour.
+fn cell_borders(xa: &GridAxis, ya: &GridAxis) -> Vec<Line> {
+    let ((x0, x1), (y0, y1)) = (xa.range(), ya.range());
+    let inner = |a: &GridAxis| -> Vec<f64> { a.edges.iter().skip(1).map(|e| e.0).collect() };
+    let vertical = inner(xa).into_iter().map(|x| vec![(x, y0), (x, y1)]);
+    let horizontal = inner(ya).into_iter().map(|y| vec![(x0, y), (x1, y)]);
+    vertical
+        .chain(horizontal)
+        .map(|pts| {
+            let mut l = Line::new("", pts, WHITE).width(1);
+            l.label = None;
+            l
+        })
+        .collect()
 }
 
 /// The cell of grid point `g` (the second key fastest).
