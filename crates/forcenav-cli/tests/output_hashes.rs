@@ -143,6 +143,16 @@ fn paper_runs_hash_as_recorded() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
+    // The console summary names the gain-map sweep (issue 12) and its wall time; its files
+    // sit beside runs/ and are not hashed (runs.csv holds wall_s).
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("gain map: 64 runs in ") && l.contains(" s (")),
+        "{stdout}"
+    );
+    assert!(out.join("sweeps/gain-map/summary.json").is_file());
     let mut got = BTreeMap::new();
     for e in std::fs::read_dir(out.join("runs")).unwrap() {
         let e = e.unwrap();
