@@ -8,5 +8,8 @@
 # A missing Python or a failed install fails the command: nothing is skipped.
 set -euo pipefail
 cd "$(dirname "$0")"
-cargo test --workspace --release "$@"
+# forcenav-py (python/) has no Rust tests (its tests are pytest's, below); leaving it out keeps
+# numpy's and pyo3's features out of this build, which then shares every crate the main job
+# built (the feature pins in crates/forcenav-sim/Cargo.toml do the same for dev-dependencies).
+cargo test --workspace --exclude forcenav-py --release "$@"
 bash python/test.sh
