@@ -78,39 +78,8 @@ impl Observer for Columns {
             return;
         }
         self.mode.push(mode_code(r.mode));
-        // The values of `forcenav_sim::output::format_row`, in its order (`mode` left out).
-        let mut vals = [
-            r.t,
-            r.x.x,
-            r.x.y,
-            r.v.x,
-            r.v.y,
-            r.f.x,
-            r.f.y,
-            r.f.norm(),
-            r.f_true,
-            r.penetration,
-            r.phi,
-            r.grad.x,
-            r.grad.y,
-            r.v_nc(),
-            r.x3(self.stiffness),
-            r.force_integral,
-            r.curvature_accel,
-            r.eta.x,
-            r.eta.y,
-            r.tau.x,
-            r.tau.y,
-            r.u.x,
-            r.u.y,
-            r.guards.g_force,
-            r.guards.g_phi,
-            r.guards.g_dir,
-            r.guards.g_speed,
-            f64::from(u8::from(r.armed)),
-            f64::from(r.episode),
-        ]
-        .into_iter();
+        // trajectory.csv's numbers, in its order (`mode` left out): the CSV writer's list.
+        let mut vals = r.numbers(self.stiffness).into_iter();
         for (col, x) in self.values.iter_mut().zip(&mut vals) {
             col.push(x);
         }

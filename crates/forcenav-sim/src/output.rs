@@ -68,48 +68,17 @@ impl<W: Write> CsvObserver<W> {
     }
 }
 
-/// Formats one trajectory row (no newline) into `s`.
+/// Formats one trajectory row (no newline) into `s`: [`Row::numbers`] with `mode` second,
+/// each number in Rust's shortest round-trip form.
 pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
     s.clear();
-    let v_nc = r.v_nc();
-    let _ = write!(
-        s,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.t,
-        r.mode.as_str(),
-        r.x.x,
-        r.x.y,
-        r.v.x,
-        r.v.y,
-        r.f.x,
-        r.f.y,
-        r.f.norm(),
-        r.f_true,
-        r.penetration,
-        r.phi,
-        r.grad.x,
-        r.grad.y,
-        v_nc
-    );
-    let _ = write!(
-        s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.x3(stiffness),
-        r.force_integral,
-        r.curvature_accel,
-        r.eta.x,
-        r.eta.y,
-        r.tau.x,
-        r.tau.y,
-        r.u.x,
-        r.u.y,
-        r.guards.g_force,
-        r.guards.g_phi,
-        r.guards.g_dir,
-        r.guards.g_speed,
-        r.armed as u8,
-        r.episode
-    );
+    for (i, x) in r.numbers(stiffness).iter().enumerate() {
+        let _ = match i {
+            0 => write!(s, "{x}"),
+            1 => write!(s, ",{},{x}", r.mode.as_str()),
+            _ => write!(s, ",{x}"),
+        };
+    }
     if let Some(j) = &r.joints {
         for a in [&j.q, &j.qd, &j.tau] {
             for x in &a[..j.n] {

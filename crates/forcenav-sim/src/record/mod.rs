@@ -199,7 +199,49 @@ impl Row {
     pub fn x3(&self, stiffness: f64) -> f64 {
         self.force_integral / stiffness
     }
+
+    /// The numeric columns of trajectory.csv in their order, `mode` (column 2) left out:
+    /// `t`, then `x` … `episode` of [`csv::TRAJECTORY_HEADER`] and [`csv::TRAJECTORY_EXTRA`]
+    /// (`armed` as 0/1, `episode` as a float; both print as the integers they are), for the
+    /// stiffness K (N/m) of `x3`. The one list the CSV writer and the Python package share.
+    pub fn numbers(&self, stiffness: f64) -> [f64; ROW_NUMBERS] {
+        [
+            self.t,
+            self.x.x,
+            self.x.y,
+            self.v.x,
+            self.v.y,
+            self.f.x,
+            self.f.y,
+            self.f.norm(),
+            self.f_true,
+            self.penetration,
+            self.phi,
+            self.grad.x,
+            self.grad.y,
+            self.v_nc(),
+            self.x3(stiffness),
+            self.force_integral,
+            self.curvature_accel,
+            self.eta.x,
+            self.eta.y,
+            self.tau.x,
+            self.tau.y,
+            self.u.x,
+            self.u.y,
+            self.guards.g_force,
+            self.guards.g_phi,
+            self.guards.g_dir,
+            self.guards.g_speed,
+            f64::from(u8::from(self.armed)),
+            f64::from(self.episode),
+        ]
+    }
 }
+
+/// How many numbers [`Row::numbers`] gives: every trajectory.csv column before the joints but
+/// `mode`.
+pub const ROW_NUMBERS: usize = 29;
 
 /// The joint part of a row (arm runs).
 #[derive(Clone, Copy, Debug, PartialEq)]
