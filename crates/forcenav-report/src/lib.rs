@@ -13,9 +13,11 @@
 //! | `force` | measured force against time with f_d dashed (Fig. 10) |
 //! | `phi` | φ and V_nc against time on a log axis: the multiple-Lyapunov decrease |
 //!
-//! [`fig_overlay_xy`] overlays the coordinates of several runs (noise variants, Fig. 8;
-//! model errors, Fig. 17–19) and [`fig_xy_series`] draws swept quantities (peak force
-//! against stiffness, say). Text is drawn with DejaVu Sans, embedded in the library
+//! Across runs: [`fig_small_multiples_xy`] gives each run its own panel over a reference run
+//! (the noise variants, Fig. 8), [`fig_path_deviation`] each run's distance from a nominal
+//! path (the model errors, Figs. 17–19), [`fig_overlay_xy`] overlays several runs'
+//! coordinates on one axis (for a few runs), and [`fig_xy_series`] draws swept quantities
+//! (peak force against stiffness, say). Text is drawn with DejaVu Sans, embedded in the library
 //! (`assets/DejaVuSans.ttf`, licence in `assets/LICENSE`), so no system font is needed.
 //!
 //! [`animate_run`] writes a self-contained HTML page that plays a run, and
