@@ -15,6 +15,8 @@
 use std::fmt;
 
 use super::curvature::CurvatureCompensation;
+use super::cycles::CycleBreak;
+use super::slide_speed::{Reacquire, SlideSpeed};
 
 /// Which velocity condition the exit guard (33b) applies (paper-notes, misprint 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,6 +96,12 @@ pub struct SupervisorConfig {
     pub contact_recovery: ContactRecovery,
     /// Normal-acceleration feed-forward on curved surfaces.
     pub curvature: CurvatureCompensation,
+    /// How the slide speed follows the surface felt (paper-notes §2.11f).
+    pub slide_speed: SlideSpeed,
+    /// What the contact law does while the force is lost (paper-notes §2.11f).
+    pub reacquire: Reacquire,
+    /// Cycle detection across contact episodes (paper-notes §2.11g).
+    pub cycles: CycleBreak,
     /// Relative tolerance of the slide-direction tie: |−∇φ·R(90°)η| ≤ tol·‖∇φ‖.
     pub tie_tol: f64,
     /// Slide sign s used on a tie (+1 or −1).
@@ -148,6 +156,15 @@ impl Default for SupervisorConfig {
                 window: 0.1,
                 max_accel: 0.1,
             },
+            slide_speed: SlideSpeed::Adaptive {
+                max_normal_accel: 0.05,
+                window: 0.1,
+            },
+            reacquire: Reacquire::LastContact {
+                gain: 10.0,
+                depth: 1e-3,
+            },
+            cycles: CycleBreak::FlipOnce { tol: 5e-3 },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
             stiffness: 1e4,
@@ -183,17 +200,19 @@ impl SupervisorConfig {
     ///
     /// - positive and finite: `k_d_free`, `k_d_contact`, `k_f`, `f_d`, `v_d_ratio`, the
     ///   robust recovery's `lost_timeout` and `integral_limit`, `model_stiffness` (K), the
-    ///   curvature feed-forward's `curvature_window` and `curvature_max_accel`, and the
-    ///   control `period`;
+    ///   curvature feed-forward's `curvature_window` and `curvature_max_accel`, the adaptive
+    ///   slide speed's `slide_max_normal_accel` and `slide_window`, `reacquire_gain`,
+    ///   `cycle_tol`, and the control `period`;
     /// - finite and ≥ 0: `k_i`, `v_min`, the re-arm `dwell_time`, the recovery's
-    ///   `approach_speed`, `tie_tol` and `sensor.f_on`;
+    ///   `approach_speed`, `reacquire_depth`, `tie_tol` and `sensor.f_on`;
     /// - ranges: `v_d_ratio` < 1, `windup_floor` in [0, 1), `default_slide_sign` ±1,
     ///   `sensor.detect_samples` ≥ 1, and 0 ≤ λ_min ≤ λ_max for `inertia_bounds` (λ_max may be
     ///   ∞: the arm's bounds are (0, ∞) when no configuration is sampled).
     ///
     /// A value that only one variant of an option holds (`dwell_time` of
-    /// [`ReArm::Dwell`], the fields of [`ContactRecovery::Robust`] and
-    /// [`CurvatureCompensation::Measured`]) is checked when that variant is selected. The
+    /// [`ReArm::Dwell`], the fields of [`ContactRecovery::Robust`],
+    /// [`CurvatureCompensation::Measured`], [`SlideSpeed::Adaptive`],
+    /// [`Reacquire::LastContact`] and [`CycleBreak::FlipOnce`]) is checked when that variant is selected. The
     /// [`ConfigError`] names the parameter by its scenario key.
     ///
     /// ```
@@ -243,6 +262,21 @@ impl SupervisorConfig {
         if let CurvatureCompensation::Measured { window, max_accel } = self.curvature {
             check("curvature_window", window, Positive)?;
             check("curvature_max_accel", max_accel, Positive)?;
+        }
+        if let SlideSpeed::Adaptive {
+            max_normal_accel,
+            window,
+        } = self.slide_speed
+        {
+            check("slide_max_normal_accel", max_normal_accel, Positive)?;
+            check("slide_window", window, Positive)?;
+        }
+        if let Reacquire::LastContact { gain, depth } = self.reacquire {
+            check("reacquire_gain", gain, Positive)?;
+            check("reacquire_depth", depth, NonNegative)?;
+        }
+        if let CycleBreak::FlipOnce { tol } = self.cycles {
+            check("cycle_tol", tol, Positive)?;
         }
         check("sensor.f_on", self.f_on, NonNegative)?;
         check(

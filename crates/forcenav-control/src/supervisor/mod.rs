@@ -21,12 +21,18 @@
 //! - [`guards`]: the witness table of G_nc/G_c, [`Transition`] and [`ExitCause`] — the guard
 //!   terms' signs, not how they are computed;
 //! - [`curvature`]: the curvature feed-forward and its normal-rate estimator — an addition to
-//!   the contact law, not a mode decision.
+//!   the contact law, not a mode decision;
+//! - [`slide_speed`]: the slide speed that adapts to the surface felt and the re-acquisition
+//!   of a lost surface (paper-notes §2.11f) — the contact law's reference, not a mode decision;
+//! - [`cycles`]: the memory of hit points across episodes and the cycle it detects
+//!   (paper-notes §2.11g).
 
 pub mod config;
 pub mod curvature;
+pub mod cycles;
 pub mod guards;
 pub mod sampled;
+pub mod slide_speed;
 
 pub use config::{
     strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, ReArm, Reason,
@@ -35,7 +41,9 @@ pub use config::{
 pub use curvature::{
     CurvatureCompensation, NormalRate, RateEstimate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
 };
+pub use cycles::{Cycle, CycleBreak, HitMemory, Visit, HIT_MEMORY};
 pub use guards::{Crossing, ExitCause, Guard, GuardTerms, Transition, Witness};
+pub use slide_speed::{Reacquire, SlideSpeed};
 
 use crate::field::NavigationField;
 use crate::laws::{contact_law, free_law, ContactTerms};
@@ -140,6 +148,10 @@ pub struct Supervisor {
     episode: Option<Episode>,
     normal_rate: NormalRate,
     last: Option<StepInfo>,
+    hits: HitMemory,
+    cycle: Option<Cycle>,
+    last_contact: Option<Vec2>,
+    slide: f64,
 }
 
 impl Supervisor {
@@ -157,7 +169,30 @@ impl Supervisor {
             episode: None,
             normal_rate: NormalRate::default(),
             last: None,
+            hits: HitMemory::default(),
+            cycle: None,
+            last_contact: None,
+            slide: 0.0,
         }
+    }
+
+    /// The cycle this supervisor could not break ([`CycleBreak::FlipOnce`]): once set, the
+    /// robot has returned twice to one hit point with no decrease of φ, once with each slide
+    /// sign, and the run should end (`cycling`). None otherwise.
+    pub fn cycle(&self) -> Option<&Cycle> {
+        self.cycle.as_ref()
+    }
+
+    /// The hit points remembered across episodes ([`CycleBreak::FlipOnce`]).
+    pub fn hit_memory(&self) -> &HitMemory {
+        &self.hits
+    }
+
+    /// The slide speed v_d(t) the contact law used at the last sample (m/s): the episode's
+    /// v̄_d under [`SlideSpeed::Constant`], the adapted one under [`SlideSpeed::Adaptive`]; 0
+    /// in free mode.
+    pub fn slide_speed(&self) -> f64 {
+        self.slide
     }
 
     /// The configuration.
@@ -249,11 +284,25 @@ impl Supervisor {
                     // Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0).
                     let n = rot90(self.eta);
                     let downhill = -grad.dot(&n);
-                    let (sign, tie) = if downhill.abs() <= cfg.tie_tol * grad.norm() {
+                    let (mut sign, mut tie) = if downhill.abs() <= cfg.tie_tol * grad.norm() {
                         (cfg.default_slide_sign, true)
                     } else {
                         (downhill.signum(), false)
                     };
+                    if let CycleBreak::FlipOnce { tol } = cfg.cycles {
+                        match self.hits.visit(t, x, phi, sign, tol) {
+                            Visit::Keep => {}
+                            Visit::Flip(s) => {
+                                sign = s;
+                                tie = false;
+                            }
+                            Visit::Cycling(c) => {
+                                if self.cycle.is_none() {
+                                    self.cycle = Some(c);
+                                }
+                            }
+                        }
+                    }
                     let v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
                     self.episode = Some(Episode {
                         t_hit: t,
@@ -268,6 +317,7 @@ impl Supervisor {
                     });
                     self.integral = 0.0;
                     self.normal_rate.clear();
+                    self.last_contact = None;
                     self.mode = Mode::Contact;
                     transition = Some(Transition::Hit);
                 }
@@ -319,9 +369,72 @@ impl Supervisor {
         let cfg = &self.cfg;
         let integral_used = self.integral;
         let mut curvature_accel = 0.0;
+        let hit_now = transition == Some(Transition::Hit);
+        self.slide = 0.0;
         let (u_s, tau) = match (self.mode, self.episode.as_ref()) {
             (Mode::Contact, Some(ep)) => {
                 let tau = ep.slide_sign * rot90(self.eta);
+                // The curvature feed-forward first: it feeds this sample's force to the
+                // normal-rate estimator that the adaptive slide speed reads.
+                let ff = cfg.curvature.feed_forward(
+                    &mut self.normal_rate,
+                    cfg.period,
+                    t,
+                    f,
+                    fnorm,
+                    sensing,
+                    v,
+                    self.eta,
+                );
+                let window = match (cfg.curvature, cfg.slide_speed) {
+                    (CurvatureCompensation::Measured { window, .. }, _) => window,
+                    (CurvatureCompensation::None, SlideSpeed::Adaptive { window, .. }) => {
+                        if sensing && fnorm > 0.0 {
+                            self.normal_rate.push(t, f);
+                        }
+                        window
+                    }
+                    (CurvatureCompensation::None, SlideSpeed::Constant) => 0.0,
+                };
+                // v_d(t): the episode's v̄_d at the hit sample (V_c's entry value,
+                // paper-notes §2.11f), adapted afterwards.
+                let v_d = if hit_now {
+                    None
+                } else {
+                    slide_speed::adaptive_slide_speed(
+                        &cfg.slide_speed,
+                        &self.normal_rate,
+                        t,
+                        cfg.period,
+                        window,
+                        (ep.v_d, cfg.v_min, cfg.f_d),
+                        (fnorm, sensing),
+                        v,
+                        tau,
+                    )
+                }
+                .unwrap_or(ep.v_d);
+                self.slide = v_d;
+                if sensing {
+                    self.last_contact = Some(x);
+                }
+                let reacquire = if sensing {
+                    None
+                } else {
+                    let cap = match cfg.contact_recovery {
+                        ContactRecovery::Robust { approach_speed, .. } => {
+                            ep.v_d.max(approach_speed)
+                        }
+                        ContactRecovery::None => ep.v_d,
+                    };
+                    slide_speed::reacquire_velocity(
+                        &cfg.reacquire,
+                        self.last_contact,
+                        x,
+                        self.eta,
+                        cap,
+                    )
+                };
                 let delta_f = cfg.f_d - fnorm;
                 let (approach, lim, windup_floor) = match cfg.contact_recovery {
                     ContactRecovery::Robust {
@@ -330,7 +443,11 @@ impl Supervisor {
                         windup_floor,
                         ..
                     } => (
-                        if sensing { 0.0 } else { approach_speed },
+                        if sensing || reacquire.is_some() {
+                            0.0
+                        } else {
+                            approach_speed
+                        },
                         Some(integral_limit),
                         windup_floor,
                     ),
@@ -340,7 +457,7 @@ impl Supervisor {
                     k_d: cfg.k_d_contact,
                     k_f: cfg.k_f,
                     k_i: cfg.k_i,
-                    v_d: ep.v_d,
+                    v_d,
                     eta: self.eta,
                     tau,
                     delta_f,
@@ -348,16 +465,10 @@ impl Supervisor {
                     approach,
                 };
                 let mut u = contact_law(v, &terms);
-                if let Some(a) = cfg.curvature.feed_forward(
-                    &mut self.normal_rate,
-                    cfg.period,
-                    t,
-                    f,
-                    fnorm,
-                    sensing,
-                    v,
-                    self.eta,
-                ) {
+                if let Some(r) = reacquire {
+                    u += cfg.k_d_contact * r;
+                }
+                if let Some(a) = ff {
                     curvature_accel = a;
                     u += curvature_accel * self.eta;
                 }

@@ -1,0 +1,212 @@
+//! Cycle detection across contact episodes: the memory of hit points, and the decision to flip
+//! the slide sign or to declare that the robot is cycling.
+//!
+//! What it is for: a robot that loses contact at a feature (exit `contact_lost`) may be pulled
+//! by the free law (6) back to the same hit point, again and again — a periodic orbit that
+//! loop closure within one episode cannot see. [`HitMemory`] remembers every hit (position,
+//! slide sign, φ). A hit within `tol` of a remembered one with no decrease of φ is a cycle.
+//! The first time, the new episode slides the other way (as Bug algorithms try the other
+//! side of an obstacle: docs/paper-notes.md §2.11g); when the same point is reached again
+//! after that, still with no decrease of φ, both slide directions from it lead back to it and
+//! the supervisor reports a [`Cycle`] that the simulator ends the run with (`cycling`).
+//!
+//! What it is not: it reads no geometry — only the robot's own position, φ of its own map and
+//! the slide signs it chose; it allocates nothing (a fixed ring of [`HIT_MEMORY`] entries; the
+//! oldest is overwritten).
+
+use crate::math::Vec2;
+
+/// Cycle detection across episodes (docs/paper-notes.md §2.11g).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CycleBreak {
+    /// No memory across episodes (the paper's automaton).
+    None,
+    /// Remember hit points; a return within `tol` (m) with no decrease of φ flips the slide
+    /// sign once, a second one is a [`Cycle`].
+    FlipOnce {
+        /// Distance under which two hit points are the same point (m).
+        tol: f64,
+    },
+}
+
+/// Entries of the hit memory.
+pub const HIT_MEMORY: usize = 64;
+
+/// Relative decrease of φ below which a return counts as "no decrease": φ_new ≥ (1 − ε) φ_old
+/// (a periodic orbit repeats φ to rounding; a converging one decreases it by much more).
+pub const PHI_DECREASE_TOL: f64 = 1e-4;
+
+/// A cycle the supervisor could not break: the run should end (`cycling`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cycle {
+    /// Time of the hit that closed it (s).
+    pub t: f64,
+    /// The remembered hit point it returned to.
+    pub x_hit: Vec2,
+    /// φ there when first remembered, and now.
+    pub phi: (f64, f64),
+    /// Hits remembered so far.
+    pub hits: usize,
+}
+
+/// What [`HitMemory::visit`] decided for a new hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Visit {
+    /// Not a cycle: slide with the proposed sign.
+    Keep,
+    /// A cycle: slide with this sign instead (the other one than last time here).
+    Flip(f64),
+    /// A second cycle at the same point, after the flip.
+    Cycling(Cycle),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Entry {
+    x: Vec2,
+    phi: f64,
+    sign: f64,
+    flipped: bool,
+}
+
+/// The remembered hit points ([`CycleBreak::FlipOnce`]).
+#[derive(Clone, Debug)]
+pub struct HitMemory {
+    entries: [Entry; HIT_MEMORY],
+    len: usize,
+    next: usize,
+    total: usize,
+}
+
+impl Default for HitMemory {
+    fn default() -> Self {
+        HitMemory {
+            entries: [Entry {
+                x: Vec2::zeros(),
+                phi: 0.0,
+                sign: 0.0,
+                flipped: false,
+            }; HIT_MEMORY],
+            len: 0,
+            next: 0,
+            total: 0,
+        }
+    }
+}
+
+impl HitMemory {
+    /// Number of hit points held.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when nothing is remembered.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// A hit at `x` with φ = `phi` at time `t`, whose slide rule proposes `sign`: remembers it
+    /// and says whether it closes a cycle (within `tol` of a remembered point with no decrease
+    /// of φ).
+    ///
+    /// ```
+    /// use forcenav_control::math::vec2;
+    /// use forcenav_control::supervisor::{HitMemory, Visit};
+    /// let mut m = HitMemory::default();
+    /// assert_eq!(m.visit(0.0, vec2(1.0, 0.0), 2.0, 1.0, 1e-3), Visit::Keep);
+    /// // Back at the same point, φ no lower: slide the other way.
+    /// assert_eq!(m.visit(9.0, vec2(1.0, 0.0), 2.0, 1.0, 1e-3), Visit::Flip(-1.0));
+    /// // And back again: both ways lead here.
+    /// assert!(matches!(m.visit(20.0, vec2(1.0, 0.0), 2.0, 1.0, 1e-3), Visit::Cycling(_)));
+    /// ```
+    pub fn visit(&mut self, t: f64, x: Vec2, phi: f64, sign: f64, tol: f64) -> Visit {
+        self.total += 1;
+        let near = (0..self.len)
+            .filter(|&i| (self.entries[i].x - x).norm() <= tol)
+            .min_by(|&a, &b| {
+                let da = (self.entries[a].x - x).norm();
+                let db = (self.entries[b].x - x).norm();
+                da.total_cmp(&db)
+            });
+        let Some(i) = near else {
+            self.entries[self.next] = Entry {
+                x,
+                phi,
+                sign,
+                flipped: false,
+            };
+            self.next = (self.next + 1) % HIT_MEMORY;
+            self.len = (self.len + 1).min(HIT_MEMORY);
+            return Visit::Keep;
+        };
+        let e = &mut self.entries[i];
+        let no_decrease = phi >= e.phi - PHI_DECREASE_TOL * e.phi.abs();
+        if !no_decrease {
+            // Progress: this is a new visit of a lower level set, not a cycle.
+            *e = Entry {
+                x,
+                phi,
+                sign,
+                flipped: false,
+            };
+            return Visit::Keep;
+        }
+        if e.flipped {
+            return Visit::Cycling(Cycle {
+                t,
+                x_hit: e.x,
+                phi: (e.phi, phi),
+                hits: self.total,
+            });
+        }
+        e.flipped = true;
+        e.sign = -e.sign;
+        Visit::Flip(e.sign)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::vec2;
+
+    #[test]
+    fn a_return_with_lower_phi_is_progress_not_a_cycle() {
+        let mut m = HitMemory::default();
+        assert_eq!(m.visit(0.0, vec2(0.0, 0.0), 1.0, 1.0, 1e-3), Visit::Keep);
+        assert_eq!(m.visit(1.0, vec2(0.0, 5e-4), 0.9, 1.0, 1e-3), Visit::Keep);
+        // Far from it: a new point.
+        assert_eq!(m.visit(2.0, vec2(1.0, 0.0), 0.95, -1.0, 1e-3), Visit::Keep);
+        assert_eq!(m.len(), 2);
+        // Back at the first point at its last φ: flip its last sign.
+        assert_eq!(
+            m.visit(3.0, vec2(0.0, 0.0), 0.9, 1.0, 1e-3),
+            Visit::Flip(-1.0)
+        );
+        // Progress there resets the flip.
+        assert_eq!(m.visit(4.0, vec2(0.0, 0.0), 0.5, 1.0, 1e-3), Visit::Keep);
+        assert_eq!(
+            m.visit(5.0, vec2(0.0, 0.0), 0.5, 1.0, 1e-3),
+            Visit::Flip(-1.0)
+        );
+        let Visit::Cycling(c) = m.visit(6.0, vec2(0.0, 1e-4), 0.5, 1.0, 1e-3) else {
+            panic!("a second return after the flip is a cycle");
+        };
+        assert_eq!((c.x_hit, c.phi, c.hits), (vec2(0.0, 0.0), (0.5, 0.5), 7));
+    }
+
+    #[test]
+    fn the_memory_is_a_ring() {
+        let mut m = HitMemory::default();
+        for k in 0..(HIT_MEMORY + 3) {
+            let v = m.visit(k as f64, vec2(k as f64, 0.0), 1.0, 1.0, 1e-3);
+            assert_eq!(v, Visit::Keep);
+        }
+        assert_eq!(m.len(), HIT_MEMORY);
+        // The first three were overwritten.
+        assert_eq!(m.visit(99.0, vec2(0.0, 0.0), 1.0, 1.0, 1e-3), Visit::Keep);
+        assert_eq!(
+            m.visit(99.0, vec2(10.0, 0.0), 1.0, 1.0, 1e-3),
+            Visit::Flip(-1.0)
+        );
+    }
+}
