@@ -7,12 +7,17 @@
 //! (the worst case: every control point over the patch feels about 80 points) — and `curve` —
 //! 1000 points at 5 mm along circles near the links (a contact trace: ~20 points per control
 //! point near it).
+//!
+//! `fig12_grid10k` (issue 12's row): fig12-arm-disk-pi's arm configuration (K_vj = 100/s,
+//! K_o = 5, log form, touched points felt within 2 cm, thinned to 5 mm) with
+//! `touch_capacity = 10000` and 10⁴ points stored on a 100 × 100 grid of 1 cm spacing over
+//! [−0.5, 0.5) × [0, 1) m, the arm at fig12's start.
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use forcenav_control::arm::{paper_3r, paper_3r_start};
-use forcenav_control::arm_control::{ArmControlConfig, ArmRobot, JointState};
+use forcenav_control::arm_control::{ArmControlConfig, ArmRobot, JointState, NullSpaceGradient};
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_control::robot::Robot;
 use forcenav_control::supervisor::{GuardTerms, Mode, StepInfo};
@@ -82,6 +87,34 @@ fn robot(layout: &str) -> ArmRobot {
     r
 }
 
+/// fig12-arm-disk-pi's `[robot.arm]` (scenarios/paper/fig12-arm-disk-pi.toml and the
+/// spec's defaults) with `touch_capacity = 10000`, and 10⁴ points on a 1 cm grid.
+fn fig12_grid10k() -> ArmRobot {
+    let cfg = ArmControlConfig {
+        k_vj: 100.0,
+        k_o: 5.0,
+        control_point_spacing: 0.025,
+        touch_spacing: 0.005,
+        touch_capacity: 10_000,
+        touch_d: 0.02,
+        pinv_lambda: 0.05,
+        pinv_eps: 0.05,
+        xd_error_limit: 0.02,
+        null_space: NullSpaceGradient::Log,
+        ..ArmControlConfig::example()
+    };
+    let mut r = ArmRobot::new(paper_3r(), paper_3r(), cfg);
+    let m = r.touched_mut();
+    for i in 0..100 {
+        for j in 0..100 {
+            assert!(m.insert(vec2(-0.5 + 0.01 * i as f64, 0.01 * j as f64)));
+        }
+    }
+    assert_eq!(m.len(), 10_000);
+    assert_eq!(m.capacity(), 10_000);
+    r
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("arm_controller");
     g.sample_size(50)
@@ -114,6 +147,32 @@ fn bench(c: &mut Criterion) {
                 },
             );
         }
+    }
+    {
+        // Free mode only: in contact mode the step stores the tip, which (the memory being
+        // full) doubles the spacing and re-thins it below 10⁴ points. The null-space term is
+        // the same code in both modes.
+        let mut r = fig12_grid10k();
+        let inf = info(Mode::Free);
+        r.command(0.0, &state, &inf, Vec2::zeros());
+        assert_eq!(r.last().touched, 10_000);
+        eprintln!(
+            "fig12_grid10k/free: β = {:.3e}, ‖h‖ = {:.3e}, touched = {}",
+            r.last().beta,
+            r.last().h_norm,
+            r.last().touched
+        );
+        g.bench_function(BenchmarkId::new("command_free", "fig12_grid10k"), |b| {
+            b.iter(|| {
+                r.command(
+                    0.0,
+                    black_box(&state),
+                    black_box(&inf),
+                    black_box(Vec2::zeros()),
+                )
+                .tau[0]
+            })
+        });
     }
     g.finish();
 }

@@ -1,7 +1,8 @@
 //! The true planar manipulator as a plant: links as capsules pushed by the obstacles.
 //!
 //! Every link is a capsule of radius r (0.01 m) around its segment. For each (link, obstacle)
-//! pair whose bounding boxes overlap, the link is marched along its length (steps of the
+//! pair whose bounding boxes overlap (the pairs listed by the world's broad phase,
+//! [`crate::world::broad`], when it has one), the link is marched along its length (steps of the
 //! clearance where it is clear, of `sample_spacing` where it is within reach) and the deepest
 //! sample (penetration δ = r − sdf(p) > 0) carries the contact: the
 //! obstacle pushes it with K δ n (n the outward normal at p; Hunt–Crossley damping and
@@ -66,6 +67,11 @@ pub struct ArmPlant {
     /// [`ArmPlant::integrate`] call, row-major link × obstacle; sized once for the world.
     pair_peak: Vec<f64>,
     n_obstacles: usize,
+    /// Broad-phase candidates (obstacle, link) of the current search; reused.
+    candidates: Vec<(u32, u32)>,
+    /// Per obstacle, the tag of the last (search, link) that listed it; sized with the pairs.
+    stamp: Vec<u32>,
+    tag: u32,
 }
 
 /// Peaks over one control period of integration.
@@ -93,6 +99,9 @@ impl ArmPlant {
             active: Vec::with_capacity(4 * MAX_LINKS),
             pair_peak: Vec::new(),
             n_obstacles: 0,
+            candidates: Vec::with_capacity(4 * MAX_LINKS),
+            stamp: Vec::new(),
+            tag: 0,
         }
     }
 
@@ -114,6 +123,8 @@ impl ArmPlant {
         if self.n_obstacles != k || self.pair_peak.len() != k * self.n() {
             self.n_obstacles = k;
             self.pair_peak = vec![0.0; k * self.n()];
+            self.stamp = vec![0; k];
+            self.tag = 0;
         }
     }
 
@@ -122,7 +133,10 @@ impl ArmPlant {
         self.model.n_links()
     }
 
-    /// Contact forces at (q, q̇), searching every (link, obstacle) pair for its deepest point.
+    /// Contact forces at (q, q̇), searching every (link, obstacle) pair whose bounding boxes
+    /// overlap for its deepest point, in the order obstacle by obstacle, link by link. With a
+    /// broad phase ([`World::broad_phase`]) only the pairs it lists are tested — the same
+    /// pairs in the same order, so the same forces bit for bit.
     pub fn contact(&mut self, world: &World, q: &[f64], qd: &[f64]) -> ArmContact {
         self.size_pairs(world);
         self.active.clear();
@@ -131,45 +145,100 @@ impl ArmPlant {
         let mut out = ArmContact::default();
         self.model
             .joint_positions_into(q, &mut self.joints[..n + 1]);
-        for (oi, shape) in world.obstacles.iter().enumerate() {
-            let (lo, hi) = world.aabb(oi);
-            for link in 0..n {
-                let (a, b) = (self.joints[link], self.joints[link + 1]);
-                let (la, ha) = (a.inf(&b), a.sup(&b));
-                if ha.x + r < lo.x || ha.y + r < lo.y || la.x - r > hi.x || la.y - r > hi.y {
-                    continue;
-                }
-                let len = self.model.links()[link].length;
-                let ds = self.sample_spacing;
-                let mut best: Option<(f64, f64)> = None; // (delta, s)
-                                                         // March along the segment: the signed distance is 1-Lipschitz (smooth unions
-                                                         // too: their gradient is a convex combination of unit vectors), so where the
-                                                         // capsule is a clearance c away from the obstacle no contact lies within c.
-                let mut s = 0.0;
-                loop {
-                    let p = a + (b - a) * (s / len);
-                    let clearance = shape.signed_distance(p) - r;
-                    if clearance < 0.0 && best.is_none_or(|(bd, _)| -clearance > bd) {
-                        best = Some((-clearance, s));
+        let finite = self.joints[..n + 1]
+            .iter()
+            .all(|p| p.x.is_finite() && p.y.is_finite());
+        match world.broad_phase() {
+            Some(g) if finite => {
+                self.candidates.clear();
+                for link in 0..n {
+                    let (a, b) = (self.joints[link], self.joints[link + 1]);
+                    let rr = Vec2::new(r, r);
+                    let (la, ha) = (a.inf(&b) - rr, a.sup(&b) + rr);
+                    // A fresh tag per (search, link): an obstacle listed in several cells of
+                    // the link's box is taken once.
+                    self.tag = self.tag.wrapping_add(1);
+                    if self.tag == 0 {
+                        self.stamp.fill(0);
+                        self.tag = 1;
                     }
-                    if s >= len {
-                        break;
-                    }
-                    s = (s + clearance.max(ds)).min(len);
+                    let (tag, stamp, cand) = (self.tag, &mut self.stamp, &mut self.candidates);
+                    g.in_box(la, ha, |cell| {
+                        for &oi in cell {
+                            if let Some(s) = stamp.get_mut(oi as usize) {
+                                if *s != tag {
+                                    *s = tag;
+                                    cand.push((oi, link as u32));
+                                }
+                            }
+                        }
+                    });
                 }
-                let Some((_, s)) = best else { continue };
-                if self.active.len() < self.active.capacity() {
-                    self.active.push((oi, link, s));
+                // The plain loop's order: obstacle by obstacle, link by link.
+                self.candidates.sort_unstable();
+                for k in 0..self.candidates.len() {
+                    let (oi, link) = self.candidates[k];
+                    self.search_pair(world, q, qd, oi as usize, link as usize, &mut out);
                 }
-                if let Some(delta) = self.apply(world, q, qd, oi, link, s, &mut out) {
-                    let i = link * self.n_obstacles + oi;
-                    if let Some(p) = self.pair_peak.get_mut(i) {
-                        *p = p.max(delta);
+            }
+            _ => {
+                for oi in 0..world.obstacles.len() {
+                    for link in 0..n {
+                        self.search_pair(world, q, qd, oi, link, &mut out);
                     }
                 }
             }
         }
         out
+    }
+
+    /// Searches link `link` against obstacle `oi` (after the bounding-box test) for its
+    /// deepest point and applies its contact.
+    fn search_pair(
+        &mut self,
+        world: &World,
+        q: &[f64],
+        qd: &[f64],
+        oi: usize,
+        link: usize,
+        out: &mut ArmContact,
+    ) {
+        let r = self.link_radius;
+        let shape = &world.obstacles[oi];
+        let (lo, hi) = world.aabb(oi);
+        let (a, b) = (self.joints[link], self.joints[link + 1]);
+        let (la, ha) = (a.inf(&b), a.sup(&b));
+        if ha.x + r < lo.x || ha.y + r < lo.y || la.x - r > hi.x || la.y - r > hi.y {
+            return;
+        }
+        let len = self.model.links()[link].length;
+        let ds = self.sample_spacing;
+        let mut best: Option<(f64, f64)> = None; // (delta, s)
+                                                 // March along the segment: the signed distance is 1-Lipschitz (smooth unions too:
+                                                 // their gradient is a convex combination of unit vectors), so where the capsule is a
+                                                 // clearance c away from the obstacle no contact lies within c.
+        let mut s = 0.0;
+        loop {
+            let p = a + (b - a) * (s / len);
+            let clearance = shape.signed_distance(p) - r;
+            if clearance < 0.0 && best.is_none_or(|(bd, _)| -clearance > bd) {
+                best = Some((-clearance, s));
+            }
+            if s >= len {
+                break;
+            }
+            s = (s + clearance.max(ds)).min(len);
+        }
+        let Some((_, s)) = best else { return };
+        if self.active.len() < self.active.capacity() {
+            self.active.push((oi, link, s));
+        }
+        if let Some(delta) = self.apply(world, q, qd, oi, link, s, out) {
+            let i = link * self.n_obstacles + oi;
+            if let Some(p) = self.pair_peak.get_mut(i) {
+                *p = p.max(delta);
+            }
+        }
     }
 
     /// Contact forces at (q, q̇) at the contact points of the last [`ArmPlant::contact`]
@@ -374,5 +443,48 @@ mod tests {
         assert_eq!(p.pair_peaks()[0], c.link_penetration[0]);
         assert_eq!(p.pair_peaks()[1..], [0.0, 0.0]);
         assert!((c.link_penetration[0] - 0.005).abs() < 1e-3);
+    }
+
+    #[test]
+    fn broad_phase_link_search_is_bit_exact() {
+        // The arm swept over fig05's world with 1000 random capsules: the broad phase lists the
+        // same (obstacle, link) pairs in the same order as the plain loop, so contacts, torques
+        // and per-pair peaks agree bit for bit.
+        let w = crate::world::contact::tests::cluttered(1000, 9);
+        assert!(w.broad_phase().is_some());
+        let plain = w.clone().without_broad_phase();
+        let mut pa = ArmPlant::new(paper_3r(), 0.01, 0.002);
+        let mut pb = ArmPlant::new(paper_3r(), 0.01, 0.002);
+        let bits = |c: &ArmContact| {
+            let mut v: Vec<u64> = c.tau.iter().map(|x| x.to_bits()).collect();
+            v.extend(c.link_penetration.iter().map(|x| x.to_bits()));
+            v.extend([
+                c.tip_force_on_robot.x.to_bits(),
+                c.tip_force_on_robot.y.to_bits(),
+                c.tip_penetration.to_bits(),
+                c.max_force.to_bits(),
+            ]);
+            v
+        };
+        let mut touching = 0;
+        for k in 0..3000 {
+            let t = k as f64 * 0.002;
+            let q = [
+                1.3 * (0.7 * t).sin(),
+                1.8 * (1.1 * t).cos(),
+                2.5 * (1.7 * t).sin(),
+            ];
+            let qd = [0.1, -0.2, 0.3];
+            let (a, b) = (pa.contact(&w, &q, &qd), pb.contact(&plain, &q, &qd));
+            assert_eq!(bits(&a), bits(&b), "at q = {q:?}");
+            assert_eq!(pa.pair_peaks(), pb.pair_peaks());
+            let (ra, rb) = (
+                pa.contact_reuse(&w, &q, &qd),
+                pb.contact_reuse(&plain, &q, &qd),
+            );
+            assert_eq!(bits(&ra), bits(&rb));
+            touching += (a.max_force > 0.0) as usize;
+        }
+        assert!(touching > 300, "{touching}");
     }
 }

@@ -10,6 +10,7 @@
 
 use forcenav_control::math::Vec2;
 
+use crate::world::broad::BroadPhase;
 use crate::world::shapes::{PointQuery, Shape};
 
 /// Speed (m/s) below which Coulomb friction is regularised linearly.
@@ -30,6 +31,9 @@ pub struct World {
     pub workspace_radius: f64,
     /// Bounding box of each obstacle: a point outside it cannot touch that obstacle.
     aabbs: Vec<(Vec2, Vec2)>,
+    /// The grid over the boxes, built here once ([`BroadPhase::MIN_OBSTACLES`] obstacles or
+    /// more).
+    broad: Option<BroadPhase>,
 }
 
 /// The contact state of a point at one instant.
@@ -53,7 +57,8 @@ impl World {
         friction: f64,
         workspace_radius: f64,
     ) -> World {
-        let aabbs = obstacles.iter().map(|o| o.aabb()).collect();
+        let aabbs: Vec<_> = obstacles.iter().map(|o| o.aabb()).collect();
+        let broad = BroadPhase::new(&aabbs);
         World {
             obstacles,
             stiffness,
@@ -61,7 +66,21 @@ impl World {
             friction,
             workspace_radius,
             aabbs,
+            broad,
         }
+    }
+
+    /// The same world without its broad phase: every query loops over every obstacle. The
+    /// results are the same bit for bit; for tests and benchmarks of the broad phase.
+    pub fn without_broad_phase(mut self) -> World {
+        self.broad = None;
+        self
+    }
+
+    /// The broad phase over the obstacles' boxes, when the world has
+    /// [`BroadPhase::MIN_OBSTACLES`] obstacles or more.
+    pub fn broad_phase(&self) -> Option<&BroadPhase> {
+        self.broad.as_ref()
     }
 
     /// Bounding box of obstacle `i`.
@@ -98,20 +117,117 @@ impl World {
         Some((f, delta))
     }
 
-    /// Contact force on a point robot at `x` moving with `v`.
+    /// Contact force on a point robot at `x` moving with `v`: the sum, in increasing obstacle
+    /// index, over the obstacles whose bounding box contains `x` (the broad phase's candidates
+    /// when there is one and `x` is finite; the same obstacles in the same order, bit for bit).
     #[inline]
     pub fn contact(&self, x: Vec2, v: Vec2) -> ContactSample {
         let mut out = ContactSample::default();
-        for (i, (lo, hi)) in self.aabbs.iter().enumerate() {
-            if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
-                continue;
+        match &self.broad {
+            Some(g) if x.x.is_finite() && x.y.is_finite() => {
+                for &i in g.at_point(x) {
+                    self.add_point_contact(i as usize, x, v, &mut out);
+                }
             }
-            if let Some((f, delta)) = self.point_force(i, x, v, 0.0) {
-                out.force_on_robot += f;
-                out.penetration = out.penetration.max(delta);
-                out.touching += 1;
+            _ => {
+                for i in 0..self.aabbs.len() {
+                    self.add_point_contact(i, x, v, &mut out);
+                }
             }
         }
         out
+    }
+
+    /// Adds obstacle `i`'s force on the point `x` to `out` when `x` is in its box.
+    #[inline(always)]
+    fn add_point_contact(&self, i: usize, x: Vec2, v: Vec2, out: &mut ContactSample) {
+        let (lo, hi) = self.aabbs[i];
+        if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
+            return;
+        }
+        if let Some((f, delta)) = self.point_force(i, x, v, 0.0) {
+            out.force_on_robot += f;
+            out.penetration = out.penetration.max(delta);
+            out.touching += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use forcenav_control::math::vec2;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// fig05's disk and Π plus `extra` random small capsules, some of them overlapping.
+    pub(crate) fn cluttered(extra: usize, seed: u64) -> World {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let cap = |a: Vec2, b: Vec2| Shape::Capsule { a, b, radius: 0.01 };
+        let mut obstacles = vec![
+            Shape::Disk {
+                center: vec2(0.535, 0.36),
+                radius: 0.035,
+            },
+            Shape::SmoothUnion {
+                members: vec![
+                    cap(vec2(0.32, 0.55), vec2(0.44, 0.55)),
+                    cap(vec2(0.32, 0.66), vec2(0.44, 0.66)),
+                    cap(vec2(0.44, 0.55), vec2(0.44, 0.66)),
+                ],
+                blend: 0.01,
+            },
+        ];
+        for _ in 0..extra {
+            let a = vec2(rng.random_range(-0.9..0.9), rng.random_range(-0.9..0.9));
+            let d = vec2(rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03));
+            obstacles.push(Shape::Capsule {
+                a,
+                b: a + d,
+                radius: rng.random_range(0.002..0.02),
+            });
+        }
+        World::new(obstacles, 1e4, 0.5, 0.2, 1.0)
+    }
+
+    fn bits(c: &ContactSample) -> [u64; 4] {
+        [
+            c.force_on_robot.x.to_bits(),
+            c.force_on_robot.y.to_bits(),
+            c.penetration.to_bits(),
+            c.touching as u64,
+        ]
+    }
+
+    #[test]
+    fn broad_phase_contact_is_bit_exact() {
+        let w = cluttered(1000, 5);
+        assert!(w.broad_phase().is_some());
+        let plain = w.clone().without_broad_phase();
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let mut touching = 0;
+        for k in 0..50_000 {
+            // Near obstacle surfaces half the time, so contacts (and overlaps) are sampled.
+            let x = if k % 2 == 0 {
+                let o = &w.obstacles[k % w.obstacles.len()];
+                let seed = vec2(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+                o.project(seed).closest
+                    + vec2(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01))
+            } else {
+                vec2(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))
+            };
+            let v = vec2(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2));
+            let (a, b) = (w.contact(x, v), plain.contact(x, v));
+            assert_eq!(bits(&a), bits(&b), "at {x:?}");
+            touching += (a.touching > 0) as usize;
+        }
+        // The test sees contacts, several obstacles at once among them.
+        assert!(touching > 10_000, "{touching}");
+        // A non-finite state takes the plain loop.
+        let nan = vec2(f64::NAN, 0.3);
+        assert_eq!(
+            bits(&w.contact(nan, Vec2::zeros())),
+            bits(&plain.contact(nan, Vec2::zeros()))
+        );
     }
 }

@@ -5,9 +5,9 @@
 //! closest surface point lies, and turns that into a contact force. The controller never sees
 //! any of it — on the robot side the obstacle is only known through the force sensor.
 //!
-//! What it is not: a collision-detection library. There are no shape–shape tests, no
-//! broad phase, no ray casts; only point queries ([`PointQuery`]) plus a conservative
-//! bounding box ([`Shape::aabb`]) for culling.
+//! What it is not: a collision-detection library. There are no shape–shape tests and no ray
+//! casts; only point queries ([`PointQuery`]) plus a conservative bounding box
+//! ([`Shape::aabb`]) for culling (the broad phase over those boxes is [`super::broad`]).
 //!
 //! Every shape is described by its signed distance function (sdf, metres, `> 0` outside,
 //! `< 0` inside). Queries are allocation-free: [`PointQuery::project`] is on the simulator's hot
