@@ -15,6 +15,7 @@
 //! | [`arm_spec`] | `[robot.arm]` as data: the manipulator's keys and defaults |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`overrides`] | `--set key=value` |
+//! | [`preset`] | `controller.preset`: named sets of defaults (`paper-robust`, …) |
 //! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
 //! | `toml_floats` | shorter float literals in [`Spec::to_toml`]'s output (`1e-9`, `1e10`) |
 //! | [`builtin`](mod@builtin) | the built-in scenarios embedded in the binary |
@@ -29,6 +30,7 @@ pub mod compile;
 pub mod diagnostics;
 pub mod obstacles;
 pub mod overrides;
+pub mod preset;
 pub mod spec;
 mod toml_floats;
 
@@ -37,8 +39,9 @@ pub use builtin::{builtin, BUILTIN};
 pub use compile::{gain_warnings, Model};
 pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, ScenarioError};
 pub use overrides::apply_overrides;
+pub use preset::Preset;
 pub use spec::{
-    ArmSpec, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec, KappaSpec, KnownSpec,
+    ArmSpec, ControllerKindChoice, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec, KappaSpec, KnownSpec,
     NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice, RobotKind, RobotSpec, SensorSpec,
     SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
 };

@@ -192,7 +192,13 @@ pub fn apply_values(src: &str, values: &[(String, toml::Value)]) -> Result<Spec,
             message,
         })?;
     }
-    let parse = |t: toml::Table| toml::Value::Table(t).try_into::<Spec>();
+    // A preset (`controller.preset`, possibly set here) fills what the file and the
+    // overrides leave unset, after every override is in.
+    let parse = |mut t: toml::Table| {
+        super::preset::fill(&mut t)
+            .map_err(|m| <toml::de::Error as serde::de::Error>::custom(m))?;
+        toml::Value::Table(t).try_into::<Spec>()
+    };
     match parse(table) {
         Ok(spec) => Ok(spec),
         Err(e) => {

@@ -11,16 +11,21 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use forcenav_control::supervisor::{
-    ContactRecovery, CurvatureCompensation, SupervisorConfig, DEFAULT_DWELL_TIME,
+    ContactRecovery, CurvatureCompensation, CycleBreak, Reacquire, SlideSpeed, SupervisorConfig,
+    DEFAULT_DWELL_TIME,
 };
 
 pub use super::arm_spec::ArmSpec;
+pub use super::choices::ControllerKindChoice;
 pub use super::choices::{
-    CurvatureChoice, FieldChoice, NullSpaceChoice, ReArmChoice, RecoveryChoice, RobotKind,
-    SpeedTestChoice,
+    CurvatureChoice, CycleChoice, FieldChoice, NullSpaceChoice, ReArmChoice, ReacquireChoice,
+    RecoveryChoice, RobotKind, SlideSpeedChoice, SpeedTestChoice,
 };
-use super::diagnostics::{refine_missing_span, refine_parse_span, with_suggestion, ScenarioError};
+use super::diagnostics::{
+    field_span, refine_missing_span, refine_parse_span, with_suggestion, ScenarioError,
+};
 pub use super::obstacles::ObstacleSpec;
+use super::preset::Preset;
 
 fn d_zero() -> f64 {
     0.0
@@ -199,6 +204,73 @@ pub enum KnownSpec {
         #[schemars(extend("x-unit" = "m"))]
         d: f64,
     },
+    /// A capsule, as `world.obstacles`' (read by `controller.kind = "potential_field"` only;
+    /// β of (5) has no term for it).
+    Capsule {
+        /// End a [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
+        a: [f64; 2],
+        /// End b [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
+        b: [f64; 2],
+        /// Radius (m, > 0).
+        #[schemars(extend("x-unit" = "m"))]
+        radius: f64,
+    },
+    /// A rounded box, as `world.obstacles`' (potential field only).
+    RoundedBox {
+        /// Centre [x, y] (m).
+        #[schemars(extend("x-unit" = "m"))]
+        center: [f64; 2],
+        /// Half extents [hx, hy] of the inner box (m, ≥ 0), before the rotation.
+        #[schemars(extend("x-unit" = "m"))]
+        half_extents: [f64; 2],
+        /// Rotation about the centre, counter-clockwise (rad).
+        #[serde(default)]
+        #[schemars(extend("x-unit" = "rad"))]
+        angle: f64,
+        /// Corner radius (m, ≥ 0).
+        #[schemars(extend("x-unit" = "m"))]
+        radius: f64,
+    },
+    /// A smooth-union group, as `world.obstacles`' (potential field only).
+    Group {
+        /// Blend width k of the polynomial smooth minimum (m, ≥ 0).
+        #[serde(default = "KnownSpec::d_blend")]
+        #[schemars(extend("x-unit" = "m"))]
+        blend: f64,
+        /// Member shapes (`disk`, `capsule`, `rounded_box` as in `world.obstacles`).
+        members: Vec<ObstacleSpec>,
+    },
+}
+
+impl KnownSpec {
+    fn d_blend() -> f64 {
+        0.01
+    }
+
+    /// The known-map copy of a world obstacle (what a benchmark gives the oracle baseline).
+    pub fn from_obstacle(o: &ObstacleSpec) -> KnownSpec {
+        match o.clone() {
+            ObstacleSpec::Disk { center, radius } => KnownSpec::Group {
+                blend: 0.0,
+                members: vec![ObstacleSpec::Disk { center, radius }],
+            },
+            ObstacleSpec::Capsule { a, b, radius } => KnownSpec::Capsule { a, b, radius },
+            ObstacleSpec::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            } => KnownSpec::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            },
+            ObstacleSpec::Group { blend, members } => KnownSpec::Group { blend, members },
+        }
+    }
 }
 
 /// κ as written in a scenario: a number or `"auto"`.
@@ -291,6 +363,12 @@ impl Default for FieldSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
+    /// Which preset fills the keys this file leaves unset ([`super::preset`]): `default`
+    /// (forcenav's recommended controller), `paper-robust` (the controller that reproduces
+    /// Section 6; every built-in scenario selects it) or `paper-literal` (`paper-robust` with
+    /// the literal contact law (10)). Keys written in the file or set with `--set` win.
+    #[serde(default)]
+    pub preset: Preset,
     /// Damping gain K_D of the free law (6) (1/s).
     #[serde(default = "ControllerSpec::d_kd_free")]
     #[schemars(extend("x-unit" = "1/s"))]
@@ -361,6 +439,43 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_curvature_max_accel")]
     #[schemars(extend("x-unit" = "m/s²"))]
     pub curvature_max_accel: f64,
+    /// How the slide speed v_d of (10) follows the surface felt (paper-notes §2.11f):
+    /// `adaptive` slows while ‖f‖ < f_d and to √(a_max ρ̂) on a surface of sensed radius ρ̂;
+    /// `constant` is the paper's constant v_d.
+    #[serde(default)]
+    pub slide_speed: SlideSpeedChoice,
+    /// Adaptive slide speed: the normal acceleration a_max that the slide may demand,
+    /// v_d²/ρ̂ ≤ a_max (m/s²).
+    #[serde(default = "ControllerSpec::d_slide_accel")]
+    #[schemars(extend("x-unit" = "m/s²"))]
+    pub slide_max_normal_accel: f64,
+    /// Adaptive slide speed: regression window of the normal's rotation rate when
+    /// `curvature = "none"` (s; the feed-forward's `curvature_window` otherwise).
+    #[serde(default = "ControllerSpec::d_slide_window")]
+    #[schemars(extend("x-unit" = "s"))]
+    pub slide_window: f64,
+    /// What the contact law does while the force is lost (paper-notes §2.11f):
+    /// `last_contact` returns to the last point where the force was sensed; `none` keeps the
+    /// robust recovery's re-approach along the held η.
+    #[serde(default)]
+    pub reacquire: ReacquireChoice,
+    /// Re-acquisition: gain of the return to the last contact point (1/s).
+    #[serde(default = "ControllerSpec::d_reacquire_gain")]
+    #[schemars(extend("x-unit" = "1/s"))]
+    pub reacquire_gain: f64,
+    /// Re-acquisition: how far beyond the last contact point, along η, the return aims (m).
+    #[serde(default = "ControllerSpec::d_reacquire_depth")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub reacquire_depth: f64,
+    /// Cycle detection across episodes (paper-notes §2.11g): `flip` slides the other way at a
+    /// return to a remembered hit point with no decrease of φ and ends the run `cycling` at a
+    /// second; `none` has no memory across episodes.
+    #[serde(default)]
+    pub cycles: CycleChoice,
+    /// Cycle detection: distance under which two hit points are one point (m).
+    #[serde(default = "ControllerSpec::d_cycle_tol")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub cycle_tol: f64,
     /// Relative tolerance under which the two slide directions ±τ of (10) tie (dimensionless,
     /// paper-notes §2.18).
     #[serde(default = "ControllerSpec::d_tie")]
@@ -376,6 +491,22 @@ pub struct ControllerSpec {
         extend("x-unit" = "N/m", "x-default-text" = "= world.stiffness")
     )]
     pub model_stiffness: Option<f64>,
+    /// Which controller drives the robot: the paper's `hybrid`, or a baseline (`bug2`,
+    /// `potential_field`; point-mass robots only).
+    #[serde(default)]
+    pub kind: ControllerKindChoice,
+    /// Bug2: contact is left only within this distance of the m-line (m).
+    #[serde(default = "ControllerSpec::d_bug2_band")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub bug2_band: f64,
+    /// Potential field: repulsion gain η of ½η(1/ρ − 1/ρ₀)² (m⁴/s²).
+    #[serde(default = "ControllerSpec::d_pf_gain")]
+    #[schemars(extend("x-unit" = "m⁴/s²"))]
+    pub pf_gain: f64,
+    /// Potential field: influence distance ρ₀ of each known shape (m).
+    #[serde(default = "ControllerSpec::d_pf_influence")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub pf_influence: f64,
 }
 
 /// The defaults of `[controller]` are the controller's own ([`SupervisorConfig::default`]).
@@ -442,11 +573,52 @@ impl ControllerSpec {
     fn d_curvature_max_accel() -> f64 {
         Self::measured().1
     }
+    fn d_slide_accel() -> f64 {
+        match Self::dflt().slide_speed {
+            SlideSpeed::Adaptive {
+                max_normal_accel, ..
+            } => max_normal_accel,
+            SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
+        }
+    }
+    fn d_slide_window() -> f64 {
+        match Self::dflt().slide_speed {
+            SlideSpeed::Adaptive { window, .. } => window,
+            SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
+        }
+    }
+    fn reacq() -> (f64, f64) {
+        match Self::dflt().reacquire {
+            Reacquire::LastContact { gain, depth } => (gain, depth),
+            Reacquire::None => unreachable!("the default re-acquisition is last_contact"),
+        }
+    }
+    fn d_reacquire_gain() -> f64 {
+        Self::reacq().0
+    }
+    fn d_reacquire_depth() -> f64 {
+        Self::reacq().1
+    }
+    fn d_cycle_tol() -> f64 {
+        match Self::dflt().cycles {
+            CycleBreak::FlipOnce { tol } => tol,
+            CycleBreak::None => unreachable!("the default cycle detection is flip"),
+        }
+    }
     fn d_tie() -> f64 {
         Self::dflt().tie_tol
     }
     fn d_slide_sign() -> f64 {
         Self::dflt().default_slide_sign
+    }
+    fn d_bug2_band() -> f64 {
+        2e-3
+    }
+    fn d_pf_gain() -> f64 {
+        1e-4
+    }
+    fn d_pf_influence() -> f64 {
+        0.05
     }
 }
 
@@ -576,6 +748,16 @@ pub struct SimSpec {
     #[serde(default = "SimSpec::d_loop")]
     #[schemars(extend("x-unit" = "m"))]
     pub loop_tol: f64,
+    /// Stall test (s): a run whose speed stays below `stall_speed` for this long with φ never
+    /// 1 % below its value at the start of that time, away from the goal, ends `stalled` (an
+    /// arm stretched to the edge of its reach: `unreachable`); 0 turns it off.
+    #[serde(default = "SimSpec::d_stall_time")]
+    #[schemars(extend("x-unit" = "s"))]
+    pub stall_time: f64,
+    /// Speed below which the stall test counts a sample as at rest (m/s).
+    #[serde(default = "SimSpec::d_stall_speed")]
+    #[schemars(extend("x-unit" = "m/s"))]
+    pub stall_speed: f64,
     /// Refuse scenarios needing more control steps than this (horizon × control_rate).
     #[serde(default = "SimSpec::d_max_steps")]
     pub max_steps: u64,
@@ -607,6 +789,12 @@ impl SimSpec {
     fn d_loop() -> f64 {
         2e-3
     }
+    fn d_stall_time() -> f64 {
+        10.0
+    }
+    fn d_stall_speed() -> f64 {
+        1e-3
+    }
     fn d_max_steps() -> u64 {
         100_000_000
     }
@@ -624,13 +812,33 @@ impl Default for SimSpec {
 impl Spec {
     /// Parses a scenario from TOML text.
     pub fn from_toml(src: &str) -> Result<Spec, ScenarioError> {
-        toml::from_str(src).map_err(|e| ScenarioError::Parse {
+        let spec: Spec = toml::from_str(src).map_err(|e| ScenarioError::Parse {
             message: with_suggestion(e.message()),
             span: e.span().map(|s| {
                 let s = refine_parse_span(src, e.message(), s);
                 refine_missing_span(src, e.message(), s, &element_error)
             }),
-        })
+        })?;
+        if spec.controller.preset == Preset::Default {
+            return Ok(spec);
+        }
+        // The file parsed as it is written: fill the preset's keys it leaves unset and parse
+        // the filled table (its values are the preset's, checked by the preset's tests).
+        let mut table: toml::Table = toml::from_str(src).expect("the file parsed above");
+        let span = field_span(src, "controller.preset");
+        let filled = super::preset::fill(&mut table).map_err(|message| ScenarioError::Parse {
+            message,
+            span: span.clone(),
+        })?;
+        if !filled {
+            return Ok(spec);
+        }
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                message: format!("preset `{}`: {}", spec.controller.preset, e.message()),
+                span,
+            })
     }
 
     /// The JSON Schema (draft 7) of a scenario file, generated from these types: each key's
