@@ -41,6 +41,8 @@
 //!   - [`arm_control::null_space`]: control points, β and ∂β/∂θ of (14) / not the projection
 //!     (13).
 //! - [`controller`]: [`Controller`], the API a control loop calls / never sees the world.
+//! - [`baselines`]: Bug2 and a Khatib potential field behind the same step interface, for
+//!   benchmarks / not the paper's controller.
 //! - [`learning`]: the map learned by touch (Sec. 3.1): touched points into the known map,
 //!   κ re-tuned — an experiment beside the law / not part of it.
 //! - `urdf` (feature `urdf`): planar revolute chains from URDF files / not a general URDF
@@ -49,6 +51,7 @@
 
 pub mod arm;
 pub mod arm_control;
+pub mod baselines;
 pub mod controller;
 pub mod field;
 pub mod laws;

@@ -23,13 +23,21 @@
 //! Submodules:
 //! - [`beta`]: the terms of β (one value/gradient/Hessian kernel) and their product — for
 //!   β alone, not for φ;
+//! - [`known`]: the known map as shapes of every world kind (signed distance and gradient),
+//!   read by the potential-field baseline — not by β;
+//! - [`reshape`]: the free-motion speed limit φ̃ = h(φ) (h monotone: same minimum, critical
+//!   points and sublevel order), applied by [`Field`] when [`Field::reshape`] is set;
 //! - [`analysis`]: offline analysis of a field (critical points, κ tuning, grid samples,
 //!   descent) — for design and tests, never for the control loop.
 
 pub mod analysis;
 pub mod beta;
+pub mod known;
+pub mod reshape;
 
 pub use beta::{BetaProduct, BetaProductHessian, Boundary, KnownObstacle};
+pub use known::KnownShape;
+pub use reshape::{Reshape, Reshaped};
 
 use crate::math::{Mat2, Vec2};
 
@@ -85,6 +93,9 @@ pub struct Field {
     pub obstacles: Vec<KnownObstacle>,
     /// Workspace boundary β_c0, if the field uses it.
     pub boundary: Option<Boundary>,
+    /// The free-motion speed limit φ̃ = h(φ) ([`reshape`]), if set: then φ, ∇φ and ∇²φ are
+    /// those of φ̃ everywhere the field is evaluated.
+    pub reshape: Option<Reshape>,
 }
 
 impl Field {
@@ -97,6 +108,7 @@ impl Field {
             kappa: 1.0,
             obstacles: Vec::new(),
             boundary: None,
+            reshape: None,
         }
     }
 
@@ -116,6 +128,18 @@ impl Field {
 
 impl NavigationField for Field {
     fn eval(&self, x: Vec2) -> (f64, Vec2) {
+        let (phi, grad) = self.eval_raw(x);
+        match &self.reshape {
+            None => (phi, grad),
+            Some(h) => h.apply(phi, grad),
+        }
+    }
+}
+
+impl Field {
+    /// φ(x) and ∇φ(x) before the speed limit's reshaping [`Field::reshape`] (the formula of
+    /// [`Field::kind`] alone).
+    pub fn eval_raw(&self, x: Vec2) -> (f64, Vec2) {
         let r = x - self.goal;
         let gamma = r.norm_squared();
         let dgamma = 2.0 * r;
@@ -187,7 +211,21 @@ impl Field {
     /// assert_eq!(h[(0, 0)], 3.0);
     /// assert_eq!(h[(0, 1)], 0.0);
     /// ```
+    ///
+    /// With [`Field::reshape`] set it is the Hessian of φ̃ = h(φ): h'∇²φ + h''∇φ∇φᵀ.
     pub fn hessian(&self, x: Vec2) -> Mat2 {
+        let raw = self.hessian_raw(x);
+        match &self.reshape {
+            None => raw,
+            Some(h) => {
+                let (phi, grad) = self.eval_raw(x);
+                h.apply_hessian(phi, grad, raw)
+            }
+        }
+    }
+
+    /// ∇²φ(x) before the reshaping (see [`Field::hessian`]).
+    pub fn hessian_raw(&self, x: Vec2) -> Mat2 {
         let r = x - self.goal;
         let gamma = r.norm_squared();
         let dgamma = 2.0 * r;
@@ -294,6 +332,7 @@ mod tests {
                 radius: 1.0,
                 d: 0.3,
             }),
+            reshape: None,
         }
     }
 
