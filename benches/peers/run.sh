@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# forcenav against its peers, side by side in one go: issue 12's rows
+#   fig05-disk-pi whole run vs the pure-Python peer            (goal ≥ 300×)
+#   point-mass plant substep vs MuJoCo, per phase               (goal ≥ 10× in every phase)
+#   3-link arm plant substep vs MuJoCo's 3-link arm, per phase  (goal ≥ 5×)
+# and prints the ratio of the medians per row.
+#
+# usage: benches/peers/run.sh [--full]
+#   --full   also the in-process row: criterion fig05/100s_no_log against the peer's loop
+#            over the same 100 s horizon (sim.stop_at_convergence = false; ~1 min more)
+# env:     FORCENAV (default target/release/forcenav), PEERS_VENV (default target/peers-venv),
+#          RUNS (whole-process runs of forcenav, default 11), STEPS (MuJoCo steps per phase,
+#          default 200000)
+#
+# Builds nothing heavy: it uses the existing release binary (cargo build --release -p
+# forcenav-cli only if it is missing) and compiles the criterion bench `plant` of
+# forcenav-sim (release profile, shared with the binary's dependencies). MuJoCo comes from
+# the venv (created with `pip install mujoco==4.0.0`, the pin of python/requirements-test.txt,
+# when missing). The Python peer needs only python3.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+FULL=0
+[ "${1:-}" = "--full" ] && FULL=1
+FORCENAV=${FORCENAV:-target/release/forcenav}
+VENV=${PEERS_VENV:-target/peers-venv}
+RUNS=${RUNS:-11}
+STEPS=${STEPS:-200000}
+OUT=$(mktemp -d "${TMPDIR:-/tmp}/forcenav-peers.XXXXXX")
+trap 'rm -rf "$OUT"' EXIT
+
+if [ ! -x "$FORCENAV" ]; then cargo build --release -p forcenav-cli; fi
+if [ ! -x "$VENV/bin/python" ]; then
+  python3 -m venv "$VENV"
+  "$VENV/bin/pip" install -q mujoco==4.0.0
+fi
+echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); $(python3 --version); mujoco $("$VENV/bin/python" -c 'import mujoco; print(mujoco.__version__)'); forcenav $("$FORCENAV" --version 2>/dev/null || echo '?')"
+
+# --- whole run: forcenav's events first (the peer asserts its own against them)
+"$FORCENAV" run fig05-disk-pi --every 1000000000 --out "$OUT/fig05" >/dev/null || true
+test -s "$OUT/fig05/events.csv"
+whole_process() { # N runs of the whole process, one wall time (s) per line
+  for _ in $(seq "$1"); do
+    local t0 t1
+    t0=$(date +%s%N)
+    "$FORCENAV" run fig05-disk-pi --every 1000000000 --out "$OUT/w" >/dev/null || true
+    t1=$(date +%s%N)
+    echo "$(( t1 - t0 ))e-9"
+  done
+}
+echo "fig05 whole process: $RUNS runs around the peer's 3 ..."
+whole_process $(( (RUNS + 1) / 2 )) >"$OUT/whole.txt"
+PEER_OK=1
+python3 benches/peers/python_peer.py --runs 3 --events "$OUT/fig05/events.csv" --json \
+  >"$OUT/peer.json" || PEER_OK=0
+whole_process $(( RUNS / 2 )) >>"$OUT/whole.txt"
+
+# --- the plants: criterion (one iteration = one 1 ms period = 10 substeps) and MuJoCo
+echo "plant benches (criterion) ..."
+cargo bench -q -p forcenav-sim --bench plant -- --warm-up-time 1 --measurement-time 3 --noplot \
+  >"$OUT/plant.txt" 2>&1 || { cat "$OUT/plant.txt"; exit 1; }
+echo "MuJoCo peers ..."
+"$VENV/bin/python" benches/peers/mujoco_point.py --steps "$STEPS" --json >"$OUT/mj_point.json"
+"$VENV/bin/python" benches/peers/mujoco_arm.py --steps "$STEPS" --json >"$OUT/mj_arm.json"
+
+if [ "$FULL" = 1 ]; then
+  echo "in-process 100 s row: criterion fig05/100s_no_log and the peer's 100 s loop ..."
+  "$FORCENAV" run fig05-disk-pi --every 1000000000 --set sim.stop_at_convergence=false \
+    --out "$OUT/fig05full" >/dev/null || true
+  cargo bench -q -p forcenav-sim --bench fig05 -- --noplot '^fig05/100s_no_log$' \
+    >"$OUT/fig05bench.txt" 2>&1 || { cat "$OUT/fig05bench.txt"; exit 1; }
+  python3 benches/peers/python_peer.py --runs 3 --no-stop --events "$OUT/fig05full/events.csv" \
+    --json >"$OUT/peer100.json" || PEER_OK=0
+fi
+
+OUT="$OUT" FULL="$FULL" python3 - <<'EOF'
+import json, os, statistics
+out, full = os.environ["OUT"], os.environ["FULL"] == "1"
+crit = lambda g, f: json.load(open(f"target/criterion/{g}/{f}/new/estimates.json"))["median"]["point_estimate"] * 1e-9
+SUB = 10  # plant substeps per control period in fig05 and fig12 (sim.plant_substeps)
+rows = []
+whole = [float(l) for l in open(f"{out}/whole.txt")]
+peer = json.load(open(f"{out}/peer.json"))
+fw = statistics.median(whole)
+rows.append(("fig05 to convergence (57.784 s): forcenav whole process `run --every 1000000000` vs the peer's loop",
+             fw, peer["median_s"], 300))
+if full:
+    p100 = json.load(open(f"{out}/peer100.json"))
+    rows.append(("fig05 100 s: criterion fig05/100s_no_log vs the peer's loop, --no-stop",
+                 crit("fig05", "100s_no_log"), p100["median_s"], 300))
+mp, ma = json.load(open(f"{out}/mj_point.json")), json.load(open(f"{out}/mj_arm.json"))
+for ph in ("free", "pi_box", "pi_contact"):
+    rows.append((f"point-mass plant substep, {ph}: criterion plant_point/{ph} / {SUB} vs MuJoCo mj_step",
+                 crit("plant_point", ph) / SUB, mp[ph]["median_s_per_step"], 10))
+for ph in ("free", "contact"):
+    rows.append((f"3-link arm plant substep, {ph}: criterion plant_arm/{ph} / {SUB} vs MuJoCo mj_step",
+                 crit("plant_arm", ph) / SUB, ma[ph]["median_s_per_step"], 5))
+fmt = lambda s: f"{s * 1e3:.1f} ms" if s >= 1e-3 else (f"{s * 1e6:.2f} µs" if s >= 1e-6 else f"{s * 1e9:.1f} ns")
+print(f"\npeer episodes match forcenav's to 1 ms: {peer['match']}  (peer: {peer['episodes']})")
+print(f"forcenav whole process, {len(whole)} runs: " + ", ".join(f"{s * 1e3:.0f}" for s in whole) + " ms")
+print(f"peer loop, 3 runs: " + ", ".join(f"{s:.2f}" for s in peer["times_s"]) + " s")
+print("\n| what | forcenav median | peer median | ratio | goal | met? |\n|---|---|---|---|---|---|")
+for what, f, p, goal in rows:
+    r = p / f
+    print(f"| {what} | {fmt(f)} | {fmt(p)} | {r:.1f}× | ≥ {goal}× | {'yes' if r >= goal else 'no'} |")
+EOF
+if [ "$PEER_OK" != 1 ]; then
+  echo "FAIL: the Python peer's episodes differ from this forcenav's by more than 1 ms: the whole-run row does not compare the same run" >&2
+  exit 1
+fi
