@@ -26,6 +26,8 @@ fn a_step_allocates_nothing() {
             radius: 1.0,
             d: 0.2,
         }),
+        // The speed limit's reshaping is on: its step allocates nothing either.
+        reshape: Some(forcenav_control::field::Reshape { phi0: 0.01 }),
     };
     let mut ctl = Controller::new(PointMass { mass: 1.0 }, field, SupervisorConfig::example());
     let before = ALLOCS.load(Ordering::Relaxed);

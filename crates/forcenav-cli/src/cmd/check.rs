@@ -1,6 +1,6 @@
 //! `forcenav check`: a scenario's gains against (23), the spectra of A (17) and P (21), the
-//! strict speed bound, the normal force loop's poles and surface following, as text or
-//! JSON.
+//! strict speed bound, the normal force loop's poles, surface following and the predicted
+//! impact peak, as text or JSON.
 //!
 //! What it is not: the checks themselves (`forcenav_sim::analysis::check`).
 
@@ -81,6 +81,43 @@ pub(crate) fn check(
             "  info surface following at v_d = {:.4} m/s on ρ = {} m: needs v_d²/ρ = {:.3e} m/s², K_F f_d = {:.3e} m/s²; literal re-approach speed K_F f_d/K_D = {:.3e} m/s",
             r.v_d, r.curvature_radius, r.centripetal_need, r.push_available, r.reapproach_speed
         );
+        if let Some(im) = &r.impact {
+            let line = |p: &forcenav_sim::analysis::impact::ImpactPeak| {
+                format!(
+                    "peak {:.3} N (over touch phases {:.3}–{:.3} N), penetration {:.3e} m, detected {:.1} ms after the touch",
+                    p.peak_force,
+                    p.peak_force_min,
+                    p.peak_force,
+                    p.peak_penetration,
+                    p.detection_delay * 1e3
+                )
+            };
+            let vmax = if im.v_max > 0.0 {
+                format!("field.v_max = {} m/s", im.v_max)
+            } else {
+                "no free-motion speed limit".to_string()
+            };
+            match (&im.approach, &im.at_hit) {
+                (Some(a), Some(p)) => say_fmt!(
+                    "  info impact at the first hit of the free motion ({:.4}, {:.4}), approach {:.4} m/s, {:.4} m/s into the surface ({vmax}): {}; limit {} N ({})",
+                    a.hit.0,
+                    a.hit.1,
+                    (a.velocity.0.hypot(a.velocity.1)),
+                    a.normal_speed,
+                    line(p),
+                    im.limit,
+                    im.limit_source
+                ),
+                _ => say_fmt!(
+                    "  info impact: the free motion's gradient path meets no obstacle ({vmax})"
+                ),
+            }
+            say_fmt!(
+                "  info impact at the worst approach speed of the path, {:.4} m/s at normal incidence: {}",
+                im.worst_speed,
+                line(&im.worst)
+            );
+        }
         for w in &r.warnings {
             say_fmt!("  warn {w}");
         }

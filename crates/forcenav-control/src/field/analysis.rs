@@ -616,6 +616,7 @@ mod tests {
                 radius: 1.0,
                 d: 0.3,
             }),
+            reshape: None,
         }
     }
 

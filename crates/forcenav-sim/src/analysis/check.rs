@@ -8,7 +8,9 @@
 //!   s³ + K_D s² + K_F K s + K_I K = 0, with a warning when a pair is lightly damped;
 //! - whether K_F f_d can hold the robot on a surface of curvature radius ρ at speed v_d
 //!   (centripetal need v_d²/ρ against the proportional push K_F f_d available when f → 0), and
-//!   the re-approach speed K_F f_d / K_D of the literal law after a loss of contact.
+//!   the re-approach speed K_F f_d / K_D of the literal law after a loss of contact;
+//! - the peak impact force of the sampled closed loop at the approach speed the field gives
+//!   ([`super::impact`]), against a stated limit (a warning when it is exceeded).
 //!
 //! It reads only the scenario; it runs nothing.
 
@@ -59,6 +61,9 @@ pub struct CheckReport {
     /// The closed loops sampled at the control period with the command held (free, sliding,
     /// normal; `forcenav_control::supervisor::sampled`): each holds when ρ < 1.
     pub sampled_loops: Vec<Condition>,
+    /// The impact prediction ([`super::impact`]); `None` for an arm (its task-space inertia
+    /// is not the point mass the prediction integrates).
+    pub impact: Option<super::impact::ImpactReport>,
     /// Warnings (do not fail the check).
     pub warnings: Vec<String>,
     /// Every condition holds.
@@ -164,6 +169,22 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
             "K_F·f_d = {push:.3e} m/s² is below v_d²/ρ = {need:.3e} m/s² (v_d = {v_d} m/s, ρ = {rho} m): the proportional force loop alone cannot hold a surface that curves this tightly; the integral must, and the literal law loses it when the integral has wound up"
         ));
     }
+    let impact = model
+        .arm
+        .is_none()
+        .then(|| super::impact::impact_report(model));
+    if let Some(im) = &impact {
+        let (what, p) = match &im.at_hit {
+            Some(p) => ("at the first hit of the free motion", p),
+            None => ("at the worst approach speed of the free motion", &im.worst),
+        };
+        if p.peak_force > im.limit {
+            warnings.push(format!(
+                "predicted impact peak {:.3} N {what} (normal speed {:.4} m/s) exceeds the limit {} N ({}); field.v_max = v bounds the approach speed",
+                p.peak_force, p.normal_speed, im.limit, im.limit_source
+            ));
+        }
+    }
     let sampled: Vec<Condition> = c
         .sampled_loops(field_curvature(model))
         .iter()
@@ -188,6 +209,7 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
         push_available: push,
         reapproach_speed: reapproach,
         sampled_loops: sampled,
+        impact,
         warnings,
         ok,
     }

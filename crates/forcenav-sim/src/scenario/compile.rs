@@ -4,19 +4,23 @@
 //! What it is not: it runs nothing; the run loop is [`crate::run`](mod@crate::run).
 
 use forcenav_control::arm_control::ArmRobot;
-use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle};
+use forcenav_control::baselines::{Baseline, Bug2, PotentialField, PotentialParams};
+use forcenav_control::field::KnownShape;
+use forcenav_control::field::{Boundary, Field, FieldKind, KnownObstacle, Reshape};
 use forcenav_control::math::Vec2;
 use forcenav_control::robot::Robot;
 use forcenav_control::supervisor::{
-    ContactRecovery, CurvatureCompensation, ReArm, SpeedTest, SupervisorConfig,
+    ContactRecovery, CurvatureCompensation, CycleBreak, ReArm, Reacquire, SlideSpeed, SpeedTest,
+    SupervisorConfig,
 };
 
 use super::arm::{compile_arm, ArmSetup};
 use super::diagnostics::{finite_pair, non_negative, positive, v, ScenarioError};
 use super::spec::{
-    CurvatureChoice, FieldChoice, KappaSpec, KnownSpec, ReArmChoice, RecoveryChoice, RobotKind,
-    SimSpec, Spec, SpeedTestChoice, MAX_SUBSTEPS,
+    CurvatureChoice, CycleChoice, FieldChoice, KappaSpec, KnownSpec, ReArmChoice, ReacquireChoice,
+    RecoveryChoice, RobotKind, SimSpec, SlideSpeedChoice, Spec, SpeedTestChoice, MAX_SUBSTEPS,
 };
+use super::spec::ControllerKindChoice;
 use crate::world::shapes::PointQuery;
 
 /// The compiled, validated scenario: everything the simulator needs, immutable during a run.
@@ -25,6 +29,9 @@ use crate::world::shapes::PointQuery;
 pub struct Model {
     /// The κ search, when the scenario set `kappa = "auto"`.
     pub kappa_tuning: Option<forcenav_control::field::analysis::KappaTuning>,
+    /// The baseline controller (`controller.kind` other than `hybrid`), as built before the
+    /// first step; each run clones it.
+    pub baseline: Option<Baseline>,
     /// The manipulator, for arm scenarios.
     pub arm: Option<ArmSetup>,
     /// The spec with every default resolved (what `forcenav show` prints).
@@ -142,6 +149,7 @@ impl Spec {
             }
         };
         positive("field.boundary_d", f.boundary_d)?;
+        non_negative("field.v_max", f.v_max)?;
         if f.learn_touched {
             positive("field.learn_spacing", f.learn_spacing)?;
             positive("field.learn_d", f.learn_d)?;
@@ -153,6 +161,7 @@ impl Spec {
             }
         }
         let mut known = Vec::with_capacity(f.known.len());
+        let known_map = known_shapes(&f.known)?;
         for (i, k) in f.known.iter().enumerate() {
             let p = format!("field.known[{i}]");
             known.push(match k {
@@ -173,6 +182,15 @@ impl Spec {
                         radius: *radius,
                         d: *d,
                     }
+                }
+                KnownSpec::Capsule { .. } | KnownSpec::RoundedBox { .. } | KnownSpec::Group { .. } => {
+                    if kind != FieldKind::Quadratic {
+                        return Err(ScenarioError::invalid(
+                            &format!("{p}.kind"),
+                            "β of (5) has terms for known points and disks only: capsules, rounded boxes and groups in field.known are read by controller.kind = \"potential_field\" (use field.kind = \"quadratic\")",
+                        ));
+                    }
+                    continue;
                 }
             });
         }
@@ -205,6 +223,28 @@ impl Spec {
         let curvature = match c.curvature {
             CurvatureChoice::Measured => measured_curvature,
             CurvatureChoice::None => CurvatureCompensation::None,
+        };
+        let adaptive_slide = SlideSpeed::Adaptive {
+            max_normal_accel: c.slide_max_normal_accel,
+            window: c.slide_window,
+            max_accel: c.slide_accel,
+        };
+        let slide_speed = match c.slide_speed {
+            SlideSpeedChoice::Adaptive => adaptive_slide,
+            SlideSpeedChoice::Constant => SlideSpeed::Constant,
+        };
+        let last_contact = Reacquire::LastContact {
+            gain: c.reacquire_gain,
+            depth: c.reacquire_depth,
+        };
+        let reacquire = match c.reacquire {
+            ReacquireChoice::LastContact => last_contact,
+            ReacquireChoice::None => Reacquire::None,
+        };
+        let flip_cycles = CycleBreak::FlipOnce { tol: c.cycle_tol };
+        let cycles = match c.cycles {
+            CycleChoice::Flip => flip_cycles,
+            CycleChoice::None => CycleBreak::None,
         };
         let se = &s.sensor;
         non_negative("sensor.noise_sigma", se.noise_sigma)?;
@@ -269,6 +309,8 @@ impl Spec {
         non_negative("sim.zeno_rate", zeno_rate)?;
         positive("sim.zeno_window", sim.zeno_window)?;
         non_negative("sim.loop_tol", sim.loop_tol)?;
+        non_negative("sim.stall_time", sim.stall_time)?;
+        positive("sim.stall_speed", sim.stall_speed)?;
         positive("sim.max_speed", sim.max_speed)?;
         let period = 1.0 / sim.control_rate;
         let steps_f = (sim.horizon * sim.control_rate).ceil();
@@ -349,6 +391,7 @@ impl Spec {
                 radius: w.workspace.radius,
                 d: f.boundary_d,
             }),
+            reshape: None,
         };
         let model_mass = s.robot.model_mass.unwrap_or(s.robot.mass);
         let mut supervisor = SupervisorConfig {
@@ -366,6 +409,9 @@ impl Spec {
             re_arm,
             contact_recovery,
             curvature,
+            slide_speed,
+            reacquire,
+            cycles,
             tie_tol: c.tie_tol,
             default_slide_sign: c.default_slide_sign,
             stiffness: model_k,
@@ -379,6 +425,9 @@ impl Spec {
         every_option.re_arm = ReArm::Dwell(c.dwell_time);
         every_option.contact_recovery = robust_recovery;
         every_option.curvature = measured_curvature;
+        every_option.slide_speed = adaptive_slide;
+        every_option.reacquire = last_contact;
+        every_option.cycles = flip_cycles;
         for cfg in [&supervisor, &every_option] {
             cfg.validate()
                 .map_err(|e| ScenarioError::invalid(&e.path(), e.message()))?;
@@ -397,6 +446,17 @@ impl Spec {
             kappa_tuning = Some(t);
         }
         let resolved_kappa = field.kappa;
+        // The free-motion speed limit (issue 13): ‖∇φ̃‖ ≤ K_D,free·v_max, with the gradient
+        // ratio of the (κ-resolved) known map.
+        if f.v_max > 0.0 {
+            let rho = forcenav_control::field::reshape::gradient_ratio(
+                &field,
+                w.workspace.radius,
+                201,
+            );
+            field.reshape = Some(Reshape::for_bound(c.k_d_free * f.v_max, f.scale, rho));
+        }
+        let baseline = compile_baseline(&s, &field, &supervisor, known_map, start, model_mass)?;
         if let Some(a) = arm.as_ref() {
             let tip = a.kinematics.tip_position(&a.q0);
             if (tip - start).norm() > 1e-6 {
@@ -408,6 +468,7 @@ impl Spec {
                     ),
                 ));
             }
+            super::arm::check_arm_world(a, &world, goal)?;
             // The arm's supervisor runs with the task-space inertia bounds its robot samples
             // (`Controller::new` takes them from the robot); the model's copy, which the
             // stability monitor and `forcenav check` read, must hold the same bounds, not the
@@ -423,6 +484,7 @@ impl Spec {
         }
         Ok(Model {
             kappa_tuning,
+            baseline,
             arm,
             start,
             goal,
@@ -460,6 +522,151 @@ impl Spec {
             },
         })
     }
+}
+
+/// `field.known` as shapes (every kind), for the potential-field baseline.
+fn known_shapes(known: &[KnownSpec]) -> Result<Vec<KnownShape>, ScenarioError> {
+    let member = |o: &super::spec::ObstacleSpec| -> KnownShape {
+        use super::spec::ObstacleSpec as O;
+        match o {
+            O::Disk { center, radius } => KnownShape::Disk {
+                center: v(*center),
+                radius: *radius,
+            },
+            O::Capsule { a, b, radius } => KnownShape::Capsule {
+                a: v(*a),
+                b: v(*b),
+                radius: *radius,
+            },
+            O::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            } => KnownShape::RoundedBox {
+                center: v(*center),
+                half_extents: v(*half_extents),
+                angle: *angle,
+                radius: *radius,
+            },
+            O::Group { .. } => unreachable!("validated: groups do not nest"),
+        }
+    };
+    let mut out = Vec::with_capacity(known.len());
+    for (i, k) in known.iter().enumerate() {
+        let p = format!("field.known[{i}]");
+        out.push(match k {
+            KnownSpec::Point { center, .. } => KnownShape::Point { center: v(*center) },
+            KnownSpec::Disk { center, radius, .. } => KnownShape::Disk {
+                center: v(*center),
+                radius: *radius,
+            },
+            KnownSpec::Capsule { a, b, radius } => {
+                let o = super::spec::ObstacleSpec::Capsule {
+                    a: *a,
+                    b: *b,
+                    radius: *radius,
+                };
+                o.validate(&p)?;
+                member(&o)
+            }
+            KnownSpec::RoundedBox {
+                center,
+                half_extents,
+                angle,
+                radius,
+            } => {
+                let o = super::spec::ObstacleSpec::RoundedBox {
+                    center: *center,
+                    half_extents: *half_extents,
+                    angle: *angle,
+                    radius: *radius,
+                };
+                o.validate(&p)?;
+                member(&o)
+            }
+            KnownSpec::Group { blend, members } => {
+                let o = super::spec::ObstacleSpec::Group {
+                    blend: *blend,
+                    members: members.clone(),
+                };
+                o.validate(&p)?;
+                KnownShape::Group {
+                    members: members.iter().map(member).collect(),
+                    blend: *blend,
+                }
+            }
+        });
+    }
+    Ok(out)
+}
+
+/// The baseline controller of `controller.kind`, or `None` for the hybrid controller.
+fn compile_baseline(
+    s: &Spec,
+    field: &Field,
+    supervisor: &SupervisorConfig,
+    known_map: Vec<KnownShape>,
+    start: Vec2,
+    model_mass: f64,
+) -> Result<Option<Baseline>, ScenarioError> {
+    let c = &s.controller;
+    if c.kind == ControllerKindChoice::Hybrid {
+        return Ok(None);
+    }
+    if s.robot.kind != RobotKind::PointMass {
+        return Err(ScenarioError::invalid(
+            "controller.kind",
+            format!(
+                "controller.kind = \"{}\" drives the point mass only (robot.kind = \"point_mass\")",
+                c.kind
+            ),
+        ));
+    }
+    if field.kind != FieldKind::Quadratic {
+        return Err(ScenarioError::invalid(
+            "controller.kind",
+            format!(
+                "controller.kind = \"{}\" heads for the goal on the quadratic φ: it needs field.kind = \"quadratic\"",
+                c.kind
+            ),
+        ));
+    }
+    if s.field.learn_touched {
+        return Err(ScenarioError::invalid(
+            "field.learn_touched",
+            "learning touched points is an experiment of the hybrid controller (controller.kind = \"hybrid\")",
+        ));
+    }
+    Ok(Some(match c.kind {
+        ControllerKindChoice::Hybrid => unreachable!("returned above"),
+        ControllerKindChoice::Bug2 => {
+            positive("controller.bug2_band", c.bug2_band)?;
+            Baseline::Bug2(Bug2::new(
+                model_mass,
+                field.clone(),
+                supervisor.clone(),
+                start,
+                c.bug2_band,
+            ))
+        }
+        ControllerKindChoice::PotentialField => {
+            positive("controller.pf_gain", c.pf_gain)?;
+            positive("controller.pf_influence", c.pf_influence)?;
+            Baseline::PotentialField(PotentialField::new(
+                known_map,
+                field.goal,
+                PotentialParams {
+                    scale: field.scale,
+                    gain: c.pf_gain,
+                    influence: c.pf_influence,
+                    k_d: supervisor.k_d_free,
+                },
+                model_mass,
+                supervisor.clone(),
+            ))
+        }
+    }))
 }
 
 /// The warnings of the gain conditions (23) of Prop. 2 for the contact K_D and the stiffness

@@ -86,6 +86,14 @@ impl std::fmt::Display for Preset {
 pub const PAPER_ROBUST: &[(&str, &str)] = &[
     // robot.arm.sensing (issue 16): the paper's tip-only sensing, no momentum observer.
     ("robot.arm.sensing", "\"tip\""),
+    // field.v_max (issue 13, item 3): no free-motion speed limit, φ as its formula gives it.
+    ("field.v_max", "0.0"),
+    // controller.slide_speed, controller.reacquire, controller.cycles (issue 13, items 1–2): the
+    // paper's constant v_d, the robust recovery's re-approach along the held η, no memory of
+    // hit points across episodes.
+    ("controller.slide_speed", "\"constant\""),
+    ("controller.reacquire", "\"none\""),
+    ("controller.cycles", "\"none\""),
 ];
 
 /// What `paper-literal` sets on top of [`PAPER_ROBUST`]: the literal contact law (10).
@@ -125,6 +133,46 @@ pub fn fill(table: &mut toml::Table) -> Result<bool, String> {
         filled = true;
     }
     Ok(filled)
+}
+
+/// Every key some preset fills, once each, in the order the presets list them.
+pub fn governed_keys() -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = Vec::new();
+    for p in Preset::ALL {
+        for (k, _) in p.entries() {
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+    }
+    keys
+}
+
+/// Removes from `table` (a serialised [`Spec`](super::Spec), where every key is written)
+/// each key some preset governs that `written` (the source it was made from, as written,
+/// overrides included) leaves unset: the derived file then leaves to its preset what its
+/// source left to the preset, and `--set controller.preset=…` on it still selects the
+/// preset's values. Generated worlds ([`crate::worldgen`]) are written this way.
+pub fn strip_unwritten(table: &mut toml::Table, written: &toml::Table) {
+    for key in governed_keys() {
+        if has_path(written, key) {
+            continue;
+        }
+        let Ok(segs) = parse_key_path(key) else {
+            continue;
+        };
+        let mut cur = &mut *table;
+        for (i, seg) in segs.iter().enumerate() {
+            if i + 1 == segs.len() {
+                cur.remove(&seg.name);
+                break;
+            }
+            match cur.get_mut(&seg.name) {
+                Some(toml::Value::Table(t)) => cur = t,
+                _ => break,
+            }
+        }
+    }
 }
 
 /// Whether the dotted (index-free) `key` names a value present in `table`.
@@ -205,6 +253,31 @@ mod tests {
             let spec = Spec::from_toml(src).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(spec.controller.preset, Preset::PaperRobust, "{name}");
         }
+    }
+
+    #[test]
+    fn a_derived_file_leaves_to_the_preset_what_its_source_left() {
+        // A spec serialised whole writes every key: without the strip, a generated world
+        // would pin paper-robust's values and `--set controller.preset=…` would change
+        // nothing.
+        let src = format!("{MINIMAL}[controller]\npreset = \"paper-literal\"\n");
+        let spec = Spec::from_toml(&src).unwrap();
+        let mut t: toml::Table = toml::from_str(&spec.to_toml()).unwrap();
+        let written: toml::Table = toml::from_str(&src).unwrap();
+        strip_unwritten(&mut t, &written);
+        let c = t["controller"].as_table().unwrap();
+        assert!(!c.contains_key("curvature") && !c.contains_key("contact_recovery"));
+        assert!(c.contains_key("k_f"), "keys no preset governs stay written");
+        let back = Spec::from_toml(&toml::to_string(&t).unwrap()).unwrap();
+        assert_eq!(back.controller.curvature.as_str(), "none");
+        let mut written = written;
+        super::set_path(&mut written, "controller.curvature", "measured".into()).unwrap();
+        let mut t: toml::Table = toml::from_str(&spec.to_toml()).unwrap();
+        strip_unwritten(&mut t, &written);
+        assert!(t["controller"]
+            .as_table()
+            .unwrap()
+            .contains_key("curvature"));
     }
 
     #[test]

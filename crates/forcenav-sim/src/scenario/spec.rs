@@ -324,6 +324,14 @@ pub struct FieldSpec {
     #[serde(default = "FieldSpec::d_learn_d")]
     #[schemars(extend("x-unit" = "m"))]
     pub learn_d: f64,
+    /// Free-motion speed limit v_max (m/s); 0 = none (the field as its formula gives it).
+    /// φ is reshaped to φ̃ = h(φ), h monotone, so that ‖∇φ̃‖ ≤ K_D,free·v_max and the free
+    /// law (6) approaches at most at v_max; the guards (33), V_nc and the monitor read φ̃
+    /// (paper-notes, "Free-motion speed limit"). The default 0.05 m/s keeps the predicted
+    /// impact peak of the default gains on K = 1e4 N/m below 10 N (`forcenav check`).
+    #[serde(default = "FieldSpec::d_v_max")]
+    #[schemars(extend("x-unit" = "m/s"))]
+    pub v_max: f64,
 }
 
 impl FieldSpec {
@@ -339,6 +347,9 @@ impl FieldSpec {
     fn d_learn_d() -> f64 {
         0.03
     }
+    fn d_v_max() -> f64 {
+        0.05
+    }
 }
 
 impl Default for FieldSpec {
@@ -353,6 +364,7 @@ impl Default for FieldSpec {
             learn_touched: false,
             learn_spacing: Self::d_learn_spacing(),
             learn_d: Self::d_learn_d(),
+            v_max: Self::d_v_max(),
         }
     }
 }
@@ -454,6 +466,11 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_slide_window")]
     #[schemars(extend("x-unit" = "s"))]
     pub slide_window: f64,
+    /// Adaptive slide speed: the largest rate at which v_d may grow again after slowing
+    /// (m/s²; it slows without limit).
+    #[serde(default = "ControllerSpec::d_slide_accel_t")]
+    #[schemars(extend("x-unit" = "m/s²"))]
+    pub slide_accel: f64,
     /// What the contact law does while the force is lost (paper-notes §2.11f):
     /// `last_contact` returns to the last point where the force was sensed; `none` keeps the
     /// robust recovery's re-approach along the held η.
@@ -584,6 +601,12 @@ impl ControllerSpec {
     fn d_slide_window() -> f64 {
         match Self::dflt().slide_speed {
             SlideSpeed::Adaptive { window, .. } => window,
+            SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
+        }
+    }
+    fn d_slide_accel_t() -> f64 {
+        match Self::dflt().slide_speed {
+            SlideSpeed::Adaptive { max_accel, .. } => max_accel,
             SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
         }
     }
@@ -882,6 +905,18 @@ impl Spec {
     pub fn to_toml(&self) -> String {
         super::toml_floats::shorten_floats(
             &toml::to_string(&self.resolved()).expect("a spec always serialises"),
+        )
+    }
+
+    /// [`Spec::to_toml`] without the keys a preset governs that `written` (the source this
+    /// spec was made from, overrides included) leaves unset
+    /// ([`super::preset::strip_unwritten`]): a file derived from a scenario (a generated
+    /// world) leaves to its preset what the scenario left to it.
+    pub fn to_toml_leaving_presets(&self, written: &toml::Table) -> String {
+        let mut table = toml::Table::try_from(self.resolved()).expect("a spec always serialises");
+        super::preset::strip_unwritten(&mut table, written);
+        super::toml_floats::shorten_floats(
+            &toml::to_string(&table).expect("a table always serialises"),
         )
     }
 }
