@@ -454,14 +454,16 @@ fn a_control_rate_too_slow_for_the_gains_fails_check_and_is_warned() {
     );
     let o = forcenav(&["check", "fig05-disk-pi"], &d);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    // Honest headline: fig05 warns that K_F f_d is below v_d²/ρ on the Π's 1 cm ends, and the
-    // last line says so instead of a bare "all conditions hold".
+    // Honest headline: fig05 warns that K_F f_d is below v_d²/ρ on the Π's 1 cm ends and that
+    // its predicted impact (12.6 N, no speed limit under paper-robust) exceeds the 10 N limit,
+    // and the last line says so instead of a bare "all conditions hold".
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     let last = out.lines().last().unwrap();
     assert!(out.contains("  warn K_F·f_d"), "{out}");
+    assert!(out.contains("  warn predicted impact peak"), "{out}");
     assert!(
         last.starts_with("every condition holds")
-            && last.ends_with("1 warning above (it does not fail the check)"),
+            && last.ends_with("2 warnings above (they do not fail the check)"),
         "{last}"
     );
     // validate: a warning, an error with --strict.
