@@ -13,8 +13,8 @@ use nalgebra::{DMatrix, DVector};
 use super::model::ArmModel;
 #[cfg(doc)]
 use crate::arm::{
-    coriolis_centrifugal, crba, forward_dynamics, gravity, joint_positions, nonlinear_effects,
-    point_jacobian, rnea, tip_jacobian,
+    coriolis_centrifugal, crba, forward_dynamics, forward_dynamics_aba, gravity, joint_positions,
+    nonlinear_effects, point_jacobian, point_velocity, rnea, tip_jacobian,
 };
 use crate::math::Vec2;
 
@@ -29,6 +29,13 @@ pub(super) struct Workspace {
     pub(super) wd: Vec<f64>,
     /// Centre-of-mass accelerations (gravity folded in as a base acceleration −g).
     pub(super) ac: Vec<Vec2>,
+    /// The configuration `e` and `o` were computed for, and the link lengths they were
+    /// computed with (the forward pass depends on nothing else): an algorithm called again at
+    /// the same q (bit for bit) reuses them instead of recomputing the sines and cosines.
+    pub(super) pass_q: Vec<f64>,
+    pub(super) pass_len: Vec<f64>,
+    /// Whether `pass_q`/`pass_len` describe `e` and `o`.
+    pub(super) pass_valid: bool,
 }
 
 /// Workspaces and results of the algorithms for one [`ArmModel`] (built once, reused:
@@ -61,6 +68,9 @@ impl ArmData {
                 o: vec![Vec2::zeros(); n + 1],
                 wd: vec![0.0; n],
                 ac: vec![Vec2::zeros(); n],
+                pass_q: vec![0.0; n],
+                pass_len: vec![0.0; n],
+                pass_valid: false,
             },
             m: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
@@ -97,7 +107,7 @@ impl ArmData {
     pub fn generalized_gravity(&self) -> &DVector<f64> {
         &self.g
     }
-    /// q̈ from the last [`forward_dynamics`].
+    /// q̈ from the last [`forward_dynamics`] or [`forward_dynamics_aba`].
     pub fn qdd(&self) -> &DVector<f64> {
         &self.qdd
     }
@@ -105,8 +115,9 @@ impl ArmData {
     pub fn jacobian(&self) -> &DMatrix<f64> {
         &self.j
     }
-    /// Joint positions o₀ (base) … oₙ (tip) from the last [`joint_positions`], [`crba`] or
-    /// [`forward_dynamics`].
+    /// Joint positions o₀ (base) … oₙ (tip) at the configuration of the last algorithm that
+    /// walked the chain ([`joint_positions`], [`point_velocity`], [`crba`], [`rnea`] and its
+    /// special cases, [`forward_dynamics`]).
     pub fn joint_positions(&self) -> &[Vec2] {
         &self.ws.o
     }

@@ -3,7 +3,8 @@
 //! What it is for: the terms of the computed-torque law (16) and of the simulator's plant
 //! (M θ̈ + C θ̇ + G = 𝒯 + Σ Jᵀ f): [`rnea`] (recursive Newton–Euler, O(n)) and its special
 //! cases [`nonlinear_effects`], [`coriolis_centrifugal`] and [`gravity`]; [`crba`] (M by the
-//! composite-rigid-body algorithm, O(n²)); [`forward_dynamics`] (an in-place Cholesky solve);
+//! composite-rigid-body algorithm, O(n²)); [`forward_dynamics`] (an in-place Cholesky solve)
+//! and [`forward_dynamics_aba`] (the articulated-body algorithm, O(n), M never formed);
 //! and the energies T and U that the tests check them against. All of them walk the chain
 //! with the one forward pass of [`crate::arm::kinematics`].
 //!
@@ -14,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::data::{check_data, ArmData, Workspace};
 use super::kinematics::forward_pass;
-use super::model::ArmModel;
+use super::model::{ArmModel, MAX_LINKS};
 use crate::math::{cross, rot90, Vec2};
 
 impl ArmModel {
@@ -67,24 +68,23 @@ fn rnea_core(
     if let Some(v) = qdd {
         model.check(v, "qdd");
     }
-    // Forward (the pass of [`ArmModel::frames`]): link velocities and accelerations.
+    // Forward (on the pass of [`ArmModel::frames`]): link velocities and accelerations.
     let (mut w, mut wd) = (0.0, 0.0);
     let mut a_o = if with_gravity {
         -model.gravity()
     } else {
         Vec2::zeros()
     };
-    for f in model.frames(q) {
-        let (i, l) = (f.index, f.link);
+    forward_pass(model, ws, q);
+    for (i, l) in model.links().iter().enumerate() {
         if let Some(v) = qd {
             w += v[i];
         }
         if let Some(v) = qdd {
             wd += v[i];
         }
-        let e = f.dir;
+        let e = ws.e[i];
         let en = rot90(e);
-        ws.e[i] = e;
         ws.wd[i] = wd;
         ws.ac[i] = a_o + (wd * l.com) * en - (w * w * l.com) * e;
         a_o += (wd * l.length) * en - (w * w * l.length) * e;
@@ -259,6 +259,143 @@ pub fn forward_dynamics<'a>(
     if cholesky_in_place(&mut data.chol, n) {
         cholesky_solve_in_place(&data.chol, &mut data.qdd, n);
     } else {
+        data.qdd.fill(f64::NAN);
+    }
+    &data.qdd
+}
+
+/// A symmetric 3×3 matrix (a planar spatial inertia) as its upper triangle
+/// `[a00, a01, a02, a11, a12, a22]`.
+type Sym3 = [f64; 6];
+
+/// `a · v` for a symmetric `a`.
+#[inline(always)]
+fn sym_mul(a: &Sym3, v: [f64; 3]) -> [f64; 3] {
+    [
+        a[0] * v[0] + a[1] * v[1] + a[2] * v[2],
+        a[1] * v[0] + a[3] * v[1] + a[4] * v[2],
+        a[2] * v[0] + a[4] * v[1] + a[5] * v[2],
+    ]
+}
+
+#[inline(always)]
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Forward dynamics by the articulated-body algorithm (Featherstone), O(n): the same q̈ as
+/// [`forward_dynamics`] (M(q)⁻¹ (τ − C q̇ − G), to rounding: the tests hold them within
+/// 1e-12 relative), without forming M. Into [`ArmData::qdd`].
+///
+/// Planar spatial algebra in the world frame: a motion vector is (ω, v) with v the velocity
+/// of the body point at the origin, a force vector (moment about the origin, force); joint
+/// i's motion subspace is Sᵢ = (1, oᵢ.y, −oᵢ.x) (rotation about the joint at oᵢ), its
+/// velocity product term cᵢ = vᵢ × Sᵢq̇ᵢ, and gravity enters as the base acceleration
+/// (0, −g), as in [`rnea`]. Three passes: velocities and bias forces base to tip,
+/// articulated inertias tip to base, accelerations base to tip. If an articulated inertia
+/// Dᵢ = SᵢᵀIᵢᴬSᵢ is not positive and finite (only for non-finite q), q̈ is all NaN.
+pub fn forward_dynamics_aba<'a>(
+    model: &ArmModel,
+    data: &'a mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> &'a DVector<f64> {
+    check_data(model, data);
+    model.check(q, "q");
+    model.check(qd, "qd");
+    model.check(tau, "tau");
+    forward_pass(model, &mut data.ws, q);
+    let links = model.links();
+    let n = links.len();
+    let ws = &data.ws;
+    let mut s = [[0.0; 3]; MAX_LINKS];
+    let mut c = [[0.0; 3]; MAX_LINKS];
+    let mut ia: [Sym3; MAX_LINKS] = [[0.0; 6]; MAX_LINKS];
+    let mut pa = [[0.0; 3]; MAX_LINKS];
+    // Pass 1, base to tip: velocities, velocity-product terms, rigid inertias and bias forces.
+    let mut v = [0.0; 3];
+    for i in 0..n {
+        let l = &links[i];
+        let o = ws.o[i];
+        let si = [1.0, o.y, -o.x];
+        let w = qd[i];
+        let sq = [w, o.y * w, -o.x * w];
+        v = [v[0] + sq[0], v[1] + sq[1], v[2] + sq[2]];
+        // vᵢ × Sᵢq̇ᵢ (motion cross product; its angular part is zero in the plane).
+        c[i] = [
+            0.0,
+            -v[0] * sq[2] + sq[0] * v[2],
+            v[0] * sq[1] - sq[0] * v[1],
+        ];
+        let com = o + l.com * ws.e[i];
+        let m = l.mass;
+        let rigid = [
+            l.inertia + m * com.norm_squared(),
+            -m * com.y,
+            m * com.x,
+            m,
+            0.0,
+            m,
+        ];
+        let h = sym_mul(&rigid, v);
+        // vᵢ ×* (Iᵢ vᵢ) (force cross product).
+        pa[i] = [v[1] * h[2] - v[2] * h[1], -v[0] * h[2], v[0] * h[1]];
+        ia[i] = rigid;
+        s[i] = si;
+    }
+    // Pass 2, tip to base: articulated inertias and bias forces.
+    let mut u = [[0.0; 3]; MAX_LINKS];
+    let mut d = [0.0; MAX_LINKS];
+    let mut uu = [0.0; MAX_LINKS];
+    for i in (0..n).rev() {
+        let ui = sym_mul(&ia[i], s[i]);
+        let di = dot3(s[i], ui);
+        let ti = tau[i] - dot3(s[i], pa[i]);
+        u[i] = ui;
+        d[i] = di;
+        uu[i] = ti;
+        if i == 0 {
+            break;
+        }
+        let inv = 1.0 / di;
+        let a = &ia[i];
+        let ja: Sym3 = [
+            a[0] - ui[0] * ui[0] * inv,
+            a[1] - ui[0] * ui[1] * inv,
+            a[2] - ui[0] * ui[2] * inv,
+            a[3] - ui[1] * ui[1] * inv,
+            a[4] - ui[1] * ui[2] * inv,
+            a[5] - ui[2] * ui[2] * inv,
+        ];
+        let jc = sym_mul(&ja, c[i]);
+        let k = ti * inv;
+        let pi = pa[i];
+        let pp = &mut pa[i - 1];
+        for r in 0..3 {
+            pp[r] += pi[r] + jc[r] + ui[r] * k;
+        }
+        let parent = &mut ia[i - 1];
+        for r in 0..6 {
+            parent[r] += ja[r];
+        }
+    }
+    // Pass 3, base to tip: accelerations, gravity as the base's acceleration (0, −g).
+    let g = model.gravity();
+    let mut a = [0.0, -g.x, -g.y];
+    let mut ok = true;
+    for i in 0..n {
+        ok &= d[i] > 0.0 && d[i].is_finite();
+        let ap = [a[0] + c[i][0], a[1] + c[i][1], a[2] + c[i][2]];
+        let qdd = (uu[i] - dot3(u[i], ap)) / d[i];
+        a = [
+            ap[0] + s[i][0] * qdd,
+            ap[1] + s[i][1] * qdd,
+            ap[2] + s[i][2] * qdd,
+        ];
+        data.qdd[i] = qdd;
+    }
+    if !ok {
         data.qdd.fill(f64::NAN);
     }
     &data.qdd
@@ -541,5 +678,63 @@ mod tests {
                 assert!((nle - c - g).norm() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn aba_agrees_with_crba_and_cholesky() {
+        // The articulated-body algorithm against the reference path (CRBA + RNEA + Cholesky)
+        // on random arms and states. Both solve M q̈ = τ − C q̇ − G with rounding errors of
+        // order cond(M)·ε: within 1e-12 relative for arms up to 5 links (the simulated arms
+        // have 3), and within 64·cond(M)·ε for every arm up to 20 links (random 20-link
+        // chains reach cond(M) ~ 1e6).
+        let mut rng = Rng(77);
+        let mut worst = 0.0f64;
+        for n in [1, 2, 3, 4, 5, 8, 20] {
+            for g in [false, true] {
+                let model = random_arm(&mut rng, n, g);
+                let mut data = ArmData::new(&model);
+                for _ in 0..200 {
+                    let q = rng.vec(n, -3.2, 3.2);
+                    let qd = rng.vec(n, -3.0, 3.0);
+                    let tau = rng.vec(n, -5.0, 5.0);
+                    let want = forward_dynamics(&model, &mut data, &q, &qd, &tau).clone();
+                    let eig = data.mass_matrix().clone().symmetric_eigen().eigenvalues;
+                    let cond = eig.max() / eig.min();
+                    let got = forward_dynamics_aba(&model, &mut data, &q, &qd, &tau).clone();
+                    let rel = (&got - &want).norm() / want.norm().max(1e-300);
+                    let tol = if n <= 5 {
+                        1e-12
+                    } else {
+                        64.0 * cond * f64::EPSILON
+                    };
+                    if n <= 5 {
+                        worst = worst.max(rel);
+                    }
+                    assert!(
+                        rel <= tol,
+                        "n = {n}: {got} vs {want} (rel {rel:e}, cond {cond:e})"
+                    );
+                }
+            }
+        }
+        let model = paper_3r();
+        let mut data = ArmData::new(&model);
+        let q = paper_3r_start();
+        let want =
+            forward_dynamics(&model, &mut data, &q, &[0.3, -0.2, 0.5], &[1.0, 0.5, 0.1]).clone();
+        let got = forward_dynamics_aba(&model, &mut data, &q, &[0.3, -0.2, 0.5], &[1.0, 0.5, 0.1]);
+        assert!(
+            (got - &want).norm() <= 1e-12 * want.norm(),
+            "worst {worst:e}"
+        );
+        // Non-finite q: all NaN, as forward_dynamics.
+        let nan = forward_dynamics_aba(
+            &model,
+            &mut data,
+            &[f64::NAN, 0.0, 0.0],
+            &[0.0; 3],
+            &[0.0; 3],
+        );
+        assert!(nan.iter().all(|x| x.is_nan()));
     }
 }

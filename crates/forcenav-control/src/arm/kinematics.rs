@@ -191,13 +191,58 @@ impl ArmModel {
     }
 }
 
-/// The forward pass into the workspace: link directions eᵢ and joint positions o₀ … oₙ.
+/// The forward pass into the workspace: link directions eᵢ and joint positions o₀ … oₙ —
+/// the values [`ArmModel::frames`] gives, bit for bit. Skipped when the workspace already
+/// holds the pass at this `q` for these link lengths (compared bit for bit), so that the
+/// algorithms called one after another at one state compute the sines and cosines once.
 pub(super) fn forward_pass(model: &ArmModel, ws: &mut Workspace, q: &[f64]) {
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let links = model.links();
+    if ws.pass_valid
+        && same(q, &ws.pass_q)
+        && links
+            .iter()
+            .zip(&ws.pass_len)
+            .all(|(l, p)| l.length.to_bits() == p.to_bits())
+    {
+        return;
+    }
     ws.o[0] = Vec2::zeros();
     for f in model.frames(q) {
         ws.e[f.index] = f.dir;
         ws.o[f.index + 1] = f.end;
     }
+    ws.pass_q.copy_from_slice(q);
+    for (p, l) in ws.pass_len.iter_mut().zip(links) {
+        *p = l.length;
+    }
+    ws.pass_valid = true;
+}
+
+/// The velocity of the point at distance `s` along link `link` (0-based):
+/// [`ArmModel::point_velocity`], bit for bit, from the forward pass in `data` (computed here
+/// unless `data` holds it at this `q` already, see [`ArmData::joint_positions`]).
+pub fn point_velocity(
+    model: &ArmModel,
+    data: &mut ArmData,
+    q: &[f64],
+    qd: &[f64],
+    link: usize,
+    s: f64,
+) -> Vec2 {
+    check_data(model, data);
+    model.check(q, "q");
+    model.check(qd, "qd");
+    model.check_link(link);
+    forward_pass(model, &mut data.ws, q);
+    let mut w = 0.0;
+    let mut v = Vec2::zeros();
+    for (i, l) in model.links().iter().enumerate().take(link + 1) {
+        w += qd[i];
+        let r = if i == link { s } else { l.length };
+        v += (w * r) * rot90(data.ws.e[i]);
+    }
+    v
 }
 
 /// The joint positions o₀ (base) … oₙ (tip), n + 1 points.

@@ -43,10 +43,13 @@ pub mod paper;
 
 pub use data::ArmData;
 pub use dynamics::{
-    coriolis_centrifugal, crba, forward_dynamics, gravity, nonlinear_effects, rnea,
+    coriolis_centrifugal, crba, forward_dynamics, forward_dynamics_aba, gravity, nonlinear_effects,
+    rnea,
 };
 pub use ik::{damped_pinv, tip_inverse_kinematics, PinvInfo};
-pub use kinematics::{jdot_qd, joint_positions, point_jacobian, tip_jacobian, Frames, LinkFrame};
+pub use kinematics::{
+    jdot_qd, joint_positions, point_jacobian, point_velocity, tip_jacobian, Frames, LinkFrame,
+};
 pub use model::{ArmError, ArmModel, LinkParams, MAX_LINKS};
 pub use paper::{paper_3r, paper_3r_start, PAPER_3R_LENGTHS, PAPER_3R_MASSES, PAPER_3R_START_TIP};
 

@@ -3,7 +3,8 @@
 //! What it is for: every tip position where a force is sensed in contact mode becomes an
 //! obstacle point β_co of β (5) for the null-space term (14) ([`crate::arm_control`]). The
 //! memory is a fixed-capacity uniform-grid hash, thinned so that no two points are closer
-//! than a spacing, with exact radius queries — all allocated once, nothing per step.
+//! than a spacing, with exact radius queries served from a cell-sorted copy of the points —
+//! all allocated once, nothing per step.
 //!
 //! What it is not: not the navigation field's obstacle set (φ keeps its own fixed map), not a
 //! map of the true obstacles (only what the tip touched), and not a nearest-neighbour index
@@ -22,10 +23,18 @@ const EMPTY: u32 = u32::MAX;
 ///   and a table of bucket heads (a power of two ≥ 2·capacity) indexed by a hash of the grid
 ///   cell (⌊x/cell⌋, ⌊y/cell⌋). All of it is allocated by [`new`](TouchMemory::new); nothing
 ///   allocates afterwards (a clone keeps the capacity).
+/// - **Index for queries**: after every insert, a copy of the points sorted by cell, column
+///   by column (x cell, then y cell, then the newest point first) with a dense table of
+///   where each cell of the points' bounding cell range starts (rebuilt in O(points + cells)
+///   by a counting sort; only when that range has more cells than the table, allocated for
+///   4 × capacity + 1024 cells, do queries walk the hash chains instead).
 /// - **Query** ([`for_each_within`](TouchMemory::for_each_within)): visits the cells that
-///   cover the disk's bounding box and tests each point of their chains — O(1) on average
-///   for r ≲ cell; when the box covers more cells than there are points it scans the points
-///   instead. Exact: a point is reported iff ‖q − p‖ ≤ r, each once.
+///   cover the disk's bounding box — one contiguous run of the sorted copy per column — and
+///   tests each of their points: O(1) on average for r ≲ cell; when the box covers more cells
+///   than there are points it scans the points instead. Exact: a point is reported iff
+///   ‖q − p‖ ≤ r, each once, in a fixed order (the cells column by column, x then y; in a
+///   cell the newest point first; in insertion order for the scan) that depends only on the
+///   stored points and the query, not on whether the table or the hash chains served it.
 /// - **Thinning** ([`insert`](TouchMemory::insert)): a point closer than the spacing to a
 ///   stored one is not stored.
 /// - **When full** (an insert that passes the thinning finds `capacity` points): the spacing
@@ -57,6 +66,14 @@ pub struct TouchMemory {
     cells: Vec<(i64, i64)>,
     next: Vec<u32>,
     heads: Vec<u32>,
+    /// The points sorted by cell (see the type's doc): `sorted[..len]`.
+    sorted: Vec<Vec2>,
+    /// Dense cell table: the points of cell (ix, iy) are `sorted[start[c]..start[c + 1]]`,
+    /// c = (ix − x0)·ny + (iy − y0); allocated once with `table_cells + 1` entries.
+    start: Vec<u32>,
+    /// The table's cell range (x0, y0, nx, ny) when it describes the points; `None` when the
+    /// points' cell range is larger than the table (queries then walk the hash chains).
+    dense: Option<(i64, i64, usize, usize)>,
 }
 
 impl Clone for TouchMemory {
@@ -74,6 +91,9 @@ impl Clone for TouchMemory {
             cells: self.cells.clone(),
             next: self.next.clone(),
             heads: self.heads.clone(),
+            sorted: self.sorted.clone(),
+            start: self.start.clone(),
+            dense: self.dense,
         }
     }
 }
@@ -106,6 +126,7 @@ impl TouchMemory {
         );
         assert!(capacity < (1 << 31), "capacity {capacity} too large");
         let buckets = (2 * capacity).max(8).next_power_of_two();
+        let table_cells = 4 * capacity + 1024;
         TouchMemory {
             spacing,
             initial_spacing: spacing,
@@ -117,6 +138,9 @@ impl TouchMemory {
             cells: vec![(0, 0); capacity],
             next: vec![EMPTY; capacity],
             heads: vec![EMPTY; buckets],
+            sorted: vec![Vec2::zeros(); capacity],
+            start: vec![0; table_cells + 1],
+            dense: None,
         }
     }
 
@@ -137,6 +161,7 @@ impl TouchMemory {
         let k = self.points.len();
         self.points.push(p); // within the capacity reserved by `new`: no allocation
         self.link(k);
+        self.index();
         true
     }
 
@@ -186,6 +211,7 @@ impl TouchMemory {
     pub fn clear(&mut self) {
         self.points.clear();
         self.heads.fill(EMPTY);
+        self.dense = None;
         self.spacing = self.initial_spacing;
     }
 
@@ -251,6 +277,31 @@ impl TouchMemory {
             scan(&mut f);
             return;
         }
+        if let Some((cx, cy, tnx, tny)) = self.dense {
+            // The same cells in the same order as the chains below, each column's cells
+            // y0..=y1 one contiguous run of the sorted copy.
+            let (xa, xb) = (x0.max(cx), x1.min(cx + tnx as i64 - 1));
+            let (ya, yb) = (y0.max(cy), y1.min(cy + tny as i64 - 1));
+            if xa > xb || ya > yb {
+                return;
+            }
+            let (ra, rb) = ((ya - cy) as usize, (yb - cy) as usize + 1);
+            for ix in xa..=xb {
+                let col = (ix - cx) as usize * tny;
+                let (s, e) = (self.start[col + ra] as usize, self.start[col + rb] as usize);
+                for &q in &self.sorted[s..e] {
+                    if !f(q) {
+                        return;
+                    }
+                }
+            }
+            return;
+        }
+        self.visit_chains(x0, x1, y0, y1, f);
+    }
+
+    /// The hash-chain walk of [`Self::visit`] over the cells x0..=x1 × y0..=y1.
+    fn visit_chains(&self, x0: i64, x1: i64, y0: i64, y1: i64, mut f: impl FnMut(Vec2) -> bool) {
         for ix in x0..=x1 {
             for iy in y0..=y1 {
                 let mut k = self.heads[self.bucket(ix, iy)];
@@ -266,8 +317,48 @@ impl TouchMemory {
         }
     }
 
+    /// Rebuilds the cell-sorted copy and its dense table (see the type's doc), or marks it
+    /// absent when the points' cell range has more cells than the table.
+    fn index(&mut self) {
+        self.dense = None;
+        let len = self.points.len();
+        if len == 0 {
+            return;
+        }
+        let (mut x0, mut x1, mut y0, mut y1) = (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
+        for &(ix, iy) in &self.cells[..len] {
+            (x0, x1, y0, y1) = (x0.min(ix), x1.max(ix), y0.min(iy), y1.max(iy));
+        }
+        let (nx, ny) = ((x1 - x0) as u64 + 1, (y1 - y0) as u64 + 1);
+        let table = self.start.len() as u64 - 1;
+        if nx > table || ny > table || nx * ny > table {
+            return;
+        }
+        let (nx, ny) = (nx as usize, ny as usize);
+        let cells = nx * ny;
+        let cell = |c: (i64, i64)| (c.0 - x0) as usize * ny + (c.1 - y0) as usize;
+        // Counting sort: counts, inclusive prefix sums (each cell's end), then the points in
+        // insertion order placed from each cell's end backwards (newest first in a cell).
+        self.start[..=cells].fill(0);
+        for &c in &self.cells[..len] {
+            self.start[cell(c)] += 1;
+        }
+        for c in 1..cells {
+            self.start[c] += self.start[c - 1];
+        }
+        for k in 0..len {
+            let c = cell(self.cells[k]);
+            self.start[c] -= 1;
+            self.sorted[self.start[c] as usize] = self.points[k];
+        }
+        self.start[cells] = len as u32;
+        self.dense = Some((x0, y0, nx, ny));
+    }
+
     /// Re-thins in place at the current spacing, keeping the insertion order.
     fn rethin(&mut self) {
+        // Queries during the re-thinning see the kept points through the chains.
+        self.dense = None;
         self.heads.fill(EMPTY);
         let len = self.points.len();
         let mut kept = 0;
@@ -281,6 +372,7 @@ impl TouchMemory {
             }
         }
         self.points.truncate(kept);
+        self.index();
     }
 }
 
@@ -369,6 +461,70 @@ mod tests {
             prop_assert!(m.is_empty());
             prop_assert_eq!(m.spacing(), 0.002);
         }
+    }
+
+    /// The points a query reports, in the order it reports them.
+    fn in_order(m: &TouchMemory, p: Vec2, r: f64) -> Vec<(u64, u64)> {
+        let mut v = Vec::new();
+        m.for_each_within(p, r, |q| v.push((q.x.to_bits(), q.y.to_bits())));
+        v
+    }
+
+    proptest! {
+        #[test]
+        fn the_sorted_table_reports_what_the_chains_report_in_the_same_order(
+            raw in prop::collection::vec((-0.3f64..0.3, -0.3f64..0.3), 1..400),
+            spacing in 0.001f64..0.02,
+            cell in 0.002f64..0.05,
+            capacity in 5usize..300,
+            queries in prop::collection::vec((-0.35f64..0.35, -0.35f64..0.35, 0.0f64..0.1), 1..30),
+        ) {
+            // The order matters: the null-space term multiplies the factors in it, so a
+            // different order would change β's last bits. The chains are the reference.
+            let mut m = TouchMemory::new(spacing, capacity, cell);
+            for &(x, y) in &raw {
+                m.insert(vec2(x, y));
+                let mut chains = m.clone();
+                chains.dense = None;
+                for &(qx, qy, r) in queries.iter().take(3) {
+                    let p = vec2(qx, qy);
+                    prop_assert_eq!(in_order(&m, p, r), in_order(&chains, p, r));
+                }
+            }
+            let mut chains = m.clone();
+            chains.dense = None;
+            for &(x, y, r) in &queries {
+                let p = vec2(x, y);
+                prop_assert_eq!(in_order(&m, p, r), in_order(&chains, p, r));
+                prop_assert_eq!(queried(&m, p, r), brute_within(m.points(), p, r));
+            }
+        }
+    }
+
+    #[test]
+    fn a_grid_of_ten_thousand_points_is_served_by_the_table() {
+        // Issue 12's benchmark layout: 10⁴ points on a 1 cm grid, fig12's cell (1 cm).
+        let mut m = TouchMemory::new(0.005, 10_000, 0.01);
+        for i in 0..100 {
+            for j in 0..100 {
+                assert!(m.insert(vec2(-0.5 + 0.01 * i as f64, 0.01 * j as f64)));
+            }
+        }
+        assert_eq!(m.len(), 10_000);
+        assert!(m.dense.is_some());
+        let mut chains = m.clone();
+        chains.dense = None;
+        for k in 0..500 {
+            let p = vec2(-0.55 + 0.0023 * k as f64, 1.05 - 0.0021 * k as f64);
+            assert_eq!(in_order(&m, p, 0.02), in_order(&chains, p, 0.02));
+            assert_eq!(queried(&m, p, 0.02), brute_within(m.points(), p, 0.02));
+        }
+        // Points spread wider than the table holds: the chains serve the queries.
+        let mut wide = TouchMemory::new(0.005, 10, 0.01);
+        assert!(wide.insert(vec2(0.0, 0.0)));
+        assert!(wide.insert(vec2(100.0, 100.0)));
+        assert!(wide.dense.is_none());
+        assert_eq!(in_order(&wide, vec2(100.0, 100.01), 0.02).len(), 1);
     }
 
     #[test]

@@ -15,7 +15,9 @@
 //! The dynamics are the true model's (arm.rs), integrated by RK4 substeps with the joint
 //! torques held over the control period. The controller never calls this module.
 
-use forcenav_control::arm::{forward_dynamics, ArmData, ArmModel, MAX_LINKS};
+use forcenav_control::arm::{
+    forward_dynamics, joint_positions, point_velocity, ArmData, ArmModel, MAX_LINKS,
+};
 use forcenav_control::math::{cross, Vec2};
 
 use crate::world::contact::World;
@@ -143,8 +145,7 @@ impl ArmPlant {
         let n = self.n();
         let r = self.link_radius;
         let mut out = ArmContact::default();
-        self.model
-            .joint_positions_into(q, &mut self.joints[..n + 1]);
+        self.set_joints(q);
         let finite = self.joints[..n + 1]
             .iter()
             .all(|p| p.x.is_finite() && p.y.is_finite());
@@ -211,6 +212,20 @@ impl ArmPlant {
         if ha.x + r < lo.x || ha.y + r < lo.y || la.x - r > hi.x || la.y - r > hi.y {
             return;
         }
+        // The third separating axis, the link's normal: when the obstacle's box lies further
+        // than r (+ a margin for the rounding of the march's sample points) from the link's
+        // line, no point of the capsule is within r of the obstacle and the march below
+        // would find nothing. Skipping it changes no result.
+        let ab = b - a;
+        let l = ab.norm();
+        if l > 0.0 {
+            let nrm = Vec2::new(-ab.y, ab.x) / l;
+            let (c, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            let reach = nrm.x.abs() * h.x + nrm.y.abs() * h.y + r + 1e-9;
+            if (nrm.dot(&(a - c))).abs() > reach {
+                return;
+            }
+        }
         let len = self.model.links()[link].length;
         let ds = self.sample_spacing;
         let mut best: Option<(f64, f64)> = None; // (delta, s)
@@ -244,10 +259,8 @@ impl ArmPlant {
     /// Contact forces at (q, q̇) at the contact points of the last [`ArmPlant::contact`]
     /// search (RK4's inner stages: the points move by micrometres within a substep).
     pub fn contact_reuse(&mut self, world: &World, q: &[f64], qd: &[f64]) -> ArmContact {
-        let n = self.n();
         let mut out = ArmContact::default();
-        self.model
-            .joint_positions_into(q, &mut self.joints[..n + 1]);
+        self.set_joints(q);
         for k in 0..self.active.len() {
             let (oi, link, s) = self.active[k];
             self.apply(world, q, qd, oi, link, s, &mut out);
@@ -255,11 +268,20 @@ impl ArmPlant {
         out
     }
 
+    /// The joint positions at `q` into `self.joints`, by the forward pass that the contact
+    /// points' velocities and the forward dynamics at the same `q` then reuse (one sine and
+    /// cosine per joint and state).
+    fn set_joints(&mut self, q: &[f64]) {
+        let n = self.n();
+        let o = joint_positions(&self.model, &mut self.data, q);
+        self.joints[..n + 1].copy_from_slice(o);
+    }
+
     /// Applies the contact of `link` with obstacle `oi` at arc length `s`; returns its
     /// penetration when it is a contact the sensor cannot see (not the tip's).
     #[allow(clippy::too_many_arguments)]
     fn apply(
-        &self,
+        &mut self,
         world: &World,
         q: &[f64],
         qd: &[f64],
@@ -273,7 +295,7 @@ impl ArmPlant {
         let len = self.model.links()[link].length;
         let (a, b) = (self.joints[link], self.joints[link + 1]);
         let p = a + (b - a) * (s / len);
-        let v = self.model.point_velocity(q, qd, link, s);
+        let v = point_velocity(&self.model, &mut self.data, q, qd, link, s);
         let (f, delta) = world.point_force(oi, p, v, r)?;
         for (j, t) in out.tau.iter_mut().enumerate().take(link + 1) {
             *t += cross(p - self.joints[j], f);
@@ -486,5 +508,188 @@ mod tests {
             touching += (a.max_force > 0.0) as usize;
         }
         assert!(touching > 300, "{touching}");
+    }
+
+    /// The plant as it was before the broad phase, the normal-axis cull and the shared
+    /// forward pass: every pair marched, the model's own joint positions and point
+    /// velocities, and a fresh workspace (hence a fresh forward pass) for every forward
+    /// dynamics call.
+    mod before {
+        use super::*;
+
+        pub struct Old {
+            pub model: ArmModel,
+            pub r: f64,
+            pub ds: f64,
+            pub active: Vec<(usize, usize, f64)>,
+        }
+
+        impl Old {
+            fn apply(
+                &self,
+                w: &World,
+                q: &[f64],
+                qd: &[f64],
+                k: (usize, usize, f64),
+                out: &mut ArmContact,
+            ) {
+                let (oi, link, s) = k;
+                let n = self.model.n_links();
+                let mut joints = vec![Vec2::zeros(); n + 1];
+                self.model.joint_positions_into(q, &mut joints);
+                let len = self.model.links()[link].length;
+                let (a, b) = (joints[link], joints[link + 1]);
+                let p = a + (b - a) * (s / len);
+                let v = self.model.point_velocity(q, qd, link, s);
+                let Some((f, delta)) = w.point_force(oi, p, v, self.r) else {
+                    return;
+                };
+                for (j, t) in out.tau.iter_mut().enumerate().take(link + 1) {
+                    *t += cross(p - joints[j], f);
+                }
+                out.max_force = out.max_force.max(f.norm());
+                if link + 1 == n && s >= len - self.r {
+                    out.tip_force_on_robot += f;
+                    out.tip_penetration = out.tip_penetration.max(delta);
+                } else {
+                    out.link_penetration[link] = out.link_penetration[link].max(delta);
+                }
+            }
+
+            pub fn contact(&mut self, w: &World, q: &[f64], qd: &[f64]) -> ArmContact {
+                self.active.clear();
+                let n = self.model.n_links();
+                let r = self.r;
+                let mut joints = vec![Vec2::zeros(); n + 1];
+                self.model.joint_positions_into(q, &mut joints);
+                let mut out = ArmContact::default();
+                for (oi, shape) in w.obstacles.iter().enumerate() {
+                    let (lo, hi) = w.aabb(oi);
+                    for link in 0..n {
+                        let (a, b) = (joints[link], joints[link + 1]);
+                        let (la, ha) = (a.inf(&b), a.sup(&b));
+                        if ha.x + r < lo.x || ha.y + r < lo.y || la.x - r > hi.x || la.y - r > hi.y
+                        {
+                            continue;
+                        }
+                        let len = self.model.links()[link].length;
+                        let mut best: Option<(f64, f64)> = None;
+                        let mut s = 0.0;
+                        loop {
+                            let p = a + (b - a) * (s / len);
+                            let clearance = shape.signed_distance(p) - r;
+                            if clearance < 0.0 && best.is_none_or(|(bd, _)| -clearance > bd) {
+                                best = Some((-clearance, s));
+                            }
+                            if s >= len {
+                                break;
+                            }
+                            s = (s + clearance.max(self.ds)).min(len);
+                        }
+                        let Some((_, s)) = best else { continue };
+                        if self.active.len() < 4 * MAX_LINKS {
+                            self.active.push((oi, link, s));
+                        }
+                        self.apply(w, q, qd, (oi, link, s), &mut out);
+                    }
+                }
+                out
+            }
+
+            pub fn accel(
+                &mut self,
+                w: &World,
+                tau: &[f64],
+                q: &[f64],
+                qd: &[f64],
+                search: bool,
+            ) -> Vec<f64> {
+                let c = if search {
+                    self.contact(w, q, qd)
+                } else {
+                    let mut out = ArmContact::default();
+                    for k in self.active.clone() {
+                        self.apply(w, q, qd, k, &mut out);
+                    }
+                    out
+                };
+                let n = self.model.n_links();
+                let total: Vec<f64> = (0..n).map(|j| tau[j] + c.tau[j]).collect();
+                let mut data = ArmData::new(&self.model);
+                forward_dynamics(&self.model, &mut data, q, qd, &total)
+                    .as_slice()
+                    .to_vec()
+            }
+
+            pub fn integrate(
+                &mut self,
+                w: &World,
+                tau: &[f64],
+                q: &mut [f64],
+                qd: &mut [f64],
+                dt: f64,
+                sub: u32,
+            ) {
+                let n = self.model.n_links();
+                let h = dt / sub as f64;
+                for _ in 0..sub {
+                    let a1 = self.accel(w, tau, q, qd, true);
+                    let q2: Vec<f64> = (0..n).map(|j| q[j] + 0.5 * h * qd[j]).collect();
+                    let v2: Vec<f64> = (0..n).map(|j| qd[j] + 0.5 * h * a1[j]).collect();
+                    let a2 = self.accel(w, tau, &q2, &v2, false);
+                    let q3: Vec<f64> = (0..n).map(|j| q[j] + 0.5 * h * v2[j]).collect();
+                    let v3: Vec<f64> = (0..n).map(|j| qd[j] + 0.5 * h * a2[j]).collect();
+                    let a3 = self.accel(w, tau, &q3, &v3, false);
+                    let q4: Vec<f64> = (0..n).map(|j| q[j] + h * v3[j]).collect();
+                    let v4: Vec<f64> = (0..n).map(|j| qd[j] + h * a3[j]).collect();
+                    let a4 = self.accel(w, tau, &q4, &v4, false);
+                    for j in 0..n {
+                        q[j] += h / 6.0 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
+                        qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn plant_keeps_every_bit_of_the_code_it_replaced() {
+        // The broad phase, the cull on the link's normal axis and the forward pass shared by
+        // the contact points and the dynamics must change no bit of the plant's trajectory:
+        // the arm driven through fig05's world with 1000 extra capsules, and through fig05's
+        // world alone, by torques that press it into the obstacles, against the old code.
+        for extra in [0, 1000] {
+            let w = crate::world::contact::tests::cluttered(extra, 21);
+            let mut new = ArmPlant::new(paper_3r(), 0.01, 0.002);
+            let mut old = before::Old {
+                model: paper_3r(),
+                r: 0.01,
+                ds: 0.002,
+                active: Vec::new(),
+            };
+            let (mut q, mut qd) = (paper_3r_start(), [0.0; 3]);
+            let (mut qo, mut qdo) = (q, qd);
+            let mut touched = 0;
+            let start = paper_3r_start();
+            for k in 0..3000 {
+                // A PD law towards a configuration that sweeps the links across the disk.
+                let t = k as f64 * 1e-3;
+                let target = [
+                    start[0] + 0.5 * (0.9 * t).sin(),
+                    start[1] + 0.9 * (1.3 * t).sin(),
+                    start[2] + 1.5 * (1.9 * t).sin(),
+                ];
+                let tau: Vec<f64> = (0..3)
+                    .map(|j| 20.0 * (target[j] - q[j]) - 2.0 * qd[j])
+                    .collect();
+                let peaks = new.integrate(&w, &tau, &mut q, &mut qd, 1e-3, 10);
+                old.integrate(&w, &tau, &mut qo, &mut qdo, 1e-3, 10);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&q), bits(&qo), "q at step {k} ({extra} capsules)");
+                assert_eq!(bits(&qd), bits(&qdo), "q̇ at step {k} ({extra} capsules)");
+                touched += (peaks.max_force > 0.0) as usize;
+            }
+            assert!(touched > 100, "{extra}: {touched} steps in contact");
+        }
     }
 }
