@@ -167,6 +167,11 @@ impl Controller {
                 start: [model.start.x, model.start.y],
                 goal: [model.goal.x, model.goal.y],
             }),
+            RobotSim::Baseline(b) => Err(PyValueError::new_err(format!(
+                "scenario `{}` selects controller.kind = \"{}\": the Python controller is the hybrid one",
+                model.spec.name,
+                b.name()
+            ))),
             RobotSim::Arm(_) => Err(PyValueError::new_err(format!(
                 "scenario `{}` is an arm (robot.kind = \"arm\"): use forcenav.ArmController",
                 model.spec.name

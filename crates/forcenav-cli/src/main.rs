@@ -201,6 +201,25 @@ enum Cmd {
         #[command(subcommand)]
         cmd: cmd::world::WorldCmd,
     },
+    /// Benchmark every controller — the paper's law literal, the `paper-robust` preset, the
+    /// new default, Bug2 and a potential field given the true map (the oracle) — on the
+    /// canonical mobile worlds and N seeded random worlds; writes table.csv, table.md,
+    /// runs.csv, worlds.csv, failures/ and the figure.
+    BenchNav {
+        /// Random worlds of the generator's `default` mix (world k from seed S as a sweep's
+        /// [worlds] block draws it).
+        #[arg(long, default_value_t = 30)]
+        worlds: u64,
+        /// Seed of the random worlds.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Threads (default: all cores); the outputs do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory (default runs/bench-nav).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run every built-in scenario and write the Section 6 report.
     Paper {
         /// Output directory.
@@ -240,6 +259,12 @@ fn real_main() -> Result<ExitCode, Failure> {
             force,
         } => cmd::run::run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd::paper::paper(&out, force),
+        Cmd::BenchNav {
+            worlds,
+            seed,
+            threads,
+            out,
+        } => cmd::bench_nav::bench_nav(worlds, seed, threads, out),
         Cmd::World { cmd } => cmd::world::world(cmd),
         Cmd::Sweep {
             file,

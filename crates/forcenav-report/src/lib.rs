@@ -60,7 +60,7 @@ pub use figures::{
     fig_overlay_xy, fig_path, fig_path_deviation, fig_phi, fig_small_multiples_xy, fig_speed,
     fig_xy_series, fig_xy_series_scaled, FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
-pub use figures::{fig_sweep_heatmaps, gain_boundary, load_sweep_summary};
+pub use figures::{fig_bench_nav, fig_sweep_heatmaps, gain_boundary, load_sweep_summary};
 pub use forcenav_sim::record::{EventRow, Mode, Row, StabilityReport, Summary, Termination};
 pub use geometry::{polygonize, Outline};
 

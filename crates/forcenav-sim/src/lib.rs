@@ -18,6 +18,7 @@
 //! sweep/      sweep files, the run index set, runs.csv journal, summary.json, shards, merge
 //! worldgen/   random worlds: mix (families), families, draw (exact draws), reach (flood
 //!             fill), emit (the scenario file)
+//! bench_nav/  forcenav bench-nav: every controller on canonical and random worlds, the table
 //! ```
 //!
 //! Dependencies run one way: `world` ← `scenario` ← `run` ← `analysis` ← `output`, and
@@ -25,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod bench_nav;
 pub mod output;
 pub mod record;
 pub mod run;

@@ -13,10 +13,12 @@
 //! | `paper` | `paper` |
 //! | `world` | `world random` (a seeded random world as a scenario file) |
 //! | `sweep` | `sweep`, `sweep-merge` |
+//! | `bench_nav` | `bench-nav` (every controller on canonical and random worlds) |
 //!
 //! What it is not: the command line itself (`main.rs` declares it with clap), and none of
 //! the work — running (`forcenav_sim`), figures and the report (`forcenav_report`).
 
+pub(crate) mod bench_nav;
 pub(crate) mod check;
 pub(crate) mod dynamics;
 pub(crate) mod field;

@@ -16,11 +16,13 @@
 //! | `arm` | arm snapshots and joint series |
 //! | `field` | the potential-field figure |
 //! | `heatmap` | heat maps of a two-key sweep grid (spurious-contact share, termination) |
+//! | `bench_nav` | the benchmark's success rates and peak forces per controller |
 //!
 //! What it is not: it reads no files (see [`crate::load_run`]) and runs nothing.
 
 mod arm;
 mod axis;
+mod bench_nav;
 mod compare;
 mod field;
 mod heatmap;
@@ -31,6 +33,7 @@ mod style;
 mod world;
 
 pub use arm::{fig_arm_snapshots, fig_joint_series};
+pub use bench_nav::fig_bench_nav;
 pub use compare::{fig_path_deviation, fig_small_multiples_xy};
 pub use field::{fig_field, fig_model_field, FieldGridView};
 pub use heatmap::{fig_sweep_heatmaps, gain_boundary, load_sweep_summary};

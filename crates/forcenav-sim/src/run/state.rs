@@ -111,6 +111,8 @@ pub enum RobotSim {
     Point(MobileController<Field>),
     /// A planar manipulator (boxed: it carries its workspaces).
     Arm(Box<ArmSim>),
+    /// The point mass driven by a baseline controller (`controller.kind`; boxed).
+    Baseline(Box<forcenav_control::baselines::Baseline>),
 }
 
 impl RobotSim {
@@ -119,6 +121,7 @@ impl RobotSim {
         match self {
             RobotSim::Point(c) => c.info(),
             RobotSim::Arm(a) => a.controller.info(),
+            RobotSim::Baseline(b) => b.info(),
         }
     }
 
@@ -127,6 +130,7 @@ impl RobotSim {
         match self {
             RobotSim::Point(c) => c.supervisor(),
             RobotSim::Arm(a) => a.controller.supervisor(),
+            RobotSim::Baseline(b) => b.supervisor(),
         }
     }
 
@@ -134,7 +138,7 @@ impl RobotSim {
     pub fn arm(&self) -> Option<&ArmSim> {
         match self {
             RobotSim::Arm(a) => Some(a),
-            RobotSim::Point(_) => None,
+            RobotSim::Point(_) | RobotSim::Baseline(_) => None,
         }
     }
 }
@@ -170,6 +174,9 @@ impl State {
     /// The initial state of `model`: at rest at the start, free mode.
     pub fn new(model: &Model) -> State {
         let controller = match &model.arm {
+            None if model.baseline.is_some() => {
+                RobotSim::Baseline(Box::new(model.baseline.clone().expect("checked")))
+            }
             None => RobotSim::Point(Controller::new(
                 PointMass {
                     mass: model.model_mass,

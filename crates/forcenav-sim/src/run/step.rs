@@ -44,7 +44,7 @@ pub struct Command {
 pub fn sense(model: &Model, state: &mut State) -> Sensed {
     let (x, v) = (state.x, state.v);
     let (contact_force, penetration) = match &mut state.controller {
-        RobotSim::Point(_) => {
+        RobotSim::Point(_) | RobotSim::Baseline(_) => {
             let c = model.world.contact(x, v);
             (c.force_on_robot, c.penetration)
         }
@@ -68,6 +68,10 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
     match &mut state.controller {
         RobotSim::Point(ctl) => Command {
             u: ctl.step_xy(t, x, v, sensed.f_meas),
+            joints: None,
+        },
+        RobotSim::Baseline(b) => Command {
+            u: b.step_xy(t, x, v, sensed.f_meas),
             joints: None,
         },
         RobotSim::Arm(a) => {
@@ -122,7 +126,7 @@ pub fn observe(
     if model.spec.field.learn_touched {
         let field = match &mut state.controller {
             RobotSim::Point(ctl) => Some(ctl.field_mut()),
-            RobotSim::Arm(_) => None,
+            RobotSim::Arm(_) | RobotSim::Baseline(_) => None,
         };
         state
             .learning
@@ -158,7 +162,7 @@ pub fn observe(
 pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: Mode) {
     let (x, v) = (state.x, state.v);
     let (xn, vn, fmax, pmax) = match &mut state.controller {
-        RobotSim::Point(_) => integrate_plant(
+        RobotSim::Point(_) | RobotSim::Baseline(_) => integrate_plant(
             &model.world,
             model.mass,
             cmd.u,

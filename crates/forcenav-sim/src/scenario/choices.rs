@@ -111,3 +111,18 @@ choice!(
         None = "none",
     } default Measured
 );
+
+choice!(
+    /// `controller.kind`: which controller drives the point mass (benchmarks compare them on
+    /// the same sensor and physics).
+    ControllerKindChoice {
+        /// The hybrid velocity/force controller of the paper (every other `[controller]` key).
+        Hybrid = "hybrid",
+        /// Bug2 (Lumelsky & Stepanov 1987) with the contact law's sliding
+        /// (`forcenav_control::baselines::bug2`).
+        Bug2 = "bug2",
+        /// Khatib's potential field (1986) over `field.known` — an oracle when the known map
+        /// is the true world (`forcenav_control::baselines::potential`).
+        PotentialField = "potential_field",
+    } default Hybrid
+);

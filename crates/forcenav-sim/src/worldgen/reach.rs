@@ -550,6 +550,142 @@ pub fn reachable(
     FreeSpace::new(obstacles, radius, clearance).connected(start, goal, clearance)
 }
 
+/// Grid spacing of [`shortest_path`] (m): 1 mm.
+pub const PATH_SPACING: f64 = 1e-3;
+
+/// Clearance of [`shortest_path`]'s free cells (m): 0.5 mm. On the 1 mm grid a passage wider
+/// than 2·0.5 mm + √2 mm ≈ 2.4 mm always holds a free 4-connected strip, and the generator
+/// emits no passage of 1–3 mm, so every reachable world's route is found, and no passage
+/// narrower than 1 mm is used.
+pub const PATH_CLEARANCE: f64 = 5e-4;
+
+/// The moves of [`shortest_path`]'s 16-neighbourhood (one octant's (1,0), (2,1), (1,1) and
+/// their images), with the cells each passes over that must be free too.
+const MOVES: [(i32, i32); 16] = [
+    (1, 0),
+    (0, 1),
+    (-1, 0),
+    (0, -1),
+    (1, 1),
+    (-1, 1),
+    (-1, -1),
+    (1, -1),
+    (2, 1),
+    (1, 2),
+    (-1, 2),
+    (-2, 1),
+    (-2, -1),
+    (-1, -2),
+    (1, -2),
+    (2, -1),
+];
+
+/// Length (m) of the shortest path from `start` to `goal` through the free space at
+/// clearance [`PATH_CLEARANCE`] among `obstacles` in the workspace disk of radius `radius`:
+/// A* (Euclidean heuristic) on a [`PATH_SPACING`] grid with 16-connected moves (a move is
+/// allowed when the cells it passes over are free), from the cell of `start` to that of
+/// `goal`, plus the two end pieces. `None` when they are not connected.
+///
+/// Accuracy: a 16-neighbourhood path is at most 1/cos(13.3°) − 1 ≈ 2.75 % longer than the
+/// straight segment it replaces, and the clearance and cell size add ≲ 2 mm per corner; the
+/// result is an upper bound of the shortest free path's length within those margins. It is
+/// the reference of the benchmark's "path length relative to the shortest free path".
+pub fn shortest_path(obstacles: &[Shape], radius: f64, start: Vec2, goal: Vec2) -> Option<f64> {
+    let n = (2.0 * radius / PATH_SPACING).ceil() as i32 + 2;
+    let origin = -(n as f64) * PATH_SPACING / 2.0;
+    let centre = |i: i32, j: i32| {
+        vec2(
+            origin + (i as f64 + 0.5) * PATH_SPACING,
+            origin + (j as f64 + 0.5) * PATH_SPACING,
+        )
+    };
+    let cell = |p: Vec2| {
+        (
+            ((p.x - origin) / PATH_SPACING).floor() as i32,
+            ((p.y - origin) / PATH_SPACING).floor() as i32,
+        )
+    };
+    let boxes: Vec<(Vec2, Vec2)> = obstacles.iter().map(|o| o.aabb()).collect();
+    let total = (n as usize) * (n as usize);
+    // 0 unknown, 1 free, 2 blocked.
+    let mut state = vec![0u8; total];
+    let free = |i: i32, j: i32, state: &mut [u8]| -> bool {
+        if i < 0 || j < 0 || i >= n || j >= n {
+            return false;
+        }
+        let k = j as usize * n as usize + i as usize;
+        if state[k] == 0 {
+            let p = centre(i, j);
+            let mut ok = radius - p.norm() >= PATH_CLEARANCE;
+            for (o, b) in obstacles.iter().zip(&boxes) {
+                if !ok {
+                    break;
+                }
+                if box_bound(o, *b, p) >= PATH_CLEARANCE {
+                    continue;
+                }
+                ok = o.signed_distance(p) >= PATH_CLEARANCE;
+            }
+            state[k] = if ok { 1 } else { 2 };
+        }
+        state[k] == 1
+    };
+    let (s, g) = (cell(start), cell(goal));
+    if !free(s.0, s.1, &mut state) || !free(g.0, g.1, &mut state) {
+        return None;
+    }
+    let steps: Vec<(i32, i32, f64, [(i32, i32); 2])> = MOVES
+        .iter()
+        .map(|&(dx, dy)| {
+            let len = ((dx * dx + dy * dy) as f64).sqrt() * PATH_SPACING;
+            // Cells passed over: for a unit or diagonal move its two axis neighbours (the
+            // diagonal must not cut a corner), for a knight move the two it crosses.
+            let over = if dx.abs() + dy.abs() == 1 {
+                [(dx, dy), (dx, dy)]
+            } else if dx.abs() == 1 && dy.abs() == 1 {
+                [(dx, 0), (0, dy)]
+            } else if dx.abs() == 2 {
+                [(dx / 2, 0), (dx / 2, dy)]
+            } else {
+                [(0, dy / 2), (dx, dy / 2)]
+            };
+            (dx, dy, len, over)
+        })
+        .collect();
+    let mut dist = vec![f64::INFINITY; total];
+    let idx = |i: i32, j: i32| j as usize * n as usize + i as usize;
+    let goal_c = centre(g.0, g.1);
+    let h = |i: i32, j: i32| (centre(i, j) - goal_c).norm();
+    // Keys are f64 bit patterns of non-negative numbers: they order as the numbers do.
+    let mut heap = BinaryHeap::new();
+    dist[idx(s.0, s.1)] = 0.0;
+    heap.push(Reverse((h(s.0, s.1).to_bits(), s.0, s.1)));
+    while let Some(Reverse((_, i, j))) = heap.pop() {
+        let d = dist[idx(i, j)];
+        if (i, j) == g {
+            let ends = (start - centre(s.0, s.1)).norm() + (goal - goal_c).norm();
+            return Some(d + ends);
+        }
+        for &(dx, dy, len, over) in &steps {
+            let (a, b) = (i + dx, j + dy);
+            if !free(a, b, &mut state)
+                || !over
+                    .iter()
+                    .all(|&(ox, oy)| free(i + ox, j + oy, &mut state))
+            {
+                continue;
+            }
+            let nd = d + len;
+            let k = idx(a, b);
+            if nd < dist[k] {
+                dist[k] = nd;
+                heap.push(Reverse(((nd + h(a, b)).to_bits(), a, b)));
+            }
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -705,5 +841,35 @@ mod tests {
             fs.bottleneck(vec2(0.0, 0.0), vec2(0.5, 0.0), 0.001, 1e-4),
             Some(0.02)
         );
+    }
+
+    #[test]
+    fn shortest_path_is_straight_in_free_space_and_goes_round_a_wall() {
+        let (a, b) = (vec2(-0.5, 0.0), vec2(0.5, 0.0));
+        let free = shortest_path(&[], 1.0, a, b).unwrap();
+        assert!(free >= 1.0 - 2e-3 && free <= 1.0 * 1.0275 + 2e-3, "{free}");
+        // A wall across the segment from y = −0.3 to 0.3 (radius 1 cm): round its end, a
+        // path of 2·√(0.5² + 0.31²) ≈ 1.1766 m at least.
+        let wall = Shape::Capsule {
+            a: vec2(0.0, -0.3),
+            b: vec2(0.0, 0.3),
+            radius: 0.01,
+        };
+        let round = shortest_path(std::slice::from_ref(&wall), 1.0, a, b).unwrap();
+        let exact = 2.0 * (0.25f64 + 0.31 * 0.31).sqrt();
+        assert!(round >= exact - 2e-3 && round <= exact * 1.0275, "{round} vs {exact}");
+        // A closed ring round the goal: no path.
+        let ring: Vec<Shape> = (0..24)
+            .map(|k| {
+                let t0 = k as f64 * std::f64::consts::TAU / 24.0;
+                let t1 = t0 + std::f64::consts::TAU / 24.0;
+                Shape::Capsule {
+                    a: b + vec2(t0.cos(), t0.sin()) * 0.1,
+                    b: b + vec2(t1.cos(), t1.sin()) * 0.1,
+                    radius: 0.01,
+                }
+            })
+            .collect();
+        assert_eq!(shortest_path(&ring, 1.0, a, b), None);
     }
 }
