@@ -48,17 +48,26 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// Same seed ⇒ same file on every platform, and across builds: the first 50 worlds of sweep
 /// seed 1 are pinned. A change that alters them must bump `GENERATOR_VERSION` (which is in
-/// every file's header) and this fingerprint in the same commit.
+/// every file's header) and this fingerprint in the same commit. What is pinned is what the
+/// generator decides — the header (family, reachability, passage), start, goal, `[world]` and
+/// `[field]` — not the `[controller]`, `[sensor]` and `[sim]` tables copied from the base,
+/// which grow a key whenever the controller gains an option.
 #[test]
 fn the_first_50_worlds_of_seed_1_are_pinned() {
     let mut all = String::new();
     for k in 0..50 {
-        all += &worldgen::to_toml(&world(world_seed(1, k)), &[]);
+        let w = world(world_seed(1, k));
+        let text = worldgen::to_toml(&w, &[]);
+        let header = text.split("\n\n").next().unwrap();
+        all += header;
+        all += &format!("{:?} {:?}\n", w.spec.start, w.spec.goal);
+        all += &toml::to_string(&w.spec.world).unwrap();
+        all += &toml::to_string(&w.spec.field).unwrap();
     }
     assert_eq!(worldgen::GENERATOR_VERSION, 1);
     assert_eq!(
         format!("{:016x}", fnv1a(all.as_bytes())),
-        "1a682b16049d7032"
+        "f77d6a4f74cce082"
     );
 }
 

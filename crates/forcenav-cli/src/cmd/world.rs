@@ -111,8 +111,16 @@ fn random(
             "world {i} of a sweep whose [worlds] block has seed = {seed}, mix = \"{m}\""
         ));
     }
-    write_atomically(out, worldgen::to_toml(&w, &provenance).as_bytes())
-        .map_err(|e| Failure::io(format!("{}: {e}", out.display())))?;
+    // The world leaves to fig05's preset what fig05 leaves to it.
+    let mut written: toml::Table =
+        toml::from_str(builtin(BASE).expect("fig05-disk-pi is built in")).expect("it parses");
+    forcenav_sim::scenario::overrides::set_path(&mut written, "sim.horizon", HORIZON.into())
+        .expect("sim is a table");
+    write_atomically(
+        out,
+        worldgen::to_toml_from(&w, &provenance, Some(&written)).as_bytes(),
+    )
+    .map_err(|e| Failure::io(format!("{}: {e}", out.display())))?;
     let mut line = format!(
         "wrote {}: world seed {ws}, family {}, goal {}",
         out.display(),

@@ -94,6 +94,12 @@ pub const PAPER_ROBUST: &[(&str, &str)] = &[
     ("controller.slide_speed", "\"constant\""),
     ("controller.reacquire", "\"none\""),
     ("controller.cycles", "\"none\""),
+    // robot.arm.null_space, robot.arm.limits, sim.stall_time (issue 16, items 1, 2, 4): the log
+    // form of (14) without the sample-rate gain bound, no actuator limits or `unsafe` end, no
+    // `stalled` end.
+    ("robot.arm.null_space", "\"log\""),
+    ("robot.arm.limits", "false"),
+    ("sim.stall_time", "0.0"),
 ];
 
 /// What `paper-literal` sets on top of [`PAPER_ROBUST`]: the literal contact law (10).

@@ -245,7 +245,17 @@ impl Plan {
         })?;
         let (world_texts, worlds) = match &f.worlds {
             None => (vec![base_text.clone()], Vec::new()),
-            Some(w) => super_worlds(&parsed, &base_spec, w)?,
+            Some(w) => {
+                // What the base writes, [set] included: the keys it leaves to its preset stay
+                // unset in the worlds' texts.
+                let mut written: toml::Table =
+                    toml::from_str(&base_text).expect("the base parsed above");
+                for (k, v) in &fixed {
+                    crate::scenario::overrides::set_path(&mut written, k, v.clone())
+                        .expect("the override applied above");
+                }
+                super_worlds(&parsed, &base_spec, &written, w)?
+            }
         };
         let g_count: usize = values.iter().map(Vec::len).product();
         let points_spec: Vec<(usize, usize)> = (0..world_texts.len())
@@ -391,7 +401,8 @@ fn grid_values(values: &[Vec<toml::Value>], mut g: usize) -> Vec<toml::Value> {
 fn super_worlds(
     parsed: &Parsed,
     base: &crate::Spec,
+    written: &toml::Table,
     w: &super::file::WorldsSpec,
 ) -> Result<(Vec<String>, Vec<WorldInfo>), SweepError> {
-    super::worlds::generate_all(parsed, base, w)
+    super::worlds::generate_all(parsed, base, written, w)
 }

@@ -1,7 +1,8 @@
 //! `[worlds]`: the random worlds of a sweep, world k generated from the base scenario (with
 //! `[set]` applied) by [`crate::worldgen::generate`] with seed
 //! [`crate::worldgen::world_seed`]`(seed, k)`, in parallel; each world's scenario is then the
-//! starting text of its grid points.
+//! starting text of its grid points. A key some preset governs is written in a world's text only
+//! when the base (with `[set]`) writes it ([`crate::scenario::preset::strip_unwritten`]).
 //!
 //! What it is not: the generator itself ([`crate::worldgen`]).
 
@@ -23,6 +24,7 @@ pub struct WorldInfo {
 pub(crate) fn generate_all(
     parsed: &Parsed,
     base: &Spec,
+    written: &toml::Table,
     w: &WorldsSpec,
 ) -> Result<(Vec<String>, Vec<WorldInfo>), SweepError> {
     use rayon::prelude::*;
@@ -41,7 +43,11 @@ pub(crate) fn generate_all(
         .map(|k| {
             let g = generate(base, world_seed(w.seed, k), mix)
                 .map_err(|e| parsed.invalid("worlds", None, format!("world {k}: {e}")))?;
-            let text = toml::to_string(&g.spec).expect("a spec always serialises");
+            // Keys the base left to its preset stay unset, so that a `controller.preset`
+            // grid or set key still selects them.
+            let mut table = toml::Table::try_from(&g.spec).expect("a spec always serialises");
+            crate::scenario::preset::strip_unwritten(&mut table, written);
+            let text = toml::to_string(&table).expect("a table always serialises");
             Ok((
                 text,
                 WorldInfo {

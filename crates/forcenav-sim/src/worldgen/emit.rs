@@ -22,6 +22,17 @@ pub(crate) fn passage_text(w: f64, cap: f64) -> String {
 /// The scenario file of `world`: the comment header, each line of `provenance` as a further
 /// comment line (e.g. the command that made it), then the TOML.
 pub fn to_toml(world: &GeneratedWorld, provenance: &[String]) -> String {
+    to_toml_from(world, provenance, None)
+}
+
+/// [`to_toml`], leaving to the scenario's preset the keys a preset governs that `written` (the
+/// base scenario's source as written, overrides included) leaves unset
+/// ([`Spec::to_toml_leaving_presets`](crate::Spec::to_toml_leaving_presets)).
+pub fn to_toml_from(
+    world: &GeneratedWorld,
+    provenance: &[String],
+    written: Option<&toml::Table>,
+) -> String {
     let mm = |x: f64| format!("{:.1}", x * 1e3);
     let mut s = String::new();
     s += &format!(
@@ -54,6 +65,9 @@ pub fn to_toml(world: &GeneratedWorld, provenance: &[String]) -> String {
         mm(CLEARANCE),
         world.attempts
     );
-    s += &world.spec.to_toml();
+    s += &match written {
+        Some(w) => world.spec.to_toml_leaving_presets(w),
+        None => world.spec.to_toml(),
+    };
     s
 }

@@ -46,7 +46,7 @@ pub mod reach;
 
 use forcenav_control::math::{vec2, Vec2};
 
-pub use emit::to_toml;
+pub use emit::{to_toml, to_toml_from};
 pub use mix::{Family, Mix};
 
 use crate::scenario::{ScenarioError, Spec};
