@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use forcenav_control::field::analysis::FieldGrid;
 
 use crate::analysis::monitor::{analyse, MonitorParams};
-use crate::record::{EventRow, Row, StabilityReport, Summary, UnsensedContact};
+use crate::record::{EventRow, Row, Safety, StabilityReport, Summary, UnsensedContact};
 use crate::run::{run, Observer, Outcome};
 use crate::scenario::{gain_warnings, Model};
 
@@ -209,6 +209,22 @@ impl Summary {
                     .collect()
             }),
             max_joint_rate: s.controller.arm().map(|a| a.max_joint_rate),
+            safety: s.controller.arm().map(|a| {
+                let n = a.plant.n();
+                Safety {
+                    enforced: a.limits.enforced,
+                    peak_joint_rate: a.safety.peak_rate[..n].to_vec(),
+                    joint_rate_limit: a.limits.rate.clone(),
+                    peak_torque: a.safety.peak_torque[..n].to_vec(),
+                    torque_limit: a.limits.torque.clone(),
+                    torque_saturated_time: a.safety.saturated_periods as f64 * model.period,
+                    peak_tip_force: a.safety.peak_tip_force,
+                    tip_force_limit: a.limits.tip_force,
+                    max_link_penetration: a.safety.max_link_penetration,
+                    link_penetration_limit: a.limits.link_penetration,
+                    broken: a.safety.broken.iter().map(|b| b.to_string()).collect(),
+                }
+            }),
             kappa: model.field.kappa,
             learned: model.spec.field.learn_touched.then(|| {
                 serde_json::json!({

@@ -22,7 +22,7 @@
 //! What it is not: it is not the plant (the simulator integrates the true arm), it does not
 //! decide modes or guards (the supervisor does), it does not sense link contacts (the arm has
 //! a single force sensor at the tip, Sec. 2: a link may press into an obstacle nobody has
-//! touched with the tip yet), and it is not a collision checker: control points only make
+//! touched with the tip yet — unless [`Sensing::TipTorque`] estimates them from the torques), and it is not a collision checker: control points only make
 //! collisions unlikely (Sec. 2, Fig. 13). Its β is not φ's: the navigation field keeps its
 //! own fixed obstacle set (paper-notes), the touched points only steer the null space.
 //!
@@ -47,15 +47,19 @@
 //!
 //! Submodules (re-exported here):
 //! - [`touch_memory`]: [`TouchMemory`], the touched points — storage and queries, no β;
+//! - [`observer`]: [`MomentumObserver`], link contacts from the joint torques (`sensing =
+//!   "tip+torque"`), whose estimated obstacle points join the touched points;
 //! - [`null_space`]: [`NullSpaceGradient`], [`control_points`] and β, ∂β/∂θ of (14) over
 //!   them — the gradient h, not its projection (13).
 //!
 //! [`Controller::new`]: crate::controller::Controller::new
 
 pub mod null_space;
+pub mod observer;
 pub mod touch_memory;
 
 pub use null_space::{control_points, NullSpaceGradient};
+pub use observer::{MomentumObserver, ObserverConfig, Sensing};
 pub use touch_memory::TouchMemory;
 
 use nalgebra::{DMatrix, DVector};
@@ -156,8 +160,15 @@ pub struct ArmParams {
     /// Anti-windup of ẋ_d (12) (m/s): ‖ẋ_d − ẋ‖ is clamped to this after each update (see
     /// [`ArmControlConfig::xd_error_limit`]); `f64::INFINITY` gives the literal integrator.
     pub xd_error_limit: f64,
-    /// How h of (14) is formed: the literal K_o ∂β/∂θ, or K_o ∂ln β/∂θ.
+    /// How h of (14) is formed: the literal K_o ∂β/∂θ, K_o ∂ln β/∂θ, or the latter with a
+    /// gain bounded at the control rate.
     pub null_space: NullSpaceGradient,
+    /// What the arm senses: the tip sensor only (the paper), or also link contacts
+    /// estimated from the joint torques ([`observer`]), which enter the touched points.
+    pub sensing: Sensing,
+    /// Largest |θ̇_d,j| the controller commands, per joint (rad/s): when (13) asks for more,
+    /// θ̇_d is scaled down as a whole (its direction kept). Empty: no limit.
+    pub rate_command_limit: Vec<f64>,
 }
 
 impl ArmParams {
@@ -211,8 +222,17 @@ pub struct ArmControlConfig {
     /// while the arm tracks its reference. `f64::INFINITY` gives the literal integrator.
     pub xd_error_limit: f64,
     /// How h of (14) is formed: the literal K_o ∂β/∂θ, or K_o ∂ln β/∂θ (same direction per
-    /// factor, not crushed when β, a product over many touched points, is tiny).
+    /// factor, not crushed when β, a product over many touched points, is tiny), or the
+    /// latter with a gain bounded at the control rate ([`NullSpaceGradient::Bounded`]).
     pub null_space: NullSpaceGradient,
+    /// What the arm senses: the tip sensor only (the paper), or also link contacts
+    /// estimated from the joint torques ([`observer`]), which enter the touched points.
+    pub sensing: Sensing,
+    /// Largest |θ̇_d,j| the controller commands, per joint (rad/s): when (13) asks for more,
+    /// θ̇_d is scaled down as a whole (its direction kept), so the joint-velocity loop (16)
+    /// never chases a rate the drives cannot give. Empty: no limit; otherwise one entry per
+    /// joint.
+    pub rate_command_limit: Vec<f64>,
 }
 
 impl ArmControlConfig {
@@ -233,6 +253,8 @@ impl ArmControlConfig {
             f_on: 0.0,
             xd_error_limit: 0.02,
             null_space: NullSpaceGradient::Log,
+            sensing: Sensing::Tip,
+            rate_command_limit: Vec::new(),
         }
     }
 
@@ -259,6 +281,8 @@ impl ArmControlConfig {
             pinv_eps,
             xd_error_limit,
             null_space,
+            sensing,
+            rate_command_limit,
         } = params;
         ArmControlConfig {
             period: supervisor.period,
@@ -274,6 +298,8 @@ impl ArmControlConfig {
             f_on: supervisor.f_on,
             xd_error_limit,
             null_space,
+            sensing,
+            rate_command_limit,
         }
     }
 
@@ -290,6 +316,8 @@ impl ArmControlConfig {
             pinv_eps: self.pinv_eps,
             xd_error_limit: self.xd_error_limit,
             null_space: self.null_space,
+            sensing: self.sensing,
+            rate_command_limit: self.rate_command_limit.clone(),
         }
     }
 }
@@ -311,6 +339,16 @@ pub struct ArmStepInfo {
     pub sigma_min: f64,
     /// Number of points in the touched-point memory.
     pub touched: usize,
+    /// The gain factor s of [`NullSpaceGradient::Bounded`] (1 for the other forms and far
+    /// from touched points).
+    pub null_space_gain: f64,
+    /// The factor θ̇_d of (13) was scaled by to keep within `rate_command_limit` (1: not
+    /// limited).
+    pub rate_scale: f64,
+    /// The task-space force command u = Λ̂ u_s + f (N) that (16) realises at the tip, Λ̂ =
+    /// (J M̂⁻¹ Jᵀ)⁻¹ of the controller's models: the arm's counterpart of the point mass's
+    /// u = m u_s + f. NaN where J M̂⁻¹ Jᵀ is singular.
+    pub u_task: Vec2,
 }
 
 impl ArmStepInfo {
@@ -323,6 +361,9 @@ impl ArmStepInfo {
             beta: 1.0,
             sigma_min: f64::NAN,
             touched: 0,
+            null_space_gain: 1.0,
+            rate_scale: 1.0,
+            u_task: Vec2::zeros(),
         }
     }
 }
@@ -424,6 +465,8 @@ pub struct ArmRobot {
     n: usize,
     points: Vec<(usize, f64)>,
     touch: TouchMemory,
+    /// The link-contact observer (`Sensing::TipTorque`).
+    observer: Option<MomentumObserver>,
     data: ArmData,
     /// Tip Jacobian J (2×n, kinematics model).
     jac: DMatrix<f64>,
@@ -439,6 +482,10 @@ pub struct ArmRobot {
     qdd_des: DVector<f64>,
     /// θ̈_d + K_vj(θ̇_d − θ̇) (n).
     acc: DVector<f64>,
+    /// M̂⁻¹Jᵀ (n×2), for Λ̂ of the task-space command.
+    minv_jt: DMatrix<f64>,
+    /// L̂ of the last [`NullSpaceTerm::beta_gradient`] (1/rad²).
+    curvature: f64,
     xd_dot: Vec2,
     started: bool,
     bounds: (f64, f64),
@@ -486,6 +533,13 @@ impl ArmRobot {
         ] {
             assert!(nonneg(v), "{name} = {v}, but it must be finite and ≥ 0");
         }
+        assert!(
+            cfg.rate_command_limit.is_empty()
+                || (cfg.rate_command_limit.len() == n
+                    && cfg.rate_command_limit.iter().all(|&l| l > 0.0)),
+            "rate_command_limit = {:?}: empty or {n} positive values",
+            cfg.rate_command_limit
+        );
         let points = control_points(&kinematics, cfg.control_point_spacing);
         // Cells of d/2: a query of radius d visits 3×3 to 5×5 cells, about twice the disk's
         // area in candidates.
@@ -495,6 +549,7 @@ impl ArmRobot {
             (0.5 * cfg.touch_d).max(cfg.touch_spacing),
         );
         let bounds = sampled_inertia_bounds(&kinematics, &dynamics, cfg.pinv_eps);
+        let observer = observer::build(&kinematics, &dynamics, cfg.sensing, cfg.period);
         ArmRobot {
             data: ArmData::new(&dynamics),
             kin: kinematics,
@@ -503,6 +558,7 @@ impl ArmRobot {
             n,
             points,
             touch,
+            observer,
             jac: DMatrix::zeros(2, n),
             pinv: DMatrix::zeros(n, 2),
             joints: vec![Vec2::zeros(); n + 1],
@@ -510,6 +566,8 @@ impl ArmRobot {
             qd_des: DVector::zeros(n),
             qdd_des: DVector::zeros(n),
             acc: DVector::zeros(n),
+            minv_jt: DMatrix::zeros(n, 2),
+            curvature: 0.0,
             xd_dot: Vec2::zeros(),
             started: false,
             bounds,
@@ -567,6 +625,11 @@ impl ArmRobot {
         &mut self.touch
     }
 
+    /// The link-contact observer, when `sensing` is [`Sensing::TipTorque`].
+    pub fn observer(&self) -> Option<&MomentumObserver> {
+        self.observer.as_ref()
+    }
+
     /// What the last [`Robot::command`] computed.
     pub fn last(&self) -> &ArmStepInfo {
         &self.last
@@ -599,7 +662,8 @@ impl ArmRobot {
     }
 
     /// β of (5) over the control points and ∂β/∂θ into `self.dbeta` (see
-    /// [`null_space`]); the joint positions land in `self.joints`.
+    /// [`null_space`]); the joint positions land in `self.joints`, the curvature bound L̂ in
+    /// `self.curvature`.
     fn beta_gradient(&mut self, q: &[f64]) -> f64 {
         let term = NullSpaceTerm {
             kinematics: &self.kin,
@@ -609,7 +673,68 @@ impl ArmRobot {
             touch_d: self.cfg.touch_d,
             mode: self.cfg.null_space,
         };
-        term.beta_gradient(q, &mut self.joints, &mut self.dbeta)
+        let (beta, curvature) = term.beta_gradient(q, &mut self.joints, &mut self.dbeta);
+        self.curvature = curvature;
+        beta
+    }
+
+    /// u = Λ̂ u_s + f with Λ̂ = (J M̂⁻¹ Jᵀ)⁻¹ (N), J in `self.jac`; M̂ by CRBA of the dynamics
+    /// model, M̂⁻¹Jᵀ by an in-place Cholesky solve (no allocation). NaN when M̂ or J M̂⁻¹ Jᵀ
+    /// is singular.
+    fn task_force(&mut self, q: &[f64], u_s: Vec2, f: Vec2) -> Vec2 {
+        let n = self.n;
+        let m = crate::arm::crba(&self.dynm, &mut self.data, q);
+        let nan = Vec2::new(f64::NAN, f64::NAN);
+        // M̂ X = Jᵀ by Cholesky, the factor L in a stack array (n ≤ MAX_LINKS, O(n³)).
+        let mut l = [[0.0f64; MAX_LINKS]; MAX_LINKS];
+        for i in 0..n {
+            for j in 0..=i {
+                let mut sum = m[(i, j)];
+                for k in 0..j {
+                    sum -= l[i][k] * l[j][k];
+                }
+                if i == j {
+                    if sum <= 0.0 {
+                        return nan;
+                    }
+                    l[i][i] = sum.sqrt();
+                } else {
+                    l[i][j] = sum / l[j][j];
+                }
+            }
+        }
+        for c in 0..2 {
+            // Forward: L y = Jᵀ[:, c]; backward: Lᵀ x = y.
+            for i in 0..n {
+                let mut sum = self.jac[(c, i)];
+                for k in 0..i {
+                    sum -= l[i][k] * self.minv_jt[(k, c)];
+                }
+                self.minv_jt[(i, c)] = sum / l[i][i];
+            }
+            for i in (0..n).rev() {
+                let mut sum = self.minv_jt[(i, c)];
+                for k in i + 1..n {
+                    sum -= l[k][i] * self.minv_jt[(k, c)];
+                }
+                self.minv_jt[(i, c)] = sum / l[i][i];
+            }
+        }
+        let (mut a00, mut a01, mut a11) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            a00 += self.jac[(0, k)] * self.minv_jt[(k, 0)];
+            a01 += self.jac[(0, k)] * self.minv_jt[(k, 1)];
+            a11 += self.jac[(1, k)] * self.minv_jt[(k, 1)];
+        }
+        let det = a00 * a11 - a01 * a01;
+        if !(det.is_finite() && det > 0.0) {
+            return nan;
+        }
+        // Λ̂ u_s = A⁻¹ u_s for the 2×2 A = J M̂⁻¹ Jᵀ.
+        Vec2::new(
+            (a11 * u_s.x - a01 * u_s.y) / det,
+            (a00 * u_s.y - a01 * u_s.x) / det,
+        ) + f
     }
 }
 
@@ -698,10 +823,21 @@ impl Robot for ArmRobot {
             let tip = self.kin.tip_position(q);
             self.touch.insert(tip);
         }
+        // Link contacts estimated from the joint torques (`Sensing::TipTorque`).
+        if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
+            self.touch.insert(c.obstacle_point);
+        }
 
         // (14): h = K_o ∂β/∂θ (kept in dbeta, scaled in place).
+        // Bounded form: K_o scaled so that K_o·s·L̂·T ≤ c (paper-notes §2.16b).
         let beta = self.beta_gradient(q);
-        let k_o = self.cfg.k_o;
+        let gain = match self.cfg.null_space {
+            NullSpaceGradient::Bounded => {
+                null_space::curvature_gain(self.cfg.k_o, self.cfg.period, self.curvature)
+            }
+            _ => 1.0,
+        };
+        let k_o = self.cfg.k_o * gain;
         self.dbeta.iter_mut().for_each(|g| *g *= k_o);
         let h_norm = self.dbeta.norm();
 
@@ -713,6 +849,16 @@ impl Robot for ArmRobot {
             &mut self.pinv,
         );
         resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
+        // The drives' rate limit: θ̇_d scaled as a whole.
+        let mut rate_scale = 1.0f64;
+        for (w, l) in self.qd_des.iter().zip(&self.cfg.rate_command_limit) {
+            if w.abs() > *l {
+                rate_scale = rate_scale.min(l / w.abs());
+            }
+        }
+        if rate_scale < 1.0 {
+            self.qd_des.iter_mut().for_each(|w| *w *= rate_scale);
+        }
 
         // (15): θ̈_d = J†(ẍ_d − J̇θ̇_d), J̇θ̇_d the tip's J̇ evaluated with velocity θ̇_d.
         let jdot = self.kin.tip_jdot_qd(q, self.qd_des.as_slice());
@@ -736,8 +882,13 @@ impl Robot for ArmRobot {
             out.tau[k] = tau_v[k] + self.jac[(0, k)] * f.x + self.jac[(1, k)] * f.y;
         }
 
+        let u_task = self.task_force(q, xdd, f);
+
         let mut last = ArmStepInfo::initial();
         last.xd_dot = xd;
+        last.null_space_gain = gain;
+        last.rate_scale = rate_scale;
+        last.u_task = u_task;
         last.qd_des[..n].copy_from_slice(self.qd_des.as_slice());
         last.qdd_des[..n].copy_from_slice(self.qdd_des.as_slice());
         last.h_norm = h_norm;
@@ -745,6 +896,9 @@ impl Robot for ArmRobot {
         last.sigma_min = pinfo.sigma_min;
         last.touched = self.touch.len();
         self.last = last;
+        if let Some(o) = self.observer.as_mut() {
+            o.applied(out.as_slice());
+        }
         out
     }
 
@@ -754,6 +908,9 @@ impl Robot for ArmRobot {
         self.xd_dot = Vec2::zeros();
         self.started = false;
         self.touch.clear();
+        if let Some(o) = self.observer.as_mut() {
+            o.reset();
+        }
         self.last = ArmStepInfo::initial();
     }
 }

@@ -3,7 +3,9 @@
 //! What it is for: β of (5) evaluated at the control points along the links ([`control_points`])
 //! against the known obstacles and the touched points ([`super::TouchMemory`]), and its
 //! gradient in joint space by the product rule through each control point's Jacobian —
-//! literally ([`NullSpaceGradient::Product`]) or as ∂ln β/∂θ ([`NullSpaceGradient::Log`]).
+//! literally ([`NullSpaceGradient::Product`]), as ∂ln β/∂θ ([`NullSpaceGradient::Log`]), or
+//! as ∂ln β/∂θ with a bound on its curvature that the caller turns into a gain bound stable at
+//! the control rate ([`NullSpaceGradient::Bounded`], [`curvature_gain`]; paper-notes §2.16b).
 //! The factors come from [`crate::field::beta`], the same terms the navigation field uses.
 //!
 //! What it is not: it does not project h into the null space of J (that is (13), in
@@ -14,8 +16,11 @@ use nalgebra::DVector;
 
 use super::touch_memory::TouchMemory;
 use crate::arm::ArmModel;
-use crate::field::{BetaProduct, KnownObstacle};
-use crate::math::{cross, Vec2};
+use crate::field::{BetaProduct, BetaProductHessian, KnownObstacle};
+use crate::math::{cross, Mat2, Vec2};
+
+/// The floor of β_c in the log forms' 1/β_c.
+const LOG_FLOOR: f64 = 1e-3;
 
 /// How the null-space vector h of (14) is built from β of (5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,7 +30,47 @@ pub enum NullSpaceGradient {
     Product,
     /// h = K_o Σ_c J_cᵀ ∇β_c / max(β_c, 1e-3) = K_o ∂ln β/∂θ (each factor floored at 1e-3):
     /// the same ascent directions, scaled per control point instead of by the whole product.
+    /// Near a touched point ln β behaves as ln ‖x − x_o‖², whose curvature 2/‖x − x_o‖² has
+    /// no bound: sampled at T the term oscillates and grows once K_o·L·T > 2 (paper-notes
+    /// §2.16b; measured: divergence 3–7 mm from a touched point at 1 kHz).
     Log,
+    /// The log form's direction with a gain bounded at the control rate: h = s K_o ∂ln β/∂θ,
+    /// s = min(1, c / (K_o L̂ T)), where L̂ bounds the joint-space curvature of ln β at θ
+    /// ([`NullSpaceTerm::beta_gradient`]) and c = [`STABLE_STEP`] < 2, so that the sampled
+    /// loop θ̇_d = h(θ) meets the condition K·L·T < 2 derived in paper-notes §2.16b. Far from
+    /// touched points s = 1 and it is the log form.
+    Bounded,
+}
+
+/// c of [`NullSpaceGradient::Bounded`]: the bound on K_o·s·L̂·T, half the stability limit 2 of
+/// the sampled loop (paper-notes §2.16b), so that L̂ may underestimate the curvature over one
+/// step by a factor of 2.
+pub const STABLE_STEP: f64 = 1.0;
+
+/// The gain factor s = min(1, c/(k_o·L̂·T)) of [`NullSpaceGradient::Bounded`] for the curvature
+/// bound `curvature` = L̂ (1/rad², as returned by [`NullSpaceTerm::beta_gradient`]), the gain
+/// `k_o` (1/s) and the control period `period` T (s); 1 when L̂ = 0 or k_o = 0.
+///
+/// ```
+/// use forcenav_control::arm_control::null_space::curvature_gain;
+/// assert_eq!(curvature_gain(5.0, 1e-3, 10.0), 1.0); // 5 · 10 · 1e-3 = 0.05 ≤ 1
+/// assert_eq!(curvature_gain(5.0, 1e-3, 1e4), 0.02); // scaled to K·L·T = 1
+/// ```
+pub fn curvature_gain(k_o: f64, period: f64, curvature: f64) -> f64 {
+    let klt = k_o * curvature * period;
+    if klt > STABLE_STEP {
+        STABLE_STEP / klt
+    } else {
+        1.0
+    }
+}
+
+/// Spectral norm of a symmetric 2×2 matrix (its largest |eigenvalue|).
+fn sym_norm(h: &Mat2) -> f64 {
+    let (a, b, d) = (h[(0, 0)], 0.5 * (h[(0, 1)] + h[(1, 0)]), h[(1, 1)]);
+    let mean = 0.5 * (a + d);
+    let r = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    mean.abs() + r
 }
 
 /// The control points of `model` every `spacing` along each link, as (link, s): from each
@@ -81,14 +126,20 @@ impl NullSpaceTerm<'_> {
     /// β of (5) at `q` over the control points except the tip and those within `touch_d` of
     /// it, × (known obstacles ∪ touched points within `touch_d`); ∂β/∂θ into `dbeta` by the
     /// product rule, ∂β/∂θ = Σ_c (Π_{c′≠c} β_c′) J_cᵀ ∇β_c (no division: a zero factor is
-    /// fine), or Σ_c J_cᵀ ∇β_c / max(β_c, 1e-3) for [`NullSpaceGradient::Log`]. `joints`
-    /// (n + 1 entries) receives the joint positions. Allocates nothing.
+    /// fine), or Σ_c J_cᵀ ∇β_c / max(β_c, 1e-3) for [`NullSpaceGradient::Log`] and
+    /// [`NullSpaceGradient::Bounded`]. `joints` (n + 1 entries) receives the joint positions.
+    /// Returns (β, L̂): L̂ (1/rad²) is computed for [`NullSpaceGradient::Bounded`] only (0
+    /// otherwise), a bound on the spectral norm of the Jacobian of the returned gradient,
+    /// L̂ = Σ_c (‖J_c‖²_F κ_c + ‖g_c‖ S_c), with g_c = ∇β_c / max(β_c, 1e-3), κ_c the spectral
+    /// norm of its Jacobian in x (∇²β_c/β_c − g_c g_cᵀ, or ∇²β_c/10⁻³ below the floor) and
+    /// S_c = (Σ_{j,k ≤ link} ‖x_c − o_max(j,k)‖²)^½ the bound of ∂J_cᵀ/∂θ (paper-notes
+    /// §2.16b). Allocates nothing.
     pub(super) fn beta_gradient(
         &self,
         q: &[f64],
         joints: &mut [Vec2],
         dbeta: &mut DVector<f64>,
-    ) -> f64 {
+    ) -> (f64, f64) {
         let kin = self.kinematics;
         kin.joint_positions_into(q, joints);
         let tip = joints[joints.len() - 1];
@@ -96,12 +147,50 @@ impl NullSpaceTerm<'_> {
         let near2 = near * near;
         let d = self.touch_d;
         let mut beta = 1.0;
+        let mut curvature = 0.0;
         dbeta.fill(0.0);
         let last = self.points.len() - 1;
         for &(link, s) in &self.points[..last] {
             let (o0, o1) = (joints[link], joints[link + 1]);
             let x = o0 + (s / kin.links()[link].length) * (o1 - o0);
             if (x - tip).norm_squared() <= near2 {
+                continue;
+            }
+            if self.mode == NullSpaceGradient::Bounded {
+                // β_c with its Hessian, g_c = ∇ln β_c (floored) and its curvature κ_c.
+                let mut p = BetaProductHessian::ONE;
+                for o in self.known {
+                    p.mul(o.beta_hessian(x));
+                }
+                if d > 0.0 {
+                    self.touched.for_each_within(x, d, |c| {
+                        p.mul(KnownObstacle::Point { center: c, d }.beta_hessian(x));
+                    });
+                }
+                let (bc, gc) = (p.value, p.grad);
+                if bc == 1.0 && gc == Vec2::zeros() {
+                    continue;
+                }
+                let (gl, kappa) = if bc >= LOG_FLOOR {
+                    let gl = gc / bc;
+                    (gl, sym_norm(&(p.hess / bc - gl * gl.transpose())))
+                } else {
+                    (gc / LOG_FLOOR, sym_norm(&(p.hess / LOG_FLOOR)))
+                };
+                let (mut jf2, mut s2) = (0.0, 0.0);
+                for (j, db) in dbeta.iter_mut().enumerate().take(link + 1) {
+                    let r = x - joints[j];
+                    *db += cross(r, gl);
+                    let r2 = r.norm_squared();
+                    jf2 += r2;
+                    // Σ_{k ≤ link} ‖x − o_max(j,k)‖²: k ≤ j gives r_j, k > j gives r_k.
+                    s2 += (j + 1) as f64 * r2;
+                    for o in &joints[j + 1..=link] {
+                        s2 += (x - o).norm_squared();
+                    }
+                }
+                curvature += jf2 * kappa + gl.norm() * s2.sqrt();
+                beta *= bc;
                 continue;
             }
             // β_c = Π_o β_co(x) and its gradient in x.
@@ -120,7 +209,7 @@ impl NullSpaceTerm<'_> {
             }
             if self.mode == NullSpaceGradient::Log {
                 // ∂ln β/∂θ = Σ_c J_cᵀ ∇β_c/β_c, each β_c floored at 1e-3.
-                let gl = gc / bc.max(1e-3);
+                let gl = gc / bc.max(LOG_FLOOR);
                 for (j, db) in dbeta.iter_mut().enumerate().take(link + 1) {
                     *db += cross(x - joints[j], gl);
                 }
@@ -138,7 +227,7 @@ impl NullSpaceTerm<'_> {
             }
             beta *= bc;
         }
-        beta
+        (beta, curvature)
     }
 }
 

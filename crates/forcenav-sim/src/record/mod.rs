@@ -41,8 +41,19 @@ pub enum Termination {
     /// Mode switches exceeded the configured rate over the Zeno window.
     Zeno,
     /// Loop closure (as Bug1): during one contact episode the robot came back to its hit
-    /// point after a full circuit without meeting G_c — the goal is enclosed.
+    /// point after a full circuit without meeting G_c — the goal is enclosed; for an arm
+    /// also: stalled with the tip at the edge of the arm's reach.
     Unreachable,
+    /// An arm broke a limit of its safety record (joint rate, tip force, link penetration)
+    /// with `robot.arm.limits` on.
+    Unsafe,
+    /// No progress: for `sim.stall_time` the speed stayed below `sim.stall_speed` and φ did
+    /// not fall by 1 %, away from the goal.
+    Stalled,
+    /// Cycle detection across episodes (`controller.cycles = "flip"`): the robot came back to
+    /// a remembered hit point with no decrease of φ after sliding each way from it
+    /// (paper-notes §2.11g).
+    Cycling,
 }
 
 impl Termination {
@@ -55,6 +66,9 @@ impl Termination {
             Termination::LeftWorkspace => "left_workspace",
             Termination::Zeno => "zeno",
             Termination::Unreachable => "unreachable",
+            Termination::Unsafe => "unsafe",
+            Termination::Stalled => "stalled",
+            Termination::Cycling => "cycling",
         }
     }
 
@@ -67,6 +81,9 @@ impl Termination {
             Termination::LeftWorkspace,
             Termination::Zeno,
             Termination::Unreachable,
+            Termination::Unsafe,
+            Termination::Stalled,
+            Termination::Cycling,
         ]
         .into_iter()
         .find(|t| t.as_str() == s)
@@ -333,6 +350,35 @@ pub struct UnsensedContact {
     pub contact_time: f64,
 }
 
+/// An arm run's safety record (summary.json's `safety`): each peak against its limit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Safety {
+    /// Whether the limits were applied (`robot.arm.limits`): torques saturated, a broken
+    /// limit ends the run `unsafe`.
+    pub enforced: bool,
+    /// Largest |θ̇_j| of each joint, sampled at the control rate (rad/s).
+    pub peak_joint_rate: Vec<f64>,
+    /// Each joint's rate limit (rad/s).
+    pub joint_rate_limit: Vec<f64>,
+    /// Largest |τ_j| the controller commanded, before saturation (N·m).
+    pub peak_torque: Vec<f64>,
+    /// Each joint's torque limit (N·m).
+    pub torque_limit: Vec<f64>,
+    /// Time during which some joint's torque was saturated (s; 0 when not enforced).
+    pub torque_saturated_time: f64,
+    /// Largest true tip contact force over plant substeps (N).
+    pub peak_tip_force: f64,
+    /// The tip force limit (N).
+    pub tip_force_limit: f64,
+    /// Deepest penetration of a link contact the tip sensor cannot see (m).
+    pub max_link_penetration: f64,
+    /// The link penetration limit (m).
+    pub link_penetration_limit: f64,
+    /// The limits broken (`joint_rate`, `tip_force`, `link_penetration`), each once, in the
+    /// order they were first broken.
+    pub broken: Vec<String>,
+}
+
 /// summary.json's content.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -395,6 +441,9 @@ pub struct Summary {
     /// from the logged joint angles with the arm that moved (not the controller's model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub link_lengths: Option<Vec<f64>>,
+    /// Arm runs: the safety record, each peak against its limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<Safety>,
     /// κ of the field in use (tuned when the scenario said `"auto"`).
     pub kappa: f64,
     /// The κ search (κ, spurious minima) when `kappa = "auto"`.

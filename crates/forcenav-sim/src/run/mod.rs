@@ -24,7 +24,7 @@ pub mod step;
 pub mod termination;
 
 pub use observe::{Observer, RunLog};
-pub use state::{ArmSim, RobotSim, State, UnsensedPair};
+pub use state::{ArmSafety, ArmSim, RobotSim, State, UnsensedPair};
 pub use step::step;
 
 use crate::record::{EpisodeEnd, Termination};

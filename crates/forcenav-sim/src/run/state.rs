@@ -39,6 +39,36 @@ pub struct ArmSim {
     pub unsensed: Vec<UnsensedPair>,
     /// Largest joint rate seen (rad/s).
     pub max_joint_rate: f64,
+    /// The safety record's peaks and broken limits.
+    pub safety: ArmSafety,
+    /// The actuator and safety limits (`[robot.arm]`).
+    pub limits: crate::scenario::arm::ArmLimits,
+}
+
+/// What the safety record of an arm run has seen so far (summary.json's `safety`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ArmSafety {
+    /// Largest |θ̇_j| per joint at the control samples (rad/s).
+    pub peak_rate: [f64; MAX_LINKS],
+    /// Largest commanded |τ_j| per joint, before saturation (N·m).
+    pub peak_torque: [f64; MAX_LINKS],
+    /// Control periods with some joint's torque saturated.
+    pub saturated_periods: u64,
+    /// Largest true tip force over plant substeps (N).
+    pub peak_tip_force: f64,
+    /// Deepest unsensed link penetration over plant substeps (m).
+    pub max_link_penetration: f64,
+    /// The limits broken so far, each once, in order.
+    pub broken: Vec<&'static str>,
+}
+
+impl ArmSafety {
+    /// Notes that limit `what` was broken (once).
+    pub fn broke(&mut self, what: &'static str) {
+        if !self.broken.contains(&what) {
+            self.broken.push(what);
+        }
+    }
 }
 
 /// What one (link, obstacle) pair of an arm did that the tip sensor could not see.
@@ -168,6 +198,8 @@ pub struct State {
     pub log: RunLog,
     /// The field-learning experiment's memory (unused unless `field.learn_touched`).
     pub learning: FieldLearning,
+    /// The stall detector's reference: the time and φ of the last progress (s, φ).
+    pub(super) stall_ref: (f64, f64),
 }
 
 impl State {
@@ -209,6 +241,8 @@ impl State {
                         a.q0.len() * model.world.obstacles.len()
                     ],
                     max_joint_rate: 0.0,
+                    safety: ArmSafety::default(),
+                    limits: a.limits.clone(),
                 }))
             }
         };
@@ -244,6 +278,7 @@ impl State {
                 model.spec.field.learn_d,
                 model.world.workspace_radius,
             ),
+            stall_ref: (0.0, f64::INFINITY),
         }
     }
 

@@ -18,6 +18,9 @@ use crate::record::{JointRow, Row, Termination};
 use crate::scenario::Model;
 use crate::world::point_plant::integrate_plant;
 
+/// Whether arm runs record the task-space command in ux, uy (else 0, as before issue 16).
+const RECORD_U_TASK: bool = false;
+
 /// What the robot's sensors read at t_k, and the true contact behind it.
 #[derive(Clone, Copy, Debug)]
 pub struct Sensed {
@@ -32,8 +35,9 @@ pub struct Sensed {
 /// The command held over [t_k, t_{k+1}).
 #[derive(Clone, Copy, Debug)]
 pub struct Command {
-    /// Actuator force u (N) for the point robot; for an arm zero, or NaN when a torque is not
-    /// finite (the torques are held in the arm's state).
+    /// Actuator force u (N) for the point robot; for an arm the task-space force command
+    /// Λ̂ u_s + f that the torques realise at the tip (`ArmStepInfo::u_task`), or NaN when a
+    /// torque is not finite (the torques are held in the arm's state).
     pub u: Vec2,
     /// The arm's joint state and torques at t_k.
     pub joints: Option<JointRow>,
@@ -84,8 +88,26 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
             let tq = a.controller.step(t, &js, sensed.f_meas);
             a.tau = tq.tau;
             let finite = tq.tau[..n].iter().all(|x| x.is_finite());
+            // The actuators: |τ_j| saturated at the torque limit (when enforced).
+            let mut saturated = false;
+            for j in 0..n {
+                let lim = a.limits.torque[j];
+                a.safety.peak_torque[j] = a.safety.peak_torque[j].max(a.tau[j].abs());
+                if a.limits.enforced && a.tau[j].abs() > lim {
+                    a.tau[j] = a.tau[j].clamp(-lim, lim);
+                    saturated = true;
+                }
+            }
+            a.safety.saturated_periods += u64::from(saturated);
+            // ux, uy: the task-space command (zero where Λ̂ is singular); NaN flags a torque
+            // that is not finite.
+            let u_task = a.controller.robot().last().u_task;
             let u = if finite {
-                Vec2::zeros()
+                if forcenav_control::math::is_finite(u_task) && RECORD_U_TASK {
+                    u_task
+                } else {
+                    Vec2::zeros()
+                }
             } else {
                 Vec2::new(f64::NAN, f64::NAN)
             };
@@ -185,9 +207,13 @@ pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: 
             for (u, &p) in a.unsensed.iter_mut().zip(a.plant.pair_peaks()) {
                 u.record(t, model.period, p);
             }
+            let link_pen = a.plant.pair_peaks().iter().copied().fold(0.0, f64::max);
             for j in 0..n {
                 a.max_joint_rate = a.max_joint_rate.max(a.qd[j].abs());
+                a.safety.peak_rate[j] = a.safety.peak_rate[j].max(a.qd[j].abs());
             }
+            a.safety.peak_tip_force = a.safety.peak_tip_force.max(peaks.max_tip_force);
+            a.safety.max_link_penetration = a.safety.max_link_penetration.max(link_pen);
             let m = &a.plant.model;
             let last = n - 1;
             let tip = m.tip_position(&a.q[..n]);
@@ -242,11 +268,15 @@ pub fn step<O: Observer + ?Sized>(
     let ending = term::zeno(model, state, t, switched)
         .or_else(|| term::converged(model, state, t, x, v, mode))
         .or_else(|| term::loop_closed(model, state, t, x, mode, switched))
+        .or_else(|| term::cycling(state, t))
         .or_else(|| term::left_workspace(model, t, x))
+        .or_else(|| term::stalled(model, state, t, x, v, info.phi))
         .or_else(|| term::horizon(model, state, t));
     if let Some(e) = ending {
         return end(state, e);
     }
     integrate(model, state, t, &cmd, mode);
-    term::diverged(model, state, t).and_then(|e| end(state, e))
+    term::unsafe_arm(state, t)
+        .or_else(|| term::diverged(model, state, t))
+        .and_then(|e| end(state, e))
 }

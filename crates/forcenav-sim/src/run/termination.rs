@@ -119,6 +119,113 @@ pub fn loop_closed(
         })
 }
 
+/// Cycle detection across episodes: the supervisor has found that both slide directions
+/// from a remembered hit point lead back to it with no decrease of φ
+/// ([`forcenav_control::supervisor::Cycle`]); the run ends `cycling` at that hit.
+pub fn cycling(state: &State, t: f64) -> Option<Ending> {
+    let c = state.controller.supervisor().cycle()?;
+    Some((
+        Termination::Cycling,
+        format!(
+            "cycling at t = {t} s: back at the hit point ({}, {}) with φ = {:.6e} (first {:.6e}) after sliding each way from it; {} hits in all",
+            c.x_hit.x, c.x_hit.y, c.phi.1, c.phi.0, c.hits
+        ),
+    ))
+}
+
+/// No progress (`sim.stall_time` > 0): for `sim.stall_time` seconds every sample slower than
+/// `sim.stall_speed` and φ never 1 % below its value at the last progress, away from the
+/// goal (not within `converge_tol`, never converged). An arm stalled with its tip Jacobian
+/// damped (σ_min(J) < `pinv_eps`: stretched to the edge of its reach) ends `unreachable`,
+/// any other run `stalled`.
+pub fn stalled(
+    model: &Model,
+    state: &mut State,
+    t: f64,
+    x: Vec2,
+    v: Vec2,
+    phi: f64,
+) -> Option<Ending> {
+    let sim = &model.spec.sim;
+    if sim.stall_time <= 0.0 {
+        return None;
+    }
+    let (t_ref, phi_ref) = state.stall_ref;
+    if v.norm() >= sim.stall_speed || phi < phi_ref - 0.01 * phi_ref.abs() {
+        state.stall_ref = (t, phi);
+        return None;
+    }
+    let dist = (x - model.goal).norm();
+    if t - t_ref < sim.stall_time || state.t_converged.is_some() || dist < model.converge_tol {
+        return None;
+    }
+    let what = format!(
+        "for {:.3} s (since t = {t_ref} s) slower than {} m/s with φ = {phi:.6e} not 1 % below {phi_ref:.6e}, {dist:.4} m from the goal",
+        t - t_ref,
+        sim.stall_speed
+    );
+    if let Some(a) = state.controller.arm() {
+        let robot = a.controller.robot();
+        let sigma = robot.last().sigma_min;
+        if sigma < robot.config().pinv_eps {
+            return Some((
+                Termination::Unreachable,
+                format!(
+                    "stalled at the edge of the arm's reach at t = {t} s: σ_min(J) = {sigma:.3e} m < pinv_eps = {} m, {what}",
+                    robot.config().pinv_eps
+                ),
+            ));
+        }
+    }
+    Some((
+        Termination::Stalled,
+        format!("stalled at t = {t} s: {what}"),
+    ))
+}
+
+/// An arm's safety limits, checked after integrating from t: a joint rate beyond
+/// `rate_limit`, a true tip force beyond `tip_force_limit` or a link penetration beyond
+/// `link_penetration_limit` (peaks over the plant substeps) is noted in the safety record,
+/// and ends the run `unsafe` when `robot.arm.limits` is on.
+pub fn unsafe_arm(state: &mut State, t: f64) -> Option<Ending> {
+    let super::state::RobotSim::Arm(a) = &mut state.controller else {
+        return None;
+    };
+    let n = a.plant.n();
+    let lim = &a.limits;
+    let mut first = None;
+    if let Some(j) = (0..n).find(|&j| a.qd[j].abs() > lim.rate[j]) {
+        a.safety.broke("joint_rate");
+        first = first.or(Some(format!(
+            "joint {} at {:.3} rad/s exceeds its rate limit {} rad/s",
+            j + 1,
+            a.qd[j].abs(),
+            lim.rate[j]
+        )));
+    }
+    if a.safety.peak_tip_force > lim.tip_force {
+        a.safety.broke("tip_force");
+        first = first.or(Some(format!(
+            "the tip force {:.3} N exceeds its limit {} N",
+            a.safety.peak_tip_force, lim.tip_force
+        )));
+    }
+    if a.safety.max_link_penetration > lim.link_penetration {
+        a.safety.broke("link_penetration");
+        first = first.or(Some(format!(
+            "a link is {:.3e} m inside an obstacle, beyond the limit {} m",
+            a.safety.max_link_penetration, lim.link_penetration
+        )));
+    }
+    let what = first?;
+    lim.enforced.then(|| {
+        (
+            Termination::Unsafe,
+            format!("unsafe between t = {t} s and the next sample: {what}"),
+        )
+    })
+}
+
 /// Outside the workspace disk.
 pub fn left_workspace(model: &Model, t: f64, x: Vec2) -> Option<Ending> {
     (x.norm() > model.world.workspace_radius).then(|| {

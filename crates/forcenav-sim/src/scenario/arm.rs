@@ -62,6 +62,51 @@ pub struct ArmSetup {
     pub link_radius: f64,
     /// Contact sampling spacing along links (m).
     pub sample_spacing: f64,
+    /// The actuator limits and the safety check's limits.
+    pub limits: ArmLimits,
+}
+
+/// The actuator and safety limits of `[robot.arm]`, one entry per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmLimits {
+    /// Whether they are applied (`robot.arm.limits`): torques saturated, θ̇_d limited, a run
+    /// that breaks a limit ends `unsafe`. When false they are only reported.
+    pub enforced: bool,
+    /// |τ_j| limits (N·m).
+    pub torque: Vec<f64>,
+    /// |θ̇_j| limits (rad/s).
+    pub rate: Vec<f64>,
+    /// True tip contact force limit (N).
+    pub tip_force: f64,
+    /// Link penetration limit (m).
+    pub link_penetration: f64,
+}
+
+/// The share of `rate_limit` the controller may command (θ̇_d of (13)): the rest is left for
+/// the joint loop's tracking error, so that the drives' limit is not reached by a transient.
+pub const RATE_COMMAND_SHARE: f64 = 0.5;
+
+/// `values` (one, or one per joint) as n per-joint values, each positive and finite.
+fn per_joint(key: &str, values: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
+    let out = match values.len() {
+        1 => vec![values[0]; n],
+        k if k == n => values.to_vec(),
+        k => {
+            return Err(ScenarioError::invalid(
+                key,
+                format!("expected one value or {n} (one per joint), found {k}"),
+            ))
+        }
+    };
+    for (i, x) in out.iter().enumerate() {
+        if !(x.is_finite() && *x > 0.0) {
+            return Err(ScenarioError::invalid(
+                &format!("{key}[{i}]"),
+                format!("expected a positive finite limit, found {x}"),
+            ));
+        }
+    }
+    Ok(out)
 }
 
 /// The arm of `s`; a relative `robot.arm.urdf` is resolved against `base_dir` when given.
@@ -164,6 +209,7 @@ pub(crate) fn compile_arm(
     let null_space = match a.null_space {
         NullSpaceChoice::Log => forcenav_control::arm_control::NullSpaceGradient::Log,
         NullSpaceChoice::Product => forcenav_control::arm_control::NullSpaceGradient::Product,
+        NullSpaceChoice::Bounded => forcenav_control::arm_control::NullSpaceGradient::Bounded,
     };
     non_negative("robot.arm.pinv_lambda", a.pinv_lambda)?;
     if a.touch_capacity == 0 || a.touch_capacity > 1 << 22 {
@@ -190,6 +236,21 @@ pub(crate) fn compile_arm(
         // Any other arm: inverse kinematics of the start (paper-notes §2.16a).
         None => ik_start(&kinematics, vec2(s.start[0], s.start[1]))?,
     };
+    positive("robot.arm.tip_force_limit", a.tip_force_limit)?;
+    positive("robot.arm.link_penetration_limit", a.link_penetration_limit)?;
+    let limits = ArmLimits {
+        enforced: a.limits,
+        torque: per_joint("robot.arm.torque_limit", &a.torque_limit, n)?,
+        rate: per_joint("robot.arm.rate_limit", &a.rate_limit, n)?,
+        tip_force: a.tip_force_limit,
+        link_penetration: a.link_penetration_limit,
+    };
+    let rate_command_limit = if limits.enforced {
+        limits.rate.iter().map(|r| r * RATE_COMMAND_SHARE).collect()
+    } else {
+        Vec::new()
+    };
+    let sensing = compile_sensing(&a, s.sim.control_rate)?;
     let params = ArmParams {
         k_vj: a.k_vj,
         k_o: a.k_o,
@@ -201,6 +262,8 @@ pub(crate) fn compile_arm(
         pinv_eps: a.pinv_eps,
         xd_error_limit: a.xd_error_limit,
         null_space,
+        sensing,
+        rate_command_limit,
     };
     Ok(ArmSetup {
         true_model,
@@ -210,5 +273,192 @@ pub(crate) fn compile_arm(
         q0,
         link_radius: a.link_radius,
         sample_spacing: a.contact_sample_spacing,
+        limits,
     })
+}
+
+/// `robot.arm.sensing` and the momentum observer's keys (`observer_*`).
+fn compile_sensing(
+    a: &super::arm_spec::ArmSpec,
+    control_rate: f64,
+) -> Result<forcenav_control::arm_control::Sensing, ScenarioError> {
+    use super::arm_spec::SensingChoice;
+    use forcenav_control::arm_control::{ObserverConfig, Sensing};
+    positive("robot.arm.observer_gain", a.observer_gain)?;
+    if a.sensing == SensingChoice::TipTorque && a.observer_gain >= control_rate {
+        return Err(ScenarioError::invalid(
+            "robot.arm.observer_gain",
+            format!(
+                "{} 1/s at a control rate of {control_rate} Hz: the discrete observer needs \
+                 observer_gain < control_rate",
+                a.observer_gain
+            ),
+        ));
+    }
+    non_negative("robot.arm.observer_threshold", a.observer_threshold)?;
+    non_negative("robot.arm.observer_model_error", a.observer_model_error)?;
+    if !(1..=1000).contains(&a.observer_persistence) {
+        return Err(ScenarioError::invalid(
+            "robot.arm.observer_persistence",
+            format!(
+                "expected 1 … 1000 samples, found {}",
+                a.observer_persistence
+            ),
+        ));
+    }
+    Ok(match a.sensing {
+        SensingChoice::Tip => Sensing::Tip,
+        SensingChoice::TipTorque => Sensing::TipTorque(ObserverConfig {
+            gain: a.observer_gain,
+            threshold: a.observer_threshold,
+            model_error: a.observer_model_error,
+            persistence: a.observer_persistence,
+            link_radius: a.link_radius,
+        }),
+    })
+}
+
+/// Smallest clearance (signed distance − `radius`) of the segment `a`–`b` from `shape`, and
+/// the arc length where it is smallest, sampled every `radius / 2` (at most 1 mm) from `a`.
+fn segment_clearance(
+    shape: &crate::world::shapes::Shape,
+    a: Vec2,
+    b: Vec2,
+    radius: f64,
+) -> (f64, f64) {
+    use crate::world::shapes::PointQuery;
+    let len = (b - a).norm();
+    let step = (0.5 * radius).min(1e-3);
+    let k = (len / step).ceil().max(1.0) as usize;
+    let mut best = (f64::INFINITY, 0.0);
+    for i in 0..=k {
+        let s = len * i as f64 / k as f64;
+        let p = if len > 0.0 {
+            a + (b - a) * (s / len)
+        } else {
+            a
+        };
+        let c = shape.signed_distance(p) - radius;
+        if c < best.0 {
+            best = (c, s);
+        }
+    }
+    best
+}
+
+/// The checks of an arm scenario against its world (issue 16), run by the compiler once the
+/// world is built: the goal within the arm's reach (the annulus r_min ≤ ‖x_D‖ ≤ Σ l_i about
+/// the base at the origin, with r_min = max(0, 2 max l_i − Σ l_i)); no link (a capsule of
+/// `link_radius`) nor the base overlapping an obstacle at the start configuration; and, for a
+/// 3-link arm, some configuration that places the tip at the goal with every link clear of
+/// every obstacle (the tip's orientation every 1°, both elbows: 720 inverse-kinematics
+/// solutions). Lengths are the true arm's. Errors name the key: `goal`, or
+/// `world.obstacles[i]` for an overlap at the start.
+pub(crate) fn check_arm_world(
+    a: &ArmSetup,
+    world: &crate::world::contact::World,
+    goal: Vec2,
+) -> Result<(), ScenarioError> {
+    use crate::world::shapes::PointQuery;
+    let model = &a.true_model;
+    let lengths: Vec<f64> = model.links().iter().map(|l| l.length).collect();
+    let reach: f64 = lengths.iter().sum();
+    let longest = lengths.iter().copied().fold(0.0, f64::max);
+    let inner = (2.0 * longest - reach).max(0.0);
+    let r_goal = goal.norm();
+    let sum = lengths
+        .iter()
+        .map(|l| format!("{l}"))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    if r_goal > reach {
+        return Err(ScenarioError::invalid(
+            "goal",
+            format!(
+                "goal ({}, {}) is {r_goal:.4} m from the arm's base, beyond its reach {reach:.4} m (links {sum} m)",
+                goal.x, goal.y
+            ),
+        ));
+    }
+    if r_goal < inner {
+        return Err(ScenarioError::invalid(
+            "goal",
+            format!(
+                "goal ({}, {}) is {r_goal:.4} m from the arm's base, inside the {inner:.4} m the tip cannot reach (links {sum} m)",
+                goal.x, goal.y
+            ),
+        ));
+    }
+    let r = a.link_radius;
+    let n = model.n_links();
+    let mut joints = vec![Vec2::zeros(); n + 1];
+    model.joint_positions_into(&a.q0, &mut joints);
+    for (i, o) in world.obstacles.iter().enumerate() {
+        let d_base = o.signed_distance(joints[0]);
+        if d_base < r {
+            return Err(ScenarioError::invalid(
+                &format!("world.obstacles[{i}]"),
+                format!(
+                    "{} covers the arm's base at ({}, {}) (signed distance {d_base:.4} m, link radius {r} m)",
+                    o.kind(),
+                    joints[0].x,
+                    joints[0].y
+                ),
+            ));
+        }
+        for link in 0..n {
+            let (c, s) = segment_clearance(o, joints[link], joints[link + 1], r);
+            if c < 0.0 {
+                return Err(ScenarioError::invalid(
+                    &format!("world.obstacles[{i}]"),
+                    format!(
+                        "{} overlaps link {} of the arm at the start by {:.1} mm ({s:.3} m from its joint; robot.arm.q0 = {:?})",
+                        o.kind(),
+                        link + 1,
+                        -c * 1e3,
+                        a.q0
+                    ),
+                ));
+            }
+        }
+    }
+    if n == 3 && !world.obstacles.is_empty() {
+        let (l1, l2, l3) = (lengths[0], lengths[1], lengths[2]);
+        let clear = |q: &[f64]| {
+            let mut js = [Vec2::zeros(); 4];
+            model.joint_positions_into(q, &mut js);
+            world
+                .obstacles
+                .iter()
+                .all(|o| (0..3).all(|k| segment_clearance(o, js[k], js[k + 1], r).0 >= 0.0))
+        };
+        let mut placed = false;
+        'search: for deg in 0..360 {
+            let psi = (deg as f64).to_radians();
+            let w = goal - l3 * Vec2::new(psi.cos(), psi.sin());
+            let c2 = (w.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+            if !(-1.0..=1.0).contains(&c2) {
+                continue;
+            }
+            for sign in [1.0, -1.0] {
+                let t2 = sign * c2.acos();
+                let t1 = w.y.atan2(w.x) - (l2 * t2.sin()).atan2(l1 + l2 * t2.cos());
+                let q = [t1, t2, psi - t1 - t2];
+                if clear(&q) {
+                    placed = true;
+                    break 'search;
+                }
+            }
+        }
+        if !placed {
+            return Err(ScenarioError::invalid(
+                "goal",
+                format!(
+                    "no configuration of the arm places its tip at the goal ({}, {}) with every link (radius {r} m) clear of the obstacles: checked the tip's orientation every 1° with both elbows",
+                    goal.x, goal.y
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

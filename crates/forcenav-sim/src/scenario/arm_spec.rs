@@ -104,6 +104,62 @@ pub struct ArmSpec {
     /// Form of the null-space term h of (14).
     #[serde(default)]
     pub null_space: NullSpaceChoice,
+    /// What the controller senses of its contacts: `"tip"`, the tip force sensor only (the
+    /// paper, Sec. 2: a link pressing on an obstacle is unseen); `"tip+torque"`, also link
+    /// contacts estimated from the commanded torques and the encoders by a
+    /// generalized-momentum observer on the controller's (possibly wrong) model (De Luca et
+    /// al. 2006), located on the link and added to the touched points of (14) so that the
+    /// null space moves the link away.
+    #[serde(default)]
+    pub sensing: SensingChoice,
+    /// Gain K_O of the momentum observer (1/s) with `sensing = "tip+torque"`: the bandwidth of
+    /// its torque estimate; K_O / control_rate must be below 1.
+    #[serde(default = "ArmSpec::d_observer_gain")]
+    #[schemars(extend("x-unit" = "1/s"))]
+    pub observer_gain: f64,
+    /// Link-contact threshold of the momentum observer (N·m): a joint torque the tip sensor
+    /// does not explain beyond this, for `observer_persistence` samples, is a link contact.
+    #[serde(default = "ArmSpec::d_observer_threshold")]
+    #[schemars(extend("x-unit" = "N·m"))]
+    pub observer_threshold: f64,
+    /// Relative model error κ the observer's detection tolerates (dimensionless): each
+    /// joint's threshold is `observer_threshold` + κ |D|, D the torque the controller's model
+    /// believes moves the arm, through the observer's lag (a model off by a factor α makes
+    /// the estimate wrong by ≈ (1 − 1/α) D). 0.75 covers Table 3's 50 % error.
+    #[serde(default = "ArmSpec::d_observer_model_error")]
+    pub observer_model_error: f64,
+    /// Consecutive control samples above `observer_threshold` before a link contact is
+    /// reported (1 … 1000).
+    #[serde(default = "ArmSpec::d_observer_persistence")]
+    pub observer_persistence: u32,
+    /// Actuator limits and the safety check: the commanded torques saturated at
+    /// `torque_limit`, θ̇_d kept within half of `rate_limit`, and a run that exceeds
+    /// `rate_limit`, `tip_force_limit` or `link_penetration_limit` ends `unsafe`. false: the
+    /// paper's arm, unlimited (the limits are still reported in summary.json's `safety`).
+    #[serde(default = "ArmSpec::d_true")]
+    pub limits: bool,
+    /// Torque limit |τ_j| of each joint's actuator (N·m), base joint first; one value applies
+    /// to every joint. Default 12 N·m: the wrist actuators of the Franka Emika Panda and of
+    /// the UR3, arms of this reach (0.855 m, 0.5 m) — 7× the 1.6 N·m fig12 needs at its peak.
+    #[serde(default = "ArmSpec::d_torque_limit")]
+    #[schemars(extend("x-unit" = "N·m"))]
+    pub torque_limit: Vec<f64>,
+    /// Rate limit |θ̇_j| of each joint (rad/s), base joint first; one value applies to every
+    /// joint. The controller commands at most half of it; exceeding it ends the run `unsafe`
+    /// (as a drive's velocity reflex stops a real arm). Default 3 rad/s (issue 16; the UR3's
+    /// base joints allow 3.14 rad/s, the Panda's 2.2–2.6 rad/s); fig12 peaks at 1.0 rad/s.
+    #[serde(default = "ArmSpec::d_rate_limit")]
+    #[schemars(extend("x-unit" = "rad/s"))]
+    pub rate_limit: Vec<f64>,
+    /// Largest true tip contact force (N) before the run ends `unsafe` (issue 16: 30 N).
+    #[serde(default = "ArmSpec::d_tip_force_limit")]
+    #[schemars(extend("x-unit" = "N"))]
+    pub tip_force_limit: f64,
+    /// Deepest penetration of a link into an obstacle (m) — a contact the tip sensor cannot
+    /// see — before the run ends `unsafe` (issue 16: 5 mm).
+    #[serde(default = "ArmSpec::d_link_penetration_limit")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub link_penetration_limit: f64,
 }
 
 impl ArmSpec {
@@ -139,5 +195,64 @@ impl ArmSpec {
     }
     fn d_xd_limit() -> f64 {
         0.02
+    }
+    fn d_true() -> bool {
+        true
+    }
+    fn d_torque_limit() -> Vec<f64> {
+        vec![12.0]
+    }
+    fn d_rate_limit() -> Vec<f64> {
+        vec![3.0]
+    }
+    fn d_tip_force_limit() -> f64 {
+        30.0
+    }
+    fn d_link_penetration_limit() -> f64 {
+        0.005
+    }
+}
+
+/// The defaults of the link-contact sensing keys.
+impl ArmSpec {
+    fn d_observer_gain() -> f64 {
+        50.0
+    }
+    fn d_observer_threshold() -> f64 {
+        0.05
+    }
+    fn d_observer_model_error() -> f64 {
+        0.75
+    }
+    fn d_observer_persistence() -> u32 {
+        10
+    }
+}
+
+/// `robot.arm.sensing`: what the arm's controller senses of its contacts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
+pub enum SensingChoice {
+    /// The tip force sensor only (the paper's arm, Sec. 2).
+    #[serde(rename = "tip")]
+    Tip,
+    /// The tip sensor and link contacts from the joint torques (a momentum observer).
+    #[default]
+    #[serde(rename = "tip+torque")]
+    TipTorque,
+}
+
+impl SensingChoice {
+    /// The name as written in a scenario file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SensingChoice::Tip => "tip",
+            SensingChoice::TipTorque => "tip+torque",
+        }
+    }
+}
+
+impl std::fmt::Display for SensingChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }

@@ -48,11 +48,15 @@ choice!(
 choice!(
     /// `robot.arm.null_space`: the form of the null-space term (14).
     NullSpaceChoice {
-        /// K_o ∂ln β/∂θ: the same direction as (14), scaled by 1/β (paper-notes §2.16a).
+        /// K_o ∂ln β/∂θ with its gain bounded so that the loop sampled at T is stable
+        /// (K·L·T ≤ 1 < 2, paper-notes §2.16b).
+        Bounded = "bounded",
+        /// K_o ∂ln β/∂θ: the same direction as (14), scaled by 1/β (paper-notes §2.16a);
+        /// unstable at 1 kHz within a few mm of a touched point (§2.16b).
         Log = "log",
         /// The literal K_o ∂β/∂θ of (14).
         Product = "product",
-    } default Log
+    } default Bounded
 );
 
 choice!(
@@ -110,6 +114,38 @@ choice!(
         /// The literal law (10).
         None = "none",
     } default Measured
+);
+
+choice!(
+    /// `controller.slide_speed`: how the slide speed v_d of (10) follows the surface felt.
+    SlideSpeedChoice {
+        /// v_d(t) = min(σ_f v̄_d, √(a_max ρ̂)) from the force and the sensed normal's rotation
+        /// rate (paper-notes §2.11f).
+        Adaptive = "adaptive",
+        /// The paper's constant v_d for the episode.
+        Constant = "constant",
+    } default Adaptive
+);
+
+choice!(
+    /// `controller.reacquire`: what the contact law does while the force is lost.
+    ReacquireChoice {
+        /// Return to the last point where the force was sensed (paper-notes §2.11f).
+        LastContact = "last_contact",
+        /// The robust recovery's re-approach along the held η (§2.11), or nothing.
+        None = "none",
+    } default LastContact
+);
+
+choice!(
+    /// `controller.cycles`: cycle detection across contact episodes.
+    CycleChoice {
+        /// Remember hit points; flip the slide sign once at a return with no decrease of φ,
+        /// end the run `cycling` at a second (paper-notes §2.11g).
+        Flip = "flip",
+        /// No memory across episodes (the paper's automaton).
+        None = "none",
+    } default Flip
 );
 
 choice!(
