@@ -159,6 +159,7 @@ impl Default for SupervisorConfig {
             slide_speed: SlideSpeed::Adaptive {
                 max_normal_accel: 0.05,
                 window: 0.1,
+                max_accel: 0.05,
             },
             reacquire: Reacquire::LastContact {
                 gain: 10.0,
@@ -201,7 +202,7 @@ impl SupervisorConfig {
     /// - positive and finite: `k_d_free`, `k_d_contact`, `k_f`, `f_d`, `v_d_ratio`, the
     ///   robust recovery's `lost_timeout` and `integral_limit`, `model_stiffness` (K), the
     ///   curvature feed-forward's `curvature_window` and `curvature_max_accel`, the adaptive
-    ///   slide speed's `slide_max_normal_accel` and `slide_window`, `reacquire_gain`,
+    ///   slide speed's `slide_max_normal_accel`, `slide_window` and `slide_accel`, `reacquire_gain`,
     ///   `cycle_tol`, and the control `period`;
     /// - finite and ≥ 0: `k_i`, `v_min`, the re-arm `dwell_time`, the recovery's
     ///   `approach_speed`, `reacquire_depth`, `tie_tol` and `sensor.f_on`;
@@ -266,10 +267,12 @@ impl SupervisorConfig {
         if let SlideSpeed::Adaptive {
             max_normal_accel,
             window,
+            max_accel,
         } = self.slide_speed
         {
             check("slide_max_normal_accel", max_normal_accel, Positive)?;
             check("slide_window", window, Positive)?;
+            check("slide_accel", max_accel, Positive)?;
         }
         if let Reacquire::LastContact { gain, depth } = self.reacquire {
             check("reacquire_gain", gain, Positive)?;

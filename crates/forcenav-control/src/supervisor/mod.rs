@@ -370,6 +370,7 @@ impl Supervisor {
         let integral_used = self.integral;
         let mut curvature_accel = 0.0;
         let hit_now = transition == Some(Transition::Hit);
+        let slide_before = self.slide;
         self.slide = 0.0;
         let (u_s, tau) = match (self.mode, self.episode.as_ref()) {
             (Mode::Contact, Some(ep)) => {
@@ -398,10 +399,10 @@ impl Supervisor {
                 };
                 // v_d(t): the episode's v̄_d at the hit sample (V_c's entry value,
                 // paper-notes §2.11f), adapted afterwards.
-                let v_d = if hit_now {
-                    None
-                } else {
-                    slide_speed::adaptive_slide_speed(
+                let v_d = match cfg.slide_speed {
+                    _ if hit_now => None,
+                    SlideSpeed::Constant => None,
+                    SlideSpeed::Adaptive { max_accel, .. } => slide_speed::adaptive_slide_speed(
                         &cfg.slide_speed,
                         &self.normal_rate,
                         t,
@@ -412,6 +413,9 @@ impl Supervisor {
                         v,
                         tau,
                     )
+                    // Speeding up is slew-limited (slowing down is not): a speed that follows
+                    // the force at once makes a limit cycle with the normal loop.
+                    .map(|target| target.min(slide_before + max_accel * cfg.period)),
                 }
                 .unwrap_or(ep.v_d);
                 self.slide = v_d;
@@ -475,7 +479,14 @@ impl Supervisor {
                 // x₃ integrated at the control rate (forward Euler), after use.
                 let robust_lost = lim.is_some() && !sensing;
                 if !robust_lost {
-                    self.integral += delta_f * cfg.period;
+                    if let SlideSpeed::Adaptive { .. } = cfg.slide_speed {
+                        // The impact's force spike (tens of N against f_d = 0.1 N) would wind
+                        // ∫Δf down to its floor in a few samples, and the slide would then start
+                        // with the force well below f_d: integrate Δf ≥ −f_d only.
+                        self.integral += delta_f.max(-cfg.f_d) * cfg.period;
+                    } else {
+                        self.integral += delta_f * cfg.period;
+                    }
                 }
                 if let Some(lim) = lim {
                     if cfg.k_i > 0.0 {

@@ -29,15 +29,18 @@ pub enum SlideSpeed {
     /// The paper's reading: v_d constant for the episode, v̄_d = max(ratio‖ẋ(t_h)‖, v_min).
     Constant,
     /// v_d(t) = max(v_min, min(σ_f v̄_d, √(a_max ρ̂))) while the force is sensed, 0 while it is
-    /// not; v̄_d at the hit sample. σ_f = min(1, ‖f‖/f_d); ρ̂ = |ẋ·τ|/|ω| from the sensed
+    /// not; v̄_d at the hit sample; its growth is limited to `max_accel`. σ_f = min(1, ‖f‖/f_d); ρ̂ = |ẋ·τ|/|ω| from the sensed
     /// normal's rotation rate ω (soft-thresholded at two standard errors and used only when
-    /// the window is coherent, as the curvature feed-forward does).
+    /// the window is coherent, as the curvature feed-forward does). The force integral of (10)
+    /// then integrates max(Δf, −f_d), so that an impact's spike does not wind it down.
     Adaptive {
         /// a_max: the normal acceleration the slide may demand, v_d²/ρ̂ ≤ a_max (m/s²).
         max_normal_accel: f64,
         /// Regression window of ω (s), used when the curvature feed-forward is off (it shares
         /// the feed-forward's window otherwise).
         window: f64,
+        /// Largest rate at which v_d(t) may grow (m/s²); it falls without limit.
+        max_accel: f64,
     },
 }
 
@@ -129,6 +132,7 @@ mod tests {
     const ADAPTIVE: SlideSpeed = SlideSpeed::Adaptive {
         max_normal_accel: 0.05,
         window: 0.1,
+        max_accel: 0.05,
     };
 
     #[test]
