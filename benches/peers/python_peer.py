@@ -390,8 +390,9 @@ class Supervisor:
 
 
 # --------------------------------------------------------------------------- the run
-def run(horizon, stop_at_convergence):
-    """The closed loop from START; returns (episodes, t_converged, steps, loop seconds)."""
+def run(horizon, stop_at_convergence, on_row=None):
+    """The closed loop from START; returns (episodes, t_converged, steps, loop seconds).
+    `on_row(k, x, y, vx, vy, ux, uy)` is called at every sample when given."""
     period = 1.0 / CONTROL_RATE
     steps = int(math.ceil(horizon * CONTROL_RATE))
     sup = Supervisor(period)
@@ -409,6 +410,8 @@ def run(horizon, stop_at_convergence):
         # control: u = M u_s + f
         usx, usy, tr = sup.step(t, x, y, vx, vy, fmx, fmy)
         ux, uy = MASS * usx + fmx, MASS * usy + fmy
+        if on_row is not None:
+            on_row(k, x, y, vx, vy, ux, uy)
         if tr == "hit":
             episodes.append([t, None, None])
         elif tr is not None:
@@ -436,6 +439,28 @@ def read_events(path):
         ]
 
 
+def compare_trajectory(path, horizon, stop_at_convergence):
+    """Rows of forcenav's trajectory.csv at `path` whose x, y, vx, vy, ux, uy differ in any bit
+    from the peer's: (rows compared, rows different, first difference)."""
+    cols = ("x", "y", "vx", "vy", "ux", "uy")
+    with open(path, newline="") as f:
+        want = {round(float(r["t"]) * CONTROL_RATE): tuple(float(r[c]) for c in cols)
+                for r in csv.DictReader(f)}
+    seen = [0, 0, None]
+
+    def on_row(k, *got):
+        w = want.get(k)
+        if w is not None:
+            seen[0] += 1
+            if w != got:
+                seen[1] += 1
+                if seen[2] is None:
+                    seen[2] = (k, dict(zip(cols, w)), dict(zip(cols, got)))
+
+    run(horizon, stop_at_convergence, on_row)
+    return seen[0], seen[1], seen[2], len(want)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=3, help="timed runs (median reported)")
@@ -444,7 +469,17 @@ def main():
     ap.add_argument("--no-stop", action="store_true",
                     help="run the whole horizon (sim.stop_at_convergence = false)")
     ap.add_argument("--json", action="store_true", help="print one JSON line instead of text")
+    ap.add_argument("--trajectory",
+                    help="forcenav's trajectory.csv of the same run: compare x, y, vx, vy, ux, uy "
+                         "bit for bit at its rows (untimed), exit 1 on any difference")
     a = ap.parse_args()
+    if a.trajectory:
+        n, bad, first, rows = compare_trajectory(a.trajectory, a.horizon, not a.no_stop)
+        print(f"trajectory: {n} of {rows} rows compared, {bad} differ in some bit"
+              + (f"; first at k = {first[0]}: forcenav {first[1]}, peer {first[2]}" if first else ""))
+        if bad or n != rows:
+            sys.exit(1)
+        return
     expected = read_events(a.events) if a.events else EXPECTED
     times, result = [], None
     for _ in range(max(a.runs, 1)):

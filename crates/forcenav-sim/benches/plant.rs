@@ -116,8 +116,8 @@ fn arm(c: &mut Criterion) {
         let c0 = plant.contact(w, &q, &qd);
         let mut tau = [0.0; MAX_LINKS];
         if touching {
-            for j in 0..n {
-                tau[j] = -c0.tau[j];
+            for (t, c) in tau.iter_mut().zip(&c0.tau).take(n) {
+                *t = -c;
             }
         }
         let (mut q1, mut qd1) = (q, qd);
