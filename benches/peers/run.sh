@@ -9,8 +9,8 @@
 #   --full   also the in-process row: criterion fig05/100s_no_log against the peer's loop
 #            over the same 100 s horizon (sim.stop_at_convergence = false; ~1 min more)
 # env:     FORCENAV (default target/release/forcenav), PEERS_VENV (default target/peers-venv),
-#          RUNS (whole-process runs of forcenav, default 11), STEPS (MuJoCo steps per phase,
-#          default 200000)
+#          RUNS (whole-process runs of forcenav, default 11), ROUNDS (rounds of the plant
+#          rows, default 3), STEPS (MuJoCo steps per phase and round, default 100000)
 #
 # Builds nothing heavy: it uses the existing release binary (cargo build --release -p
 # forcenav-cli only if it is missing) and compiles the criterion bench `plant` of
@@ -24,7 +24,8 @@ FULL=0
 FORCENAV=${FORCENAV:-target/release/forcenav}
 VENV=${PEERS_VENV:-target/peers-venv}
 RUNS=${RUNS:-11}
-STEPS=${STEPS:-200000}
+STEPS=${STEPS:-100000}
+ROUNDS=${ROUNDS:-3}
 OUT=$(mktemp -d "${TMPDIR:-/tmp}/forcenav-peers.XXXXXX")
 trap 'rm -rf "$OUT"' EXIT
 
@@ -55,12 +56,21 @@ python3 benches/peers/python_peer.py --runs 3 --events "$OUT/fig05/events.csv" -
 whole_process $(( RUNS / 2 )) >>"$OUT/whole.txt"
 
 # --- the plants: criterion (one iteration = one 1 ms period = 10 substeps) and MuJoCo
-echo "plant benches (criterion) ..."
-cargo bench -q -p forcenav-sim --bench plant -- --warm-up-time 1 --measurement-time 3 --noplot \
-  >"$OUT/plant.txt" 2>&1 || { cat "$OUT/plant.txt"; exit 1; }
-echo "MuJoCo peers ..."
-"$VENV/bin/python" benches/peers/mujoco_point.py --steps "$STEPS" --json >"$OUT/mj_point.json"
-"$VENV/bin/python" benches/peers/mujoco_arm.py --steps "$STEPS" --json >"$OUT/mj_arm.json"
+# ROUNDS short rounds, each forcenav's plant bench then the two MuJoCo peers, so that both
+# sides of a row see the same load; a row's figures are medians over the rounds.
+cargo bench -q -p forcenav-sim --bench plant --no-run >"$OUT/build.txt" 2>&1 || { cat "$OUT/build.txt"; exit 1; }
+for r in $(seq "$ROUNDS"); do
+  echo "plants, round $r of $ROUNDS: criterion plant, MuJoCo point, MuJoCo arm ..."
+  cargo bench -q -p forcenav-sim --bench plant -- --warm-up-time 0.5 --measurement-time 1.5 --noplot \
+    >"$OUT/plant.txt" 2>&1 || { cat "$OUT/plant.txt"; exit 1; }
+  python3 -c '
+import json, sys
+e = {f"{g}/{p}": json.load(open(f"target/criterion/{g}/{p}/new/estimates.json"))["median"]["point_estimate"] * 1e-9
+     for g, ps in (("plant_point", ("free", "pi_box", "pi_contact")), ("plant_arm", ("free", "contact"))) for p in ps}
+print(json.dumps(e))' >>"$OUT/crit_rounds.jsonl"
+  "$VENV/bin/python" benches/peers/mujoco_point.py --steps "$STEPS" --json >>"$OUT/mj_point.jsonl"
+  "$VENV/bin/python" benches/peers/mujoco_arm.py --steps "$STEPS" --json >>"$OUT/mj_arm.jsonl"
+done
 
 if [ "$FULL" = 1 ]; then
   echo "in-process 100 s row: criterion fig05/100s_no_log and the peer's 100 s loop ..."
@@ -87,17 +97,25 @@ if full:
     p100 = json.load(open(f"{out}/peer100.json"))
     rows.append(("fig05 100 s: criterion fig05/100s_no_log vs the peer's loop, --no-stop",
                  crit("fig05", "100s_no_log"), p100["median_s"], 300))
-mp, ma = json.load(open(f"{out}/mj_point.json")), json.load(open(f"{out}/mj_arm.json"))
-for ph in ("free", "pi_box", "pi_contact"):
-    rows.append((f"point-mass plant substep, {ph}: criterion plant_point/{ph} / {SUB} vs MuJoCo mj_step",
-                 crit("plant_point", ph) / SUB, mp[ph]["median_s_per_step"], 10))
-for ph in ("free", "contact"):
-    rows.append((f"3-link arm plant substep, {ph}: criterion plant_arm/{ph} / {SUB} vs MuJoCo mj_step",
-                 crit("plant_arm", ph) / SUB, ma[ph]["median_s_per_step"], 5))
+jl = lambda f: [json.loads(l) for l in open(f"{out}/{f}")]
+cr, mp, ma = jl("crit_rounds.jsonl"), jl("mj_point.jsonl"), jl("mj_arm.jsonl")
+plant_rows = []
+for g, mj, goal, phases in (("plant_point", mp, 10, ("free", "pi_box", "pi_contact")),
+                               ("plant_arm", ma, 5, ("free", "contact"))):
+    for ph in phases:
+        f = [c[f"{g}/{ph}"] / SUB for c in cr]
+        p = [m[ph]["median_s_per_step"] for m in mj]
+        kind = "point-mass" if g == "plant_point" else "3-link arm"
+        rows.append((f"{kind} plant substep, {ph}: criterion {g}/{ph} / {SUB} vs MuJoCo mj_step",
+                     statistics.median(f), statistics.median(p), goal))
+        plant_rows.append((f"{g}/{ph}", f, p))
 fmt = lambda s: f"{s * 1e3:.1f} ms" if s >= 1e-3 else (f"{s * 1e6:.2f} µs" if s >= 1e-6 else f"{s * 1e9:.1f} ns")
 print(f"\npeer episodes match forcenav's to 1 ms: {peer['match']}  (peer: {peer['episodes']})")
 print(f"forcenav whole process, {len(whole)} runs: " + ", ".join(f"{s * 1e3:.0f}" for s in whole) + " ms")
 print(f"peer loop, 3 runs: " + ", ".join(f"{s:.2f}" for s in peer["times_s"]) + " s")
+for name, f, p in plant_rows:
+    print(f"{name}: forcenav " + ", ".join(fmt(x) for x in f) + " | MuJoCo " + ", ".join(fmt(x) for x in p)
+          + " | ratios " + ", ".join(f"{b / a:.1f}" for a, b in zip(f, p)))
 print("\n| what | forcenav median | peer median | ratio | goal | met? |\n|---|---|---|---|---|---|")
 for what, f, p, goal in rows:
     r = p / f

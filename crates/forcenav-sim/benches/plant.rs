@@ -21,13 +21,14 @@
 //!
 //! The arm runs fig12-arm-disk-pi with `robot.arm.link_radius = 0.002`: the 2 mm capsules of
 //! examples/mujoco/fig12_arm.xml, as mujoco_fig12.py's reference run does.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
 use forcenav_control::arm::MAX_LINKS;
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_sim::scenario::{apply_overrides, builtin};
 use forcenav_sim::world::arm_plant::ArmPlant;
 use forcenav_sim::world::point_plant::integrate_plant;
 use forcenav_sim::Model;
+use std::hint::black_box;
 
 fn model(name: &str, set: &[&str]) -> Model {
     let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
