@@ -117,6 +117,10 @@ pub(crate) fn check(
                 im.worst_speed,
                 line(&im.worst)
             );
+            say_fmt!(
+                "  info free-motion terminal speed ‖∇φ̃‖/K_D on the known map (where φ ≤ φ(start)): at most {:.4} m/s",
+                im.speed_bound
+            );
         }
         for w in &r.warnings {
             say_fmt!("  warn {w}");

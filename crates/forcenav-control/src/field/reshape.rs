@@ -21,9 +21,17 @@
 //! For the quadratic field φ = c r² (r = ‖x − x_D‖), ‖∇φ‖ = 2√(cφ), and with φ₀ = G²/(4c)
 //! this is exactly "quadratic within r₀ = G/(2c) of the goal, linear beyond":
 //! φ̃ = c r² for r ≤ r₀, c r₀² + G (r − r₀) beyond, and ‖∇φ̃‖ = min(2cr, G) ≤ G everywhere.
-//! For a field whose gradient obeys ‖∇φ‖ ≤ 2ρ√(cφ) for some ρ ≥ 1, φ₀ = G²/(4cρ²) keeps the
-//! bound; [`gradient_ratio`] measures ρ of a [`Field`] on a grid of its known free space (the
-//! bound then holds on that grid, and between its nodes to the accuracy of the scan).
+//! For a field whose gradient obeys ‖∇φ‖ ≤ 2ρ√(cφ), the same h gives ‖∇φ̃‖ ≤ ρG: the bound
+//! is exact where ρ ≤ 1 — where the field is quadratic-like, away from the known obstacles'
+//! influence and the boundary term — and exceeded by the factor ρ elsewhere. [`gradient_ratio`]
+//! measures ρ of a [`Field`] on a grid of its known free space where φ ≤ φ(x_start) — where free
+//! motion happens: V_nc = ½‖ẋ‖² + φ̃ does not grow in free motion (Prop. 3), and an exit by
+//! the guard (33b) needs φ(x_e) < φ(x_h) and a slower robot than at the hit (Prop. 5) — and
+//! `forcenav check` reports ρG/K_D,free as the free motion's speed bound on the known map.
+//! [`Reshape::for_bound`] can take that ρ (φ₀ = G²/(4cρ²) keeps ‖∇φ̃‖ ≤ G on the grid), but it
+//! is not the default: on `known-disk-unknown-pi` (Koditschek–Rimon, κ auto, the boundary
+//! term) the known disk's rim gives ρ ≈ 30, the robot then approached at 1.5 mm/s and did not
+//! reach the obstacle within the 100 s horizon.
 //!
 //! What it is not: it changes no gain and no mode logic; it is one scalar function applied to
 //! φ, ∇φ and ∇²φ wherever the field is evaluated ([`Field`] carries an optional [`Reshape`],
@@ -113,9 +121,10 @@ impl<F: NavigationField> NavigationField for Reshaped<F> {
 
 /// ρ of a [`Field`]: the largest ‖∇φ‖/(2√(cφ)) over an `n` × `n` grid of the disk of radius
 /// `workspace_radius` (the field's boundary radius if it has one), at the nodes where every
-/// known-obstacle term β is positive (the known free space) and φ > 0; at least 1. Exactly 1
-/// for the quadratic field, without a scan. φ is evaluated without the field's own reshaping.
-pub fn gradient_ratio(field: &Field, workspace_radius: f64, n: usize) -> f64 {
+/// known-obstacle term β is positive (the known free space) and 0 < φ ≤ `phi_cap` (φ at the
+/// start: the sublevel set free motion stays in, module doc); at least 1. Exactly 1 for the
+/// quadratic field, without a scan. φ is evaluated without the field's own reshaping.
+pub fn gradient_ratio(field: &Field, workspace_radius: f64, n: usize, phi_cap: f64) -> f64 {
     if field.kind == FieldKind::Quadratic {
         return 1.0;
     }
@@ -135,12 +144,37 @@ pub fn gradient_ratio(field: &Field, workspace_radius: f64, n: usize) -> f64 {
                 continue;
             }
             let (phi, g) = raw.eval(x);
-            if phi > 1e-12 * c && phi.is_finite() && g.norm().is_finite() {
+            if phi > 1e-12 * c && phi <= phi_cap && phi.is_finite() && g.norm().is_finite() {
                 rho = rho.max(g.norm() / (2.0 * (c * phi).sqrt()));
             }
         }
     }
     rho
+}
+
+/// The largest ‖∇φ‖ of `field` as it is (its reshaping included) over the grid of
+/// [`gradient_ratio`] (known free space, φ before reshaping ≤ `phi_cap`): divided by
+/// K_D,free, the free motion's largest terminal speed on the known map.
+pub fn max_gradient(field: &Field, workspace_radius: f64, n: usize, phi_cap: f64) -> f64 {
+    let r = field.boundary.map_or(workspace_radius, |b| b.radius);
+    let n = n.max(2);
+    let mut best = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            let x = vec2(
+                -r + 2.0 * r * i as f64 / (n - 1) as f64,
+                -r + 2.0 * r * j as f64 / (n - 1) as f64,
+            );
+            if x.norm() >= r || field.beta(x).0 <= 0.0 || field.eval_raw(x).0 > phi_cap {
+                continue;
+            }
+            let g = field.grad(x).norm();
+            if g.is_finite() {
+                best = best.max(g);
+            }
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -177,7 +211,7 @@ mod tests {
     }
 
     #[test]
-    fn a_measured_ratio_keeps_the_bound_for_koditschek_rimon() {
+    fn the_measured_ratio_bounds_the_gradient_for_koditschek_rimon() {
         let f = Field {
             goal: vec2(0.37, 0.6),
             kind: FieldKind::KoditschekRimon,
@@ -194,23 +228,35 @@ mod tests {
             }),
             reshape: None,
         };
-        let rho = gradient_ratio(&f, 1.0, 201);
-        assert!(rho > 1.0, "β(x_D) < 1 makes ρ > 1 near the goal: {rho}");
+        let start = vec2(0.6, 0.25);
+        let cap = f.eval_raw(start).0;
+        let rho = gradient_ratio(&f, 1.0, 201, cap);
+        assert!(rho > 1.0, "the known disk's rim makes ρ > 1: {rho}");
         let g = 0.5;
         let mut limited = f.clone();
         limited.reshape = Some(Reshape::for_bound(g, 1.0, rho));
-        // On a finer grid than the scan's, the bound holds to within 2 %.
+        let mut plain = f.clone();
+        plain.reshape = Some(Reshape::for_bound(g, 1.0, 1.0));
+        // On a finer grid than the scan's, where φ ≤ φ(start): φ₀ from ρ keeps ‖∇φ̃‖ ≤ G, and
+        // φ₀ from ρ = 1 keeps ‖∇φ̃‖ ≤ ρG (both to within 2 %).
+        let mut worst_plain = 0.0f64;
         let mut worst = 0.0f64;
         for j in 0..301 {
             for i in 0..301 {
                 let x = vec2(-1.0 + i as f64 / 150.0, -1.0 + j as f64 / 150.0);
-                if x.norm() >= 1.0 || f.beta(x).0 <= 0.0 {
+                if x.norm() >= 1.0 || f.beta(x).0 <= 0.0 || f.eval_raw(x).0 > cap {
                     continue;
                 }
                 worst = worst.max(limited.grad(x).norm());
+                worst_plain = worst_plain.max(plain.grad(x).norm());
             }
         }
         assert!(worst <= 1.02 * g, "max ‖∇φ̃‖ = {worst} > G = {g}");
+        assert!(
+            worst_plain <= 1.02 * rho * g && worst_plain > g,
+            "max ‖∇φ̃‖ = {worst_plain} with ρ = 1 against ρG = {}",
+            rho * g
+        );
     }
 
     fn numeric_grad(f: &Field, x: Vec2) -> Vec2 {

@@ -178,6 +178,12 @@ pub fn check(model: &Model, impact_speed: f64, radius: Option<f64>) -> CheckRepo
             Some(p) => ("at the first hit of the free motion", p),
             None => ("at the worst approach speed of the free motion", &im.worst),
         };
+        if im.v_max > 0.0 && im.speed_bound > 1.05 * im.v_max {
+            warnings.push(format!(
+                "the free motion's terminal speed reaches {:.4} m/s on the known map, above field.v_max = {} m/s: the reshaped field bounds ‖∇φ̃‖ by K_D·v_max only where ‖∇φ‖ ≤ 2√(cφ) (paper-notes §2.19)",
+                im.speed_bound, im.v_max
+            ));
+        }
         if p.peak_force > im.limit {
             warnings.push(format!(
                 "predicted impact peak {:.3} N {what} (normal speed {:.4} m/s) exceeds the limit {} N ({}); field.v_max = v bounds the approach speed",

@@ -94,6 +94,11 @@ pub struct ImpactReport {
     pub limit_source: String,
     /// The free-motion speed limit `field.v_max` in force (m/s; 0 = none).
     pub v_max: f64,
+    /// The largest terminal speed ‖∇φ̃‖/K_D,free of the free motion on the known map: over a
+    /// 201 × 201 grid of the known free space where φ ≤ φ(x_start)
+    /// (`field::reshape::max_gradient`; m/s). v_max for the quadratic field (when the start
+    /// lies beyond r₀); up to ρ·v_max for the others (paper-notes §2.19).
+    pub speed_bound: f64,
 }
 
 /// The ramp field of the impact simulation: φ = φ_r + gᵀx.
@@ -274,7 +279,14 @@ pub fn impact_report(model: &Model) -> ImpactReport {
             format!("default {DEFAULT_FORCE_LIMIT} N (no sensor.saturation)"),
         )
     };
+    let speed_bound = forcenav_control::field::reshape::max_gradient(
+        &model.field,
+        model.world.workspace_radius,
+        201,
+        model.field.eval_raw(model.start).0,
+    ) / model.supervisor.k_d_free;
     ImpactReport {
+        speed_bound,
         approach: app,
         at_hit,
         worst_speed,

@@ -241,7 +241,10 @@ impl Spec {
             ReacquireChoice::LastContact => last_contact,
             ReacquireChoice::None => Reacquire::None,
         };
-        let flip_cycles = CycleBreak::FlipOnce { tol: c.cycle_tol };
+        let flip_cycles = CycleBreak::FlipOnce {
+            tol: c.cycle_tol,
+            stall_time: c.cycle_stall_time,
+        };
         let cycles = match c.cycles {
             CycleChoice::Flip => flip_cycles,
             CycleChoice::None => CycleBreak::None,
@@ -446,15 +449,10 @@ impl Spec {
             kappa_tuning = Some(t);
         }
         let resolved_kappa = field.kappa;
-        // The free-motion speed limit (issue 13): ‖∇φ̃‖ ≤ K_D,free·v_max, with the gradient
-        // ratio of the (κ-resolved) known map.
+        // The free-motion speed limit (issue 13): ‖∇φ̃‖ ≤ K_D,free·v_max, exact for the
+        // quadratic field; for the others ≤ ρ K_D,free·v_max (field::reshape, `forcenav check`).
         if f.v_max > 0.0 {
-            let rho = forcenav_control::field::reshape::gradient_ratio(
-                &field,
-                w.workspace.radius,
-                201,
-            );
-            field.reshape = Some(Reshape::for_bound(c.k_d_free * f.v_max, f.scale, rho));
+            field.reshape = Some(Reshape::for_bound(c.k_d_free * f.v_max, f.scale, 1.0));
         }
         let baseline = compile_baseline(&s, &field, &supervisor, known_map, start, model_mass)?;
         if let Some(a) = arm.as_ref() {
