@@ -326,9 +326,10 @@ pub struct FieldSpec {
     pub learn_d: f64,
     /// Free-motion speed limit v_max (m/s); 0 = none (the field as its formula gives it).
     /// φ is reshaped to φ̃ = h(φ), h monotone, so that ‖∇φ̃‖ ≤ K_D,free·v_max and the free
-    /// law (6) approaches at most at v_max; the guards (33), V_nc and the monitor read φ̃
-    /// (paper-notes, "Free-motion speed limit"). The default 0.05 m/s keeps the predicted
-    /// impact peak of the default gains on K = 1e4 N/m below 10 N (`forcenav check`).
+    /// law (6) approaches at most at v_max (exactly for the quadratic field; see paper-notes
+    /// §2.19 for the others); the guards (33), V_nc and the monitor read φ̃. The default
+    /// 0.05 m/s keeps the impact peak that `forcenav check` predicts for fig05's gains on
+    /// K = 1e4 N/m at normal incidence (9.8 N) below its 10 N limit.
     #[serde(default = "FieldSpec::d_v_max")]
     #[schemars(extend("x-unit" = "m/s"))]
     pub v_max: f64,
@@ -493,6 +494,11 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_cycle_tol")]
     #[schemars(extend("x-unit" = "m"))]
     pub cycle_tol: f64,
+    /// Cycle detection: a contact episode within `cycle_tol` of one point for this long is
+    /// stalled — the slide flips once, a second stall ends the run `cycling` (s).
+    #[serde(default = "ControllerSpec::d_cycle_stall")]
+    #[schemars(extend("x-unit" = "s"))]
+    pub cycle_stall_time: f64,
     /// Relative tolerance under which the two slide directions ±τ of (10) tie (dimensionless,
     /// paper-notes §2.18).
     #[serde(default = "ControllerSpec::d_tie")]
@@ -624,7 +630,13 @@ impl ControllerSpec {
     }
     fn d_cycle_tol() -> f64 {
         match Self::dflt().cycles {
-            CycleBreak::FlipOnce { tol } => tol,
+            CycleBreak::FlipOnce { tol, .. } => tol,
+            CycleBreak::None => unreachable!("the default cycle detection is flip"),
+        }
+    }
+    fn d_cycle_stall() -> f64 {
+        match Self::dflt().cycles {
+            CycleBreak::FlipOnce { stall_time, .. } => stall_time,
             CycleBreak::None => unreachable!("the default cycle detection is flip"),
         }
     }
