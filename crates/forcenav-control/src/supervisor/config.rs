@@ -165,7 +165,10 @@ impl Default for SupervisorConfig {
                 gain: 10.0,
                 depth: 1e-3,
             },
-            cycles: CycleBreak::FlipOnce { tol: 5e-3 },
+            cycles: CycleBreak::FlipOnce {
+                tol: 5e-3,
+                stall_time: 10.0,
+            },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
             stiffness: 1e4,
@@ -203,7 +206,7 @@ impl SupervisorConfig {
     ///   robust recovery's `lost_timeout` and `integral_limit`, `model_stiffness` (K), the
     ///   curvature feed-forward's `curvature_window` and `curvature_max_accel`, the adaptive
     ///   slide speed's `slide_max_normal_accel`, `slide_window` and `slide_accel`, `reacquire_gain`,
-    ///   `cycle_tol`, and the control `period`;
+    ///   `cycle_tol`, `cycle_stall_time`, and the control `period`;
     /// - finite and ≥ 0: `k_i`, `v_min`, the re-arm `dwell_time`, the recovery's
     ///   `approach_speed`, `reacquire_depth`, `tie_tol` and `sensor.f_on`;
     /// - ranges: `v_d_ratio` < 1, `windup_floor` in [0, 1), `default_slide_sign` ±1,
@@ -278,8 +281,9 @@ impl SupervisorConfig {
             check("reacquire_gain", gain, Positive)?;
             check("reacquire_depth", depth, NonNegative)?;
         }
-        if let CycleBreak::FlipOnce { tol } = self.cycles {
+        if let CycleBreak::FlipOnce { tol, stall_time } = self.cycles {
             check("cycle_tol", tol, Positive)?;
+            check("cycle_stall_time", stall_time, Positive)?;
         }
         check("sensor.f_on", self.f_on, NonNegative)?;
         check(

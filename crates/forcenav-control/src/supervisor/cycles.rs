@@ -8,7 +8,10 @@
 //! The first time, the new episode slides the other way (as Bug algorithms try the other
 //! side of an obstacle: docs/paper-notes.md §2.11g); when the same point is reached again
 //! after that, still with no decrease of φ, both slide directions from it lead back to it and
-//! the supervisor reports a [`Cycle`] that the simulator ends the run with (`cycling`).
+//! the supervisor reports a [`Cycle`] that the simulator ends the run with (`cycling`). A
+//! contact episode that makes no progress — within `tol` of one point for `stall_time` — is
+//! the same kind of return, within the episode: it flips the slide once, and a second stall
+//! is a [`Cycle`].
 //!
 //! What it is not: it reads no geometry — only the robot's own position, φ of its own map and
 //! the slide signs it chose; it allocates nothing (a fixed ring of [`HIT_MEMORY`] entries; the
@@ -26,6 +29,11 @@ pub enum CycleBreak {
     FlipOnce {
         /// Distance under which two hit points are the same point (m).
         tol: f64,
+        /// A contact episode that stays within `tol` of one point for this long (s) is
+        /// stalled (e.g. wedged in a crevice, its slide pointing into the other wall): it is
+        /// treated as a return with no decrease of φ — the slide sign flips once, and a
+        /// second stall in the episode is a [`Cycle`].
+        stall_time: f64,
     },
 }
 
@@ -97,6 +105,11 @@ impl HitMemory {
     /// Number of hit points held.
     pub fn len(&self) -> usize {
         self.len
+    }
+
+    /// Hits visited so far (remembered or not).
+    pub fn visits(&self) -> usize {
+        self.total
     }
 
     /// True when nothing is remembered.

@@ -152,6 +152,8 @@ pub struct Supervisor {
     cycle: Option<Cycle>,
     last_contact: Option<Vec2>,
     slide: f64,
+    anchor: (Vec2, f64),
+    stall_flipped: bool,
 }
 
 impl Supervisor {
@@ -173,6 +175,8 @@ impl Supervisor {
             cycle: None,
             last_contact: None,
             slide: 0.0,
+            anchor: (Vec2::zeros(), 0.0),
+            stall_flipped: false,
         }
     }
 
@@ -289,7 +293,7 @@ impl Supervisor {
                     } else {
                         (downhill.signum(), false)
                     };
-                    if let CycleBreak::FlipOnce { tol } = cfg.cycles {
+                    if let CycleBreak::FlipOnce { tol, .. } = cfg.cycles {
                         match self.hits.visit(t, x, phi, sign, tol) {
                             Visit::Keep => {}
                             Visit::Flip(s) => {
@@ -318,6 +322,8 @@ impl Supervisor {
                     self.integral = 0.0;
                     self.normal_rate.clear();
                     self.last_contact = None;
+                    self.anchor = (x, t);
+                    self.stall_flipped = false;
                     self.mode = Mode::Contact;
                     transition = Some(Transition::Hit);
                 }
@@ -331,6 +337,27 @@ impl Supervisor {
                     ep.lost_time = 0.0;
                 } else {
                     ep.lost_time += cfg.period;
+                }
+                if let CycleBreak::FlipOnce { tol, stall_time } = cfg.cycles {
+                    // No progress: within tol of one point for stall_time.
+                    if (x - self.anchor.0).norm() > tol {
+                        self.anchor = (x, t);
+                    } else if t - self.anchor.1 >= stall_time - 1e-12 {
+                        if self.stall_flipped {
+                            if self.cycle.is_none() {
+                                self.cycle = Some(Cycle {
+                                    t,
+                                    x_hit: self.anchor.0,
+                                    phi: (ep.phi_hit, phi),
+                                    hits: self.hits.visits(),
+                                });
+                            }
+                        } else {
+                            ep.slide_sign = -ep.slide_sign;
+                            self.stall_flipped = true;
+                        }
+                        self.anchor = (x, t);
+                    }
                 }
                 let ep = *ep;
                 guards.g_phi = phi - ep.phi_hit;
@@ -631,6 +658,47 @@ mod tests {
             assert!(i.u_s.x < 0.0);
         }
         assert_eq!(cause, Some((10, ExitCause::ContactLost)));
+    }
+
+    #[test]
+    fn a_stalled_episode_flips_its_slide_once_then_is_a_cycle() {
+        // Wedged: pressed at one point (force sensed), never moving. After cycle_stall_time
+        // (10 s) the slide sign flips; after 10 s more without progress the supervisor
+        // reports a cycle (the run ends `cycling`).
+        let field = Field::quadratic(vec2(0.0, 0.3), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        let first = hit(&mut sup, &field).tau;
+        let mut flipped_at = None;
+        for k in 1..=20_500 {
+            let t = k as f64 * 1e-3;
+            let i = sup.step(t, vec2(0.5, 0.0), Vec2::zeros(), vec2(-0.1, 0.0), &field);
+            assert_eq!(i.mode, Mode::Contact);
+            if flipped_at.is_none() && i.tau.dot(&first) < 0.0 {
+                flipped_at = Some(k);
+            }
+            if k < 20_000 {
+                assert!(sup.cycle().is_none(), "sample {k}");
+            }
+        }
+        assert_eq!(flipped_at, Some(10_000));
+        let c = sup.cycle().expect("a second stall is a cycle");
+        assert!((c.t - 20.0).abs() < 1.5e-3, "{c:?}");
+        // The paper's automaton has no such memory.
+        let mut cfg = SupervisorConfig::example();
+        cfg.cycles = CycleBreak::None;
+        let mut sup = Supervisor::new(cfg);
+        hit(&mut sup, &field);
+        for k in 1..=20_500 {
+            let i = sup.step(
+                k as f64 * 1e-3,
+                vec2(0.5, 0.0),
+                Vec2::zeros(),
+                vec2(-0.1, 0.0),
+                &field,
+            );
+            assert!(i.tau.dot(&first) > 0.0);
+        }
+        assert!(sup.cycle().is_none());
     }
 
     #[test]
