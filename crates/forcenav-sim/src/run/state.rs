@@ -20,6 +20,7 @@ use super::observe::RunLog;
 use crate::record::{SwitchRecord, Termination};
 use crate::scenario::Model;
 use crate::world::arm_plant::ArmPlant;
+use crate::world::contact::{ContactSample, World};
 use crate::world::sensor::ForceSensor;
 
 /// The manipulator's part of a run's state.
@@ -186,6 +187,9 @@ pub struct State {
     pub controller: RobotSim,
     pub(super) sensor: ForceSensor,
     pub(super) zeno: VecDeque<f64>,
+    /// The point robot's contact at (x, ẋ) when known: (x, ẋ, contact), from the last
+    /// integration's end or this period's sensor read ([`State::point_contact`]).
+    pub(super) boundary: Option<(Vec2, Vec2, ContactSample)>,
     /// Peak penetration over plant substeps (m).
     pub max_penetration: f64,
     /// Peak true contact force over plant substeps (N).
@@ -257,6 +261,7 @@ impl State {
             v: Vec2::zeros(),
             controller,
             sensor: ForceSensor::with_params(model.sensor, model.period, model.seed),
+            boundary: None,
             zeno: VecDeque::with_capacity(cap.min(1 << 20)),
             max_penetration: 0.0,
             max_force: 0.0,
@@ -285,5 +290,22 @@ impl State {
     /// Current time t_k (s).
     pub fn time(&self, model: &Model) -> f64 {
         self.k as f64 / model.rate
+    }
+
+    /// The point robot's contact with `world` at (x, ẋ): the one already known for this very
+    /// state (bit for bit: the end of the last integration, which the sensor then reads and the
+    /// next integration starts from), else a fresh query, remembered. The contact is a pure
+    /// function of (x, ẋ), so the result is the query's, bit for bit, either way.
+    pub(super) fn point_contact(&mut self, world: &World) -> ContactSample {
+        let same =
+            |a: Vec2, b: Vec2| a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits();
+        match self.boundary {
+            Some((x, v, c)) if same(x, self.x) && same(v, self.v) => c,
+            _ => {
+                let c = world.contact(self.x, self.v);
+                self.boundary = Some((self.x, self.v, c));
+                c
+            }
+        }
     }
 }

@@ -16,7 +16,7 @@ use super::state::{RobotSim, State};
 use super::termination::{self as term, Ending};
 use crate::record::{JointRow, Row, Termination};
 use crate::scenario::Model;
-use crate::world::point_plant::integrate_plant;
+use crate::world::point_plant::integrate_plant_from;
 
 /// Whether arm runs record the task-space command in ux, uy (else 0, as before issue 16).
 const RECORD_U_TASK: bool = false;
@@ -46,10 +46,9 @@ pub struct Command {
 /// Sense: the true contact at (x, ẋ) (or the arm's configuration) and the force sensor's
 /// reading of it.
 pub fn sense(model: &Model, state: &mut State) -> Sensed {
-    let (x, v) = (state.x, state.v);
     let (contact_force, penetration) = match &mut state.controller {
         RobotSim::Point(_) | RobotSim::Baseline(_) => {
-            let c = model.world.contact(x, v);
+            let c = state.point_contact(&model.world);
             (c.force_on_robot, c.penetration)
         }
         RobotSim::Arm(a) => {
@@ -184,15 +183,21 @@ pub fn observe(
 pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: Mode) {
     let (x, v) = (state.x, state.v);
     let (xn, vn, fmax, pmax) = match &mut state.controller {
-        RobotSim::Point(_) | RobotSim::Baseline(_) => integrate_plant(
-            &model.world,
-            model.mass,
-            cmd.u,
-            x,
-            v,
-            model.period,
-            model.substeps,
-        ),
+        RobotSim::Point(_) | RobotSim::Baseline(_) => {
+            let c0 = state.point_contact(&model.world);
+            let s = integrate_plant_from(
+                &model.world,
+                model.mass,
+                cmd.u,
+                x,
+                v,
+                &c0,
+                model.period,
+                model.substeps,
+            );
+            state.boundary = Some((s.x, s.v, s.end));
+            (s.x, s.v, s.max_force, s.max_penetration)
+        }
         RobotSim::Arm(a) => {
             let n = a.plant.n();
             let tau = a.tau;

@@ -6,16 +6,36 @@
 
 use forcenav_control::math::Vec2;
 
-use super::contact::World;
+use super::contact::{ContactSample, World};
 
 #[inline]
-fn accel(world: &World, mass: f64, u: Vec2, x: Vec2, v: Vec2) -> (Vec2, f64, f64) {
-    let c = world.contact(x, v);
+fn accel_of(mass: f64, u: Vec2, c: &ContactSample) -> (Vec2, f64, f64) {
     (
         (u + c.force_on_robot) / mass,
         c.force_on_robot.norm(),
         c.penetration,
     )
+}
+
+#[inline]
+fn accel(world: &World, mass: f64, u: Vec2, x: Vec2, v: Vec2) -> (Vec2, f64, f64) {
+    accel_of(mass, u, &world.contact(x, v))
+}
+
+/// One control period of the point-mass plant ([`integrate_plant_from`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PlantStep {
+    /// Position at the end of the period (m).
+    pub x: Vec2,
+    /// Velocity at the end of the period (m/s).
+    pub v: Vec2,
+    /// Peak contact force over the substep points, the end included (N).
+    pub max_force: f64,
+    /// Peak penetration over the substep points, the end included (m).
+    pub max_penetration: f64,
+    /// The contact at (`x`, `v`): what the next period's sensor reads and its first substep
+    /// starts from.
+    pub end: ContactSample,
 }
 
 /// Integrates M ẍ = u + F_contact(x, ẋ) over `dt` with `n` RK4 substeps, u held.
@@ -29,11 +49,35 @@ pub fn integrate_plant(
     dt: f64,
     n: u32,
 ) -> (Vec2, Vec2, f64, f64) {
+    let s = integrate_plant_from(world, mass, u, x0, v0, &world.contact(x0, v0), dt, n);
+    (s.x, s.v, s.max_force, s.max_penetration)
+}
+
+/// [`integrate_plant`] given the contact `c0` at (`x0`, `v0`) (the one the sensor read at
+/// the period's start), returning the contact at the end too, so that a run queries the
+/// contact once per period boundary instead of three times (end of period, sensor, first
+/// substep). The same numbers as [`integrate_plant`], bit for bit, when `c0` is
+/// `world.contact(x0, v0)`.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_plant_from(
+    world: &World,
+    mass: f64,
+    u: Vec2,
+    x0: Vec2,
+    v0: Vec2,
+    c0: &ContactSample,
+    dt: f64,
+    n: u32,
+) -> PlantStep {
     let h = dt / n as f64;
     let (mut x, mut v) = (x0, v0);
     let (mut fmax, mut pmax) = (0.0f64, 0.0f64);
+    let mut first = Some(*c0);
     for _ in 0..n {
-        let (a1, f1, p1) = accel(world, mass, u, x, v);
+        let (a1, f1, p1) = match first.take() {
+            Some(c) => accel_of(mass, u, &c),
+            None => accel(world, mass, u, x, v),
+        };
         fmax = fmax.max(f1);
         pmax = pmax.max(p1);
         let (x2, v2) = (x + 0.5 * h * v, v + 0.5 * h * a1);
@@ -45,11 +89,12 @@ pub fn integrate_plant(
         x += h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
         v += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }
-    let c = world.contact(x, v);
-    (
+    let end = world.contact(x, v);
+    PlantStep {
         x,
         v,
-        fmax.max(c.force_on_robot.norm()),
-        pmax.max(c.penetration),
-    )
+        max_force: fmax.max(end.force_on_robot.norm()),
+        max_penetration: pmax.max(end.penetration),
+        end,
+    }
 }
