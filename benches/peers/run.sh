@@ -9,7 +9,8 @@
 #   --full   also the in-process row: criterion fig05/100s_no_log against the peer's loop
 #            over the same 100 s horizon (sim.stop_at_convergence = false; ~1 min more)
 # env:     FORCENAV (default target/release/forcenav), PEERS_VENV (default target/peers-venv),
-#          RUNS (whole-process runs of forcenav, default 11), ROUNDS (rounds of the plant
+#          PLANT_BENCH, FIG05_BENCH (prebuilt executables of forcenav-sim's criterion benches
+#          plant and fig05: skips building them), RUNS (whole-process runs of forcenav, default 11), ROUNDS (rounds of the plant
 #          rows, default 3), STEPS (MuJoCo steps per phase and round, default 100000)
 #
 # Builds nothing heavy: it uses the existing release binary (cargo build --release -p
@@ -58,10 +59,19 @@ whole_process $(( RUNS / 2 )) >>"$OUT/whole.txt"
 # --- the plants: criterion (one iteration = one 1 ms period = 10 substeps) and MuJoCo
 # ROUNDS short rounds, each forcenav's plant bench then the two MuJoCo peers, so that both
 # sides of a row see the same load; a row's figures are medians over the rounds.
-cargo bench -q -p forcenav-sim --bench plant --no-run >"$OUT/build.txt" 2>&1 || { cat "$OUT/build.txt"; exit 1; }
+# The bench executables are built once (or given: PLANT_BENCH, FIG05_BENCH) and run directly.
+bench_exe() { # the executable of forcenav-sim's criterion bench $1
+  cargo bench -q -p forcenav-sim --bench "$1" --no-run --message-format=json 2>"$OUT/build.txt" |
+    python3 -c 'import json, sys
+for m in map(json.loads, sys.stdin):
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == sys.argv[1] and m.get("executable"):
+        print(m["executable"])' "$1"
+}
+PLANT_BENCH=${PLANT_BENCH:-$(bench_exe plant)}
+[ -x "$PLANT_BENCH" ] || { cat "$OUT/build.txt"; echo "cannot build the bench plant" >&2; exit 1; }
 for r in $(seq "$ROUNDS"); do
   echo "plants, round $r of $ROUNDS: criterion plant, MuJoCo point, MuJoCo arm ..."
-  cargo bench -q -p forcenav-sim --bench plant -- --warm-up-time 0.5 --measurement-time 1.5 --noplot \
+  "$PLANT_BENCH" --bench --warm-up-time 0.5 --measurement-time 1.5 --noplot \
     >"$OUT/plant.txt" 2>&1 || { cat "$OUT/plant.txt"; exit 1; }
   python3 -c '
 import json, sys
@@ -76,7 +86,9 @@ if [ "$FULL" = 1 ]; then
   echo "in-process 100 s row: criterion fig05/100s_no_log and the peer's 100 s loop ..."
   "$FORCENAV" run fig05-disk-pi --every 1000000000 --set sim.stop_at_convergence=false \
     --out "$OUT/fig05full" >/dev/null || true
-  cargo bench -q -p forcenav-sim --bench fig05 -- --noplot '^fig05/100s_no_log$' \
+  FIG05_BENCH=${FIG05_BENCH:-$(bench_exe fig05)}
+  [ -x "$FIG05_BENCH" ] || { cat "$OUT/build.txt"; echo "cannot build the bench fig05" >&2; exit 1; }
+  "$FIG05_BENCH" --bench --noplot '^fig05/100s_no_log$' \
     >"$OUT/fig05bench.txt" 2>&1 || { cat "$OUT/fig05bench.txt"; exit 1; }
   python3 benches/peers/python_peer.py --runs 3 --no-stop --events "$OUT/fig05full/events.csv" \
     --json >"$OUT/peer100.json" || PEER_OK=0
