@@ -38,8 +38,7 @@ pub(crate) fn run_bench(
     quiet: bool,
 ) -> Result<Bench, Failure> {
     let t0 = std::time::Instant::now();
-    let total =
-        ((bench_nav::CANONICAL.len() as u64 + worlds) * bench_nav::CONTROLLERS.len() as u64) as u64;
+    let total = (bench_nav::CANONICAL.len() as u64 + worlds) * bench_nav::CONTROLLERS.len() as u64;
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {

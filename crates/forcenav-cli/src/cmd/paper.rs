@@ -52,6 +52,12 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
         out.join("sweeps/gain-map").display()
     );
     say_fmt!(
+        "bench-nav: {} in {:.1} s ({})",
+        forcenav_report::paper::counted(written.bench_nav_runs as usize, "run"),
+        written.bench_nav_wall_s,
+        out.join("bench-nav").display()
+    );
+    say_fmt!(
         "wrote {} and {} in {:.1} s",
         out.join("report.md").display(),
         out.join("index.html").display(),

@@ -5,7 +5,8 @@
 //! Output of [`write_report`] in its directory: `report.md` (images linked), `index.html`
 //! (the same markdown converted by pulldown-cmark, figures inline as SVG),
 //! `figures/*.svg|png`, `animations/*.html`, `sweeps/gain-map/` (the gain-map sweep's
-//! sweep.json, runs.csv and summary.json) and `runs/<name>/` with each run's files
+//! sweep.json, runs.csv and summary.json), `bench-nav/` (the benchmark's table.csv, table.md,
+//! runs.csv, worlds.csv and failures/) and `runs/<name>/` with each run's files
 //! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row; once the
 //! figures are drawn, trajectory.csv is compacted to every [`COMPACT_STRIDE`]-th of those
 //! rows and every row next to a mode switch, and stability.json is gzipped, so that the
@@ -13,7 +14,8 @@
 //!
 //! The modules: `overview` (all runs, verdicts, known maps), `mobile` (Sec. 6.1.1, 6.1.3,
 //! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations),
-//! `gain_map` (the K_I × K_F sweep of the literal law and its heat maps) — one
+//! `gain_map` (the K_I × K_F sweep of the literal law and its heat maps), `bench_nav` (every
+//! controller on the canonical and 30 random worlds: table, figure, failures) — one
 //! function per section, each returning a `Section` — and `tables` (the table type and
 //! the tables several sections share), `words` (counts with their nouns), `compact` (the
 //! run directories made small), `markdown` (sections to report.md), `html` (report.md to
@@ -33,6 +35,7 @@ use forcenav_sim::Model;
 use crate::{ReportError, RunData};
 
 mod arm;
+mod bench_nav;
 mod compact;
 mod gain_map;
 mod html;
@@ -76,6 +79,11 @@ pub struct Written {
     pub gain_map_runs: u64,
     /// Wall time of the gain-map sweep: compiling its points and running them (s).
     pub gain_map_wall_s: f64,
+    /// Runs of the benchmark (`bench-nav/`: every controller on the canonical worlds and
+    /// 30 random worlds of seed 1).
+    pub bench_nav_runs: u64,
+    /// Its wall time: generating the worlds and running them (s).
+    pub bench_nav_wall_s: f64,
 }
 
 /// One section of the report: a heading, generated prose, tables and figures.
@@ -182,6 +190,7 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     use rayon::prelude::*;
     let summaries = run_models(models, tmp)?;
     let gain_map = gain_map::run(tmp, build, rayon::current_num_threads())?;
+    let bench = bench_nav::run(tmp)?;
     let figs = tmp.join("figures");
     std::fs::create_dir_all(&figs).map_err(io(&figs))?;
     let runs: Vec<(String, RunData)> = summaries
@@ -217,6 +226,7 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     sections.extend(overview::known_maps(&cx));
     sections.push(overview::verdicts(&cx));
     sections.push(gain_map::section(&cx, tmp, &gain_map)?);
+    sections.push(bench_nav::section(&bench));
 
     // The run directories compacted (report/ stays small), then the animations of the two
     // headline runs from the rows their trajectory.csv keeps (the page plays what is there).
@@ -252,6 +262,8 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
         summaries,
         gain_map_runs: gain_map.runs,
         gain_map_wall_s: gain_map.wall_s,
+        bench_nav_runs: bench.runs,
+        bench_nav_wall_s: bench.wall_s,
     })
 }
 

@@ -33,6 +33,15 @@ pub const CANONICAL: [&str; 4] = ["fig05-disk-pi", "fig09-maze", "fig11-normal-h
 /// given to the canonical worlds so that slower controllers are not cut short.
 pub const HORIZON: f64 = 300.0;
 
+/// The sim settings every benchmark world gets: [`HORIZON`], and the stall test at its
+/// default (`sim.stall_time`, which the `paper-robust` preset turns off), so that every
+/// controller meets the same termination tests and a run at rest away from the goal (the
+/// potential field's local minima) ends `stalled` rather than at the horizon.
+fn bench_sim(s: &mut Spec) {
+    s.sim.horizon = HORIZON;
+    s.sim.stall_time = crate::scenario::SimSpec::default().stall_time;
+}
+
 /// The built-in scenario whose robot, gains, sensor and sim settings the random worlds keep.
 pub const BASE: &str = "fig05-disk-pi";
 
@@ -152,11 +161,12 @@ pub struct World {
     pub shortest: Option<f64>,
 }
 
-/// The base of the random worlds: [`BASE`] with `sim.horizon` = [`HORIZON`].
+/// The base of the random worlds: [`BASE`] with the benchmark's sim settings (horizon
+/// [`HORIZON`], the stall test on).
 pub fn base() -> Spec {
     let mut s = Spec::from_toml(builtin(BASE).expect("the base is built in"))
         .expect("built-in scenarios parse");
-    s.sim.horizon = HORIZON;
+    bench_sim(&mut s);
     s
 }
 
@@ -195,7 +205,7 @@ pub fn worlds(count: u64, seed: u64) -> Result<Vec<World>, BenchError> {
         .map(|name| {
             let mut s = Spec::from_toml(builtin(name).expect("canonical worlds are built in"))
                 .expect("built-in scenarios parse");
-            s.sim.horizon = HORIZON;
+            bench_sim(&mut s);
             with_reach(name.to_string(), "canonical".into(), true, &s)
         })
         .collect();

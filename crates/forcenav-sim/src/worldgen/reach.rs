@@ -559,6 +559,10 @@ pub const PATH_SPACING: f64 = 1e-3;
 /// narrower than 1 mm is used.
 pub const PATH_CLEARANCE: f64 = 5e-4;
 
+/// One move of [`shortest_path`]: (dx, dy) in cells, its length (m), and the two cells it
+/// passes over (offsets).
+type Move = (i32, i32, f64, [(i32, i32); 2]);
+
 /// The moves of [`shortest_path`]'s 16-neighbourhood (one octant's (1,0), (2,1), (1,1) and
 /// their images), with the cells each passes over that must be free too.
 const MOVES: [(i32, i32); 16] = [
@@ -634,7 +638,7 @@ pub fn shortest_path(obstacles: &[Shape], radius: f64, start: Vec2, goal: Vec2) 
     if !free(s.0, s.1, &mut state) || !free(g.0, g.1, &mut state) {
         return None;
     }
-    let steps: Vec<(i32, i32, f64, [(i32, i32); 2])> = MOVES
+    let steps: Vec<Move> = MOVES
         .iter()
         .map(|&(dx, dy)| {
             let len = ((dx * dx + dy * dy) as f64).sqrt() * PATH_SPACING;
@@ -847,7 +851,7 @@ mod tests {
     fn shortest_path_is_straight_in_free_space_and_goes_round_a_wall() {
         let (a, b) = (vec2(-0.5, 0.0), vec2(0.5, 0.0));
         let free = shortest_path(&[], 1.0, a, b).unwrap();
-        assert!(free >= 1.0 - 2e-3 && free <= 1.0 * 1.0275 + 2e-3, "{free}");
+        assert!((1.0 - 2e-3..=1.0275 + 2e-3).contains(&free), "{free}");
         // A wall across the segment from y = −0.3 to 0.3 (radius 1 cm): round its end, a
         // path of 2·√(0.5² + 0.31²) ≈ 1.1766 m at least.
         let wall = Shape::Capsule {
@@ -857,7 +861,10 @@ mod tests {
         };
         let round = shortest_path(std::slice::from_ref(&wall), 1.0, a, b).unwrap();
         let exact = 2.0 * (0.25f64 + 0.31 * 0.31).sqrt();
-        assert!(round >= exact - 2e-3 && round <= exact * 1.0275, "{round} vs {exact}");
+        assert!(
+            round >= exact - 2e-3 && round <= exact * 1.0275,
+            "{round} vs {exact}"
+        );
         // A closed ring round the goal: no path.
         let ring: Vec<Shape> = (0..24)
             .map(|k| {
