@@ -69,20 +69,28 @@ impl<W: Write> CsvObserver<W> {
 }
 
 /// Formats one trajectory row (no newline) into `s`: [`Row::numbers`] with `mode` second,
-/// each number in Rust's shortest round-trip form.
+/// each number in Rust's shortest round-trip form (what `{}` prints, by
+/// [`crate::record::csv::write_f64`]).
 pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
+    use crate::record::csv::write_f64;
     s.clear();
-    for (i, x) in r.numbers(stiffness).iter().enumerate() {
-        let _ = match i {
-            0 => write!(s, "{x}"),
-            1 => write!(s, ",{},{x}", r.mode.as_str()),
-            _ => write!(s, ",{x}"),
-        };
+    for (i, &x) in r.numbers(stiffness).iter().enumerate() {
+        match i {
+            0 => {}
+            1 => {
+                s.push(',');
+                s.push_str(r.mode.as_str());
+                s.push(',');
+            }
+            _ => s.push(','),
+        }
+        write_f64(s, x);
     }
     if let Some(j) = &r.joints {
         for a in [&j.q, &j.qd, &j.tau] {
-            for x in &a[..j.n] {
-                let _ = write!(s, ",{x}");
+            for &x in &a[..j.n] {
+                s.push(',');
+                write_f64(s, x);
             }
         }
     }

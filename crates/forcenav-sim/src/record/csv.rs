@@ -29,6 +29,150 @@ pub const TRAJECTORY_EXTRA: &str =
 /// Header of events.csv.
 pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
 
+/// Appends `x` to `out` exactly as `write!(out, "{x}")` does (Rust's `Display` for f64: the
+/// shortest digits that read back to the same f64, laid out without exponent, `-0` for
+/// negative zero, `NaN`, `inf`, `-inf`, an integer without `.0`), faster:
+/// the shortest digits come from the `ryu` crate (the same shortest, closest digits: proptest
+/// `write_f64_prints_what_display_prints` over arbitrary bit patterns) and are re-laid out
+/// here. The trajectory writer ([`crate::output::format_row`]) formats every number with it.
+pub fn write_f64(out: &mut String, x: f64) {
+    if !x.is_finite() {
+        out.push_str(if x.is_nan() {
+            "NaN"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+        return;
+    }
+    if x == 0.0 {
+        out.push_str(if x.is_sign_negative() { "-0" } else { "0" });
+        return;
+    }
+    let mut buf = ryu::Buffer::new();
+    let s = buf.format_finite(x).as_bytes();
+    let (neg, s) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, s),
+    };
+    // The printed form is d.ddd, ddd.d, 0.000ddd or d.ddde±n: gather the significant digits
+    // (at most 17) and the position of the decimal point relative to them.
+    let (mantissa, exp) = match s.iter().position(|&c| c == b'e') {
+        Some(i) => {
+            let e = std::str::from_utf8(&s[i + 1..])
+                .ok()
+                .and_then(|e| e.parse::<i32>().ok())
+                .unwrap_or(0);
+            (&s[..i], e)
+        }
+        None => (s, 0),
+    };
+    let mut digits = [0u8; 40];
+    let mut n = 0usize;
+    let mut point = None;
+    for &c in mantissa {
+        if c == b'.' {
+            point = Some(n);
+        } else if n < digits.len() {
+            digits[n] = c;
+            n += 1;
+        }
+    }
+    let mut pos = point.unwrap_or(n) as i32 + exp;
+    let lead = digits[..n].iter().take_while(|&&c| c == b'0').count();
+    pos -= lead as i32;
+    let mut d = &digits[lead..n];
+    while let Some((&b'0', rest)) = d.split_last() {
+        d = rest;
+    }
+    // Ties: when x lies exactly halfway between two shortest candidates, ryu picks the one
+    // with the even last digit and `{}` the upper one.
+    let mut bumped = [0u8; 41];
+    if is_lower_of_a_tie(x, d, pos) {
+        let mut k = d.len();
+        bumped[1..=k].copy_from_slice(d);
+        loop {
+            if bumped[k] == b'9' {
+                bumped[k] = b'0';
+                k -= 1;
+            } else {
+                bumped[k] = if k == 0 { b'1' } else { bumped[k] + 1 };
+                break;
+            }
+        }
+        let len = d.len();
+        let (start, grew) = if k == 0 { (0, 1) } else { (1, 0) };
+        pos += grew;
+        let mut end = len + 1;
+        while end > start + 1 && bumped[end - 1] == b'0' {
+            end -= 1;
+        }
+        d = &bumped[start..end];
+    }
+    if neg {
+        out.push('-');
+    }
+    // ASCII digits only from here on.
+    fn digits_str(b: &[u8]) -> &str {
+        std::str::from_utf8(b).unwrap_or_default()
+    }
+    if pos <= 0 {
+        out.push_str("0.");
+        for _ in 0..-pos {
+            out.push('0');
+        }
+        out.push_str(digits_str(d));
+    } else if pos as usize >= d.len() {
+        out.push_str(digits_str(d));
+        for _ in 0..pos as usize - d.len() {
+            out.push('0');
+        }
+    } else {
+        let (int, frac) = d.split_at(pos as usize);
+        out.push_str(digits_str(int));
+        out.push('.');
+        out.push_str(digits_str(frac));
+    }
+}
+
+/// Whether |x| is exactly the midpoint between the decimal `digits` (point after `pos` of
+/// them) and the next decimal up at the same precision: |x| = (10·D + 5)·10^q, D the digits
+/// as an integer and q the exponent of the extra 5. Exact, in integers: with |x| = M·2^E and
+/// M odd, (10·D + 5)·10^q is odd·2^q·5^q, so a tie needs q = E < 0 and M·5^(−q) = 10·D + 5.
+/// (q ≥ 0 would need an odd M ≥ 10·D + 5 > 2^53 for the 16–17 digits a tie takes.)
+fn is_lower_of_a_tie(x: f64, digits: &[u8], pos: i32) -> bool {
+    if digits.is_empty() || digits.len() > 17 {
+        return false;
+    }
+    let q = pos - digits.len() as i32 - 1;
+    if q >= 0 {
+        return false;
+    }
+    let bits = x.abs().to_bits();
+    let (exp_bits, frac) = ((bits >> 52) as i32, bits & ((1u64 << 52) - 1));
+    let (mut m, mut e) = if exp_bits == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp_bits - 1075)
+    };
+    if m == 0 {
+        return false;
+    }
+    let t = m.trailing_zeros();
+    m >>= t;
+    e += t as i32;
+    let j = -q;
+    if e != q || j > 27 {
+        return false;
+    }
+    let mut d: u128 = 0;
+    for &c in digits {
+        d = d * 10 + (c - b'0') as u128;
+    }
+    (m as u128) * 5u128.pow(j as u32) == 10 * d + 5
+}
+
 /// A malformed file: the 1-based line (when known) and what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}{message}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
@@ -240,4 +384,78 @@ pub fn read_events(text: &str) -> Result<Vec<EventRow>, CsvError> {
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod format_tests {
+    use super::write_f64;
+    use proptest::prelude::*;
+
+    fn check(x: f64) {
+        let mut s = String::new();
+        write_f64(&mut s, x);
+        assert_eq!(s, format!("{x}"), "bits {:#x}", x.to_bits());
+    }
+
+    #[test]
+    fn write_f64_prints_what_display_prints_at_the_edges() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.3,
+            1e-3,
+            1.5e-5,
+            1e-7,
+            123456.789,
+            1e15,
+            1e16,
+            1e17,
+            1e21,
+            1e22,
+            1e23,
+            9007199254740993.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::EPSILON,
+            std::f64::consts::PI,
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            57.784,
+            9.999e-5,
+            2.0f64.powi(60),
+            2.0f64.powi(-60),
+            // Halfway between two shortest candidates: `{}` takes the upper (…353.3), ryu
+            // the even one (…353.2).
+            f64::from_bits(0x430edb1541bd73ca),
+        ] {
+            check(x);
+        }
+        for e in -330..310 {
+            check(10f64.powi(e));
+            check(-1.2345678901234567 * 10f64.powi(e));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn write_f64_prints_what_display_prints(bits in any::<u64>()) {
+            check(f64::from_bits(bits));
+        }
+
+        #[test]
+        fn write_f64_prints_what_display_prints_for_run_like_numbers(
+            m in -1e4f64..1e4, e in -12i32..6
+        ) {
+            check(m * 10f64.powi(e));
+        }
+    }
 }
