@@ -24,6 +24,7 @@
 
 pub mod arm;
 pub mod arm_spec;
+pub mod controller_spec;
 pub mod builtin;
 pub mod choices;
 pub mod compile;
