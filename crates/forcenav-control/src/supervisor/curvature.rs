@@ -7,7 +7,8 @@
 //! docs/paper-notes.md §2.11e). The supervisor ([`crate::supervisor`]) adds it to u_s.
 //!
 //! What it is not: it never reads the obstacles' geometry (only the force direction the
-//! sensor reports), it does not decide modes, and it allocates nothing (a fixed ring buffer).
+//! sensor reports), it does not decide modes, and it allocates nothing (a fixed ring buffer);
+//! its cost per control sample is O(1) (running sums of the window, [`NormalRate`]).
 
 use crate::math::{rot90, Vec2};
 
@@ -51,10 +52,69 @@ pub enum CurvatureCompensation {
 /// periods.
 pub const NORMAL_RATE_CAPACITY: usize = 512;
 
+/// Weighted sums of one set of samples about a reference sample (t₀, θ₀) — the sufficient
+/// statistics of the weighted line fit: Σw, Σw Δt, Σw Δθ, Σw Δt², Σw Δt Δθ, Σw Δθ² and
+/// Σw η, with Δt = t − t₀ and Δθ = θ − θ₀. The reference is the set's first sample, so that
+/// the sums stay small (no cancellation against t ≈ 100 s or a large unwrapped angle).
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    n: usize,
+    t0: f64,
+    a0: f64,
+    w: f64,
+    t: f64,
+    a: f64,
+    tt: f64,
+    ta: f64,
+    aa: f64,
+    r: [f64; 2],
+}
+
+impl Sums {
+    /// Adds (`sign` = 1) or removes (`sign` = −1) one sample.
+    #[inline]
+    fn update(&mut self, sign: f64, t: f64, a: f64, w: f64, dir: Vec2) {
+        if self.n == 0 {
+            *self = Sums {
+                t0: t,
+                a0: a,
+                ..Sums::default()
+            };
+        }
+        let (dt, da) = (t - self.t0, a - self.a0);
+        let sw = sign * w;
+        self.w += sw;
+        self.t += sw * dt;
+        self.a += sw * da;
+        self.tt += sw * dt * dt;
+        self.ta += sw * dt * da;
+        self.aa += sw * da * da;
+        self.r[0] += sw * dir.x;
+        self.r[1] += sw * dir.y;
+        if sign > 0.0 {
+            self.n += 1;
+        } else {
+            self.n -= 1;
+            if self.n == 0 {
+                *self = Sums::default();
+            }
+        }
+    }
+}
+
 /// Weighted least-squares estimate of the rotation rate of the sensed normal η over a sliding
 /// window ([`CurvatureCompensation::Measured`]). A fixed-capacity ring of (t, unwrapped
 /// angle, weight); the weight of a sample is ‖f‖², the inverse of its angle's variance under
 /// additive sensor noise (σ/‖f‖ rad), so that near-zero forces hardly count when noise is on.
+///
+/// O(1) per sample: the fit's weighted sums over the samples held are kept up to date as
+/// samples enter ([`NormalRate::push`]) and leave ([`NormalRate::evict`], or the ring's
+/// capacity). Sums that only ever grew and shrank would drift by rounding over a long run, so
+/// two sets are kept: the live one and a fresh one that collects only the samples pushed since
+/// it started; once every older sample has left, the fresh set holds exactly the live samples
+/// and replaces the live one, and a new fresh set starts. No set of sums therefore lives
+/// longer than about two windows of pushes and evictions, whatever the run's length, and each
+/// sums about its own first sample.
 #[derive(Clone, Debug)]
 pub struct NormalRate {
     t: [f64; NORMAL_RATE_CAPACITY],
@@ -63,6 +123,16 @@ pub struct NormalRate {
     dir: [Vec2; NORMAL_RATE_CAPACITY],
     head: usize,
     len: usize,
+    /// Samples pushed since the last clear: the sequence number of the next one.
+    pushed: u64,
+    /// Sums over every sample held.
+    live: Sums,
+    /// Sums over the samples held whose sequence number is ≥ `fresh_start`.
+    fresh: Sums,
+    fresh_start: u64,
+    /// atan2 of the last sample pushed, and the whole turns added to it to unwrap it.
+    last_raw: f64,
+    turns: f64,
 }
 
 impl Default for NormalRate {
@@ -74,6 +144,12 @@ impl Default for NormalRate {
             dir: [Vec2::zeros(); NORMAL_RATE_CAPACITY],
             head: 0,
             len: 0,
+            pushed: 0,
+            live: Sums::default(),
+            fresh: Sums::default(),
+            fresh_start: 0,
+            last_raw: 0.0,
+            turns: 0.0,
         }
     }
 }
@@ -83,6 +159,10 @@ impl NormalRate {
     pub fn clear(&mut self) {
         self.len = 0;
         self.head = 0;
+        self.pushed = 0;
+        self.live = Sums::default();
+        self.fresh = Sums::default();
+        self.fresh_start = 0;
     }
 
     /// Number of samples held.
@@ -95,31 +175,83 @@ impl NormalRate {
         self.len == 0
     }
 
-    /// Add the measured force `f` (non-zero) sensed at time `t`: its direction's angle,
-    /// unwrapped against the previous sample so that a turn through ±π is continuous, with
-    /// weight ‖f‖².
-    pub fn push(&mut self, t: f64, f: Vec2) {
-        let raw = f.y.atan2(f.x);
-        let a = if self.len == 0 {
-            raw
-        } else {
-            let last = (self.head + NORMAL_RATE_CAPACITY - 1) % NORMAL_RATE_CAPACITY;
-            let prev = self.angle[last];
-            let d = raw - prev;
-            prev + (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI
-        };
-        self.t[self.head] = t;
-        self.angle[self.head] = a;
-        self.weight[self.head] = f.norm_squared();
-        self.dir[self.head] = f / f.norm();
-        self.head = (self.head + 1) % NORMAL_RATE_CAPACITY;
-        self.len = (self.len + 1).min(NORMAL_RATE_CAPACITY);
+    /// Ring index of the k-th oldest sample held.
+    #[inline]
+    fn oldest(&self, k: usize) -> usize {
+        (self.head + NORMAL_RATE_CAPACITY - self.len + k) % NORMAL_RATE_CAPACITY
     }
 
-    /// Slope dθ/dt (rad/s) of the weighted least-squares line through the samples with time
-    /// in (`now` − `window`, `now`], and its standard error, or None with fewer than
-    /// `min_samples` of them.
+    /// Drops the oldest sample held from the ring and the sums.
+    fn drop_oldest(&mut self) {
+        let i = self.oldest(0);
+        let seq = self.pushed - self.len as u64;
+        let (t, a, w, d) = (self.t[i], self.angle[i], self.weight[i], self.dir[i]);
+        self.live.update(-1.0, t, a, w, d);
+        if seq >= self.fresh_start {
+            self.fresh.update(-1.0, t, a, w, d);
+        }
+        self.len -= 1;
+        if self.len == 0 {
+            self.live = Sums::default();
+            self.fresh = Sums::default();
+            self.fresh_start = self.pushed;
+        } else if self.pushed - self.len as u64 >= self.fresh_start {
+            // Every sample older than the fresh sums has left: they hold the live samples.
+            self.live = self.fresh;
+            self.fresh = Sums::default();
+            self.fresh_start = self.pushed;
+        }
+    }
+
+    /// Add the measured force `f` (non-zero) sensed at time `t`: its direction's angle,
+    /// unwrapped against the previous sample so that a turn through ±π is continuous, with
+    /// weight ‖f‖². Times must increase from one push to the next. When the ring is full the
+    /// oldest sample leaves.
+    pub fn push(&mut self, t: f64, f: Vec2) {
+        let raw = f.y.atan2(f.x);
+        // Unwrapped as raw + 2π·turns, the turns counted from one raw angle to the next
+        // (a step of ±π or more is a turn through ∓π): no rounding accumulates along a run.
+        if self.len > 0 {
+            let d = raw - self.last_raw;
+            if d >= std::f64::consts::PI {
+                self.turns -= 1.0;
+            } else if d < -std::f64::consts::PI {
+                self.turns += 1.0;
+            }
+        } else {
+            self.turns = 0.0;
+        }
+        self.last_raw = raw;
+        let a = raw + std::f64::consts::TAU * self.turns;
+        if self.len == NORMAL_RATE_CAPACITY {
+            self.drop_oldest();
+        }
+        let (w, dir) = (f.norm_squared(), f / f.norm());
+        self.t[self.head] = t;
+        self.angle[self.head] = a;
+        self.weight[self.head] = w;
+        self.dir[self.head] = dir;
+        self.head = (self.head + 1) % NORMAL_RATE_CAPACITY;
+        self.len += 1;
+        self.live.update(1.0, t, a, w, dir);
+        self.fresh.update(1.0, t, a, w, dir);
+        self.pushed += 1;
+    }
+
+    /// Drops the samples with time ≤ `t_cut` (the oldest ones), so that the next
+    /// [`NormalRate::rate`] over a window ending at `t_cut` + window costs O(1). Amortised
+    /// O(1) per push: each sample leaves once.
+    pub fn evict(&mut self, t_cut: f64) {
+        while self.len > 0 && self.t[self.oldest(0)] <= t_cut {
+            self.drop_oldest();
+        }
+    }
+
+    /// Slope dθ/dt (rad/s) of the weighted least-squares line through the samples held with
+    /// time in (`now` − `window`, `now`], and its standard error, or None with fewer than
+    /// `min_samples` of them. O(1) when [`NormalRate::evict`] has dropped the samples at or
+    /// before `now` − `window` (as [`CurvatureCompensation::feed_forward`] does); otherwise
+    /// O(number of older samples held). Samples already evicted are not seen.
     ///
     /// The standard error is √(Σw r² / ((n − 2) Σw (t − t̄)²)) with r the residuals: the
     /// weights ‖f‖² are inverse variances up to one common factor, which the residuals
@@ -140,43 +272,31 @@ impl NormalRate {
     /// assert!((e.omega - 0.7).abs() < 1e-9 && e.std_err < 1e-9);
     /// ```
     pub fn rate(&self, now: f64, window: f64, min_samples: usize) -> Option<RateEstimate> {
-        let idx = |k: usize| (self.head + NORMAL_RATE_CAPACITY - 1 - k) % NORMAL_RATE_CAPACITY;
-        let (mut n, mut sw, mut st, mut sa) = (0usize, 0.0, 0.0, 0.0);
-        let mut resultant = Vec2::zeros();
-        for k in 0..self.len {
-            let i = idx(k);
-            if self.t[i] <= now - window {
-                break;
-            }
-            let w = self.weight[i];
-            sw += w;
-            resultant += w * self.dir[i];
-            st += w * (self.t[i] - now);
-            sa += w * self.angle[i];
-            n += 1;
+        let cut = now - window;
+        let mut s = self.live;
+        let mut k = 0;
+        while k < self.len && self.t[self.oldest(k)] <= cut {
+            let i = self.oldest(k);
+            s.update(-1.0, self.t[i], self.angle[i], self.weight[i], self.dir[i]);
+            k += 1;
         }
-        if n < min_samples.max(3) || sw <= 0.0 {
+        let n = s.n;
+        if n < min_samples.max(3) || s.w <= 0.0 {
             return None;
         }
-        let (tm, am) = (st / sw, sa / sw);
-        let (mut stt, mut sta, mut saa) = (0.0, 0.0, 0.0);
-        for k in 0..n {
-            let i = idx(k);
-            let w = self.weight[i];
-            let (dt, da) = (self.t[i] - now - tm, self.angle[i] - am);
-            stt += w * dt * dt;
-            sta += w * dt * da;
-            saa += w * da * da;
-        }
+        let (tm, am) = (s.t / s.w, s.a / s.w);
+        let stt = s.tt - s.t * tm;
         if stt <= 0.0 {
             return None;
         }
+        let sta = s.ta - s.t * am;
+        let saa = s.aa - s.a * am;
         let omega = sta / stt;
         let residual = (saa - omega * sta).max(0.0);
         Some(RateEstimate {
             omega,
             std_err: (residual / ((n - 2) as f64 * stt)).sqrt(),
-            coherence: resultant.norm() / sw,
+            coherence: (s.r[0] * s.r[0] + s.r[1] * s.r[1]).sqrt() / s.w,
         })
     }
 }
@@ -221,14 +341,18 @@ impl CurvatureCompensation {
         let CurvatureCompensation::Measured { window, max_accel } = *self else {
             return None;
         };
+        let window = window.min(NORMAL_RATE_CAPACITY as f64 * period);
         if sensing && fnorm > 0.0 {
+            // Old samples leave before the new one enters: a window that empties restarts
+            // its sums about the new sample.
+            rate.evict(t - window);
             rate.push(t, f);
         }
-        let window = window.min(NORMAL_RATE_CAPACITY as f64 * period);
         let min = ((0.5 * window / period).round() as usize).max(2);
         if !sensing {
             return None;
         }
+        rate.evict(t - window);
         let e = rate
             .rate(t, window, min)
             .filter(|e| e.coherence >= MIN_NORMAL_COHERENCE)?;
@@ -264,6 +388,128 @@ mod tests {
         assert_eq!(r.len(), 100);
         r.clear();
         assert!(r.is_empty());
+    }
+
+    /// The two-pass fit this estimator replaced (centred sums over the samples held with time
+    /// in (now − window, now]), kept as the reference of the running sums.
+    fn two_pass(r: &NormalRate, now: f64, window: f64) -> Option<RateEstimate> {
+        let idx = |k: usize| (r.head + NORMAL_RATE_CAPACITY - 1 - k) % NORMAL_RATE_CAPACITY;
+        let (mut n, mut sw, mut st, mut sa) = (0usize, 0.0, 0.0, 0.0);
+        let mut resultant = Vec2::zeros();
+        for k in 0..r.len {
+            let i = idx(k);
+            if r.t[i] <= now - window {
+                break;
+            }
+            let w = r.weight[i];
+            sw += w;
+            resultant += w * r.dir[i];
+            st += w * (r.t[i] - now);
+            sa += w * r.angle[i];
+            n += 1;
+        }
+        if n < 3 || sw <= 0.0 {
+            return None;
+        }
+        let (tm, am) = (st / sw, sa / sw);
+        let (mut stt, mut sta, mut saa) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let i = idx(k);
+            let w = r.weight[i];
+            let (dt, da) = (r.t[i] - now - tm, r.angle[i] - am);
+            stt += w * dt * dt;
+            sta += w * dt * da;
+            saa += w * da * da;
+        }
+        let omega = sta / stt;
+        let residual = (saa - omega * sta).max(0.0);
+        Some(RateEstimate {
+            omega,
+            std_err: (residual / ((n - 2) as f64 * stt)).sqrt(),
+            coherence: resultant.norm() / sw,
+        })
+    }
+
+    /// A 100 s stream like a slide round a disk (ω ≈ 0.46 rad/s) with ‖f‖ varying, the
+    /// direction noisy (`noise` rad) and gaps without force (no push; the window empties):
+    /// the running sums agree with the two-pass fit at every sample, as closely at the end as
+    /// at the start (no drift).
+    fn compare_over_100_s(noise: f64) -> (f64, f64, f64) {
+        let mut r = NormalRate::default();
+        let (period, window) = (1e-3, 0.1);
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut d_omega, mut d_se, mut d_coh) = (0.0f64, 0.0f64, 0.0f64);
+        let mut compared = 0;
+        for k in 0..100_000u64 {
+            let t = k as f64 * period;
+            // 3 s of contact, 0.2 s without (the window empties), repeated; and every 0.7 s
+            // 89 ms without (the window keeps about 10 of its samples).
+            if k % 3200 >= 3000 || k % 700 >= 611 {
+                continue;
+            }
+            let a = 0.457 * t + 2.9 + noise * uniform();
+            let f = 0.1 * (1.0 + 0.5 * (7.0 * t).sin());
+            r.evict(t - window);
+            r.push(t, vec2(f * a.cos(), f * a.sin()));
+            let (e, want) = (r.rate(t, window, 3), two_pass(&r, t, window));
+            assert_eq!(e.is_some(), want.is_some(), "t = {t}");
+            if let (Some(e), Some(w)) = (e, want) {
+                d_omega = d_omega.max((e.omega - w.omega).abs());
+                d_se = d_se.max((e.std_err - w.std_err).abs());
+                d_coh = d_coh.max((e.coherence - w.coherence).abs());
+                compared += 1;
+            }
+        }
+        assert!(compared > 75_000, "{compared}");
+        (d_omega, d_se, d_coh)
+    }
+
+    #[test]
+    fn running_sums_match_the_two_pass_fit_over_100_s_without_drift() {
+        // A clean line: ω and the coherence to rounding. The standard error is √ of a
+        // residual at rounding level (the two-pass fit's is ~1e-8, sometimes exactly 0), so
+        // the two differ by up to ~1e-7 rad/s after a partial gap; the soft threshold (two
+        // standard errors) then moves ω ≈ 0.46 rad/s by < 5e-6 of itself.
+        let (dw, dse, dc) = compare_over_100_s(0.0);
+        eprintln!("clean: dω {dw:e} dse {dse:e} dcoh {dc:e}");
+        assert!(
+            dw < 1e-11 && dse < 1e-6 && dc < 1e-12,
+            "{dw:e} {dse:e} {dc:e}"
+        );
+        // 0.05 rad of direction noise (fig08's 5 mN on 0.1 N): real residuals, the two
+        // computations agree to rounding, as closely after 100 s as after 1 s.
+        let (dw, dse, dc) = compare_over_100_s(0.05);
+        eprintln!("noisy: dω {dw:e} dse {dse:e} dcoh {dc:e}");
+        assert!(
+            dw < 1e-10 && dse < 1e-10 && dc < 1e-12,
+            "{dw:e} {dse:e} {dc:e}"
+        );
+    }
+
+    #[test]
+    fn a_full_ring_drops_its_oldest_sample_from_the_sums() {
+        // Never evicted: the ring's capacity alone bounds what the fit sees.
+        let mut r = NormalRate::default();
+        for k in 0..2000 {
+            let t = k as f64 * 1e-3;
+            let a = if k < 1000 { 0.0 } else { 2.0 * (t - 1.0) };
+            r.push(t, vec2(a.cos(), a.sin()));
+        }
+        assert_eq!(r.len(), NORMAL_RATE_CAPACITY);
+        let e = r.rate(1.999, 10.0, 3).unwrap();
+        let w = two_pass(&r, 1.999, 10.0).unwrap();
+        assert!((e.omega - 2.0).abs() < 1e-9, "{}", e.omega);
+        assert!((e.omega - w.omega).abs() < 1e-9);
+        // A window shorter than what is held: the older samples are left out of a copy.
+        let e = r.rate(1.999, 0.05, 3).unwrap();
+        assert!((e.omega - 2.0).abs() < 1e-9);
+        assert_eq!(r.len(), NORMAL_RATE_CAPACITY);
     }
 
     #[test]
