@@ -12,11 +12,13 @@
 //! tip is the *tip* contact, the only one the force sensor measures; the others are the link
 //! contacts the controller cannot sense (Sec. 2).
 //!
-//! The dynamics are the true model's (arm.rs), integrated by RK4 substeps with the joint
-//! torques held over the control period. The controller never calls this module.
+//! The dynamics are the true model's, q̈ by the articulated-body algorithm
+//! ([`forward_dynamics_aba`]: O(n), M never formed; the CRBA + Cholesky path
+//! [`forcenav_control::arm::forward_dynamics`] is its reference in the tests), integrated by RK4
+//! substeps with the joint torques held over the control period. The controller never calls this module.
 
 use forcenav_control::arm::{
-    forward_dynamics, joint_positions, point_velocity, ArmData, ArmModel, MAX_LINKS,
+    forward_dynamics_aba, joint_positions, point_velocity, ArmData, ArmModel, MAX_LINKS,
 };
 use forcenav_control::math::{cross, Vec2};
 
@@ -330,7 +332,7 @@ impl ArmPlant {
         for j in 0..n {
             total[j] = tau[j] + c.tau[j];
         }
-        let qdd = forward_dynamics(&self.model, &mut self.data, q, qd, &total[..n]);
+        let qdd = forward_dynamics_aba(&self.model, &mut self.data, q, qd, &total[..n]);
         out[..n].copy_from_slice(qdd.as_slice());
         c
     }
@@ -513,7 +515,8 @@ mod tests {
     /// The plant as it was before the broad phase, the normal-axis cull and the shared
     /// forward pass: every pair marched, the model's own joint positions and point
     /// velocities, and a fresh workspace (hence a fresh forward pass) for every forward
-    /// dynamics call.
+    /// dynamics call — by ABA (`aba`, as the plant now) or by CRBA + RNEA + Cholesky (as the
+    /// plant did before ABA).
     mod before {
         use super::*;
 
@@ -522,6 +525,7 @@ mod tests {
             pub r: f64,
             pub ds: f64,
             pub active: Vec<(usize, usize, f64)>,
+            pub aba: bool,
         }
 
         impl Old {
@@ -616,9 +620,12 @@ mod tests {
                 let n = self.model.n_links();
                 let total: Vec<f64> = (0..n).map(|j| tau[j] + c.tau[j]).collect();
                 let mut data = ArmData::new(&self.model);
-                forward_dynamics(&self.model, &mut data, q, qd, &total)
-                    .as_slice()
-                    .to_vec()
+                let qdd = if self.aba {
+                    forward_dynamics_aba(&self.model, &mut data, q, qd, &total)
+                } else {
+                    forcenav_control::arm::forward_dynamics(&self.model, &mut data, q, qd, &total)
+                };
+                qdd.as_slice().to_vec()
             }
 
             pub fn integrate(
@@ -657,7 +664,8 @@ mod tests {
         // The broad phase, the cull on the link's normal axis and the forward pass shared by
         // the contact points and the dynamics must change no bit of the plant's trajectory:
         // the arm driven through fig05's world with 1000 extra capsules, and through fig05's
-        // world alone, by torques that press it into the obstacles, against the old code.
+        // world alone, by torques that press it into the obstacles, against the old code (q̈
+        // by ABA in both: ABA's own change is checked by plant_with_aba_follows_crba_cholesky).
         for extra in [0, 1000] {
             let w = crate::world::contact::tests::cluttered(extra, 21);
             let mut new = ArmPlant::new(paper_3r(), 0.01, 0.002);
@@ -666,6 +674,7 @@ mod tests {
                 r: 0.01,
                 ds: 0.002,
                 active: Vec::new(),
+                aba: true,
             };
             let (mut q, mut qd) = (paper_3r_start(), [0.0; 3]);
             let (mut qo, mut qdo) = (q, qd);
@@ -691,5 +700,49 @@ mod tests {
             }
             assert!(touched > 100, "{extra}: {touched} steps in contact");
         }
+    }
+
+    #[test]
+    fn plant_with_aba_follows_crba_cholesky() {
+        // q̈ by the articulated-body algorithm instead of CRBA + RNEA + Cholesky changes the
+        // plant by rounding only. Along 3 s of the PD sweep through fig05's world, in and out
+        // of contact, each control period is integrated from the same state both ways: the
+        // results agree to 1e-14 rad and 1e-12 rad/s (measured: 2e-18 and 3e-15). (Whole
+        // trajectories drift
+        // apart further: contact switches amplify rounding differences.)
+        let w = crate::world::contact::tests::cluttered(0, 21);
+        let mut new = ArmPlant::new(paper_3r(), 0.01, 0.002);
+        let mut old = before::Old {
+            model: paper_3r(),
+            r: 0.01,
+            ds: 0.002,
+            active: Vec::new(),
+            aba: false,
+        };
+        let start = paper_3r_start();
+        let (mut q, mut qd) = (start, [0.0; 3]);
+        let (mut dq, mut dqd, mut touched) = (0.0f64, 0.0f64, 0);
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let target = [
+                start[0] + 0.5 * (0.9 * t).sin(),
+                start[1] + 0.9 * (1.3 * t).sin(),
+                start[2] + 1.5 * (1.9 * t).sin(),
+            ];
+            let tau: Vec<f64> = (0..3)
+                .map(|j| 20.0 * (target[j] - q[j]) - 2.0 * qd[j])
+                .collect();
+            let (mut qo, mut qdo) = (q, qd);
+            let peaks = new.integrate(&w, &tau, &mut q, &mut qd, 1e-3, 10);
+            old.integrate(&w, &tau, &mut qo, &mut qdo, 1e-3, 10);
+            for j in 0..3 {
+                dq = dq.max((q[j] - qo[j]).abs());
+                dqd = dqd.max((qd[j] - qdo[j]).abs());
+            }
+            touched += (peaks.max_force > 0.0) as usize;
+        }
+        assert!(touched > 100, "{touched} steps in contact");
+        assert!(dq <= 1e-14 && dqd <= 1e-12, "|Δq| {dq:e}, |Δq̇| {dqd:e}");
+        eprintln!("one period, ABA vs CRBA + Cholesky: |Δq| ≤ {dq:e}, |Δq̇| ≤ {dqd:e}");
     }
 }
