@@ -58,8 +58,6 @@ fn fig05_config() -> SupervisorConfig {
         default_slide_sign: 1.0,
         stiffness: 1e4,
         inertia_bounds: (1.0, 1.0),
-        // Options added after fig05's table was written take their defaults.
-        ..SupervisorConfig::default()
     }
 }
 
