@@ -14,6 +14,7 @@
 //! | [`compile`] | validation and the [`Model`] |
 //! | [`arm_spec`] | `[robot.arm]` as data: the manipulator's keys and defaults |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
+//! | [`keypath`] | key paths (`world.obstacles[1].radius`): parse, set, `--set` values |
 //! | [`overrides`] | `--set key=value` |
 //! | [`preset`] | `controller.preset`: named sets of defaults (`paper-robust`, …) |
 //! | [`diagnostics`] | [`ScenarioError`], "did you mean", TOML span look-ups |
@@ -24,11 +25,12 @@
 
 pub mod arm;
 pub mod arm_spec;
-pub mod controller_spec;
 pub mod builtin;
 pub mod choices;
 pub mod compile;
+pub mod controller_spec;
 pub mod diagnostics;
+pub mod keypath;
 pub mod obstacles;
 pub mod overrides;
 pub mod preset;
@@ -42,7 +44,7 @@ pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, Sc
 pub use overrides::apply_overrides;
 pub use preset::Preset;
 pub use spec::{
-    ArmSpec, ControllerKindChoice, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec, KappaSpec, KnownSpec,
-    NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice, RobotKind, RobotSpec, SensorSpec,
-    SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
+    ArmSpec, ControllerKindChoice, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec,
+    KappaSpec, KnownSpec, NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice, RobotKind,
+    RobotSpec, SensorSpec, SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
 };

@@ -21,7 +21,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::overrides::{parse_key_path, parse_value, set_path};
+use super::keypath::{parse_key_path, parse_value, set_path};
 
 /// `controller.preset`: which set of defaults fills the keys a file leaves unset.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
