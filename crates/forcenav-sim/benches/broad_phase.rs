@@ -41,7 +41,7 @@ struct Path(Vec<(Vec2, Vec2)>, usize);
 impl Observer for Path {
     fn row(&mut self, r: &Row) {
         self.1 += 1;
-        if self.1 % 10 != 0 {
+        if !self.1.is_multiple_of(10) {
             return;
         }
         match &r.joints {
