@@ -82,6 +82,12 @@ impl<R: Robot, F: NavigationField> Controller<R, F> {
         &self.robot
     }
 
+    /// The robot model, mutable: e.g. to seed an arm's touched-point memory
+    /// ([`ArmRobot::touched_mut`](crate::arm_control::ArmRobot::touched_mut)) from a prior run.
+    pub fn robot_mut(&mut self) -> &mut R {
+        &mut self.robot
+    }
+
     /// Back to the initial state for a new run.
     pub fn reset(&mut self) {
         self.supervisor.reset();

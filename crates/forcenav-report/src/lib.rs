@@ -358,7 +358,9 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
 }
 
 /// Draws every figure of a run into `out_dir` (created if needed): `path`, `speed`,
-/// `coordinates`, `force` and `phi`, each as `.svg` and `.png`. Returns the files written.
+/// `coordinates`, `force` and `phi`, and for an arm run also `arm` (the links at 6 instants,
+/// [`fig_arm_snapshots`]), `joints` and `joint_rates` ([`fig_joint_series`]), each as `.svg`
+/// and `.png`. Returns the files written.
 pub fn plot_run(run: &RunData, out_dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
     files.extend(fig_path(run, out_dir, "path")?);
@@ -366,5 +368,24 @@ pub fn plot_run(run: &RunData, out_dir: &Path) -> Result<Vec<PathBuf>, ReportErr
     files.extend(fig_coordinates(run, out_dir, "coordinates")?);
     files.extend(fig_force(run, out_dir, "force")?);
     files.extend(fig_phi(run, out_dir, "phi")?);
+    if run.joints() > 0 {
+        files.extend(fig_arm_snapshots(run, out_dir, "arm", 6)?);
+        files.extend(fig_joint_series(
+            run,
+            out_dir,
+            "joints",
+            "q",
+            "Joint angles",
+            "θ (rad)",
+        )?);
+        files.extend(fig_joint_series(
+            run,
+            out_dir,
+            "joint_rates",
+            "qd",
+            "Joint rates",
+            "θ̇ (rad/s)",
+        )?);
+    }
     Ok(files)
 }

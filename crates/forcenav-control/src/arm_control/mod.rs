@@ -50,13 +50,25 @@
 //! - [`observer`]: [`MomentumObserver`], link contacts from the joint torques (`sensing =
 //!   "tip+torque"`), whose estimated obstacle points join the touched points;
 //! - [`null_space`]: [`NullSpaceGradient`], [`control_points`] and β, ∂β/∂θ of (14) over
-//!   them — the gradient h, not its projection (13).
+//!   them — the gradient h, not its projection (13), and the bounded form's gain
+//!   (paper-notes §2.16c);
+//! - `config`: [`ArmParams`] and [`ArmControlConfig`];
+//! - `inertia`: [`task_inertia_eigenvalues`] and the sampled Λ bounds.
+//!
+//! Besides (12)–(16), [`ArmRobot`] keeps θ̇_d within `rate_command_limit` (the drives' rate
+//! limit) and reports the task-space command Λ̂u_s + f ([`ArmStepInfo::u_task`]).
 //!
 //! [`Controller::new`]: crate::controller::Controller::new
 
+mod config;
+mod inertia;
 pub mod null_space;
 pub mod observer;
 pub mod touch_memory;
+
+pub use config::{ArmControlConfig, ArmParams};
+use inertia::sampled_inertia_bounds;
+pub use inertia::task_inertia_eigenvalues;
 
 pub use null_space::{control_points, NullSpaceGradient};
 pub use observer::{MomentumObserver, ObserverConfig, Sensing};
@@ -133,195 +145,6 @@ impl Torques {
     }
 }
 
-/// The manipulator's own parameters of the redundancy resolution (12)–(16): everything the
-/// arm needs that neither the supervisor nor the map holds (`[robot.arm]` of a scenario).
-/// [`ArmRobot::with_supervisor`] builds the robot from these.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ArmParams {
-    /// K_vj of (16) (1/s): the joint-velocity loop gain, 1/ε of the singular perturbation
-    /// (34); it must make the joint dynamics faster than the task dynamics (Sec. 5.5).
-    pub k_vj: f64,
-    /// K_o of (14) (rad/s per unit of ∂β/∂θ); 0 turns the null-space term off.
-    pub k_o: f64,
-    /// Spacing of the control points along each link (m), see [`control_points`] (33
-    /// points for the paper's 0.4/0.3/0.1 m links at 0.025 m, Sec. 6.2).
-    pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`].
-    pub touch_spacing: f64,
-    /// Capacity of the touched-point memory (points), fixed when built, e.g. 4096.
-    pub touch_capacity: usize,
-    /// Influence distance d of a touched point in β (m), e.g. 0.05: each is the paper's
-    /// β_co of a point (5).
-    pub touch_d: f64,
-    /// Maximum damping λ of the damped pseudoinverse J† (m), e.g. 0.05.
-    pub pinv_lambda: f64,
-    /// σ_min(J) below which the damping starts (m), e.g. 0.05.
-    pub pinv_eps: f64,
-    /// Anti-windup of ẋ_d (12) (m/s): ‖ẋ_d − ẋ‖ is clamped to this after each update (see
-    /// [`ArmControlConfig::xd_error_limit`]); `f64::INFINITY` gives the literal integrator.
-    pub xd_error_limit: f64,
-    /// How h of (14) is formed: the literal K_o ∂β/∂θ, K_o ∂ln β/∂θ, or the latter with a
-    /// gain bounded at the control rate.
-    pub null_space: NullSpaceGradient,
-    /// What the arm senses: the tip sensor only (the paper), or also link contacts
-    /// estimated from the joint torques ([`observer`]), which enter the touched points.
-    pub sensing: Sensing,
-    /// Largest |θ̇_d,j| the controller commands, per joint (rad/s): when (13) asks for more,
-    /// θ̇_d is scaled down as a whole (its direction kept). Empty: no limit.
-    pub rate_command_limit: Vec<f64>,
-}
-
-impl ArmParams {
-    /// Example parameters for the paper's 3R arm (K_vj = 50/s, K_o = 0.02, control points
-    /// every 0.025 m, touched points thinned to 5 mm and felt within 5 cm), those of
-    /// [`ArmControlConfig::example`].
-    pub fn example() -> Self {
-        ArmControlConfig::example().params()
-    }
-}
-
-/// Every parameter of the manipulator's redundancy resolution (12)–(16) in one flat struct:
-/// the [`ArmParams`] together with the three values the arm shares with the supervisor
-/// (`period`, `f_on`) and the map (`known`), which must agree with them. Build it with
-/// [`ArmControlConfig::new`] (or the robot with [`ArmRobot::with_supervisor`]) to take those
-/// from their owners rather than copying them.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ArmControlConfig {
-    /// Control period T (s): ẋ_d of (12) is integrated at this rate; the supervisor's
-    /// [`SupervisorConfig::period`].
-    pub period: f64,
-    /// K_vj of (16) (1/s): the joint-velocity loop gain, 1/ε of the singular perturbation
-    /// (34); it must make the joint dynamics faster than the task dynamics (Sec. 5.5).
-    pub k_vj: f64,
-    /// K_o of (14) (rad/s per unit of ∂β/∂θ); 0 turns the null-space term off.
-    pub k_o: f64,
-    /// Spacing of the control points along each link (m): points every `spacing` from each
-    /// joint, the link's end included, a point at a joint counted once (33 points for the
-    /// paper's 0.4/0.3/0.1 m links at 0.025 m, Sec. 6.2).
-    pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`].
-    pub touch_spacing: f64,
-    /// Capacity of the touched-point memory (points), fixed when built, e.g. 4096.
-    pub touch_capacity: usize,
-    /// Influence distance d of a touched point in β (m), e.g. 0.05: each is the paper's
-    /// β_co of a point (5).
-    pub touch_d: f64,
-    /// Known obstacles of the map (terms β_co of (5)); may be empty. The navigation field's
-    /// [`Field::obstacles`](crate::field::Field::obstacles) when it has any.
-    pub known: Vec<KnownObstacle>,
-    /// Maximum damping λ of the damped pseudoinverse J† (m), e.g. 0.05.
-    pub pinv_lambda: f64,
-    /// σ_min(J) below which the damping starts (m), e.g. 0.05.
-    pub pinv_eps: f64,
-    /// Force threshold (N): a tip position is remembered as touched in contact mode when
-    /// ‖f‖ > f_on; the supervisor's [`SupervisorConfig::f_on`] of G_nc (33a).
-    pub f_on: f64,
-    /// Anti-windup of ẋ_d (12) (m/s): ‖ẋ_d − ẋ‖ is clamped to this after each update, so that
-    /// a link held by an obstacle the controller cannot sense does not wind the task-space
-    /// velocity reference up without bound (the joint torques would grow with it). Inactive
-    /// while the arm tracks its reference. `f64::INFINITY` gives the literal integrator.
-    pub xd_error_limit: f64,
-    /// How h of (14) is formed: the literal K_o ∂β/∂θ, or K_o ∂ln β/∂θ (same direction per
-    /// factor, not crushed when β, a product over many touched points, is tiny), or the
-    /// latter with a gain bounded at the control rate ([`NullSpaceGradient::Bounded`]).
-    pub null_space: NullSpaceGradient,
-    /// What the arm senses: the tip sensor only (the paper), or also link contacts
-    /// estimated from the joint torques ([`observer`]), which enter the touched points.
-    pub sensing: Sensing,
-    /// Largest |θ̇_d,j| the controller commands, per joint (rad/s): when (13) asks for more,
-    /// θ̇_d is scaled down as a whole (its direction kept), so the joint-velocity loop (16)
-    /// never chases a rate the drives cannot give. Empty: no limit; otherwise one entry per
-    /// joint.
-    pub rate_command_limit: Vec<f64>,
-}
-
-impl ArmControlConfig {
-    /// Example parameters for the paper's 3R arm at 1 kHz (K_vj = 50/s, K_o = 0.02,
-    /// control points every 0.025 m, touched points thinned to 5 mm and felt within 5 cm).
-    pub fn example() -> Self {
-        ArmControlConfig {
-            period: 1e-3,
-            k_vj: 50.0,
-            k_o: 0.02,
-            control_point_spacing: 0.025,
-            touch_spacing: 0.005,
-            touch_capacity: 4096,
-            touch_d: 0.05,
-            known: Vec::new(),
-            pinv_lambda: 0.05,
-            pinv_eps: 0.05,
-            f_on: 0.0,
-            xd_error_limit: 0.02,
-            null_space: NullSpaceGradient::Log,
-            sensing: Sensing::Tip,
-            rate_command_limit: Vec::new(),
-        }
-    }
-
-    /// The configuration of an arm with parameters `params` driven by `supervisor` over a
-    /// map with the known obstacles `known`: T and f_on are the supervisor's.
-    ///
-    /// ```
-    /// use forcenav_control::arm_control::{ArmControlConfig, ArmParams};
-    /// use forcenav_control::supervisor::SupervisorConfig;
-    /// let sup = SupervisorConfig { period: 2e-3, f_on: 0.01, ..SupervisorConfig::default() };
-    /// let c = ArmControlConfig::new(ArmParams::example(), &sup, &[]);
-    /// assert_eq!((c.period, c.f_on), (2e-3, 0.01));
-    /// assert_eq!(c.params(), ArmParams::example());
-    /// ```
-    pub fn new(params: ArmParams, supervisor: &SupervisorConfig, known: &[KnownObstacle]) -> Self {
-        let ArmParams {
-            k_vj,
-            k_o,
-            control_point_spacing,
-            touch_spacing,
-            touch_capacity,
-            touch_d,
-            pinv_lambda,
-            pinv_eps,
-            xd_error_limit,
-            null_space,
-            sensing,
-            rate_command_limit,
-        } = params;
-        ArmControlConfig {
-            period: supervisor.period,
-            k_vj,
-            k_o,
-            control_point_spacing,
-            touch_spacing,
-            touch_capacity,
-            touch_d,
-            known: known.to_vec(),
-            pinv_lambda,
-            pinv_eps,
-            f_on: supervisor.f_on,
-            xd_error_limit,
-            null_space,
-            sensing,
-            rate_command_limit,
-        }
-    }
-
-    /// The arm's own parameters (everything but `period`, `f_on` and `known`).
-    pub fn params(&self) -> ArmParams {
-        ArmParams {
-            k_vj: self.k_vj,
-            k_o: self.k_o,
-            control_point_spacing: self.control_point_spacing,
-            touch_spacing: self.touch_spacing,
-            touch_capacity: self.touch_capacity,
-            touch_d: self.touch_d,
-            pinv_lambda: self.pinv_lambda,
-            pinv_eps: self.pinv_eps,
-            xd_error_limit: self.xd_error_limit,
-            null_space: self.null_space,
-            sensing: self.sensing,
-            rate_command_limit: self.rate_command_limit.clone(),
-        }
-    }
-}
-
 /// What the last [`Robot::command`] of an [`ArmRobot`] computed, for logging.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmStepInfo {
@@ -365,76 +188,6 @@ impl ArmStepInfo {
             rate_scale: 1.0,
             u_task: Vec2::zeros(),
         }
-    }
-}
-
-/// The eigenvalues (λ_min, λ_max) of the task-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ (kg) at `q`,
-/// with J the tip Jacobian of `kinematics` and M the joint inertia of `dynamics` — the tip
-/// inertia the computed-torque law (16) believes in. None where J M⁻¹ Jᵀ is singular.
-/// Allocates (not for the control loop).
-pub fn task_inertia_eigenvalues(
-    kinematics: &ArmModel,
-    dynamics: &ArmModel,
-    q: &[f64],
-) -> Option<(f64, f64)> {
-    let n = kinematics.n_links();
-    assert_eq!(dynamics.n_links(), n, "models of different arms");
-    let mut data = ArmData::new(dynamics);
-    let m = crate::arm::crba(dynamics, &mut data, q).clone();
-    let mut j = DMatrix::zeros(2, n);
-    kinematics.tip_jacobian_into(q, &mut j);
-    let chol = m.cholesky()?;
-    let minv_jt = chol.solve(&j.transpose());
-    let a = &j * minv_jt; // J M⁻¹ Jᵀ, 2×2 symmetric
-    let (a00, a01, a11) = (a[(0, 0)], 0.5 * (a[(0, 1)] + a[(1, 0)]), a[(1, 1)]);
-    let mean = 0.5 * (a00 + a11);
-    let r = (0.25 * (a00 - a11) * (a00 - a11) + a01 * a01).sqrt();
-    let ev_max = mean + r;
-    let ev_min = (a00 * a11 - a01 * a01) / ev_max;
-    if !(ev_min > 0.0 && ev_max.is_finite()) {
-        return None;
-    }
-    Some((1.0 / ev_max, 1.0 / ev_min))
-}
-
-/// Bounds of the eigenvalues of Λ over a coarse sample of configurations: θ₁ = 0 (Λ's
-/// eigenvalues do not depend on the base angle) and θ₂…θₙ on a Kronecker sequence of 2048
-/// points in [−π, π)^(n−1), keeping those with σ_min(J) ≥ `eps` — the region where the
-/// damped pseudoinverse is exact, so that (2) holds. (0, ∞) when none qualifies (n = 1).
-fn sampled_inertia_bounds(kinematics: &ArmModel, dynamics: &ArmModel, eps: f64) -> (f64, f64) {
-    const SAMPLES: usize = 2048;
-    let n = kinematics.n_links();
-    let mut q = vec![0.0; n];
-    let mut j = DMatrix::zeros(2, n);
-    let mut p = DMatrix::zeros(n, 2);
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    // Irrational steps: fractional parts of √(prime).
-    const PRIMES: [f64; 19] = [
-        2.0, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0, 31.0, 37.0, 41.0, 43.0, 47.0, 53.0,
-        59.0, 61.0, 67.0,
-    ];
-    let sample = |k: usize, q: &mut [f64]| {
-        for (i, qi) in q.iter_mut().enumerate().skip(1) {
-            let a = PRIMES[i - 1].sqrt().fract();
-            let u = (0.5 + k as f64 * a).fract();
-            *qi = -std::f64::consts::PI + 2.0 * std::f64::consts::PI * u;
-        }
-    };
-    for k in 0..SAMPLES {
-        sample(k, &mut q);
-        kinematics.tip_jacobian_into(&q, &mut j);
-        if damped_pinv(&j, 0.0, 0.0, &mut p).sigma_min < eps {
-            continue;
-        }
-        if let Some((a, b)) = task_inertia_eigenvalues(kinematics, dynamics, &q) {
-            lo = lo.min(a);
-            hi = hi.max(b);
-        }
-    }
-    if lo.is_finite() {
-        (lo, hi)
-    } else {
-        (0.0, f64::INFINITY)
     }
 }
 
@@ -484,6 +237,8 @@ pub struct ArmRobot {
     acc: DVector<f64>,
     /// M̂⁻¹Jᵀ (n×2), for Λ̂ of the task-space command.
     minv_jt: DMatrix<f64>,
+    /// N = I − J†J (n×n) of (13), for the bounded null-space form's curvature bound.
+    nproj: DMatrix<f64>,
     /// L̂ of the last [`NullSpaceTerm::beta_gradient`] (1/rad²).
     curvature: f64,
     xd_dot: Vec2,
@@ -567,6 +322,7 @@ impl ArmRobot {
             qdd_des: DVector::zeros(n),
             acc: DVector::zeros(n),
             minv_jt: DMatrix::zeros(n, 2),
+            nproj: DMatrix::identity(n, n),
             curvature: 0.0,
             xd_dot: Vec2::zeros(),
             started: false,
@@ -672,6 +428,7 @@ impl ArmRobot {
             touched: &self.touch,
             touch_d: self.cfg.touch_d,
             mode: self.cfg.null_space,
+            null_projector: &self.nproj,
         };
         let (beta, curvature) = term.beta_gradient(q, &mut self.joints, &mut self.dbeta);
         self.curvature = curvature;
@@ -681,6 +438,8 @@ impl ArmRobot {
     /// u = Λ̂ u_s + f with Λ̂ = (J M̂⁻¹ Jᵀ)⁻¹ (N), J in `self.jac`; M̂ by CRBA of the dynamics
     /// model, M̂⁻¹Jᵀ by an in-place Cholesky solve (no allocation). NaN when M̂ or J M̂⁻¹ Jᵀ
     /// is singular.
+    // A Cholesky solve reads best with its indices.
+    #[allow(clippy::needless_range_loop)]
     fn task_force(&mut self, q: &[f64], u_s: Vec2, f: Vec2) -> Vec2 {
         let n = self.n;
         let m = crate::arm::crba(&self.dynm, &mut self.data, q);
@@ -828,8 +587,23 @@ impl Robot for ArmRobot {
             self.touch.insert(c.obstacle_point);
         }
 
+        // The damped pseudoinverse of (13), and N = I − J†J for the bounded form's L̂.
+        let pinfo = damped_pinv(
+            &self.jac,
+            self.cfg.pinv_lambda,
+            self.cfg.pinv_eps,
+            &mut self.pinv,
+        );
+        for i in 0..n {
+            for k in 0..n {
+                let pj =
+                    self.pinv[(i, 0)] * self.jac[(0, k)] + self.pinv[(i, 1)] * self.jac[(1, k)];
+                self.nproj[(i, k)] = f64::from(u8::from(i == k)) - pj;
+            }
+        }
+
         // (14): h = K_o ∂β/∂θ (kept in dbeta, scaled in place).
-        // Bounded form: K_o scaled so that K_o·s·L̂·T ≤ c (paper-notes §2.16b).
+        // Bounded form: K_o scaled so that K_o·s·L̂·T ≤ c (paper-notes §2.16c).
         let beta = self.beta_gradient(q);
         let gain = match self.cfg.null_space {
             NullSpaceGradient::Bounded => {
@@ -841,13 +615,7 @@ impl Robot for ArmRobot {
         self.dbeta.iter_mut().for_each(|g| *g *= k_o);
         let h_norm = self.dbeta.norm();
 
-        // (13) with the damped pseudoinverse.
-        let pinfo = damped_pinv(
-            &self.jac,
-            self.cfg.pinv_lambda,
-            self.cfg.pinv_eps,
-            &mut self.pinv,
-        );
+        // (13).
         resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
         // The drives' rate limit: θ̇_d scaled as a whole.
         let mut rate_scale = 1.0f64;

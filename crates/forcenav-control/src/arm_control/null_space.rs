@@ -5,7 +5,7 @@
 //! gradient in joint space by the product rule through each control point's Jacobian —
 //! literally ([`NullSpaceGradient::Product`]), as ∂ln β/∂θ ([`NullSpaceGradient::Log`]), or
 //! as ∂ln β/∂θ with a bound on its curvature that the caller turns into a gain bound stable at
-//! the control rate ([`NullSpaceGradient::Bounded`], [`curvature_gain`]; paper-notes §2.16b).
+//! the control rate ([`NullSpaceGradient::Bounded`], [`curvature_gain`]; paper-notes §2.16c).
 //! The factors come from [`crate::field::beta`], the same terms the navigation field uses.
 //!
 //! What it is not: it does not project h into the null space of J (that is (13), in
@@ -32,18 +32,18 @@ pub enum NullSpaceGradient {
     /// the same ascent directions, scaled per control point instead of by the whole product.
     /// Near a touched point ln β behaves as ln ‖x − x_o‖², whose curvature 2/‖x − x_o‖² has
     /// no bound: sampled at T the term oscillates and grows once K_o·L·T > 2 (paper-notes
-    /// §2.16b; measured: divergence 3–7 mm from a touched point at 1 kHz).
+    /// §2.16c; measured: divergence 3–7 mm from a touched point at 1 kHz).
     Log,
     /// The log form's direction with a gain bounded at the control rate: h = s K_o ∂ln β/∂θ,
     /// s = min(1, c / (K_o L̂ T)), where L̂ bounds the joint-space curvature of ln β at θ
     /// ([`NullSpaceTerm::beta_gradient`]) and c = [`STABLE_STEP`] < 2, so that the sampled
-    /// loop θ̇_d = h(θ) meets the condition K·L·T < 2 derived in paper-notes §2.16b. Far from
+    /// loop θ̇_d = h(θ) meets the condition K·L·T < 2 derived in paper-notes §2.16c. Far from
     /// touched points s = 1 and it is the log form.
     Bounded,
 }
 
 /// c of [`NullSpaceGradient::Bounded`]: the bound on K_o·s·L̂·T, half the stability limit 2 of
-/// the sampled loop (paper-notes §2.16b), so that L̂ may underestimate the curvature over one
+/// the sampled loop (paper-notes §2.16c), so that L̂ may underestimate the curvature over one
 /// step by a factor of 2.
 pub const STABLE_STEP: f64 = 1.0;
 
@@ -120,6 +120,9 @@ pub(super) struct NullSpaceTerm<'a> {
     pub touch_d: f64,
     /// The literal or the logarithmic form.
     pub mode: NullSpaceGradient,
+    /// N = I − J†J of (13) (n×n): the bounded form's L̂ takes the first-order term along the
+    /// directions h can move in, ‖J_c N‖²_F instead of ‖J_c‖²_F.
+    pub null_projector: &'a nalgebra::DMatrix<f64>,
 }
 
 impl NullSpaceTerm<'_> {
@@ -130,10 +133,10 @@ impl NullSpaceTerm<'_> {
     /// [`NullSpaceGradient::Bounded`]. `joints` (n + 1 entries) receives the joint positions.
     /// Returns (β, L̂): L̂ (1/rad²) is computed for [`NullSpaceGradient::Bounded`] only (0
     /// otherwise), a bound on the spectral norm of the Jacobian of the returned gradient,
-    /// L̂ = Σ_c (‖J_c‖²_F κ_c + ‖g_c‖ S_c), with g_c = ∇β_c / max(β_c, 1e-3), κ_c the spectral
+    /// L̂ = Σ_c (‖J_c N‖²_F κ_c + ‖g_c‖ S_c) (N = `null_projector`), with g_c = ∇β_c / max(β_c, 1e-3), κ_c the spectral
     /// norm of its Jacobian in x (∇²β_c/β_c − g_c g_cᵀ, or ∇²β_c/10⁻³ below the floor) and
     /// S_c = (Σ_{j,k ≤ link} ‖x_c − o_max(j,k)‖²)^½ the bound of ∂J_cᵀ/∂θ (paper-notes
-    /// §2.16b). Allocates nothing.
+    /// §2.16c). Allocates nothing.
     pub(super) fn beta_gradient(
         &self,
         q: &[f64],
@@ -177,12 +180,21 @@ impl NullSpaceTerm<'_> {
                 } else {
                     (gc / LOG_FLOOR, sym_norm(&(p.hess / LOG_FLOOR)))
                 };
-                let (mut jf2, mut s2) = (0.0, 0.0);
+                let mut s2 = 0.0;
+                // ‖J_c N‖²_F: column j of J_c is R(90°)(x − o_j) for j ≤ link.
+                let np = self.null_projector;
+                let mut jf2 = 0.0;
+                for k in 0..np.ncols() {
+                    let mut col = Vec2::zeros();
+                    for (j, o) in joints.iter().enumerate().take(link + 1) {
+                        col += crate::math::rot90(x - o) * np[(j, k)];
+                    }
+                    jf2 += col.norm_squared();
+                }
                 for (j, db) in dbeta.iter_mut().enumerate().take(link + 1) {
                     let r = x - joints[j];
                     *db += cross(r, gl);
                     let r2 = r.norm_squared();
-                    jf2 += r2;
                     // Σ_{k ≤ link} ‖x − o_max(j,k)‖²: k ≤ j gives r_j, k > j gives r_k.
                     s2 += (j + 1) as f64 * r2;
                     for o in &joints[j + 1..=link] {

@@ -164,7 +164,20 @@ pub fn stalled(
         t - t_ref,
         sim.stall_speed
     );
+    let mut what = what;
     if let Some(a) = state.controller.arm() {
+        // The reason an arm may be held: a link lying on an obstacle the tip never sensed.
+        let k = model.world.obstacles.len().max(1);
+        for (i, u) in a.unsensed.iter().enumerate() {
+            if u.t_last >= t - 2.0 * model.period {
+                what += &format!(
+                    "; link {} lies on world.obstacles[{}] (unsensed, {:.2e} m deep at most)",
+                    i / k + 1,
+                    i % k,
+                    u.max_penetration
+                );
+            }
+        }
         let robot = a.controller.robot();
         let sigma = robot.last().sigma_min;
         if sigma < robot.config().pinv_eps {

@@ -49,10 +49,10 @@ choice!(
     /// `robot.arm.null_space`: the form of the null-space term (14).
     NullSpaceChoice {
         /// K_o ∂ln β/∂θ with its gain bounded so that the loop sampled at T is stable
-        /// (K·L·T ≤ 1 < 2, paper-notes §2.16b).
+        /// (K·L·T ≤ 1 < 2, paper-notes §2.16c).
         Bounded = "bounded",
         /// K_o ∂ln β/∂θ: the same direction as (14), scaled by 1/β (paper-notes §2.16a);
-        /// unstable at 1 kHz within a few mm of a touched point (§2.16b).
+        /// unstable at 1 kHz within a few mm of a touched point (§2.16c).
         Log = "log",
         /// The literal K_o ∂β/∂θ of (14).
         Product = "product",
