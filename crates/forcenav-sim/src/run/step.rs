@@ -18,9 +18,6 @@ use crate::record::{JointRow, Row, Termination};
 use crate::scenario::Model;
 use crate::world::point_plant::integrate_plant_from;
 
-/// Whether arm runs record the task-space command in ux, uy (else 0, as before issue 16).
-const RECORD_U_TASK: bool = false;
-
 /// What the robot's sensors read at t_k, and the true contact behind it.
 #[derive(Clone, Copy, Debug)]
 pub struct Sensed {
@@ -102,7 +99,7 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
             // that is not finite.
             let u_task = a.controller.robot().last().u_task;
             let u = if finite {
-                if forcenav_control::math::is_finite(u_task) && RECORD_U_TASK {
+                if forcenav_control::math::is_finite(u_task) {
                     u_task
                 } else {
                     Vec2::zeros()
