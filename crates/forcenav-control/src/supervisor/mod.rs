@@ -417,6 +417,9 @@ impl Supervisor {
                 let window = match (cfg.curvature, cfg.slide_speed) {
                     (CurvatureCompensation::Measured { window, .. }, _) => window,
                     (CurvatureCompensation::None, SlideSpeed::Adaptive { window, .. }) => {
+                        // As the feed-forward does: drop the samples that left the window
+                        // before pushing, so that `rate` walks no stale samples.
+                        self.normal_rate.evict(t - window);
                         if sensing && fnorm > 0.0 {
                             self.normal_rate.push(t, f);
                         }
