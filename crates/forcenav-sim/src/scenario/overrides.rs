@@ -65,8 +65,7 @@ pub fn apply_values(src: &str, values: &[(String, toml::Value)]) -> Result<Spec,
     // A preset (`controller.preset`, possibly set here) fills what the file and the
     // overrides leave unset, after every override is in.
     let parse = |mut t: toml::Table| {
-        super::preset::fill(&mut t)
-            .map_err(|m| <toml::de::Error as serde::de::Error>::custom(m))?;
+        super::preset::fill(&mut t).map_err(<toml::de::Error as serde::de::Error>::custom)?;
         toml::Value::Table(t).try_into::<Spec>()
     };
     match parse(table) {
