@@ -271,9 +271,9 @@ fn torque_sensing_moves_a_pressed_link_off_the_disk() {
 }
 
 #[test]
-fn fig12_under_the_new_defaults_converges_with_guard_ended_episodes() {
-    // The new defaults (`controller.preset = "default"`: tip+torque sensing and the other
-    // options of issue 16) on fig12: the observer reports link 3's graze of the disk before
+fn fig12_with_torque_sensing_under_the_new_defaults_converges_with_guard_ended_episodes() {
+    // The new defaults (`controller.preset = "default"`: the options of issue 16) with
+    // tip+torque sensing (not the default yet, see below) on fig12: the observer reports link 3's graze of the disk before
     // the tip's first hit (2 samples), and the run still converges with both episodes ended
     // by the guard (measured 63.5 s).
     //
@@ -283,7 +283,13 @@ fn fig12_under_the_new_defaults_converges_with_guard_ended_episodes() {
     // error's residual during the graze and the tip's hit is reported as link contacts on
     // link 3 and their points drive the null space); and with tip+torque but the rest
     // paper-robust (the log null space) it diverges at 2.35 s.
-    let m = model("fig12-arm-disk-pi", &["controller.preset=\"default\""]);
+    let m = model(
+        "fig12-arm-disk-pi",
+        &[
+            "controller.preset=\"default\"",
+            "robot.arm.sensing=\"tip+torque\"",
+        ],
+    );
     let out = run(&m, &mut ());
     let ev = &out.state.log.events;
     let obs = out
@@ -294,7 +300,7 @@ fn fig12_under_the_new_defaults_converges_with_guard_ended_episodes() {
         .controller
         .robot()
         .observer()
-        .expect("tip+torque is the default");
+        .expect("tip+torque sensing is selected");
     println!(
         "fig12, new defaults: {:?} at {:?} s, {:?}, {} samples reported",
         out.termination,
@@ -306,4 +312,33 @@ fn fig12_under_the_new_defaults_converges_with_guard_ended_episodes() {
     assert_eq!(ev.len(), 2);
     assert!(ev.iter().all(|e| e.exit_cause.as_str() == "guard"));
     assert!(obs.detections() > 0);
+}
+
+#[test]
+fn fig12_and_fig17_under_the_new_defaults_converge_with_two_guard_exits() {
+    // Issue 16, "what it must show" 2: under the new defaults (limits, the bounded null
+    // space, the stall test; tip sensing, since tip+torque sends fig17-arm-error-50 to
+    // `unsafe`) the paper's arm runs still converge, each with two guard-ended episodes.
+    for name in [
+        "fig12-arm-disk-pi",
+        "fig17-arm-error-10",
+        "fig17-arm-error-20",
+        "fig17-arm-error-50",
+    ] {
+        let m = model(name, &["controller.preset=\"default\""]);
+        let out = run(&m, &mut ());
+        let ev = &out.state.log.events;
+        assert_eq!(
+            out.termination,
+            Termination::Converged,
+            "{name}: {}",
+            out.detail
+        );
+        assert_eq!(ev.len(), 2, "{name}");
+        assert!(
+            ev.iter().all(|e| e.exit_cause.as_str() == "guard"),
+            "{name}: {:?}",
+            ev.iter().map(|e| e.exit_cause.as_str()).collect::<Vec<_>>()
+        );
+    }
 }

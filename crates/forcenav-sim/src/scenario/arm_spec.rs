@@ -232,11 +232,13 @@ impl ArmSpec {
 /// `robot.arm.sensing`: what the arm's controller senses of its contacts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
 pub enum SensingChoice {
-    /// The tip force sensor only (the paper's arm, Sec. 2).
+    /// The tip force sensor only (the paper's arm, Sec. 2). The default for now: with
+    /// `tip+torque`, fig17-arm-error-50 (50 % model error) ends `unsafe` (joint 3 above its
+    /// rate limit at 8.97 s), while it converges with the tip alone (issue 16's notes).
+    #[default]
     #[serde(rename = "tip")]
     Tip,
     /// The tip sensor and link contacts from the joint torques (a momentum observer).
-    #[default]
     #[serde(rename = "tip+torque")]
     TipTorque,
 }

@@ -16,11 +16,11 @@ use forcenav_control::supervisor::{
 
 use super::arm::{compile_arm, ArmSetup};
 use super::diagnostics::{finite_pair, non_negative, positive, v, ScenarioError};
+use super::spec::ControllerKindChoice;
 use super::spec::{
     CurvatureChoice, CycleChoice, FieldChoice, KappaSpec, KnownSpec, ReArmChoice, ReacquireChoice,
     RecoveryChoice, RobotKind, SimSpec, SlideSpeedChoice, Spec, SpeedTestChoice, MAX_SUBSTEPS,
 };
-use super::spec::ControllerKindChoice;
 use crate::world::shapes::PointQuery;
 
 /// The compiled, validated scenario: everything the simulator needs, immutable during a run.

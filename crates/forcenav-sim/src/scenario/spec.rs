@@ -13,12 +13,12 @@ use serde::{Deserialize, Serialize};
 use forcenav_control::supervisor::SupervisorConfig;
 
 pub use super::arm_spec::ArmSpec;
-pub use super::controller_spec::ControllerSpec;
 pub use super::choices::ControllerKindChoice;
 pub use super::choices::{
     CurvatureChoice, CycleChoice, FieldChoice, NullSpaceChoice, ReArmChoice, ReacquireChoice,
     RecoveryChoice, RobotKind, SlideSpeedChoice, SpeedTestChoice,
 };
+pub use super::controller_spec::ControllerSpec;
 use super::diagnostics::{
     field_span, refine_missing_span, refine_parse_span, with_suggestion, ScenarioError,
 };
