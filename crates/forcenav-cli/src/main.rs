@@ -207,7 +207,7 @@ enum Cmd {
     /// runs.csv, worlds.csv, failures/ and the figure.
     BenchNav {
         /// Random worlds of the generator's `default` mix (world k from seed S as a sweep's
-        /// [worlds] block draws it).
+        /// `[worlds]` block draws it).
         #[arg(long, default_value_t = 30)]
         worlds: u64,
         /// Seed of the random worlds.
