@@ -21,10 +21,10 @@ pub struct ArmParams {
     pub k_vj: f64,
     /// K_o of (14) (rad/s per unit of ∂β/∂θ); 0 turns the null-space term off.
     pub k_o: f64,
-    /// Spacing of the control points along each link (m), see [`control_points`] (33
+    /// Spacing of the control points along each link (m), see [`control_points`](super::control_points) (33
     /// points for the paper's 0.4/0.3/0.1 m links at 0.025 m, Sec. 6.2).
     pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`].
+    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`](super::TouchMemory).
     pub touch_spacing: f64,
     /// Capacity of the touched-point memory (points), fixed when built, e.g. 4096.
     pub touch_capacity: usize,
@@ -77,7 +77,7 @@ pub struct ArmControlConfig {
     /// joint, the link's end included, a point at a joint counted once (33 points for the
     /// paper's 0.4/0.3/0.1 m links at 0.025 m, Sec. 6.2).
     pub control_point_spacing: f64,
-    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`].
+    /// Thinning distance of the touched-point memory (m), e.g. 0.005; see [`TouchMemory`](super::TouchMemory).
     pub touch_spacing: f64,
     /// Capacity of the touched-point memory (points), fixed when built, e.g. 4096.
     pub touch_capacity: usize,

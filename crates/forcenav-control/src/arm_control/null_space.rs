@@ -36,7 +36,7 @@ pub enum NullSpaceGradient {
     Log,
     /// The log form's direction with a gain bounded at the control rate: h = s K_o ∂ln β/∂θ,
     /// s = min(1, c / (K_o L̂ T)), where L̂ bounds the joint-space curvature of ln β at θ
-    /// ([`NullSpaceTerm::beta_gradient`]) and c = [`STABLE_STEP`] < 2, so that the sampled
+    /// (`NullSpaceTerm::beta_gradient`) and c = [`STABLE_STEP`] < 2, so that the sampled
     /// loop θ̇_d = h(θ) meets the condition K·L·T < 2 derived in paper-notes §2.16c. Far from
     /// touched points s = 1 and it is the log form.
     Bounded,
@@ -48,7 +48,7 @@ pub enum NullSpaceGradient {
 pub const STABLE_STEP: f64 = 1.0;
 
 /// The gain factor s = min(1, c/(k_o·L̂·T)) of [`NullSpaceGradient::Bounded`] for the curvature
-/// bound `curvature` = L̂ (1/rad², as returned by [`NullSpaceTerm::beta_gradient`]), the gain
+/// bound `curvature` = L̂ (1/rad², as returned by `NullSpaceTerm::beta_gradient`), the gain
 /// `k_o` (1/s) and the control period `period` T (s); 1 when L̂ = 0 or k_o = 0.
 ///
 /// ```
