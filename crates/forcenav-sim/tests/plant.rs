@@ -33,12 +33,16 @@ name = "free"
 start = [0.6, 0.25]
 goal = [0.37, 0.6]
 [world]
+[field]
+v_max = 0.0
 [sim]
 horizon = 20.0
 stop_at_convergence = false
 "#,
     )
     .unwrap();
+    // v_max = 0: the quadratic φ itself, not the speed-limited φ̃ of the default preset
+    // (field.v_max), whose linear part this reference does not model.
     let m = spec.compile().unwrap();
     let mut rows: Vec<Row> = Vec::new();
     run(&m, &mut rows);
