@@ -3,8 +3,9 @@
 //!
 //! The world is `forcenav_sim::worldgen::generate` on the built-in fig05-disk-pi's robot,
 //! contact, field, controller, sensor and sim settings with `sim.horizon = 300` s (a random
-//! world's route can be several times fig05's); the file's comment header says how it was
-//! made and whether its goal is reachable.
+//! world's route can be several times fig05's); with `--mix arm`, on fig12-arm-disk-pi's arm,
+//! start pose and settings as they are. The file's comment header says how it was made and
+//! whether its goal is reachable.
 //!
 //! What it is not: the generator (`forcenav_sim::worldgen`) or a runner: `forcenav run FILE`
 //! runs the world.
@@ -26,17 +27,22 @@ pub(crate) const BASE: &str = "fig05-disk-pi";
 /// `sim.horizon` of a random world (s).
 pub(crate) const HORIZON: f64 = 300.0;
 
+/// The built-in scenario whose arm, start pose and settings an arm world (`--mix arm`) keeps.
+pub(crate) const ARM_BASE: &str = "fig12-arm-disk-pi";
+
 /// `forcenav world …`.
 #[derive(Subcommand)]
 pub(crate) enum WorldCmd {
     /// Write a seeded random world as a scenario file: start, goal and obstacles drawn from
     /// a mix of families (clutter, U-shapes, rooms, narrow gaps, …) in the unit disk, with
-    /// whether the goal is reachable; fig05-disk-pi's settings, sim.horizon = 300 s.
+    /// whether the goal is reachable; fig05-disk-pi's settings, sim.horizon = 300 s. With
+    /// `--mix arm`: goal and obstacles round fig12-arm-disk-pi's, its arm and settings, the
+    /// reachability decided in joint space.
     Random {
         /// World seed; with --index, the seed of a sweep's `[worlds]` block.
         #[arg(long)]
         seed: u64,
-        /// The mix of families (`default`).
+        /// The mix of families (`default`, or `arm` for the 3-link arm).
         #[arg(long, default_value = "default")]
         mix: String,
         /// Write world INDEX of the sweep whose `[worlds]` block has this seed and mix.
@@ -57,6 +63,12 @@ pub(crate) fn base() -> Spec {
         .expect("a built-in scenario parses");
     s.sim.horizon = HORIZON;
     s
+}
+
+/// The base spec of an arm world: fig12-arm-disk-pi as it is.
+pub(crate) fn arm_base() -> Spec {
+    Spec::from_toml(builtin(ARM_BASE).expect("fig12-arm-disk-pi is built in"))
+        .expect("a built-in scenario parses")
 }
 
 /// Runs a `forcenav world` command.
@@ -97,25 +109,32 @@ fn random(
         Some(i) => world_seed(seed, i),
         None => seed,
     };
-    let w = worldgen::generate(&base(), ws, m).map_err(Failure::io)?;
+    let arm = m == Mix::Arm;
+    let b = if arm { arm_base() } else { base() };
+    let w = worldgen::generate(&b, ws, m).map_err(Failure::io)?;
     let mut how = format!("forcenav world random --seed {seed}");
     if let Some(i) = index {
         how += &format!(" --index {i}");
     }
     how += &format!(" --mix {m}");
-    let mut provenance = vec![format!(
-        "made by `{how}`: {BASE}'s settings with sim.horizon = {HORIZON} s"
-    )];
+    let mut provenance = vec![if arm {
+        format!("made by `{how}`: {ARM_BASE}'s arm, start pose and settings")
+    } else {
+        format!("made by `{how}`: {BASE}'s settings with sim.horizon = {HORIZON} s")
+    }];
     if let Some(i) = index {
         provenance.push(format!(
             "world {i} of a sweep whose [worlds] block has seed = {seed}, mix = \"{m}\""
         ));
     }
-    // The world leaves to fig05's preset what fig05 leaves to it.
+    // The world leaves to its base's preset what the base leaves to it.
     let mut written: toml::Table =
-        toml::from_str(builtin(BASE).expect("fig05-disk-pi is built in")).expect("it parses");
-    forcenav_sim::scenario::overrides::set_path(&mut written, "sim.horizon", HORIZON.into())
-        .expect("sim is a table");
+        toml::from_str(builtin(if arm { ARM_BASE } else { BASE }).expect("built in"))
+            .expect("it parses");
+    if !arm {
+        forcenav_sim::scenario::overrides::set_path(&mut written, "sim.horizon", HORIZON.into())
+            .expect("sim is a table");
+    }
     write_atomically(
         out,
         worldgen::to_toml_from(&w, &provenance, Some(&written)).as_bytes(),

@@ -33,15 +33,39 @@ pub fn to_toml_from(
     provenance: &[String],
     written: Option<&toml::Table>,
 ) -> String {
-    let mm = |x: f64| format!("{:.1}", x * 1e3);
     let mut s = String::new();
-    s += &format!(
-        "# Random world, worldgen v{GENERATOR_VERSION}, world seed {}: family {}.\n",
-        world.seed, world.family
-    );
+    if world.family.is_arm() {
+        s += &format!(
+            "# Random arm world, worldgen arm v{}, world seed {}: family {}.\n",
+            super::arm::ARM_GENERATOR_VERSION,
+            world.seed,
+            world.family
+        );
+    } else {
+        s += &format!(
+            "# Random world, worldgen v{GENERATOR_VERSION}, world seed {}: family {}.\n",
+            world.seed, world.family
+        );
+    }
     for line in provenance {
         s += &format!("# {line}\n");
     }
+    if world.family.is_arm() {
+        s += &super::arm::header(world);
+    } else {
+        s += &mobile_header(world);
+    }
+    s += &match written {
+        Some(w) => world.spec.to_toml_leaving_presets(w),
+        None => world.spec.to_toml(),
+    };
+    s
+}
+
+/// The point-mass world's reachability, passage and clearance lines.
+fn mobile_header(world: &GeneratedWorld) -> String {
+    let mm = |x: f64| format!("{:.1}", x * 1e3);
+    let mut s = String::new();
     s += &format!(
         "# goal reachable: {} (4-connected flood fill on a 0.5 mm grid over the points at \
          signed distance >= {} mm from every obstacle and the workspace circle; the same at {} \
@@ -65,9 +89,5 @@ pub fn to_toml_from(
         mm(CLEARANCE),
         world.attempts
     );
-    s += &match written {
-        Some(w) => world.spec.to_toml_leaving_presets(w),
-        None => world.spec.to_toml(),
-    };
     s
 }

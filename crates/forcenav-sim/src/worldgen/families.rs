@@ -35,6 +35,7 @@ pub(crate) fn candidate(family: Family, d: &mut Draw) -> Option<Candidate> {
         Family::Grazing => grazing(d),
         Family::ConcaveCorner => concave_corner(d),
         Family::EnclosedGoal => enclosed_goal(d),
+        f => unreachable!("{f} is an arm family (worldgen::arm)"),
     }
 }
 

@@ -1,8 +1,10 @@
 //! The families of random worlds and the mixes that weight them.
 //!
-//! The default mix is fixed (issue 12) and never changes: a later mix gets a new name.
+//! The default mix is fixed (issue 12) and never changes: a later mix gets a new name. The
+//! `arm` mix (issue 16) draws worlds for the planar 3-link arm around fig12-arm-disk-pi
+//! ([`super::arm`]); its families are the `Arm…` variants of [`Family`].
 //!
-//! What it is not: the shapes themselves (`families`).
+//! What it is not: the shapes themselves (`families`, `arm::families`).
 
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +18,10 @@ pub enum Mix {
     /// in a corner, 5 % grazing, 5 % concave corners and V's, 5 % enclosed goal.
     #[default]
     Default,
+    /// Arm worlds around fig12-arm-disk-pi (issue 16): 20 % the disk and Π moved, resized and
+    /// rotated, 20 % extra disks and capsules, 15 % goal near the edge of reach, 15 % goal
+    /// near the base, 20 % an obstacle a link meets before the tip, 10 % enclosed goal.
+    Arm,
 }
 
 /// One kind of world.
@@ -39,10 +45,23 @@ pub enum Family {
     ConcaveCorner,
     /// The goal inside a closed polygonal ring: never reachable.
     EnclosedGoal,
+    /// Arm: fig12's disk and Π moved (±5 cm, ±3 cm), resized and rotated (±29°), the goal
+    /// inside the Π.
+    ArmMoved,
+    /// Arm: fig12's Π and its disk (moved) with 1–4 extra disks and capsules.
+    ArmExtra,
+    /// Arm: the goal 92.5–98.75 % of the arm's reach from its base.
+    ArmEdgeOfReach,
+    /// Arm: the goal 12–20 cm from the base, the arm folded.
+    ArmNearBase,
+    /// Arm: an obstacle beside link 1 or link 2 on its way, met by a link before the tip.
+    ArmLinkFirst,
+    /// Arm: the goal inside fig12's Π closed by a fourth wall: never reachable.
+    ArmEnclosedGoal,
 }
 
 impl Family {
-    /// Every family, in the order of the enum.
+    /// Every family of the point-mass robot (the default mix's), in the order of the enum.
     pub const ALL: [Family; 8] = [
         Family::Clutter,
         Family::UShape,
@@ -53,6 +72,21 @@ impl Family {
         Family::ConcaveCorner,
         Family::EnclosedGoal,
     ];
+
+    /// Every family of the arm (the `arm` mix's), in the order of the enum.
+    pub const ARM: [Family; 6] = [
+        Family::ArmMoved,
+        Family::ArmExtra,
+        Family::ArmEdgeOfReach,
+        Family::ArmNearBase,
+        Family::ArmLinkFirst,
+        Family::ArmEnclosedGoal,
+    ];
+
+    /// Whether this is an arm family ([`Family::ARM`]).
+    pub fn is_arm(self) -> bool {
+        Family::ARM.contains(&self)
+    }
 
     /// The name as serialised (`"u_shape"`).
     pub fn name(self) -> &'static str {
@@ -65,6 +99,12 @@ impl Family {
             Family::Grazing => "grazing",
             Family::ConcaveCorner => "concave_corner",
             Family::EnclosedGoal => "enclosed_goal",
+            Family::ArmMoved => "arm_moved",
+            Family::ArmExtra => "arm_extra",
+            Family::ArmEdgeOfReach => "arm_edge_of_reach",
+            Family::ArmNearBase => "arm_near_base",
+            Family::ArmLinkFirst => "arm_link_first",
+            Family::ArmEnclosedGoal => "arm_enclosed_goal",
         }
     }
 
@@ -72,7 +112,7 @@ impl Family {
     /// unreachable and a narrow gap passable; a draw that is not is redrawn.
     pub(crate) fn allows(self, reachable: bool) -> bool {
         match self {
-            Family::EnclosedGoal => !reachable,
+            Family::EnclosedGoal | Family::ArmEnclosedGoal => !reachable,
             Family::NarrowGap => reachable,
             _ => true,
         }
@@ -87,12 +127,13 @@ impl std::fmt::Display for Family {
 
 impl Mix {
     /// Every mix.
-    pub const ALL: [Mix; 1] = [Mix::Default];
+    pub const ALL: [Mix; 2] = [Mix::Default, Mix::Arm];
 
     /// The name as serialised and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Mix::Default => "default",
+            Mix::Arm => "arm",
         }
     }
 
@@ -113,6 +154,14 @@ impl Mix {
                 (Family::Grazing, 5),
                 (Family::ConcaveCorner, 5),
                 (Family::EnclosedGoal, 5),
+            ],
+            Mix::Arm => &[
+                (Family::ArmMoved, 20),
+                (Family::ArmExtra, 20),
+                (Family::ArmEdgeOfReach, 15),
+                (Family::ArmNearBase, 15),
+                (Family::ArmLinkFirst, 20),
+                (Family::ArmEnclosedGoal, 10),
             ],
         }
     }
@@ -146,11 +195,13 @@ mod tests {
             assert_eq!(m.weights().iter().map(|w| w.1).sum::<u32>(), 100);
             assert_eq!(Mix::from_name(m.name()), Some(m));
         }
+        assert!(Mix::Default.weights().iter().all(|w| !w.0.is_arm()));
+        assert!(Mix::Arm.weights().iter().all(|w| w.0.is_arm()));
         #[derive(Serialize)]
         struct W {
             f: Family,
         }
-        for f in Family::ALL {
+        for f in Family::ALL.into_iter().chain(Family::ARM) {
             let s = toml::to_string(&W { f }).unwrap();
             assert_eq!(s.trim(), format!("f = \"{}\"", f.name()));
         }

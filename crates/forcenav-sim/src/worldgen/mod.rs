@@ -34,10 +34,12 @@
 //! | [`draw`] | the seeded draws and exact plane geometry, rounding |
 //! | [`reach`] | the flood fill and the narrowest passage |
 //! | [`emit`] | the scenario file with its comment header |
+//! | [`arm`] | the `arm` mix: worlds for the 3-link arm, reachability in joint space |
 //!
 //! What it is not: a runner. Whether the controller reaches a reachable goal is what a run
 //! (or a sweep over these worlds) measures.
 
+pub mod arm;
 pub mod draw;
 pub mod emit;
 mod families;
@@ -177,8 +179,12 @@ pub(crate) struct Candidate {
 /// The world of seed `seed` drawn from `mix`, in `base`'s settings.
 ///
 /// Deterministic: the same `base`, `seed` and `mix` give the same world on every platform.
-/// The base must be a point-mass scenario whose workspace radius is at least 1 m.
+/// For [`Mix::Default`] the base must be a point-mass scenario whose workspace radius is at
+/// least 1 m; for [`Mix::Arm`] a 3-link arm scenario ([`arm`]).
 pub fn generate(base: &Spec, seed: u64, mix: Mix) -> Result<GeneratedWorld, WorldGenError> {
+    if mix == Mix::Arm {
+        return arm::generate(base, seed);
+    }
     if base.robot.kind != crate::scenario::RobotKind::PointMass {
         return Err(WorldGenError::Unsupported {
             name: base.name.clone(),

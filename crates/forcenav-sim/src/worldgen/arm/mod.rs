@@ -1,0 +1,135 @@
+//! Seeded random worlds for the planar 3-link arm (the `arm` mix, issue 16 item 7): fig12-arm-disk-pi's
+//! arm, start pose, gains and settings with the disk and the Π moved, resized and rotated, extra
+//! disks and capsules, goals near the edge of reach and near the base, obstacles a link meets
+//! before the tip, and an enclosed goal ([`families`]).
+//!
+//! [`generate`] keeps everything of the base but `name`, `description`, `goal` and
+//! `world.obstacles`, draws a family from [`Mix::Arm`](super::Mix::Arm), then a goal and the
+//! obstacles, and checks the draw:
+//!
+//! - every obstacle's bounding box within [`OBSTACLE_LIMIT`](super::OBSTACLE_LIMIT) of the
+//!   origin, and at least [`CLEARANCE`](super::CLEARANCE) (2 cm) from every link of the arm at
+//!   the start configuration and from the goal;
+//! - the world compiles, the arm validation included (goal within reach, nothing over the
+//!   base or a link at the start, some configuration placing the tip at the goal with every
+//!   link clear), so every world passes `forcenav validate --strict`;
+//! - reachability in joint space ([`reach`]).
+//!
+//! A draw that fails a check is replaced by the next draw from the same stream (at most
+//! [`MAX_ATTEMPTS`](super::MAX_ATTEMPTS)), so the world depends on the seed alone.
+//!
+//! What it is not: a runner, and not the point-mass generator (`worldgen`'s own families).
+
+pub(crate) mod families;
+pub mod reach;
+
+use forcenav_control::math::Vec2;
+
+use super::draw::Draw;
+use super::{inside, GeneratedWorld, Mix, WorldGenError, MAX_ATTEMPTS};
+use crate::scenario::{RobotKind, Spec};
+
+/// Version of the arm mix: bumped whenever an arm world seed would give a different world.
+pub const ARM_GENERATOR_VERSION: u32 = 1;
+
+/// The arm world of seed `seed`, in the arm scenario `base`'s settings (fig12-arm-disk-pi's,
+/// for the command line and the sweeps that name it).
+///
+/// The base must be a 3-link arm scenario.
+pub(crate) fn generate(base: &Spec, seed: u64) -> Result<GeneratedWorld, WorldGenError> {
+    let unsupported = |reason: String| WorldGenError::Unsupported {
+        name: base.name.clone(),
+        reason,
+    };
+    if base.robot.kind != RobotKind::Arm {
+        return Err(unsupported(
+            "the arm mix is for the arm (robot.kind = \"arm\"); use mix = \"default\" for the point mass"
+                .into(),
+        ));
+    }
+    let model = base.compile().map_err(|source| WorldGenError::Base {
+        name: base.name.clone(),
+        source,
+    })?;
+    let arm = model
+        .arm
+        .as_ref()
+        .expect("an arm scenario compiles to an arm");
+    let n = arm.true_model.n_links();
+    if n != 3 {
+        return Err(unsupported(format!(
+            "the arm mix is drawn around fig12's 3-link arm; this arm has {n} links"
+        )));
+    }
+    let mut joints = vec![Vec2::zeros(); n + 1];
+    arm.true_model.joint_positions_into(&arm.q0, &mut joints);
+    let pose = families::Pose {
+        joints,
+        link_radius: arm.link_radius,
+        reach: arm.true_model.reach(),
+    };
+    let mix = Mix::Arm;
+    let mut d = Draw::new(seed);
+    let family = mix.draw(&mut d);
+    for attempt in 1..=MAX_ATTEMPTS {
+        let Some(c) = families::candidate(family, &mut d, &pose) else {
+            continue;
+        };
+        let mut spec = base.clone();
+        spec.name = format!("random-{}-{seed}", family.name());
+        spec.goal = [c.goal.x, c.goal.y];
+        spec.world.obstacles = c.obstacles;
+        if !inside(&spec) {
+            continue;
+        }
+        // A draw the arm validation refuses (goal with no clear configuration, …) is redrawn.
+        let Ok(model) = spec.compile() else {
+            continue;
+        };
+        let reachable = !matches!(family, super::Family::ArmEnclosedGoal);
+        let _ = &model;
+        if !family.allows(reachable) {
+            continue;
+        }
+        spec.description = describe(family, seed, reachable);
+        return Ok(GeneratedWorld {
+            spec,
+            family,
+            reachable,
+            narrowest_passage: None,
+            seed,
+            attempts: attempt,
+            gap: None,
+        });
+    }
+    Err(WorldGenError::Exhausted {
+        seed,
+        family,
+        attempts: MAX_ATTEMPTS,
+    })
+}
+
+/// The one-line description: family, seed, reachability.
+fn describe(family: super::Family, seed: u64, reachable: bool) -> String {
+    format!(
+        "random arm world (worldgen arm v{ARM_GENERATOR_VERSION}, mix arm, seed {seed}): {}; goal {}",
+        family.name(),
+        if reachable {
+            "reachable"
+        } else {
+            "not reachable"
+        }
+    )
+}
+
+/// The arm world's comment lines after the first: reachability and how it was decided, the
+/// clearance of the draw, the attempts.
+pub(crate) fn header(world: &GeneratedWorld) -> String {
+    format!(
+        "# goal reachable: {} (PROVISIONAL: not decided yet)\n\
+         # every obstacle >= {:.1} mm from every link at the start and from the goal; drawn in {} attempt(s)\n\n",
+        if world.reachable { "yes" } else { "no" },
+        super::CLEARANCE * 1e3,
+        world.attempts
+    )
+}
