@@ -204,10 +204,15 @@ enum Cmd {
     /// Benchmark every controller — the paper's law literal, the `paper-robust` preset, the
     /// new default, Bug2 and a potential field given the true map (the oracle) — on the
     /// canonical mobile worlds and N seeded random worlds; writes table.csv, table.md,
-    /// runs.csv, worlds.csv, failures/ and the figure.
+    /// runs.csv, worlds.csv, failures/ and the figure. `--robot arm`: the paper's 3-link arm
+    /// under `paper-robust` and the new defaults with tip or tip + joint-torque sensing, with
+    /// and without actuator limits, on the canonical arm worlds and N worlds of the `arm` mix.
     BenchNav {
-        /// Random worlds of the generator's `default` mix (world k from seed S as a sweep's
-        /// `[worlds]` block draws it).
+        /// Which robot: `mobile` (the point robot) or `arm` (the paper's 3-link arm).
+        #[arg(long, value_enum, default_value = "mobile")]
+        robot: cmd::bench_nav::BenchRobot,
+        /// Random worlds of the generator's `default` mix (`arm` mix with `--robot arm`;
+        /// world k from seed S as a sweep's `[worlds]` block draws it).
         #[arg(long, default_value_t = 30)]
         worlds: u64,
         /// Seed of the random worlds.
@@ -216,7 +221,7 @@ enum Cmd {
         /// Threads (default: all cores); the outputs do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Output directory (default runs/bench-nav).
+        /// Output directory (default runs/bench-nav, runs/bench-nav-arm with `--robot arm`).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -260,11 +265,12 @@ fn real_main() -> Result<ExitCode, Failure> {
         } => cmd::run::run(&scenario, out, &set, every, force),
         Cmd::Paper { out, force } => cmd::paper::paper(&out, force),
         Cmd::BenchNav {
+            robot,
             worlds,
             seed,
             threads,
             out,
-        } => cmd::bench_nav::bench_nav(worlds, seed, threads, out),
+        } => cmd::bench_nav::bench_nav(robot, worlds, seed, threads, out),
         Cmd::World { cmd } => cmd::world::world(cmd),
         Cmd::Sweep {
             file,

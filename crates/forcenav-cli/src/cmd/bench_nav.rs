@@ -2,6 +2,9 @@
 //! the potential-field oracle) on the canonical mobile worlds and `--worlds N` random worlds
 //! of seed `--seed`, on a rayon pool of `--threads`, with a progress bar; writes the table,
 //! runs, worlds, failures and the figure into `--out` (default `runs/bench-nav`) atomically.
+//! `--robot arm`: the arm's five configurations on the canonical arm worlds and `--worlds N`
+//! worlds of the `arm` mix (`forcenav_sim::bench_nav::arm`), into `runs/bench-nav-arm`, no
+//! figure.
 //!
 //! What it is not: the benchmark (`forcenav_sim::bench_nav`) or the figure
 //! (`forcenav_report::fig_bench_nav`).
@@ -9,7 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use forcenav_sim::bench_nav::{self, BenchError, TableRow};
+use forcenav_sim::bench_nav::{self, arm, BenchError, TableRow};
 use forcenav_sim::output::OutputError;
 
 use crate::diag::Failure;
@@ -42,16 +45,8 @@ pub(crate) fn run_bench(
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
-        indicatif::ProgressBar::with_draw_target(
-            Some(total),
-            indicatif::ProgressDrawTarget::stderr(),
-        )
+        progress(total)
     };
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:30} {pos}/{len} runs  {elapsed} elapsed, ETA {eta}",
-    ) {
-        bar.set_style(style);
-    }
     let tick = || bar.inc(1);
     let done = bench_nav::execute(worlds, seed, threads, &tick);
     bar.finish_and_clear();
@@ -72,8 +67,32 @@ pub(crate) fn run_bench(
     Ok(Bench { rows, wall })
 }
 
+/// Which robot `bench-nav` benchmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum BenchRobot {
+    /// The point robot: five controllers on the canonical mobile worlds and the `default` mix.
+    Mobile,
+    /// The paper's 3-link arm: five configurations on the canonical arm worlds and the `arm`
+    /// mix.
+    Arm,
+}
+
+fn progress(total: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(total),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:30} {pos}/{len} runs  {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// `forcenav bench-nav`.
 pub(crate) fn bench_nav(
+    robot: BenchRobot,
     worlds: u64,
     seed: u64,
     threads: Option<usize>,
@@ -87,6 +106,10 @@ pub(crate) fn bench_nav(
             .map(|n| n.get())
             .unwrap_or(1)
     });
+    if robot == BenchRobot::Arm {
+        let out = out.unwrap_or_else(|| PathBuf::from("runs").join("bench-nav-arm"));
+        return bench_arm(worlds, seed, threads, &out);
+    }
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join("bench-nav"));
     let b = run_bench(worlds, seed, threads, &out, false)?;
     say_fmt!(
@@ -98,20 +121,55 @@ pub(crate) fn bench_nav(
         out.display()
     );
     for r in &b.rows {
-        say_fmt!(
-            "  {:9} {:16} success {:>4}/{:<4} ({:5.1} %, 95 % {:5.1}–{:5.1} %) | {}",
-            r.group,
-            r.controller,
-            r.successes,
-            r.runs,
-            100.0 * r.rate(),
-            100.0 * r.wilson[0],
-            100.0 * r.wilson[1],
-            r.terminations
-                .iter()
-                .map(|(k, v)| format!("{k} {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+        say_row(r, 16, "");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn say_row(r: &TableRow, width: usize, extra: &str) {
+    say_fmt!(
+        "  {:9} {:width$} success {:>4}/{:<4} ({:5.1} %, 95 % {:5.1}–{:5.1} %) | {}{extra}",
+        r.group,
+        r.controller,
+        r.successes,
+        r.runs,
+        100.0 * r.rate(),
+        100.0 * r.wilson[0],
+        100.0 * r.wilson[1],
+        r.terminations
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+}
+
+/// `forcenav bench-nav --robot arm`.
+fn bench_arm(worlds: u64, seed: u64, threads: usize, out: &Path) -> Result<ExitCode, Failure> {
+    let t0 = std::time::Instant::now();
+    let total = (arm::ARM_CANONICAL.len() as u64 + worlds) * arm::ARM_CONFIGS.len() as u64;
+    let bar = progress(total);
+    let tick = || bar.inc(1);
+    let done = arm::execute(worlds, seed, threads, &tick);
+    bar.finish_and_clear();
+    let (ws, results) = done.map_err(failure)?;
+    let wall = t0.elapsed().as_secs_f64();
+    let rows = arm::write(out, &ws, &results, seed, worlds, |_| Ok(())).map_err(failure)?;
+    say_fmt!(
+        "bench-nav --robot arm: {} configurations on {} canonical and {worlds} generated arm worlds (seed {seed}) in {wall:.1} s on {threads} thread{} → {}",
+        arm::ARM_CONFIGS.len(),
+        arm::ARM_CANONICAL.len(),
+        if threads == 1 { "" } else { "s" },
+        out.display()
+    );
+    for a in &rows {
+        say_row(
+            &a.row,
+            21,
+            &format!(
+                " | broke a limit without unsafe: {}",
+                a.broke_without_unsafe
+            ),
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -10,11 +10,15 @@
 //!   its goal is reachable and its shortest free path ([`crate::worldgen::reach`]);
 //! - [`run_all`]: every (world, controller) run on a rayon pool, results in index order
 //!   (identical whatever the thread count);
-//! - [`table`](mod@table): success rates with Wilson intervals, medians, the files.
+//! - [`table`](mod@table): success rates with Wilson intervals, medians, the files;
+//! - [`arm`](mod@arm): the same for the paper's 3-link arm (`forcenav bench-nav --robot arm`):
+//!   its configurations, worlds of the generator's `arm` mix, and a table that adds each end
+//!   and the safety record.
 //!
 //! What it is not: a sweep (no journal, no resume, no shards: a benchmark reruns in
 //! minutes), and no figure (`forcenav-report` draws them from `table.csv` and `runs.csv`).
 
+pub mod arm;
 pub mod table;
 
 use forcenav_control::supervisor::ExitCause;
@@ -274,6 +278,10 @@ pub struct RunResult {
     pub spurious_samples: u64,
     /// Success: `converged` on a reachable world, `unreachable` on an unreachable one.
     pub success: bool,
+    /// The termination's sentence (when and why it ended).
+    pub detail: String,
+    /// Arm runs: the peaks of the safety record (None for a point robot).
+    pub arm: Option<arm::ArmPeaks>,
 }
 
 /// Sums the path length and counts contact samples.
@@ -296,10 +304,19 @@ impl Observer for PathLength {
     }
 }
 
-/// Runs controller `ci` on world `wi` of `worlds`.
+/// Runs controller `ci` of [`CONTROLLERS`] on world `wi` of `worlds`.
 pub fn run_one(worlds: &[World], wi: usize, ci: usize) -> Result<RunResult, BenchError> {
+    run_def(worlds, wi, ci, &CONTROLLERS[ci])
+}
+
+/// Runs controller `c` (index `ci` in its list) on world `wi` of `worlds`.
+pub(crate) fn run_def(
+    worlds: &[World],
+    wi: usize,
+    ci: usize,
+    c: &ControllerDef,
+) -> Result<RunResult, BenchError> {
     let w = &worlds[wi];
-    let c = &CONTROLLERS[ci];
     let spec = scenario(w, c)?;
     let model = spec.compile().map_err(|source| BenchError::Scenario {
         world: w.name.clone(),
@@ -330,22 +347,48 @@ pub fn run_one(worlds: &[World], wi: usize, ci: usize) -> Result<RunResult, Benc
         contact_samples: obs.contact,
         spurious_samples: out.state.log.spurious_contact_samples,
         success,
+        arm: out.state.controller.arm().map(arm::ArmPeaks::of),
+        detail: out.detail,
     })
 }
 
 /// Every controller on every world, on the current rayon pool; results ordered by world,
 /// then controller. `tick` is called after each run (for a progress bar).
 pub fn run_all(worlds: &[World], tick: &(dyn Fn() + Sync)) -> Result<Vec<RunResult>, BenchError> {
+    run_all_of(worlds, &CONTROLLERS, tick)
+}
+
+/// [`run_all`] for the controllers `controllers`.
+pub(crate) fn run_all_of(
+    worlds: &[World],
+    controllers: &[ControllerDef],
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<RunResult>, BenchError> {
     use rayon::prelude::*;
-    let n = CONTROLLERS.len();
+    let n = controllers.len();
     (0..worlds.len() * n)
         .into_par_iter()
         .map(|i| {
-            let r = run_one(worlds, i / n, i % n);
+            let r = run_def(worlds, i / n, i % n, &controllers[i % n]);
             tick();
             r
         })
         .collect()
+}
+
+/// Runs `job` on a rayon pool of `threads` threads.
+pub(crate) fn on_pool<T: Send>(
+    threads: usize,
+    job: impl FnOnce() -> Result<T, BenchError> + Send,
+) -> Result<T, BenchError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| BenchError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
+    pool.install(job)
 }
 
 /// [`worlds`] then [`run_all`] on a rayon pool of `threads` threads: the worlds and every
@@ -356,14 +399,7 @@ pub fn execute(
     threads: usize,
     tick: &(dyn Fn() + Sync),
 ) -> Result<(Vec<World>, Vec<RunResult>), BenchError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| BenchError::Threads {
-            threads,
-            message: e.to_string(),
-        })?;
-    pool.install(|| {
+    on_pool(threads, || {
         let ws = worlds(count, seed)?;
         let rs = run_all(&ws, tick)?;
         Ok((ws, rs))

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::Path;
 
-use super::{scenario, BenchError, RunResult, World, CONTROLLERS};
+use super::{scenario, BenchError, ControllerDef, RunResult, World, CONTROLLERS};
 use crate::output::{write_dir_atomically, OutputError};
 use crate::sweep::journal::csv_line;
 use crate::sweep::stats::{quantile, wilson, Z95};
@@ -61,7 +61,7 @@ impl TableRow {
     }
 }
 
-fn median(mut xs: Vec<f64>) -> Option<f64> {
+pub(crate) fn median(mut xs: Vec<f64>) -> Option<f64> {
     xs.retain(|x| x.is_finite());
     if xs.is_empty() {
         return None;
@@ -72,12 +72,21 @@ fn median(mut xs: Vec<f64>) -> Option<f64> {
 
 /// The table: for each group present (`canonical`, then `generated`), one row per controller.
 pub fn summarise(worlds: &[World], results: &[RunResult]) -> Vec<TableRow> {
+    summarise_of(worlds, results, &CONTROLLERS)
+}
+
+/// [`summarise`] for the controllers `controllers` (the indices of [`RunResult::controller`]).
+pub(crate) fn summarise_of(
+    worlds: &[World],
+    results: &[RunResult],
+    controllers: &[ControllerDef],
+) -> Vec<TableRow> {
     let mut rows = Vec::new();
     for (group, canonical) in [("canonical", true), ("generated", false)] {
         if !worlds.iter().any(|w| w.canonical == canonical) {
             continue;
         }
-        for (ci, c) in CONTROLLERS.iter().enumerate() {
+        for (ci, c) in controllers.iter().enumerate() {
             let rs: Vec<&RunResult> = results
                 .iter()
                 .filter(|r| r.controller == ci && worlds[r.world].canonical == canonical)
@@ -117,11 +126,11 @@ pub fn summarise(worlds: &[World], results: &[RunResult]) -> Vec<TableRow> {
     rows
 }
 
-fn num(x: Option<f64>, digits: usize) -> String {
+pub(crate) fn num(x: Option<f64>, digits: usize) -> String {
     x.map(|v| format!("{v:.digits$}")).unwrap_or_default()
 }
 
-fn terminations_text(t: &BTreeMap<&'static str, usize>) -> String {
+pub(crate) fn terminations_text(t: &BTreeMap<&'static str, usize>) -> String {
     t.iter()
         .map(|(k, v)| format!("{k} {v}"))
         .collect::<Vec<_>>()
@@ -297,10 +306,30 @@ pub fn write(
     extra: impl FnOnce(&Path) -> Result<(), OutputError>,
 ) -> Result<Vec<TableRow>, BenchError> {
     let rows = summarise(worlds, results);
+    let files = [
+        ("table.csv", table_csv(&rows)),
+        ("table.md", table_md(&rows, seed, count)),
+        ("runs.csv", runs_csv(worlds, results)),
+    ];
+    write_files(dir, worlds, results, &CONTROLLERS, &files, extra)?;
+    Ok(rows)
+}
+
+/// Writes `files` (name, text), worlds.csv and failures/`<controller>`/`<world>`.toml (each
+/// failing run's scenario under `controllers`, the indices of [`RunResult::controller`]) into
+/// `dir` atomically, then whatever `extra` adds into the same temporary directory.
+pub(crate) fn write_files(
+    dir: &Path,
+    worlds: &[World],
+    results: &[RunResult],
+    controllers: &[ControllerDef],
+    files: &[(&str, String)],
+    extra: impl FnOnce(&Path) -> Result<(), OutputError>,
+) -> Result<(), BenchError> {
     // The failing runs' scenarios, built before anything is written.
     let mut failures = Vec::new();
     for r in results.iter().filter(|r| !r.success) {
-        let c = &CONTROLLERS[r.controller];
+        let c = &controllers[r.controller];
         let w = &worlds[r.world];
         let mut spec = scenario(w, c)?;
         spec.description = format!(
@@ -332,9 +361,9 @@ pub fn write(
             let p = tmp.join(name);
             fs::write(&p, text).map_err(io(&p))
         };
-        put("table.csv", &table_csv(&rows))?;
-        put("table.md", &table_md(&rows, seed, count))?;
-        put("runs.csv", &runs_csv(worlds, results))?;
+        for (name, text) in files {
+            put(name, text)?;
+        }
         put("worlds.csv", &worlds_csv)?;
         let fd = tmp.join("failures");
         fs::create_dir_all(&fd).map_err(io(&fd))?;
@@ -346,5 +375,5 @@ pub fn write(
         }
         extra(tmp)
     })?;
-    Ok(rows)
+    Ok(())
 }
