@@ -17,6 +17,8 @@
 //!     product / not φ.
 //!   - [`field::analysis`]: critical points, κ tuning, grid samples, descent — offline design
 //!     checks / never in the control loop, no file I/O.
+//! - [`geometry`]: planar shapes as data (disk, capsule, rounded box, smooth union) and their
+//!   point queries — the world's obstacles and the known map's / no collision detection, not β.
 //! - [`laws`]: the free law (6) and the contact law (10) as pure functions / no state.
 //! - [`supervisor`]: the hybrid automaton — modes, reset maps, u_s / no plant, no robot model.
 //!   - [`supervisor::config`]: parameters, defaults, validation, gain conditions (23) / no
@@ -54,6 +56,7 @@ pub mod arm_control;
 pub mod baselines;
 pub mod controller;
 pub mod field;
+pub mod geometry;
 pub mod laws;
 pub mod learning;
 pub mod math;

@@ -3,7 +3,7 @@
 //! baseline.
 //!
 //! U(x) = c‖x − x_D‖² + Σᵢ ½ η (1/ρᵢ − 1/ρ₀)² for ρᵢ < ρ₀ (else 0), with ρᵢ the distance
-//! from x to known shape i ([`KnownShape::distance`]), and the control law is (6) on U:
+//! from x to known shape i ([`KnownShape::gradient`]), and the control law is (6) on U:
 //! u_s = −K_D ẋ − ∇U, ∇U = 2c(x − x_D) − Σᵢ η (1/ρᵢ − 1/ρ₀)/ρᵢ² ∇ρᵢ. The attraction is the
 //! hybrid controller's quadratic φ (same c, same K_D), so the two move alike in free space.
 //! ρᵢ is clamped below at [`MIN_DISTANCE`] so that U stays finite should the robot be pushed
@@ -75,7 +75,7 @@ impl PotentialField {
         let mut g = 2.0 * p.scale * r;
         let inv0 = 1.0 / p.influence;
         for s in &self.map {
-            let (rho, drho) = s.distance(x);
+            let (rho, drho) = s.gradient(x);
             if rho >= p.influence {
                 continue;
             }

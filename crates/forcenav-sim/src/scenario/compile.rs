@@ -161,7 +161,10 @@ impl Spec {
             }
         }
         let mut known = Vec::with_capacity(f.known.len());
-        let known_map = known_shapes(&f.known)?;
+        // `field.known` as shapes (every kind), for the potential-field baseline.
+        let known_map = (f.known.iter().enumerate())
+            .map(|(i, k)| k.to_shape(&format!("field.known[{i}]")))
+            .collect::<Result<Vec<KnownShape>, _>>()?;
         for (i, k) in f.known.iter().enumerate() {
             let p = format!("field.known[{i}]");
             known.push(match k {
@@ -520,83 +523,6 @@ impl Spec {
             },
         })
     }
-}
-
-/// `field.known` as shapes (every kind), for the potential-field baseline.
-fn known_shapes(known: &[KnownSpec]) -> Result<Vec<KnownShape>, ScenarioError> {
-    let member = |o: &super::spec::ObstacleSpec| -> KnownShape {
-        use super::spec::ObstacleSpec as O;
-        match o {
-            O::Disk { center, radius } => KnownShape::Disk {
-                center: v(*center),
-                radius: *radius,
-            },
-            O::Capsule { a, b, radius } => KnownShape::Capsule {
-                a: v(*a),
-                b: v(*b),
-                radius: *radius,
-            },
-            O::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            } => KnownShape::RoundedBox {
-                center: v(*center),
-                half_extents: v(*half_extents),
-                angle: *angle,
-                radius: *radius,
-            },
-            O::Group { .. } => unreachable!("validated: groups do not nest"),
-        }
-    };
-    let mut out = Vec::with_capacity(known.len());
-    for (i, k) in known.iter().enumerate() {
-        let p = format!("field.known[{i}]");
-        out.push(match k {
-            KnownSpec::Point { center, .. } => KnownShape::Point { center: v(*center) },
-            KnownSpec::Disk { center, radius, .. } => KnownShape::Disk {
-                center: v(*center),
-                radius: *radius,
-            },
-            KnownSpec::Capsule { a, b, radius } => {
-                let o = super::spec::ObstacleSpec::Capsule {
-                    a: *a,
-                    b: *b,
-                    radius: *radius,
-                };
-                o.validate(&p)?;
-                member(&o)
-            }
-            KnownSpec::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            } => {
-                let o = super::spec::ObstacleSpec::RoundedBox {
-                    center: *center,
-                    half_extents: *half_extents,
-                    angle: *angle,
-                    radius: *radius,
-                };
-                o.validate(&p)?;
-                member(&o)
-            }
-            KnownSpec::Group { blend, members } => {
-                let o = super::spec::ObstacleSpec::Group {
-                    blend: *blend,
-                    members: members.clone(),
-                };
-                o.validate(&p)?;
-                KnownShape::Group {
-                    members: members.iter().map(member).collect(),
-                    blend: *blend,
-                }
-            }
-        });
-    }
-    Ok(out)
 }
 
 /// The baseline controller of `controller.kind`, or `None` for the hybrid controller.

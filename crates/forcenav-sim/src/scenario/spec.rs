@@ -1,5 +1,6 @@
 //! The scenario file's serde image: [`Spec`] and its sections, every optional key with its
-//! default, and the obstacle shapes as data ([`ObstacleSpec`]).
+//! default; the obstacle shapes as data ([`ObstacleSpec`], [`KnownSpec`]) are
+//! [`super::obstacles`]'s.
 //!
 //! A scenario is a TOML file (keys snake_case, grouped `[robot]`, `[world]`, `[field]`,
 //! `[controller]`, `[sensor]`, `[sim]`).
@@ -22,7 +23,7 @@ pub use super::controller_spec::ControllerSpec;
 use super::diagnostics::{
     field_span, refine_missing_span, refine_parse_span, with_suggestion, ScenarioError,
 };
-pub use super::obstacles::ObstacleSpec;
+pub use super::obstacles::{KnownSpec, ObstacleSpec};
 use super::preset::Preset;
 
 fn d_zero() -> f64 {
@@ -175,101 +176,6 @@ impl Default for WorkspaceSpec {
 /// Most plant (RK4) steps per control period a scenario may ask for: 1e5 resolves a contact
 /// period of 2 µs at 1 kHz control, far beyond any stiffness in use.
 pub const MAX_SUBSTEPS: u32 = 100_000;
-
-/// One obstacle of the robot's *known* map (`[[field.known]]`, used by `koditschek_rimon` and
-/// `paper_eq4`): a factor β_co of β, eq. (5).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum KnownSpec {
-    /// A point felt within distance d (the paper's β_co of a touched point).
-    Point {
-        /// Position [x, y] (m).
-        #[schemars(extend("x-unit" = "m"))]
-        center: [f64; 2],
-        /// Influence distance d (m).
-        #[schemars(extend("x-unit" = "m"))]
-        d: f64,
-    },
-    /// A disk: β_co = 0 on its circle.
-    Disk {
-        /// Centre [x, y] (m).
-        #[schemars(extend("x-unit" = "m"))]
-        center: [f64; 2],
-        /// Radius (m).
-        #[schemars(extend("x-unit" = "m"))]
-        radius: f64,
-        /// Influence parameter d (m).
-        #[schemars(extend("x-unit" = "m"))]
-        d: f64,
-    },
-    /// A capsule, as `world.obstacles`' (read by `controller.kind = "potential_field"` only;
-    /// β of (5) has no term for it).
-    Capsule {
-        /// End a [x, y] (m).
-        #[schemars(extend("x-unit" = "m"))]
-        a: [f64; 2],
-        /// End b [x, y] (m).
-        #[schemars(extend("x-unit" = "m"))]
-        b: [f64; 2],
-        /// Radius (m, > 0).
-        #[schemars(extend("x-unit" = "m"))]
-        radius: f64,
-    },
-    /// A rounded box, as `world.obstacles`' (potential field only).
-    RoundedBox {
-        /// Centre [x, y] (m).
-        #[schemars(extend("x-unit" = "m"))]
-        center: [f64; 2],
-        /// Half extents [hx, hy] of the inner box (m, ≥ 0), before the rotation.
-        #[schemars(extend("x-unit" = "m"))]
-        half_extents: [f64; 2],
-        /// Rotation about the centre, counter-clockwise (rad).
-        #[serde(default)]
-        #[schemars(extend("x-unit" = "rad"))]
-        angle: f64,
-        /// Corner radius (m, ≥ 0).
-        #[schemars(extend("x-unit" = "m"))]
-        radius: f64,
-    },
-    /// A smooth-union group, as `world.obstacles`' (potential field only).
-    Group {
-        /// Blend width k of the polynomial smooth minimum (m, ≥ 0).
-        #[serde(default = "KnownSpec::d_blend")]
-        #[schemars(extend("x-unit" = "m"))]
-        blend: f64,
-        /// Member shapes (`disk`, `capsule`, `rounded_box` as in `world.obstacles`).
-        members: Vec<ObstacleSpec>,
-    },
-}
-
-impl KnownSpec {
-    fn d_blend() -> f64 {
-        0.01
-    }
-
-    /// The known-map copy of a world obstacle (what a benchmark gives the oracle baseline).
-    pub fn from_obstacle(o: &ObstacleSpec) -> KnownSpec {
-        match o.clone() {
-            ObstacleSpec::Disk { center, radius } => KnownSpec::Group {
-                blend: 0.0,
-                members: vec![ObstacleSpec::Disk { center, radius }],
-            },
-            ObstacleSpec::Capsule { a, b, radius } => KnownSpec::Capsule { a, b, radius },
-            ObstacleSpec::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            } => KnownSpec::RoundedBox {
-                center,
-                half_extents,
-                angle,
-                radius,
-            },
-            ObstacleSpec::Group { blend, members } => KnownSpec::Group { blend, members },
-        }
-    }
-}
 
 /// κ as written in a scenario: a number or `"auto"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

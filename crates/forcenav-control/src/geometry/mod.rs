@@ -1,0 +1,29 @@
+//! Planar shapes as data, with exact point queries: the one geometry of the obstacles, read by
+//! the simulator as the true world and by the controller as its known map.
+//!
+//! [`Shape`] is a disk, a capsule, a rounded box or a smooth union of shapes; [`PointQuery`]
+//! (in the spirit of parry's `PointQuery`) gives the signed distance from a point and its
+//! [`Projection`] (normal and closest surface point); [`Shape::gradient`] the signed distance
+//! with its unnormalised gradient, and [`Shape::aabb`] a conservative bounding box. Every
+//! shape is described by its signed distance function (sdf, metres, `> 0` outside, `< 0`
+//! inside), and no query allocates: [`PointQuery::project`] is on the simulator's hot path
+//! (about 10⁶ calls per scenario).
+//!
+//! Who reads it: `forcenav_sim::world` builds the true world from these shapes (and
+//! re-exports them as `forcenav_sim::world::shapes`), turning a point query into a contact
+//! force; the potential-field baseline repels from the distance to the shapes of its known
+//! map ([`crate::field::known`]). Here they are only data: which shapes are real and which
+//! are believed is the caller's business, and the controller still reads no simulator state.
+//!
+//! What it is not: a collision-detection library (no shape–shape tests, no ray casts, no
+//! broad phase — the simulator's is `forcenav_sim::world::broad`), and not the obstacle terms
+//! β of the navigation function (5), which are [`crate::field::beta`]'s.
+
+mod kernels;
+mod shape;
+
+pub use kernels::smooth_min;
+pub use shape::{PointQuery, Projection, Shape};
+
+#[cfg(test)]
+mod tests;
