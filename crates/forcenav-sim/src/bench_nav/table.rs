@@ -311,19 +311,45 @@ pub fn write(
         ("table.md", table_md(&rows, seed, count)),
         ("runs.csv", runs_csv(worlds, results)),
     ];
-    write_files(dir, worlds, results, &CONTROLLERS, &files, extra)?;
+    write_files(
+        dir,
+        worlds,
+        results,
+        &CONTROLLERS,
+        &files,
+        &resolved_failure,
+        extra,
+    )?;
     Ok(rows)
 }
 
+/// A failing run's scenario as a file: `world` under `c`, resolved (every key written), with
+/// `description` in place of the world's.
+pub(crate) fn resolved_failure(
+    world: &World,
+    c: &ControllerDef,
+    description: String,
+) -> Result<String, BenchError> {
+    let mut spec = scenario(world, c)?;
+    spec.description = description;
+    Ok(spec.to_toml())
+}
+
+/// Makes a failing run's scenario file: (world, controller, description) → its text.
+pub(crate) type FailureText<'a> =
+    dyn Fn(&World, &ControllerDef, String) -> Result<String, BenchError> + 'a;
+
 /// Writes `files` (name, text), worlds.csv and failures/`<controller>`/`<world>`.toml (each
-/// failing run's scenario under `controllers`, the indices of [`RunResult::controller`]) into
-/// `dir` atomically, then whatever `extra` adds into the same temporary directory.
+/// failing run's scenario under `controllers`, the indices of [`RunResult::controller`], as
+/// `failure` writes it) into `dir` atomically, then whatever `extra` adds into the same
+/// temporary directory.
 pub(crate) fn write_files(
     dir: &Path,
     worlds: &[World],
     results: &[RunResult],
     controllers: &[ControllerDef],
     files: &[(&str, String)],
+    failure: &FailureText,
     extra: impl FnOnce(&Path) -> Result<(), OutputError>,
 ) -> Result<(), BenchError> {
     // The failing runs' scenarios, built before anything is written.
@@ -331,8 +357,7 @@ pub(crate) fn write_files(
     for r in results.iter().filter(|r| !r.success) {
         let c = &controllers[r.controller];
         let w = &worlds[r.world];
-        let mut spec = scenario(w, c)?;
-        spec.description = format!(
+        let description = format!(
             "bench-nav failure: {} on {} ended {} ({}; controller {})",
             c.name,
             w.name,
@@ -344,7 +369,7 @@ pub(crate) fn write_files(
             },
             c.set_text()
         );
-        failures.push((c.name, w.name.clone(), spec.to_toml()));
+        failures.push((c.name, w.name.clone(), failure(w, c, description)?));
     }
     let mut worlds_csv =
         csv_line(&["world", "family", "reachable", "shortest_path_m"].map(String::from));

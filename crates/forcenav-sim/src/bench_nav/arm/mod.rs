@@ -23,8 +23,9 @@
 
 pub mod table;
 
-use super::{on_pool, run_all_of, BenchError, ControllerDef, RunResult, World};
+use super::{on_pool, run_all_of, scenario, BenchError, ControllerDef, RunResult, World};
 use crate::run::ArmSim;
+use crate::scenario::overrides::{parse_value, set_path};
 use crate::scenario::{builtin, Spec};
 use crate::worldgen::{generate, world_seed, Mix};
 
@@ -167,10 +168,64 @@ fn reachable(spec: &Spec) -> bool {
     true
 }
 
+/// The text of a benchmark world whose scenario is `spec`: the keys its built-in file writes
+/// (`written`, the benchmark's `sim.stall_time` included) with `spec`'s name, description,
+/// start, goal and obstacles — what the generator replaces — so that every other key is left
+/// to its default or the configuration's preset. Checked to parse back to `spec`; otherwise
+/// (a generator that replaced more) `spec` written out without the preset-governed keys
+/// `written` leaves unset.
+fn world_text(spec: &Spec, written: &toml::Table) -> String {
+    let full = toml::Table::try_from(spec.resolved()).expect("a spec always serialises");
+    let mut t = written.clone();
+    for key in ["name", "description", "start", "goal"] {
+        if let Some(v) = full.get(key) {
+            t.insert(key.into(), v.clone());
+        }
+    }
+    let obstacles = full
+        .get("world")
+        .and_then(|w| w.as_table())
+        .and_then(|w| w.get("obstacles"));
+    if let (Some(o), Some(toml::Value::Table(w))) = (obstacles, t.get_mut("world")) {
+        w.insert("obstacles".into(), o.clone());
+    }
+    let text = toml::to_string(&t).expect("a table always serialises");
+    match Spec::from_toml(&text) {
+        Ok(back) if back == *spec => text,
+        _ => spec.to_toml_leaving_presets(written),
+    }
+}
+
+/// A failing run's scenario file: the world's text with the configuration's `--set` values
+/// written into it and `description` — what the benchmark ran, keys left to their defaults as
+/// in the world's text; checked to parse to the run's scenario, otherwise the scenario
+/// resolved (every key written).
+pub(crate) fn failure_text(
+    w: &World,
+    c: &ControllerDef,
+    description: String,
+) -> Result<String, BenchError> {
+    let mut want = scenario(w, c)?;
+    want.description = description.clone();
+    let mut t: toml::Table = toml::from_str(&w.text).expect("world texts are TOML");
+    for set in c.sets {
+        let (key, value) = set.split_once('=').expect("configurations are key=value");
+        if set_path(&mut t, key.trim(), parse_value(value)).is_err() {
+            return Ok(want.to_toml());
+        }
+    }
+    t.insert("description".into(), toml::Value::String(description));
+    let text = toml::to_string(&t).expect("a table always serialises");
+    Ok(match Spec::from_toml(&text) {
+        Ok(back) if back == want => text,
+        _ => want.to_toml(),
+    })
+}
+
 fn world(name: String, family: String, canonical: bool, spec: &Spec, reachable: bool) -> World {
     let from = if canonical { name.as_str() } else { ARM_BASE };
     World {
-        text: spec.to_toml_leaving_presets(&written(from)),
+        text: world_text(spec, &written(from)),
         name,
         family,
         canonical,
@@ -224,4 +279,38 @@ pub fn execute(
         let rs = run_all_of(&ws, &ARM_CONFIGS, tick)?;
         Ok((ws, rs))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The texts the benchmark writes are the compact ones (the built-in file's keys, not
+    /// every resolved key: a failure file is about half the size) and mean exactly the
+    /// scenario that ran: a world's text parses back to its spec, and a failure file to the
+    /// run's scenario, under every configuration.
+    #[test]
+    fn world_and_failure_texts_are_compact_and_parse_to_what_ran() {
+        let mut specs = vec![(ARM_CANONICAL[0].to_string(), bench_spec(ARM_CANONICAL[0]))];
+        specs.push((ARM_CANONICAL[3].to_string(), bench_spec(ARM_CANONICAL[3])));
+        let b = base();
+        for k in 0..2 {
+            let g = generate(&b, world_seed(1, k), Mix::Arm).expect("arm worlds generate");
+            specs.push((g.spec.name.clone(), g.spec));
+        }
+        for (i, (name, spec)) in specs.iter().enumerate() {
+            let w = world(name.clone(), "x".into(), i < 2, spec, true);
+            // Compact: keys the built-in file leaves to their defaults stay unwritten.
+            assert!(!w.text.contains("observer_gain"), "{name}: {}", w.text);
+            assert!(!w.text.contains("null_space"), "{name}");
+            assert_eq!(Spec::from_toml(&w.text).unwrap(), *spec, "{name}");
+            for c in &ARM_CONFIGS {
+                let text = failure_text(&w, c, "d".into()).unwrap();
+                assert!(!text.contains("observer_gain"), "{name}, {}", c.name);
+                let mut want = scenario(&w, c).unwrap();
+                want.description = "d".into();
+                assert_eq!(Spec::from_toml(&text).unwrap(), want, "{name}, {}", c.name);
+            }
+        }
+    }
 }

@@ -365,6 +365,14 @@ pub fn write(
         ("table.md", table_md(&rows, worlds, results, seed, count)),
         ("runs.csv", runs_csv(worlds, results)),
     ];
-    write_files(dir, worlds, results, &ARM_CONFIGS, &files, extra)?;
+    write_files(
+        dir,
+        worlds,
+        results,
+        &ARM_CONFIGS,
+        &files,
+        &super::failure_text,
+        extra,
+    )?;
     Ok(rows)
 }
