@@ -56,7 +56,9 @@ pub enum Family {
     ArmNearBase,
     /// Arm: an obstacle beside link 1 or link 2 on its way, met by a link before the tip.
     ArmLinkFirst,
-    /// Arm: the goal inside fig12's Π closed by a fourth wall: never reachable.
+    /// Arm: two walls along rays from near the base confine the arm to the sector of its start
+    /// pose, the goal in the other sector: never reachable (a ring round the goal is no
+    /// enclosure for an arm, whose links would cross it).
     ArmEnclosedGoal,
 }
 

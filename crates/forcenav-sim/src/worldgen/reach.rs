@@ -40,7 +40,7 @@ const FULL: [u32; TILE] = [u32::MAX; TILE];
 
 /// A lower bound of `shape`'s sdf at `p` from its bounding box: the distance to the box,
 /// less what a smooth union's blend can pull the surface beyond its members' boxes.
-fn box_bound(shape: &Shape, (lo, hi): (Vec2, Vec2), p: Vec2) -> f64 {
+pub(crate) fn box_bound(shape: &Shape, (lo, hi): (Vec2, Vec2), p: Vec2) -> f64 {
     let dx = (lo.x - p.x).max(p.x - hi.x).max(0.0);
     let dy = (lo.y - p.y).max(p.y - hi.y).max(0.0);
     (dx * dx + dy * dy).sqrt() - slack(shape)

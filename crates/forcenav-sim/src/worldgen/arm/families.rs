@@ -14,7 +14,7 @@
 
 use forcenav_control::math::{vec2, Vec2};
 
-use super::super::draw::{capsule, disk, group, perp, qv, rotate, unit, Draw};
+use super::super::draw::{capsule, cross, disk, group, perp, qv, rotate, unit, Draw};
 use super::super::{Family, CLEARANCE};
 use super::reach::link_clearance;
 use crate::scenario::ObstacleSpec;
@@ -94,19 +94,15 @@ fn moved_disk(d: &mut Draw) -> ObstacleSpec {
 }
 
 /// A Π (one smooth-union group of capsules of radius 1 cm, blend 1 cm, as fig12's) centred at
-/// `c`, `w` × `h` before the rotation `rot`, open towards its local −x; `closed` adds the
-/// fourth wall. Also the point `local` (in the Π's frame) in world coordinates, rounded.
-fn pi(c: Vec2, w: f64, h: f64, rot: (f64, f64), closed: bool, local: Vec2) -> (ObstacleSpec, Vec2) {
+/// `c`, `w` × `h` before the rotation `rot`, open towards its local −x. Also the point `local` (in the Π's frame) in world coordinates, rounded.
+fn pi(c: Vec2, w: f64, h: f64, rot: (f64, f64), local: Vec2) -> (ObstacleSpec, Vec2) {
     let p = |x: f64, y: f64| c + rotate(vec2(x, y), rot);
     let (x0, x1, y0, y1) = (-w / 2.0, w / 2.0, -h / 2.0, h / 2.0);
-    let mut members = vec![
+    let members = vec![
         capsule(p(x0, y0), p(x1, y0), PI_WALL),
         capsule(p(x0, y1), p(x1, y1), PI_WALL),
         capsule(p(x1, y0), p(x1, y1), PI_WALL),
     ];
-    if closed {
-        members.push(capsule(p(x0, y0), p(x0, y1), PI_WALL));
-    }
     (group(PI_WALL, members), qv(p(local.x, local.y)))
 }
 
@@ -117,7 +113,6 @@ fn fig12_pi() -> (ObstacleSpec, Vec2) {
         PI.1,
         PI.2,
         (1.0, 0.0),
-        false,
         vec2(GOAL_IN_PI[0], GOAL_IN_PI[1]),
     )
 }
@@ -162,7 +157,7 @@ fn moved(d: &mut Draw, pose: &Pose) -> Option<ArmCandidate> {
     let (w, h) = (d.range(0.10, 0.14), d.range(0.10, 0.13));
     let rot = turn(d, -0.55, 0.55);
     let local = vec2(GOAL_IN_PI[0] - d.range(0.0, 0.03), d.range(-0.012, 0.012));
-    let (p, g) = pi(c, w, h, rot, false, local);
+    let (p, g) = pi(c, w, h, rot, local);
     let mut cand = ArmCandidate {
         goal: g,
         obstacles: Vec::new(),
@@ -273,22 +268,63 @@ fn link_first(d: &mut Draw, pose: &Pose) -> Option<ArmCandidate> {
     placed.then_some(cand)
 }
 
-/// The goal inside fig12's Π closed by a fourth wall (capsule radius 1 cm, so the ring is
-/// tight), the Π moved by up to ±2 cm and turned by up to ±17° (`atan 0.3`), the goal at
-/// fig12's place in it; fig12's disk moved. Never reachable.
+/// Whether `u` lies in the counter-clockwise sector from `a` to `b` (exact: signs of cross
+/// products).
+fn in_sector(u: Vec2, a: Vec2, b: Vec2) -> bool {
+    let (ca, cb) = (cross(a, u) >= 0.0, cross(u, b) >= 0.0);
+    if cross(a, b) >= 0.0 {
+        ca && cb
+    } else {
+        ca || cb
+    }
+}
+
+/// A unit vector in the counter-clockwise sector from `a` to `b`, by rejection.
+fn in_sector_unit(d: &mut Draw, a: Vec2, b: Vec2) -> Vec2 {
+    loop {
+        let u = d.unit();
+        if in_sector(u, a, b) {
+            return u;
+        }
+    }
+}
+
+/// `(cos, sin)` of 15°, to 4 decimals (only for sector tests, never emitted).
+const DEG15: (f64, f64) = (0.9659, 0.2588);
+
+/// An enclosed goal for the arm: two straight walls (capsules of radius 1 cm) along rays from
+/// the base, from 6–10 cm out to 0.92 m (beyond the reach), one at −100° to −40° and one at
+/// 100° to 150° from +x, so that no link can turn across either and the arm is confined to
+/// the sector of its start pose (fig12's arm lies between 22° and 58°); the goal in the other
+/// sector, 35–70 cm from the base and at least 15° from both walls, where a configuration
+/// with every link clear exists (the arm validation checks it) but none the arm can get to —
+/// reaching round a wall's inner end, links 2 and 3 take the tip at most 20 cm from the base.
+/// fig12's disk moved. Never reachable.
+///
+/// (A ring round the goal, as the point-mass family has, is no enclosed goal for an arm: its
+/// links would cross the ring at every configuration placing the tip inside, and the arm
+/// validation refuses such a goal.)
 fn enclosed(d: &mut Draw, pose: &Pose) -> Option<ArmCandidate> {
-    let c = vec2(
-        PI.0[0] + d.range(-0.02, 0.02),
-        PI.0[1] + d.range(-0.02, 0.02),
-    );
-    let rot = turn(d, -0.3, 0.3);
-    let (p, g) = pi(c, PI.1, PI.2, rot, true, vec2(GOAL_IN_PI[0], GOAL_IN_PI[1]));
+    let wa = in_sector_unit(d, vec2(-0.1736, -0.9848), vec2(0.7660, -0.6428));
+    let wb = in_sector_unit(d, vec2(-0.1736, 0.9848), vec2(-0.8660, 0.5));
+    let from = rotate(wb, DEG15);
+    let to = rotate(wa, (DEG15.0, -DEG15.1));
+    let u = in_sector_unit(d, from, to);
+    let g = qv(u * d.range(0.35, 0.7));
     let mut cand = ArmCandidate {
         goal: g,
         obstacles: Vec::new(),
     };
-    let dk = moved_disk(d);
-    push_all(&mut cand, pose, vec![dk, p]).then_some(cand)
+    let (ra, rb) = (d.range(0.06, 0.1), d.range(0.06, 0.1));
+    let walls = vec![
+        capsule(wa * ra, wa * 0.92, PI_WALL),
+        capsule(wb * rb, wb * 0.92, PI_WALL),
+    ];
+    if !push_all(&mut cand, pose, walls) {
+        return None;
+    }
+    let placed = add(d, &mut cand, pose, moved_disk);
+    placed.then_some(cand)
 }
 
 #[cfg(test)]

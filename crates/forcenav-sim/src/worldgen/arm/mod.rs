@@ -13,7 +13,9 @@
 //! - the world compiles, the arm validation included (goal within reach, nothing over the
 //!   base or a link at the start, some configuration placing the tip at the goal with every
 //!   link clear), so every world passes `forcenav validate --strict`;
-//! - reachability in joint space ([`reach`]).
+//! - reachability in joint space ([`reach`]): the over- and under-approximating flood fills
+//!   over the 1° joint grid agree ([`reach::JointReach::decided`]); a world they disagree on
+//!   is redrawn, and an enclosed-goal world must be unreachable.
 //!
 //! A draw that fails a check is replaced by the next draw from the same stream (at most
 //! [`MAX_ATTEMPTS`](super::MAX_ATTEMPTS)), so the world depends on the seed alone.
@@ -86,8 +88,9 @@ pub(crate) fn generate(base: &Spec, seed: u64) -> Result<GeneratedWorld, WorldGe
         let Ok(model) = spec.compile() else {
             continue;
         };
-        let reachable = !matches!(family, super::Family::ArmEnclosedGoal);
-        let _ = &model;
+        let Some(reachable) = joint_reach(&model).decided() else {
+            continue;
+        };
         if !family.allows(reachable) {
             continue;
         }
@@ -126,10 +129,32 @@ fn describe(family: super::Family, seed: u64, reachable: bool) -> String {
 /// clearance of the draw, the attempts.
 pub(crate) fn header(world: &GeneratedWorld) -> String {
     format!(
-        "# goal reachable: {} (PROVISIONAL: not decided yet)\n\
-         # every obstacle >= {:.1} mm from every link at the start and from the goal; drawn in {} attempt(s)\n\n",
+        "# goal reachable: {} (flood fill over a 1-degree grid of the three joints from the start \
+         configuration, links as capsules of robot.arm.link_radius; a goal cell's tip within {:.0} mm \
+         of the goal; the over- and under-approximating fills agree, so the answer holds for \
+         continuous motions too)\n\
+         # every obstacle >= {:.1} mm from every link at the start and from the goal; drawn in {} \
+         attempt(s)\n\n",
         if world.reachable { "yes" } else { "no" },
+        reach::GOAL_TOL * 1e3,
         super::CLEARANCE * 1e3,
         world.attempts
+    )
+}
+
+/// The joint-space fill ([`reach::joint_reach`]) of a compiled 3-link arm world, with its
+/// true arm's link lengths, link radius and start configuration.
+///
+/// # Panics
+/// If `model` is not a 3-link arm world.
+pub fn joint_reach(model: &crate::Model) -> reach::JointReach {
+    let arm = model.arm.as_ref().expect("an arm world");
+    let lengths: Vec<f64> = arm.true_model.links().iter().map(|l| l.length).collect();
+    reach::joint_reach(
+        &model.world.obstacles,
+        &lengths,
+        arm.link_radius,
+        &arm.q0,
+        model.goal,
     )
 }
