@@ -17,35 +17,26 @@ use crate::world::shapes::Shape;
 
 /// Declares a `kind`-tagged shape enum: the variants written at the call, then the shape
 /// kinds that `[[world.obstacles]]` and `[[field.known]]` share — `capsule`, `rounded_box`
-/// and `group` — with one set of fields, units and defaults. The call gives each shared
-/// variant's doc comment, and those of the fields the two tables describe in their own words
-/// (the box's `angle` and `radius`, the group's `blend` and `members`), so the generated
-/// schema keeps each table's text.
+/// and `group` — with one set of fields, units and defaults. The call gives, as string
+/// literals (a line break as `\n`), each shared variant's doc and those of the fields the two
+/// tables describe in their own words (the box's `angle` and `radius`, the group's `blend`
+/// and `members`), so the generated schema keeps each table's text.
 macro_rules! with_shared_kinds {
     (
         $(#[$enum_attr:meta])*
         pub enum $name:ident { $($own:tt)* }
-        $(#[$capsule:meta])*
-        capsule;
-        $(#[$rounded_box:meta])*
-        rounded_box {
-            $(#[$angle:meta])*
-            angle;
-            $(#[$box_radius:meta])*
-            radius;
-        }
-        $(#[$group:meta])*
-        group {
-            $(#[$blend:meta])*
-            blend;
-            $(#[$members:meta])*
-            members;
-        }
+        capsule: $capsule:literal,
+        rounded_box: $rounded_box:literal,
+        box_angle: $angle:literal,
+        box_radius: $box_radius:literal,
+        group: $group:literal,
+        group_blend: $blend:literal,
+        group_members: $members:literal $(,)?
     ) => {
         $(#[$enum_attr])*
         pub enum $name {
             $($own)*
-            $(#[$capsule])*
+            #[doc = $capsule]
             Capsule {
                 /// End a [x, y] (m).
                 #[schemars(extend("x-unit" = "m"))]
@@ -57,7 +48,7 @@ macro_rules! with_shared_kinds {
                 #[schemars(extend("x-unit" = "m"))]
                 radius: f64,
             },
-            $(#[$rounded_box])*
+            #[doc = $rounded_box]
             RoundedBox {
                 /// Centre [x, y] (m).
                 #[schemars(extend("x-unit" = "m"))]
@@ -65,21 +56,21 @@ macro_rules! with_shared_kinds {
                 /// Half extents [hx, hy] of the inner box (m, ≥ 0), before the rotation.
                 #[schemars(extend("x-unit" = "m"))]
                 half_extents: [f64; 2],
-                $(#[$angle])*
+                #[doc = $angle]
                 #[serde(default)]
                 #[schemars(extend("x-unit" = "rad"))]
                 angle: f64,
-                $(#[$box_radius])*
+                #[doc = $box_radius]
                 #[schemars(extend("x-unit" = "m"))]
                 radius: f64,
             },
-            $(#[$group])*
+            #[doc = $group]
             Group {
-                $(#[$blend])*
+                #[doc = $blend]
                 #[serde(default = "d_blend")]
                 #[schemars(extend("x-unit" = "m"))]
                 blend: f64,
-                $(#[$members])*
+                #[doc = $members]
                 members: Vec<ObstacleSpec>,
             },
         }
@@ -108,26 +99,17 @@ with_shared_kinds! {
             radius: f64,
         },
     }
-    /// A segment a–b with rounded ends: the points within `radius` of the segment.
-    capsule;
-    /// A box with rounded corners: the points within `radius` of the inner box.
-    rounded_box {
-        /// Rotation of the box about its centre, counter-clockwise (rad).
-        angle;
-        /// Corner radius (m, ≥ 0): the outer box is the inner one grown by it.
-        radius;
-    }
-    /// Several shapes forming one obstacle by polynomial smooth union (its boundary stays
-    /// smooth, as the paper's obstacles are).
-    group {
-        /// Blend width k of the polynomial smooth minimum (m, ≥ 0): where two members'
-        /// distances differ by less than k their surfaces are blended (outer corners move out
-        /// by k/4, inner corners are filleted); 0 is the plain union.
-        blend;
-        /// Member shapes: inline tables `{ kind = "disk" | "capsule" | "rounded_box", … }`
-        /// (groups do not nest), at least one.
-        members;
-    }
+    capsule: "A segment a–b with rounded ends: the points within `radius` of the segment.",
+    rounded_box: "A box with rounded corners: the points within `radius` of the inner box.",
+    box_angle: "Rotation of the box about its centre, counter-clockwise (rad).",
+    box_radius: "Corner radius (m, ≥ 0): the outer box is the inner one grown by it.",
+    group: "Several shapes forming one obstacle by polynomial smooth union (its boundary stays\n\
+        smooth, as the paper's obstacles are).",
+    group_blend: "Blend width k of the polynomial smooth minimum (m, ≥ 0): where two members'\n\
+        distances differ by less than k their surfaces are blended (outer corners move out\n\
+        by k/4, inner corners are filleted); 0 is the plain union.",
+    group_members: "Member shapes: inline tables `{ kind = \"disk\" | \"capsule\" | \
+        \"rounded_box\", … }`\n(groups do not nest), at least one.",
 }
 
 with_shared_kinds! {
@@ -158,23 +140,14 @@ with_shared_kinds! {
             d: f64,
         },
     }
-    /// A capsule, as `world.obstacles`' (read by `controller.kind = "potential_field"` only;
-    /// β of (5) has no term for it).
-    capsule;
-    /// A rounded box, as `world.obstacles`' (potential field only).
-    rounded_box {
-        /// Rotation about the centre, counter-clockwise (rad).
-        angle;
-        /// Corner radius (m, ≥ 0).
-        radius;
-    }
-    /// A smooth-union group, as `world.obstacles`' (potential field only).
-    group {
-        /// Blend width k of the polynomial smooth minimum (m, ≥ 0).
-        blend;
-        /// Member shapes (`disk`, `capsule`, `rounded_box` as in `world.obstacles`).
-        members;
-    }
+    capsule: "A capsule, as `world.obstacles`' (read by \
+        `controller.kind = \"potential_field\"` only;\nβ of (5) has no term for it).",
+    rounded_box: "A rounded box, as `world.obstacles`' (potential field only).",
+    box_angle: "Rotation about the centre, counter-clockwise (rad).",
+    box_radius: "Corner radius (m, ≥ 0).",
+    group: "A smooth-union group, as `world.obstacles`' (potential field only).",
+    group_blend: "Blend width k of the polynomial smooth minimum (m, ≥ 0).",
+    group_members: "Member shapes (`disk`, `capsule`, `rounded_box` as in `world.obstacles`).",
 }
 
 impl ObstacleSpec {
@@ -328,5 +301,99 @@ impl KnownSpec {
         };
         obstacle.validate(path)?;
         Ok(obstacle.to_shape())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use forcenav_control::geometry::PointQuery;
+    use forcenav_control::math::vec2;
+
+    /// One entry of each shared kind, as both tables write it.
+    const SHARED: &str = r#"
+        [[e]]
+        kind = "capsule"
+        a = [0.1, 0.2]
+        b = [0.4, 0.2]
+        radius = 0.02
+        [[e]]
+        kind = "rounded_box"
+        center = [-0.3, 0.1]
+        half_extents = [0.1, 0.05]
+        angle = 0.4
+        radius = 0.01
+        [[e]]
+        kind = "group"
+        members = [
+            { kind = "disk", center = [0.0, -0.4], radius = 0.05 },
+            { kind = "capsule", a = [0.0, -0.4], b = [0.2, -0.4], radius = 0.01 },
+        ]
+    "#;
+
+    #[derive(Debug, Deserialize)]
+    struct Entries<T> {
+        e: Vec<T>,
+    }
+
+    #[test]
+    fn shared_kinds_read_alike_and_give_the_same_shapes_in_both_tables() {
+        let world: Entries<ObstacleSpec> = toml::from_str(SHARED).unwrap();
+        let known: Entries<KnownSpec> = toml::from_str(SHARED).unwrap();
+        for (i, (o, k)) in world.e.iter().zip(&known.e).enumerate() {
+            let path = format!("field.known[{i}]");
+            // Same shape, so the same bits at every query point.
+            assert_eq!(k.to_shape(&path).unwrap(), o.to_shape());
+            assert_eq!(&KnownSpec::from_obstacle(o), k);
+        }
+        // The group's default blend is the same in both tables.
+        let blend = |k: &KnownSpec| match k {
+            KnownSpec::Group { blend, .. } => *blend,
+            _ => unreachable!(),
+        };
+        assert_eq!(blend(&known.e[2]), 0.01);
+        assert!(matches!(world.e[2], ObstacleSpec::Group { blend, .. } if blend == 0.01));
+        // Both tables refuse a key the kind does not have.
+        let bad =
+            "[[e]]\nkind = \"capsule\"\na = [0, 0]\nb = [1, 0]\nradius = 0.1\ncenter = [0, 0]\n";
+        let ew = toml::from_str::<Entries<ObstacleSpec>>(bad).unwrap_err();
+        let ek = toml::from_str::<Entries<KnownSpec>>(bad).unwrap_err();
+        assert!(ew.message().contains("unknown field `center`"), "{ew}");
+        assert_eq!(ew.message(), ek.message());
+    }
+
+    #[test]
+    fn known_points_and_disks_are_disks_and_shared_kinds_are_validated() {
+        let point = KnownSpec::Point {
+            center: [0.3, -0.2],
+            d: 0.1,
+        };
+        let shape = point.to_shape("field.known[0]").unwrap();
+        assert_eq!(
+            shape,
+            Shape::Disk {
+                center: vec2(0.3, -0.2),
+                radius: 0.0
+            }
+        );
+        let q = vec2(0.6, 0.2);
+        assert_eq!(shape.signed_distance(q), (q - vec2(0.3, -0.2)).norm());
+        // A capsule of the known map is checked as a world obstacle, under its own path.
+        let flat = KnownSpec::Capsule {
+            a: [0.0, 0.0],
+            b: [1.0, 0.0],
+            radius: 0.0,
+        };
+        let e = flat.to_shape("field.known[3]").unwrap_err();
+        assert!(e.to_string().contains("field.known[3].radius"), "{e}");
+        let nested = KnownSpec::Group {
+            blend: 0.01,
+            members: vec![ObstacleSpec::Group {
+                blend: 0.0,
+                members: vec![],
+            }],
+        };
+        let e = nested.to_shape("field.known[1]").unwrap_err();
+        assert!(e.to_string().contains("field.known[1].members[0]"), "{e}");
     }
 }
