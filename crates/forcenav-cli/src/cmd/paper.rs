@@ -58,6 +58,12 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
         out.join("bench-nav").display()
     );
     say_fmt!(
+        "presets: {} under the default in {:.1} s ({})",
+        forcenav_report::paper::counted(written.presets_runs as usize, "run"),
+        written.presets_wall_s,
+        out.join("presets/default").display()
+    );
+    say_fmt!(
         "wrote {} and {} in {:.1} s",
         out.join("report.md").display(),
         out.join("index.html").display(),

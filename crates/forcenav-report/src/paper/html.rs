@@ -1,6 +1,7 @@
 //! index.html: report.md converted by pulldown-cmark (tables on), each figure paragraph
 //! (an image of `figures/<base>.png` whose SVG exists, then its caption in italics)
-//! replaced by a `<figure>` with the SVG inline, so that the page is self-contained.
+//! replaced by a `<figure>` with the SVG inline, so that the page is self-contained; a
+//! paragraph of several such images (the presets page's path figures) becomes a row of them.
 //!
 //! What it is not: it writes no markdown (see `markdown`) and reads no run.
 
@@ -9,7 +10,7 @@ use std::path::Path;
 use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
 
 /// The page's head and style.
-const HEAD: &str = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>forcenav — Section 6 report</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}th{background:#f3f3f3}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}figcaption{font-style:italic;color:#555}code{font-size:95%;background:#f5f5f5;padding:0 2px}</style></head><body>\n";
+const HEAD: &str = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>forcenav — Section 6 report</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}th{background:#f3f3f3}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}figcaption{font-style:italic;color:#555}.figrow{display:flex;gap:1em;align-items:flex-start}.figrow figure{flex:1 1 0;min-width:0;margin:0}code{font-size:95%;background:#f5f5f5;padding:0 2px}</style></head><body>\n";
 
 /// The HTML page of the markdown `md`, figures read from `dir/figures/<base>.svg`.
 pub(super) fn page(md: &str, dir: &Path) -> String {
@@ -17,7 +18,7 @@ pub(super) fn page(md: &str, dir: &Path) -> String {
     let mut out: Vec<Event> = Vec::with_capacity(events.len());
     let mut i = 0;
     while i < events.len() {
-        match figure(&events[i..], dir) {
+        match figure_row(&events[i..], dir).or_else(|| figure(&events[i..], dir)) {
             Some((html, used)) => {
                 out.push(Event::Html(html.into()));
                 i += used;
@@ -86,6 +87,71 @@ fn figure(ev: &[Event], dir: &Path) -> Option<(String, usize)> {
     ))
 }
 
+/// The SVG of `figures/<base>.svg` under `dir` for an image `figures/<base>.png`, from its
+/// `<svg` tag on; `None` when the image is not such a figure or the SVG cannot be read.
+fn inline_svg(dest_url: &str, dir: &Path) -> Option<String> {
+    let base = dest_url.strip_prefix("figures/")?.strip_suffix(".png")?;
+    let svg = std::fs::read_to_string(dir.join("figures").join(format!("{base}.svg"))).ok()?;
+    Some(
+        svg.find("<svg")
+            .map_or(svg.clone(), |i| svg[i..].to_string()),
+    )
+}
+
+/// Figures side by side at the start of `ev`: a paragraph holding two or more images of
+/// `figures/<base>.png` whose SVGs can be read, separated by spaces only, and the caption
+/// paragraph after it (its text in italics) if there is one. Returns a `<figure>` holding a
+/// row of `<figure>`s (each captioned by its alt text) and the caption, and the number of
+/// events it replaces; `None` for a single image (see [`figure`]) or anything else.
+fn figure_row(ev: &[Event], dir: &Path) -> Option<(String, usize)> {
+    if !matches!(ev.first()?, Event::Start(Tag::Paragraph)) {
+        return None;
+    }
+    let mut cells = Vec::new();
+    let mut used = 1;
+    loop {
+        match ev.get(used)? {
+            Event::Start(Tag::Image { dest_url, .. }) => {
+                let svg = inline_svg(dest_url, dir)?;
+                let (alt, n) = text_until(&ev[used + 1..], TagEnd::Image)?;
+                cells.push(format!(
+                    "<figure>{svg}<figcaption>{}</figcaption></figure>",
+                    escape(&alt)
+                ));
+                used += 1 + n;
+            }
+            Event::Text(t) if t.trim().is_empty() => used += 1,
+            Event::SoftBreak => used += 1,
+            Event::End(TagEnd::Paragraph) => {
+                used += 1;
+                break;
+            }
+            _ => return None,
+        }
+    }
+    if cells.len() < 2 {
+        return None;
+    }
+    let mut caption = String::new();
+    if let (Some(Event::Start(Tag::Paragraph)), Some(Event::Start(Tag::Emphasis))) =
+        (ev.get(used), ev.get(used + 1))
+    {
+        if let Some((cap, m)) = text_until(&ev[used + 2..], TagEnd::Emphasis) {
+            if matches!(ev.get(used + 2 + m), Some(Event::End(TagEnd::Paragraph))) {
+                caption = format!("<figcaption>{}</figcaption>", escape(&cap));
+                used += 2 + m + 1;
+            }
+        }
+    }
+    Some((
+        format!(
+            "<figure><div class=\"figrow\">{}</div>{caption}</figure>\n",
+            cells.concat()
+        ),
+        used,
+    ))
+}
+
 /// Escapes text for HTML element content.
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -121,5 +187,33 @@ mod tests {
         // A figure without SVG stays an image of the PNG.
         assert!(html.contains("<img src=\"figures/none.png\" alt=\"missing\""));
         assert!(html.ends_with("</body></html>\n"));
+    }
+
+    #[test]
+    fn two_images_in_one_paragraph_are_a_row_of_inline_figures() {
+        // The presets page sets each world's two path figures side by side in one paragraph.
+        let dir = std::env::temp_dir().join(format!("forcenav-paper-row-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("figures/a")).unwrap();
+        std::fs::create_dir_all(dir.join("figures/b")).unwrap();
+        std::fs::write(dir.join("figures/a/path.svg"), "<svg id=\"a\"></svg>").unwrap();
+        std::fs::write(
+            dir.join("figures/b/path.svg"),
+            "<?xml?><svg id=\"b\"></svg>",
+        )
+        .unwrap();
+        let md = "![left](figures/a/path.png) ![right](figures/b/path.png)\n\n*both & more*\n\n![one](figures/a/path.png)\n\n*one*\n\n![left](figures/a/path.png) ![gone](figures/none.png)\n\n";
+        let html = page(md, &dir);
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(
+            html.contains("<figure><div class=\"figrow\"><figure><svg id=\"a\"></svg><figcaption>left</figcaption></figure><figure><svg id=\"b\"></svg><figcaption>right</figcaption></figure></div><figcaption>both &amp; more</figcaption></figure>"),
+            "{html}"
+        );
+        // A single image is still the plain figure.
+        assert!(html.contains("<figure><svg id=\"a\"></svg><figcaption>one</figcaption></figure>"));
+        // A row with an image whose SVG is missing stays images.
+        assert!(
+            html.contains("<img src=\"figures/none.png\" alt=\"gone\""),
+            "{html}"
+        );
     }
 }

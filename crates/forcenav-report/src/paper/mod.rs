@@ -6,7 +6,8 @@
 //! (the same markdown converted by pulldown-cmark, figures inline as SVG),
 //! `figures/*.svg|png`, `animations/*.html`, `sweeps/gain-map/` (the gain-map sweep's
 //! sweep.json, runs.csv and summary.json), `bench-nav/` (the benchmark's table.csv, table.md,
-//! runs.csv, worlds.csv and failures/) and `runs/<name>/` with each run's files
+//! runs.csv, worlds.csv and failures/), `presets/default/<name>/` (the preset page's runs
+//! under the new default, compacted as `runs/`) and `runs/<name>/` with each run's files
 //! (written by `forcenav_sim::output::run_to_dir`, every [`REPORT_EVERY`]-th row; once the
 //! figures are drawn, trajectory.csv is compacted to every [`COMPACT_STRIDE`]-th of those
 //! rows and every row next to a mode switch, and stability.json is gzipped, so that the
@@ -15,7 +16,8 @@
 //! The modules: `overview` (all runs, verdicts, known maps), `mobile` (Sec. 6.1.1, 6.1.3,
 //! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations),
 //! `gain_map` (the K_I × K_F sweep of the literal law and its heat maps), `bench_nav` (every
-//! controller on the canonical and 30 random worlds: table, figure, failures) — one
+//! controller on the canonical and 30 random worlds: table, figure, failures), `presets`
+//! (fig05, fig09, fig11, trap-pi and fig12 under the new default beside paper-robust) — one
 //! function per section, each returning a `Section` — and `tables` (the table type and
 //! the tables several sections share), `words` (counts with their nouns), `compact` (the
 //! run directories made small), `markdown` (sections to report.md), `html` (report.md to
@@ -43,6 +45,7 @@ mod markdown;
 mod mobile;
 mod noise;
 mod overview;
+pub mod presets;
 mod stiffness;
 mod tables;
 mod words;
@@ -84,6 +87,11 @@ pub struct Written {
     pub bench_nav_runs: u64,
     /// Its wall time: generating the worlds and running them (s).
     pub bench_nav_wall_s: f64,
+    /// Runs of the presets page (`presets/default/`: [`presets::WORLDS`] under the new
+    /// default).
+    pub presets_runs: u64,
+    /// Their wall time: running, reading back, drawing and compacting them (s).
+    pub presets_wall_s: f64,
 }
 
 /// One section of the report: a heading, generated prose, tables and figures.
@@ -179,8 +187,9 @@ fn guard_sentence(r: &RunData) -> String {
 
 /// Runs every model (full horizons) into `tmp/runs`, the gain-map sweep into
 /// `tmp/sweeps/gain-map` (stamped with `build`, as `forcenav sweep` stamps its sweeps),
-/// draws the figures into `tmp/figures`, the animations of fig05 and fig12 into
-/// `tmp/animations`, and writes report.md and index.html. Returns the summaries, in the
+/// the benchmark into `tmp/bench-nav`, [`presets::WORLDS`] under the new default into
+/// `tmp/presets/default`, draws the figures into `tmp/figures`, the animations of fig05 and
+/// fig12 into `tmp/animations`, and writes report.md and index.html. Returns the summaries, in the
 /// order of `models`, and the sweep's size and wall time.
 ///
 /// A progress bar is drawn on stderr when it is a terminal. Errors: a run, the sweep or a
@@ -191,6 +200,7 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     let summaries = run_models(models, tmp)?;
     let gain_map = gain_map::run(tmp, build, rayon::current_num_threads())?;
     let bench = bench_nav::run(tmp)?;
+    let presets = presets::run(models, tmp)?;
     let figs = tmp.join("figures");
     std::fs::create_dir_all(&figs).map_err(io(&figs))?;
     let runs: Vec<(String, RunData)> = summaries
@@ -227,6 +237,7 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     sections.push(overview::verdicts(&cx));
     sections.push(gain_map::section(&cx, tmp, &gain_map)?);
     sections.push(bench_nav::section(&bench));
+    sections.extend(presets::section(&cx, &presets, tmp));
 
     // The run directories compacted (report/ stays small), then the animations of the two
     // headline runs from the rows their trajectory.csv keeps (the page plays what is there).
@@ -264,6 +275,8 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
         gain_map_wall_s: gain_map.wall_s,
         bench_nav_runs: bench.runs,
         bench_nav_wall_s: bench.wall_s,
+        presets_runs: presets.runs_done,
+        presets_wall_s: presets.wall_s,
     })
 }
 
