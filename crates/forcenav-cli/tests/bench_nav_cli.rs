@@ -285,6 +285,10 @@ fn arm_three_worlds_table_from_runs_limits_hold_failures_replay() {
         assert!(md.contains(&format!("| generated | {c} |")), "{c}");
     }
     assert!(md.contains("broke a limit without `unsafe`"));
+    // The must-show list has one line per configuration with the limits on.
+    assert!(md.contains("| tip | holds: 0 |") || md.contains("| tip | **fails**: "));
+    assert!(md.contains("| tip+torque | "));
+    assert!(!md.contains("| tip-no-limits | holds"));
     // Every failure is written, and one replays to the same termination.
     let failing: Vec<_> = runs.iter().filter(|r| r["success"] == "false").collect();
     for r in &failing {

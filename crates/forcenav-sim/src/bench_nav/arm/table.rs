@@ -257,6 +257,7 @@ pub fn table_md(
             spread_text(a.link_penetration, 1e3, 2),
         );
     }
+    s += &must_show(rows, worlds, results);
     s += "\nConfigurations (each applied to the world's scenario file):\n\n";
     for c in ARM_CONFIGS.iter() {
         s += &format!("- `{}`: `{}`\n", c.name, c.set_text());
@@ -283,6 +284,64 @@ pub fn table_md(
             if w.reachable { "" } else { "not " },
             r.termination.as_str(),
             r.detail
+        );
+    }
+    s
+}
+
+/// Issue 16's must-show 1 on the generated worlds, for each configuration with the limits on,
+/// each item counted from the runs.
+fn must_show(rows: &[ArmTableRow], worlds: &[World], results: &[RunResult]) -> String {
+    let mut s = String::from(
+        "\nIssue 16, must-show 1, on the generated worlds, for each configuration with the \
+         limits on (`tip` is the new defaults):\n\n\
+         | configuration | no `diverged` | no limit broken without `unsafe` | `unsafe` ≤ 1 % of \
+         worlds | ≥ 95 % of reachable worlds converge | every other run `stalled` or \
+         `unreachable` |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    let mark = |ok: bool| if ok { "holds" } else { "**fails**" };
+    for a in rows.iter().filter(|a| a.row.group == "generated") {
+        let r = &a.row;
+        if a.enforced < r.runs {
+            continue;
+        }
+        let ci = ARM_CONFIGS
+            .iter()
+            .position(|c| c.name == r.controller)
+            .expect("rows are of ARM_CONFIGS");
+        let rs: Vec<&RunResult> = results
+            .iter()
+            .filter(|x| x.controller == ci && !worlds[x.world].canonical)
+            .collect();
+        let diverged = a.ends[0];
+        let unsafe_ = a.ends[1];
+        let converged = rs
+            .iter()
+            .filter(|x| worlds[x.world].reachable && x.success)
+            .count();
+        let other = rs
+            .iter()
+            .filter(|x| {
+                !x.success
+                    && !matches!(x.termination.as_str(), "unsafe" | "stalled" | "unreachable")
+            })
+            .count();
+        let pct = |k: usize, n: usize| 100.0 * k as f64 / n.max(1) as f64;
+        s += &format!(
+            "| {} | {}: {diverged} | {}: {} | {}: {unsafe_}/{} ({:.1} %) | {}: {converged}/{} \
+             ({:.1} %) | {}: {other} other |\n",
+            r.controller,
+            mark(diverged == 0),
+            mark(a.broke_without_unsafe == 0),
+            a.broke_without_unsafe,
+            mark(pct(unsafe_, r.runs) <= 1.0),
+            r.runs,
+            pct(unsafe_, r.runs),
+            mark(pct(converged, r.reachable) >= 95.0),
+            r.reachable,
+            pct(converged, r.reachable),
+            mark(other == 0),
         );
     }
     s
