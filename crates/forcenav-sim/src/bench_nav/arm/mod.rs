@@ -159,13 +159,15 @@ pub fn base() -> Spec {
     bench_spec(ARM_BASE)
 }
 
-/// Whether the arm of `spec` can bring its tip to the goal from its start pose (the
-/// generator's flood fill over the joint grid).
+/// Whether the arm of `spec` can bring its tip within 5 mm of the goal from its start pose:
+/// the generator's two flood fills over the 1° joint grid
+/// ([`crate::worldgen::arm::joint_reach`]); where they disagree (a passage the grid cannot
+/// settle, which the generator redraws) the under-approximation's answer, a proof of
+/// reachability when true.
 fn reachable(spec: &Spec) -> bool {
-    // PROVISIONAL until worldgen's joint-space fill is committed: the canonical worlds'
-    // goals are not enclosed (the generator's provisional rule for its own worlds).
-    let _ = spec;
-    true
+    let model = spec.compile().expect("benchmark worlds compile");
+    let r = crate::worldgen::arm::joint_reach(&model);
+    r.decided().unwrap_or(r.under)
 }
 
 /// The text of a benchmark world whose scenario is `spec`: the keys its built-in file writes
