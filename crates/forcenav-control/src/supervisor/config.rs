@@ -160,6 +160,7 @@ impl Default for SupervisorConfig {
                 max_normal_accel: 0.05,
                 window: 0.1,
                 max_accel: 0.05,
+                min_nominal: 0.02,
             },
             reacquire: Reacquire::LastContact {
                 gain: 10.0,
@@ -168,6 +169,7 @@ impl Default for SupervisorConfig {
             cycles: CycleBreak::FlipOnce {
                 tol: 5e-3,
                 stall_time: 10.0,
+                corner_memory: 0.1,
             },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
@@ -271,19 +273,27 @@ impl SupervisorConfig {
             max_normal_accel,
             window,
             max_accel,
+            min_nominal,
         } = self.slide_speed
         {
             check("slide_max_normal_accel", max_normal_accel, Positive)?;
             check("slide_window", window, Positive)?;
             check("slide_accel", max_accel, Positive)?;
+            check("slide_nominal_min", min_nominal, NonNegative)?;
         }
         if let Reacquire::LastContact { gain, depth } = self.reacquire {
             check("reacquire_gain", gain, Positive)?;
             check("reacquire_depth", depth, NonNegative)?;
         }
-        if let CycleBreak::FlipOnce { tol, stall_time } = self.cycles {
+        if let CycleBreak::FlipOnce {
+            tol,
+            stall_time,
+            corner_memory,
+        } = self.cycles
+        {
             check("cycle_tol", tol, Positive)?;
             check("cycle_stall_time", stall_time, Positive)?;
+            check("cycle_corner_memory", corner_memory, NonNegative)?;
         }
         check("sensor.f_on", self.f_on, NonNegative)?;
         check(

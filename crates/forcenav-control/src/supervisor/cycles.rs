@@ -10,12 +10,13 @@
 //! after that, still with no decrease of φ, both slide directions from it lead back to it and
 //! the supervisor reports a [`Cycle`] that the simulator ends the run with (`cycling`). A
 //! contact episode that makes no progress — within `tol` of one point for `stall_time` — is
-//! the same kind of return, within the episode: it flips the slide once, and a second stall
-//! is a [`Cycle`].
+//! the same kind of return, within the episode: the robot backs out along its own recent path
+//! ([`Breadcrumbs`]) and slides on away from the stall point, once; a second stall is a
+//! [`Cycle`].
 //!
 //! What it is not: it reads no geometry — only the robot's own position, φ of its own map and
-//! the slide signs it chose; it allocates nothing (a fixed ring of [`HIT_MEMORY`] entries; the
-//! oldest is overwritten).
+//! the slide signs it chose; it allocates nothing (fixed rings of [`HIT_MEMORY`] hits and
+//! [`BREADCRUMBS`] positions; the oldest is overwritten).
 
 use crate::math::Vec2;
 
@@ -31,9 +32,13 @@ pub enum CycleBreak {
         tol: f64,
         /// A contact episode that stays within `tol` of one point for this long (s) is
         /// stalled (e.g. wedged in a crevice, its slide pointing into the other wall): it is
-        /// treated as a return with no decrease of φ — the slide sign flips once, and a
-        /// second stall in the episode is a [`Cycle`].
+        /// treated as a return with no decrease of φ — the robot backs out along its own
+        /// path ([`Breadcrumbs`]) until 2·`tol` from the stall point and slides on away from
+        /// it, once; a second stall in the episode is a [`Cycle`].
         stall_time: f64,
+        /// How long a sensed normal is remembered across a concave turn by the exit guard's
+        /// direction term ([`CornerMemory::direction_term`]; s; 0 = the literal −∇φᵀη).
+        corner_memory: f64,
     },
 }
 
@@ -174,6 +179,144 @@ impl HitMemory {
         e.flipped = true;
         e.sign = -e.sign;
         Visit::Flip(e.sign)
+    }
+}
+
+/// Entries of the path memory [`Breadcrumbs`].
+pub const BREADCRUMBS: usize = 64;
+
+/// Spacing of the path memory (m): a position is remembered when it is this far from the last
+/// one remembered.
+pub const BREADCRUMB_SPACING: f64 = 1e-3;
+
+/// The robot's own recent path, one position every [`BREADCRUMB_SPACING`] of travel (a ring
+/// of [`BREADCRUMBS`], about 6 cm of path): what a stalled episode backs out along
+/// (docs/paper-notes.md §2.11g, "Stalls"). Positions only — the robot's own odometry.
+#[derive(Clone, Debug)]
+pub struct Breadcrumbs {
+    points: [Vec2; BREADCRUMBS],
+    len: usize,
+    next: usize,
+}
+
+impl Default for Breadcrumbs {
+    fn default() -> Self {
+        Breadcrumbs {
+            points: [Vec2::zeros(); BREADCRUMBS],
+            len: 0,
+            next: 0,
+        }
+    }
+}
+
+impl Breadcrumbs {
+    /// Remembers `x` when it is at least [`BREADCRUMB_SPACING`] from the newest position held
+    /// (or nothing is held).
+    pub fn record(&mut self, x: Vec2) {
+        if let Some(last) = self.back(0) {
+            if (x - last).norm() < BREADCRUMB_SPACING {
+                return;
+            }
+        }
+        self.points[self.next] = x;
+        self.next = (self.next + 1) % BREADCRUMBS;
+        self.len = (self.len + 1).min(BREADCRUMBS);
+    }
+
+    /// The `k`-th newest position held (0 = the newest), if there is one.
+    ///
+    /// ```
+    /// use forcenav_control::math::vec2;
+    /// use forcenav_control::supervisor::Breadcrumbs;
+    /// let mut b = Breadcrumbs::default();
+    /// b.record(vec2(0.0, 0.0));
+    /// b.record(vec2(0.0005, 0.0)); // closer than the spacing: not kept
+    /// b.record(vec2(0.002, 0.0));
+    /// assert_eq!(b.len(), 2);
+    /// assert_eq!(b.back(0), Some(vec2(0.002, 0.0)));
+    /// assert_eq!(b.back(1), Some(vec2(0.0, 0.0)));
+    /// assert_eq!(b.back(2), None);
+    /// ```
+    pub fn back(&self, k: usize) -> Option<Vec2> {
+        (k < self.len).then(|| self.points[(self.next + BREADCRUMBS - 1 - k) % BREADCRUMBS])
+    }
+
+    /// Positions held.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when nothing is held.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// Entries of [`CornerMemory`] (at 1 kHz, 128 ms of sensed normals).
+pub const CORNER_MEMORY: usize = 128;
+
+/// Smallest turn of the sensed normal toward the slide direction, (η − η_j)·τ, that counts as
+/// a concave turn for [`CornerMemory::direction_term`] (about 6°: well above the jitter of a
+/// noise-free slide, and of the filtered normal on a flat wall).
+pub const CONCAVE_TURN: f64 = 0.1;
+
+/// The normals sensed over the last [`CORNER_MEMORY`] samples, with their times: what keeps
+/// the exit guard (33b) from firing at a concave corner while the free law would push the
+/// robot straight back into the surface it has just turned off (docs/paper-notes.md §2.11g,
+/// "Concave corners"). Only the force sensor's own readings.
+#[derive(Clone, Debug)]
+pub struct CornerMemory {
+    normals: [(f64, Vec2); CORNER_MEMORY],
+    len: usize,
+    next: usize,
+}
+
+impl Default for CornerMemory {
+    fn default() -> Self {
+        CornerMemory {
+            normals: [(0.0, Vec2::zeros()); CORNER_MEMORY],
+            len: 0,
+            next: 0,
+        }
+    }
+}
+
+impl CornerMemory {
+    /// Remembers the normal η sensed at time `t`.
+    pub fn push(&mut self, t: f64, eta: Vec2) {
+        self.normals[self.next] = (t, eta);
+        self.next = (self.next + 1) % CORNER_MEMORY;
+        self.len = (self.len + 1).min(CORNER_MEMORY);
+    }
+
+    /// The exit guard's direction term with the corner memory: −∇φ(x)ᵀη for the normal `eta`
+    /// in use, or, when larger, −∇φ(x)ᵀη_j for a normal η_j sensed within `memory` seconds
+    /// before `t` from which the normal has since turned toward the slide direction `tau` by
+    /// more than [`CONCAVE_TURN`] ((η − η_j)ᵀτ > [`CONCAVE_TURN`]: the robot has turned a
+    /// concave corner, and the surface before it is still there). `neg_grad` is −∇φ(x).
+    ///
+    /// ```
+    /// use forcenav_control::math::vec2;
+    /// use forcenav_control::supervisor::CornerMemory;
+    /// let mut m = CornerMemory::default();
+    /// // Sliding along +x on a floor (η = −y), into a wall ahead (η = +x): a concave corner.
+    /// m.push(0.00, vec2(0.0, -1.0));
+    /// let (eta, tau) = (vec2(1.0, 0.0), vec2(0.0, 1.0));
+    /// // The goal is down and to the left: −∇φ points away from the wall but into the floor.
+    /// let neg_grad = vec2(-0.6, -0.8);
+    /// assert!(neg_grad.dot(&eta) < 0.0);
+    /// assert_eq!(m.direction_term(0.05, 0.1, eta, tau, neg_grad), 0.8);
+    /// // Once the floor's normal is older than the memory, the literal term again.
+    /// assert_eq!(m.direction_term(0.2, 0.1, eta, tau, neg_grad), -0.6);
+    /// ```
+    pub fn direction_term(&self, t: f64, memory: f64, eta: Vec2, tau: Vec2, neg_grad: Vec2) -> f64 {
+        let mut g = neg_grad.dot(&eta);
+        for &(tj, ej) in &self.normals[..self.len] {
+            if t - tj <= memory + 1e-12 && (eta - ej).dot(&tau) > CONCAVE_TURN {
+                g = g.max(neg_grad.dot(&ej));
+            }
+        }
+        g
     }
 }
 

@@ -41,7 +41,10 @@ pub use config::{
 pub use curvature::{
     CurvatureCompensation, NormalRate, RateEstimate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
 };
-pub use cycles::{Cycle, CycleBreak, HitMemory, Visit, HIT_MEMORY};
+pub use cycles::{
+    Breadcrumbs, CornerMemory, Cycle, CycleBreak, HitMemory, Visit, BREADCRUMBS,
+    BREADCRUMB_SPACING, CONCAVE_TURN, CORNER_MEMORY, HIT_MEMORY,
+};
 pub use guards::{Crossing, ExitCause, Guard, GuardTerms, Transition, Witness};
 pub use slide_speed::{Reacquire, SlideSpeed};
 
@@ -154,6 +157,22 @@ pub struct Supervisor {
     slide: f64,
     anchor: (Vec2, f64),
     stall_flipped: bool,
+    crumbs: Breadcrumbs,
+    retrace: Option<Retrace>,
+    corners: CornerMemory,
+}
+
+/// Gain of the back-out along the robot's own path after a stall (1/s): the velocity reference
+/// g·(p − x) toward the breadcrumb p, capped at the episode's v̄_d (as the re-acquisition's
+/// default gain).
+pub const RETRACE_GAIN: f64 = 10.0;
+
+/// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
+/// of the breadcrumb it is heading for, and the stall point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Retrace {
+    k: usize,
+    anchor: Vec2,
 }
 
 impl Supervisor {
@@ -177,6 +196,9 @@ impl Supervisor {
             slide: 0.0,
             anchor: (Vec2::zeros(), 0.0),
             stall_flipped: false,
+            crumbs: Breadcrumbs::default(),
+            retrace: None,
+            corners: CornerMemory::default(),
         }
     }
 
@@ -261,6 +283,16 @@ impl Supervisor {
         }
         let speed = v.norm();
         let mut transition = None;
+        let corner_memory = match cfg.cycles {
+            CycleBreak::FlipOnce { corner_memory, .. } => corner_memory,
+            CycleBreak::None => 0.0,
+        };
+        if matches!(cfg.cycles, CycleBreak::FlipOnce { .. }) && self.retrace.is_none() {
+            self.crumbs.record(x);
+        }
+        if corner_memory > 0.0 && sensing && fnorm > 0.0 {
+            self.corners.push(t, self.eta);
+        }
 
         match self.mode {
             Mode::Free => {
@@ -307,7 +339,14 @@ impl Supervisor {
                             }
                         }
                     }
-                    let v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
+                    let mut v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
+                    let mut speed_ref = speed.max(cfg.v_min / cfg.v_d_ratio);
+                    if let SlideSpeed::Adaptive { min_nominal, .. } = cfg.slide_speed {
+                        // The nominal slide speed's floor, and the speed test's reference with
+                        // it (paper-notes §2.11f): an exit at v̄_d must stay possible.
+                        v_d = v_d.max(min_nominal);
+                        speed_ref = speed_ref.max(min_nominal / cfg.v_d_ratio);
+                    }
                     self.episode = Some(Episode {
                         t_hit: t,
                         x_hit: x,
@@ -316,7 +355,7 @@ impl Supervisor {
                         slide_sign: sign,
                         tie_break: tie,
                         v_d,
-                        speed_ref: speed.max(cfg.v_min / cfg.v_d_ratio),
+                        speed_ref,
                         lost_time: 0.0,
                     });
                     self.integral = 0.0;
@@ -324,6 +363,7 @@ impl Supervisor {
                     self.last_contact = None;
                     self.anchor = (x, t);
                     self.stall_flipped = false;
+                    self.retrace = None;
                     self.mode = Mode::Contact;
                     transition = Some(Transition::Hit);
                 }
@@ -338,7 +378,10 @@ impl Supervisor {
                 } else {
                     ep.lost_time += cfg.period;
                 }
-                if let CycleBreak::FlipOnce { tol, stall_time } = cfg.cycles {
+                if let CycleBreak::FlipOnce {
+                    tol, stall_time, ..
+                } = cfg.cycles
+                {
                     // No progress: within tol of one point for stall_time.
                     if (x - self.anchor.0).norm() > tol {
                         self.anchor = (x, t);
@@ -353,15 +396,49 @@ impl Supervisor {
                                 });
                             }
                         } else {
+                            // Back out along the path that led here, then slide on away from
+                            // the stall point (the flip is the fallback when no path is held).
                             ep.slide_sign = -ep.slide_sign;
                             self.stall_flipped = true;
+                            if !self.crumbs.is_empty() {
+                                self.retrace = Some(Retrace {
+                                    k: 0,
+                                    anchor: self.anchor.0,
+                                });
+                            }
                         }
                         self.anchor = (x, t);
+                    }
+                    if let Some(rt) = self.retrace.as_mut() {
+                        let near = |k: usize| {
+                            self.crumbs
+                                .back(k)
+                                .is_some_and(|p| (x - p).norm() < 0.5 * BREADCRUMB_SPACING)
+                        };
+                        while near(rt.k) && rt.k + 1 < self.crumbs.len() {
+                            rt.k += 1;
+                        }
+                        let away = x - rt.anchor;
+                        if away.norm() >= 2.0 * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k))
+                        {
+                            // Out: slide on along the surface, away from where it stalled.
+                            let along = rot90(self.eta).dot(&away);
+                            if along != 0.0 && along.is_finite() {
+                                ep.slide_sign = along.signum();
+                            }
+                            self.retrace = None;
+                        }
                     }
                 }
                 let ep = *ep;
                 guards.g_phi = phi - ep.phi_hit;
-                guards.g_dir = -grad.dot(&self.eta);
+                guards.g_dir = if corner_memory > 0.0 {
+                    let tau = ep.slide_sign * rot90(self.eta);
+                    self.corners
+                        .direction_term(t, corner_memory, self.eta, tau, -grad)
+                } else {
+                    -grad.dot(&self.eta)
+                };
                 guards.g_speed = self.speed_margin(&ep, speed, phi);
                 let lost = match cfg.contact_recovery {
                     ContactRecovery::Robust { lost_timeout, .. } => {
@@ -383,6 +460,7 @@ impl Supervisor {
                     self.integral = 0.0;
                     self.t_free = t;
                     self.f_exit = fnorm;
+                    self.retrace = None;
                     // A contact_lost exit happens because no force was sensed for
                     // lost_timeout: the release has been seen, so the detector re-arms at once
                     // (otherwise a re-touch at the exit sample would never be detected).
@@ -429,7 +507,18 @@ impl Supervisor {
                 };
                 // v_d(t): the episode's v̄_d at the hit sample (V_c's entry value,
                 // paper-notes §2.11f), adapted afterwards.
+                // Backing out after a stall: no slide, a velocity reference toward the breadcrumb.
+                let retrace = self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
+                    let r = RETRACE_GAIN * (p - x);
+                    let n = r.norm();
+                    if n > ep.v_d && n > 0.0 {
+                        r * (ep.v_d / n)
+                    } else {
+                        r
+                    }
+                });
                 let v_d = match cfg.slide_speed {
+                    _ if retrace.is_some() => Some(0.0),
                     _ if hit_now => None,
                     SlideSpeed::Constant => None,
                     SlideSpeed::Adaptive { max_accel, .. } => slide_speed::adaptive_slide_speed(
@@ -454,6 +543,8 @@ impl Supervisor {
                 }
                 let reacquire = if sensing {
                     None
+                } else if retrace.is_some() {
+                    retrace
                 } else {
                     let cap = match cfg.contact_recovery {
                         ContactRecovery::Robust { approach_speed, .. } => {
@@ -499,7 +590,7 @@ impl Supervisor {
                     approach,
                 };
                 let mut u = contact_law(v, &terms);
-                if let Some(r) = reacquire {
+                if let Some(r) = reacquire.or(retrace) {
                     u += cfg.k_d_contact * r;
                 }
                 if let Some(a) = ff {

@@ -29,7 +29,7 @@ pub enum SlideSpeed {
     /// The paper's reading: v_d constant for the episode, v̄_d = max(ratio‖ẋ(t_h)‖, v_min).
     Constant,
     /// v_d(t) = max(v_min, min(σ_f v̄_d, √(a_max ρ̂))) while the force is sensed, 0 while it is
-    /// not; v̄_d at the hit sample; its growth is limited to `max_accel`. σ_f = min(1, ‖f‖/f_d); ρ̂ = |ẋ·τ|/|ω| from the sensed
+    /// not; v̄_d (floored at `min_nominal`) at the hit sample; its growth is limited to `max_accel`. σ_f = min(1, ‖f‖/f_d); ρ̂ = |ẋ·τ|/|ω| from the sensed
     /// normal's rotation rate ω (soft-thresholded at two standard errors and used only when
     /// the window is coherent, as the curvature feed-forward does). The force integral of (10)
     /// then integrates max(Δf, −f_d), so that an impact's spike does not wind it down.
@@ -41,6 +41,13 @@ pub enum SlideSpeed {
         window: f64,
         /// Largest rate at which v_d(t) may grow (m/s²); it falls without limit.
         max_accel: f64,
+        /// Floor of the episode's nominal slide speed: v̄_d = max(ratio‖ẋ(t_h)‖, v_min,
+        /// `min_nominal`) (m/s), and the simplified speed test's reference
+        /// max(‖ẋ(t_h)‖, v_min/ratio, `min_nominal`/ratio) with it. A slow hit (a re-touch just
+        /// after an exit, an approach that ends near the goal) would otherwise fix a slide of a
+        /// few mm/s for the whole episode (docs/paper-notes.md §2.11f: 254 s round a room at
+        /// 9 mm/s); the adaptive law still slows wherever the surface or the force asks.
+        min_nominal: f64,
     },
 }
 
@@ -133,6 +140,7 @@ mod tests {
         max_normal_accel: 0.05,
         window: 0.1,
         max_accel: 0.05,
+        min_nominal: 0.02,
     };
 
     #[test]

@@ -231,6 +231,7 @@ impl Spec {
             max_normal_accel: c.slide_max_normal_accel,
             window: c.slide_window,
             max_accel: c.slide_accel,
+            min_nominal: c.slide_nominal_min,
         };
         let slide_speed = match c.slide_speed {
             SlideSpeedChoice::Adaptive => adaptive_slide,
@@ -247,6 +248,7 @@ impl Spec {
         let flip_cycles = CycleBreak::FlipOnce {
             tol: c.cycle_tol,
             stall_time: c.cycle_stall_time,
+            corner_memory: c.cycle_corner_memory,
         };
         let cycles = match c.cycles {
             CycleChoice::Flip => flip_cycles,

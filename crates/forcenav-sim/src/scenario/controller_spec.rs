@@ -122,6 +122,12 @@ pub struct ControllerSpec {
     #[serde(default = "ControllerSpec::d_slide_accel_t")]
     #[schemars(extend("x-unit" = "m/s²"))]
     pub slide_accel: f64,
+    /// Adaptive slide speed: floor of the episode's nominal slide speed, v̄_d =
+    /// max(v_d_ratio ‖ẋ(t_h)‖, v_min, slide_nominal_min), and of the simplified speed test's
+    /// reference with it (m/s; paper-notes §2.11f).
+    #[serde(default = "ControllerSpec::d_slide_nominal_min")]
+    #[schemars(extend("x-unit" = "m/s"))]
+    pub slide_nominal_min: f64,
     /// What the contact law does while the force is lost (paper-notes §2.11f):
     /// `last_contact` returns to the last point where the force was sensed; `none` keeps the
     /// robust recovery's re-approach along the held η.
@@ -145,10 +151,17 @@ pub struct ControllerSpec {
     #[schemars(extend("x-unit" = "m"))]
     pub cycle_tol: f64,
     /// Cycle detection: a contact episode within `cycle_tol` of one point for this long is
-    /// stalled — the slide flips once, a second stall ends the run `cycling` (s).
+    /// stalled — it backs out along its own path and slides on away from the stall point
+    /// once, a second stall ends the run `cycling` (s).
     #[serde(default = "ControllerSpec::d_cycle_stall")]
     #[schemars(extend("x-unit" = "s"))]
     pub cycle_stall_time: f64,
+    /// Cycle detection: how long a sensed normal is remembered across a concave turn by the
+    /// exit guard's direction term, so that (33b) does not fire at a concave corner while −∇φ
+    /// points into the surface just turned off (s; 0 = the literal −∇φᵀη; paper-notes §2.11g).
+    #[serde(default = "ControllerSpec::d_cycle_corner_memory")]
+    #[schemars(extend("x-unit" = "s"))]
+    pub cycle_corner_memory: f64,
     /// Relative tolerance under which the two slide directions ±τ of (10) tie (dimensionless,
     /// paper-notes §2.18).
     #[serde(default = "ControllerSpec::d_tie")]
@@ -266,6 +279,12 @@ impl ControllerSpec {
             SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
         }
     }
+    fn d_slide_nominal_min() -> f64 {
+        match Self::dflt().slide_speed {
+            SlideSpeed::Adaptive { min_nominal, .. } => min_nominal,
+            SlideSpeed::Constant => unreachable!("the default slide speed is adaptive"),
+        }
+    }
     fn reacq() -> (f64, f64) {
         match Self::dflt().reacquire {
             Reacquire::LastContact { gain, depth } => (gain, depth),
@@ -287,6 +306,12 @@ impl ControllerSpec {
     fn d_cycle_stall() -> f64 {
         match Self::dflt().cycles {
             CycleBreak::FlipOnce { stall_time, .. } => stall_time,
+            CycleBreak::None => unreachable!("the default cycle detection is flip"),
+        }
+    }
+    fn d_cycle_corner_memory() -> f64 {
+        match Self::dflt().cycles {
+            CycleBreak::FlipOnce { corner_memory, .. } => corner_memory,
             CycleBreak::None => unreachable!("the default cycle detection is flip"),
         }
     }

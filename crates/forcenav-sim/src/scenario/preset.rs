@@ -94,6 +94,12 @@ pub const PAPER_ROBUST: &[(&str, &str)] = &[
     ("controller.slide_speed", "\"constant\""),
     ("controller.reacquire", "\"none\""),
     ("controller.cycles", "\"none\""),
+    // controller.slide_nominal_min (issue 13, paper-notes §2.11f): v̄_d = max(ratio‖ẋ(t_h)‖,
+    // v_min) with no further floor (the key acts only under slide_speed = "adaptive").
+    ("controller.slide_nominal_min", "0.0"),
+    // controller.cycle_corner_memory (issue 13, paper-notes §2.11g): the exit guard's direction
+    // term is the literal −∇φᵀη (the key acts only under cycles = "flip").
+    ("controller.cycle_corner_memory", "0.0"),
     // robot.arm.null_space, robot.arm.limits, sim.stall_time (issue 16, items 1, 2, 4): the log
     // form of (14) without the sample-rate gain bound, no actuator limits or `unsafe` end, no
     // `stalled` end.
