@@ -241,8 +241,8 @@ fn comparison(world: &str, a: &RunData, b: &RunData) -> String {
     };
     let time = match (a.summary.t_converged, b.summary.t_converged) {
         (Some(ta), Some(tb)) => format!(
-            "converges at {tb:.2} s instead of {ta:.2} s ({:+.2} s)",
-            tb - ta
+            "converges at {tb:.2} s instead of {ta:.2} s ({} s)",
+            format!("{:+.2}", tb - ta).replace('-', "−")
         ),
         _ => format!(
             "ends `{}` (paper-robust: `{}`)",
