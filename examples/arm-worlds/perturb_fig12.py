@@ -15,6 +15,8 @@ Configurations (each a list of --set overrides on top of the file, which selects
     paper-robust   the file as written
     h6             paper-robust + the issue-16 arm options (bounded null space, limits, stall)
     default        preset = "default" (every new default of the workspace)
+    default-torque preset = "default" with robot.arm.sensing = "tip+torque"
+    default-tip    preset = "default" with robot.arm.sensing = "tip"
 """
 import argparse
 import json
@@ -36,6 +38,8 @@ CONFIGS = {
         "sim.stall_time=10.0",
     ],
     "default": ['controller.preset="default"'],
+    "default-torque": ['controller.preset="default"', 'robot.arm.sensing="tip+torque"'],
+    "default-tip": ['controller.preset="default"', 'robot.arm.sensing="tip"'],
 }
 
 

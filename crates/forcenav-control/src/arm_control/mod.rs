@@ -49,6 +49,8 @@
 //! - [`touch_memory`]: [`TouchMemory`], the touched points — storage and queries, no β;
 //! - [`observer`]: [`MomentumObserver`], link contacts from the joint torques (`sensing =
 //!   "tip+torque"`), whose estimated obstacle points join the touched points;
+//! - [`link_guard`]: [`LinkGuard`], the observer's last link contact as a one-sided
+//!   constraint on θ̇_d (the link may not be driven further into it);
 //! - [`null_space`]: [`NullSpaceGradient`], [`control_points`] and β, ∂β/∂θ of (14) over
 //!   them — the gradient h, not its projection (13), and the bounded form's gain
 //!   (paper-notes §2.16c);
@@ -56,12 +58,14 @@
 //! - `inertia`: [`task_inertia_eigenvalues`] and the sampled Λ bounds.
 //!
 //! Besides (12)–(16), [`ArmRobot`] keeps θ̇_d within `rate_command_limit` (the drives' rate
-//! limit) and reports the task-space command Λ̂u_s + f ([`ArmStepInfo::u_task`]).
+//! limit) and reports the task-space command Λ̂u_s + f ([`ArmStepInfo::u_task`]). With
+//! [`Sensing::TipTorque`] it also enforces the [`LinkGuard`] on θ̇_d after (13).
 //!
 //! [`Controller::new`]: crate::controller::Controller::new
 
 mod config;
 mod inertia;
+pub mod link_guard;
 pub mod null_space;
 pub mod observer;
 pub mod touch_memory;
@@ -70,6 +74,7 @@ pub use config::{ArmControlConfig, ArmParams};
 use inertia::sampled_inertia_bounds;
 pub use inertia::task_inertia_eigenvalues;
 
+pub use link_guard::LinkGuard;
 pub use null_space::{control_points, NullSpaceGradient};
 pub use observer::{MomentumObserver, ObserverConfig, Sensing};
 pub use touch_memory::TouchMemory;
@@ -220,6 +225,8 @@ pub struct ArmRobot {
     touch: TouchMemory,
     /// The link-contact observer (`Sensing::TipTorque`).
     observer: Option<MomentumObserver>,
+    /// The observer's last link contact as a constraint on θ̇_d.
+    link_guard: LinkGuard,
     data: ArmData,
     /// Tip Jacobian J (2×n, kinematics model).
     jac: DMatrix<f64>,
@@ -314,6 +321,7 @@ impl ArmRobot {
             points,
             touch,
             observer,
+            link_guard: LinkGuard::default(),
             jac: DMatrix::zeros(2, n),
             pinv: DMatrix::zeros(n, 2),
             joints: vec![Vec2::zeros(); n + 1],
@@ -546,7 +554,7 @@ impl Robot for ArmRobot {
     ///
     /// # Panics
     /// If `state.n` is not the arm's number of links.
-    fn command(&mut self, _t: f64, state: &JointState, info: &StepInfo, f: Vec2) -> Torques {
+    fn command(&mut self, t: f64, state: &JointState, info: &StepInfo, f: Vec2) -> Torques {
         let n = self.n;
         assert_eq!(state.n, n, "a {}-joint state for a {n}-link arm", state.n);
         let (q, qd) = (state.q(), state.qd());
@@ -585,6 +593,7 @@ impl Robot for ArmRobot {
         // Link contacts estimated from the joint torques (`Sensing::TipTorque`).
         if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
             self.touch.insert(c.obstacle_point);
+            self.link_guard.report(&c, t);
         }
 
         // The damped pseudoinverse of (13), and N = I − J†J for the bounded form's L̂.
@@ -617,6 +626,11 @@ impl Robot for ArmRobot {
 
         // (13).
         resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
+        // A link contact the observer reported: θ̇_d must not push that link further in.
+        if self.observer.is_some() {
+            self.link_guard
+                .enforce(t, &self.joints, &self.nproj, &mut self.qd_des);
+        }
         // The drives' rate limit: θ̇_d scaled as a whole.
         let mut rate_scale = 1.0f64;
         for (w, l) in self.qd_des.iter().zip(&self.cfg.rate_command_limit) {
@@ -679,6 +693,7 @@ impl Robot for ArmRobot {
         if let Some(o) = self.observer.as_mut() {
             o.reset();
         }
+        self.link_guard.reset();
         self.last = ArmStepInfo::initial();
     }
 }

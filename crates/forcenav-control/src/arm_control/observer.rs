@@ -32,6 +32,17 @@
 //! ([`LinkContact::located`] = false). The obstacle point handed to the touched-point memory
 //! is the contact point moved by the link's radius against F (the obstacle's surface).
 //!
+//! The echo of a contact that ended: once its force is gone r decays as ṙ = −K_O r, all
+//! joints together, and the joint of the contact's link falls below the threshold before the
+//! joints before it (their lever arms are longer). The rule above would then report a contact
+//! on a link before it, at a point where nothing is — measured on fig17-arm-error-50 with
+//! tip+torque: link 3's graze at 1.7 s was followed by 40 ms of "link 2" reports 0.3 m from
+//! any obstacle, whose points later drove the null space past the rate limit (`unsafe`).
+//! When a reported contact is no longer seen on its link, the residual it leaves is kept as
+//! an echo decaying by (1 − K_O T) per sample and subtracted before detection
+//! ([`MomentumObserver::echoes`] counts these samples); a contact that persists reappears as
+//! e − echo grows, after `persistence` samples.
+//!
 //! Allocation-free per step: the workspaces are allocated by [`MomentumObserver::new`].
 //!
 //! What it is not: not a force sensor (r is a low-passed estimate, wrong by the model error
@@ -208,6 +219,15 @@ pub struct MomentumObserver {
     last: Option<LinkContact>,
     detections: u64,
     mv: DVector<f64>,
+    /// The echo of contacts that ended: the residual they left, decaying at the observer's
+    /// rate (1 − K_O T per sample), subtracted before detection.
+    echo: [f64; MAX_LINKS],
+    /// e − echo at the previous sample.
+    e_prev: [f64; MAX_LINKS],
+    /// The link reported at the previous sample, if any.
+    reported: Option<usize>,
+    /// Candidate detections discarded as the echo of a more distal contact.
+    echoes: u64,
 }
 
 impl MomentumObserver {
@@ -257,6 +277,10 @@ impl MomentumObserver {
             last: None,
             detections: 0,
             mv: DVector::zeros(n),
+            echo: [0.0; MAX_LINKS],
+            e_prev: [0.0; MAX_LINKS],
+            reported: None,
+            echoes: 0,
         }
     }
 
@@ -287,6 +311,13 @@ impl MomentumObserver {
         self.detections
     }
 
+    /// The number of samples at which a reported contact ended or moved to a more proximal
+    /// link and the residual left was taken as its echo (module doc) rather than as a new
+    /// contact.
+    pub fn echoes(&self) -> u64 {
+        self.echoes
+    }
+
     /// Records the torque 𝒯 (N·m) commanded for the period that starts now (held until the
     /// next [`MomentumObserver::update`]).
     pub fn applied(&mut self, tau: &[f64]) {
@@ -300,6 +331,10 @@ impl MomentumObserver {
         self.above = 0;
         self.last = None;
         self.detections = 0;
+        self.echo = [0.0; MAX_LINKS];
+        self.e_prev = [0.0; MAX_LINKS];
+        self.reported = None;
+        self.echoes = 0;
         self.r = [0.0; MAX_LINKS];
         self.tip_lag = [0.0; MAX_LINKS];
         self.dyn_lag = [0.0; MAX_LINKS];
@@ -365,16 +400,38 @@ impl MomentumObserver {
         self.smooth_prev = smooth;
         self.tip_prev = tip;
 
+        // e = r − τ̃_tip − echo: the echo of a contact that ended decays as r does once its
+        // force is gone (ṙ = −K_O r).
+        let decay = 1.0 - k_o * t;
         let mut e = [0.0; MAX_LINKS];
         for i in 0..n {
-            e[i] = self.r[i] - self.tip_lag[i];
+            self.echo[i] *= decay;
+            e[i] = self.r[i] - self.tip_lag[i] - self.echo[i];
         }
         let (kappa, rho) = (self.cfg.model_error, self.cfg.link_radius);
         let th = self.cfg.threshold + rho * self.f_lag;
-        let distal = (0..n)
-            .rev()
-            .find(|&j| e[j].abs() > th + kappa * self.dyn_lag[j].abs());
+        let above =
+            |e: &[f64; MAX_LINKS], j: usize| e[j].abs() > th + kappa * self.dyn_lag[j].abs();
+        let mut distal = (0..n).rev().find(|&j| above(&e, j));
+        // A contact reported at the previous sample that is no longer seen on its link (gone,
+        // or only the joints before it still above the threshold): what remains of e is its
+        // echo — the joints' residuals decaying together at the observer's rate, which the
+        // "most distal joint above threshold" rule would otherwise report as a contact on a
+        // link before it, at a point where nothing is.
+        if let Some(lp) = self.reported {
+            if distal.is_none_or(|l| l < lp) {
+                for i in 0..n {
+                    self.echo[i] += self.e_prev[i] * decay;
+                    e[i] = self.r[i] - self.tip_lag[i] - self.echo[i];
+                }
+                self.echoes += 1;
+                self.above = 0;
+                distal = (0..n).rev().find(|&j| above(&e, j));
+            }
+        }
+        self.e_prev = e;
         self.last = None;
+        self.reported = None;
         let Some(link) = distal else {
             self.above = 0;
             return None;
@@ -385,6 +442,7 @@ impl MomentumObserver {
         }
         let c = self.locate(q, &e, link);
         self.detections += 1;
+        self.reported = Some(link);
         self.last = Some(c);
         Some(c)
     }

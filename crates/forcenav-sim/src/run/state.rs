@@ -204,6 +204,9 @@ pub struct State {
     pub learning: FieldLearning,
     /// The stall detector's reference: the time and φ of the last progress (s, φ).
     pub(super) stall_ref: (f64, f64),
+    /// An arm's stall reference: the tip's position at the last progress (m; NaN before the
+    /// first sample).
+    pub(super) stall_x: Vec2,
 }
 
 impl State {
@@ -284,6 +287,7 @@ impl State {
                 model.world.workspace_radius,
             ),
             stall_ref: (0.0, f64::INFINITY),
+            stall_x: Vec2::new(f64::NAN, f64::NAN),
         }
     }
 

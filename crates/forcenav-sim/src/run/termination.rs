@@ -134,7 +134,8 @@ pub fn cycling(state: &State, t: f64) -> Option<Ending> {
 }
 
 /// No progress (`sim.stall_time` > 0): for `sim.stall_time` seconds every sample slower than
-/// `sim.stall_speed` and φ never 1 % below its value at the last progress, away from the
+/// `sim.stall_speed` (an arm: its tip within `sim.stall_speed` · `sim.stall_time` of where it
+/// was at the last progress) and φ never 1 % below its value at the last progress, away from the
 /// goal (not within `converge_tol`, never converged). An arm stalled with its tip Jacobian
 /// damped (σ_min(J) < `pinv_eps`: stretched to the edge of its reach) ends `unreachable`,
 /// any other run `stalled`.
@@ -151,8 +152,19 @@ pub fn stalled(
         return None;
     }
     let (t_ref, phi_ref) = state.stall_ref;
-    if v.norm() >= sim.stall_speed || phi < phi_ref - 0.01 * phi_ref.abs() {
+    // Motion: for a point robot the speed at this sample; for an arm the tip's distance from
+    // where it was at the last progress, against stall_speed · stall_time — an arm held by a
+    // link chatters (measured: tip speed 1e-4–7e-3 m/s, the tip within 1 mm for 90 s), which
+    // the per-sample test never counts as rest.
+    let moving = if state.controller.arm().is_some() {
+        let moved = (x - state.stall_x).norm();
+        !(moved < sim.stall_speed * sim.stall_time)
+    } else {
+        v.norm() >= sim.stall_speed
+    };
+    if moving || phi < phi_ref - 0.01 * phi_ref.abs() {
         state.stall_ref = (t, phi);
+        state.stall_x = x;
         return None;
     }
     let dist = (x - model.goal).norm();
