@@ -277,12 +277,8 @@ fn fig12_with_torque_sensing_under_the_new_defaults_converges_with_guard_ended_e
     // the tip's first hit (2 samples), and the run still converges with both episodes ended
     // by the guard (measured 63.5 s).
     //
-    // Not asserted, measured (see the report of issue 16 item 3): fig17-arm-error-50 under
-    // the new defaults converges with tip sensing (64.0 s, 2 guard exits) but ends `unsafe`
-    // with tip+torque (joint 3 above 3 rad/s at 8.97 s, 92 samples reported: the 50 % model
-    // error's residual during the graze and the tip's hit is reported as link contacts on
-    // link 3 and their points drive the null space); and with tip+torque but the rest
-    // paper-robust (the log null space) it diverges at 2.35 s.
+    // fig17-arm-error-50 with tip+torque used to end `unsafe` here: see
+    // observer_echo_of_an_ended_graze_is_not_reported_as_a_contact_on_the_link_before_it.
     let m = model(
         "fig12-arm-disk-pi",
         &[
@@ -340,5 +336,66 @@ fn fig12_and_fig17_under_the_new_defaults_converge_with_two_guard_exits() {
             "{name}: {:?}",
             ev.iter().map(|e| e.exit_cause.as_str()).collect::<Vec<_>>()
         );
+    }
+}
+
+#[test]
+fn observer_echo_of_an_ended_graze_is_not_reported_as_a_contact_on_the_link_before_it() {
+    // What went wrong: fig17-arm-error-50 under the new defaults with tip+torque sensing ended
+    // `unsafe` (joint 3 at 3.03 rad/s at 8.97 s). Link 3's graze of the disk at 1.7 s ended;
+    // its residual decayed on every joint together, joint 3's fell below the threshold first,
+    // and for 40 ms the observer reported a contact on link 2 at (0.22, 0.36), 0.3 m from any
+    // obstacle. Those touched points later drove the bounded null space at ‖h‖ = 20–70 rad/s
+    // as link 2 swept past them. The observer now subtracts the echo of a contact that is no
+    // longer seen on its link. Measured after the fix: the four arm runs converge, every
+    // episode ended by the guard (fig12, fig17-10 and -50: 2 episodes; fig17-20: 3).
+    for name in [
+        "fig12-arm-disk-pi",
+        "fig17-arm-error-10",
+        "fig17-arm-error-20",
+        "fig17-arm-error-50",
+    ] {
+        let m = model(
+            name,
+            &[
+                "controller.preset=\"default\"",
+                "robot.arm.sensing=\"tip+torque\"",
+            ],
+        );
+        let out = run(&m, &mut ());
+        let ev = &out.state.log.events;
+        let obs = out
+            .state
+            .controller
+            .arm()
+            .unwrap()
+            .controller
+            .robot()
+            .observer()
+            .expect("tip+torque sensing is selected");
+        println!(
+            "{name}: {:?} at {:?} s, exits {:?}, {} samples reported, {} echo samples",
+            out.termination,
+            out.state.t_converged,
+            ev.iter().map(|e| e.exit_cause.as_str()).collect::<Vec<_>>(),
+            obs.detections(),
+            obs.echoes()
+        );
+        assert_eq!(
+            out.termination,
+            Termination::Converged,
+            "{name}: {}",
+            out.detail
+        );
+        assert!((2..=3).contains(&ev.len()), "{name}: {} episodes", ev.len());
+        assert!(
+            ev.iter().all(|e| e.exit_cause.as_str() == "guard"),
+            "{name}: {:?}",
+            ev.iter().map(|e| e.exit_cause.as_str()).collect::<Vec<_>>()
+        );
+        if name == "fig17-arm-error-50" {
+            // The graze's end is where the echo is taken.
+            assert!(obs.echoes() > 0);
+        }
     }
 }

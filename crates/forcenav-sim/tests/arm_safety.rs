@@ -329,3 +329,53 @@ fn fig12_keeps_two_guard_episodes_under_the_new_arm_options() {
     assert!(a.safety.broken.is_empty(), "{:?}", a.safety.broken);
     let _ = Spec::from_toml; // the spec type is part of the API these worlds go through
 }
+
+/// w28 of perturb_fig12.py (seed 16), a link-first world: fig12's Π, a disk beside link 1
+/// and the disk moved.
+const W28: &str = r#"
+[[world.obstacles]]
+kind = "group"
+blend = 0.01
+members = [
+  { kind = "capsule", a = [0.3200, 0.5500], b = [0.4400, 0.5500], radius = 0.01 },
+  { kind = "capsule", a = [0.3200, 0.6600], b = [0.4400, 0.6600], radius = 0.01 },
+  { kind = "capsule", a = [0.4400, 0.5500], b = [0.4400, 0.6600], radius = 0.01 },
+]
+
+[[world.obstacles]]
+kind = "disk"
+center = [0.0564, 0.3359]
+radius = 0.0153
+
+[[world.obstacles]]
+kind = "disk"
+center = [0.4925, 0.3851]
+radius = 0.0473
+"#;
+
+#[test]
+fn a_link_held_arm_that_chatters_ends_stalled_not_at_the_horizon() {
+    // What went wrong: under the new defaults (tip sensing) the arm of w28 came to rest at
+    // t ≈ 22 s with link 1 on the disk beside it and links 2–3 on the Π, 0.11 m short of the
+    // goal, its tip fixed to 10 µm — but its joints chattered (tip speed 1e-4–3e-3 m/s), and
+    // the stall test, which asked every sample to be slower than stall_speed = 1 mm/s, never
+    // fired: the run ended at the horizon (100 s). An arm's stall test now asks that the tip
+    // stay within stall_speed · stall_time (1 cm) of where it was at the last progress.
+    let m = compile(
+        &fig12_with([0.375, 0.6], W28),
+        &["controller.preset=\"default\""],
+    )
+    .unwrap();
+    let out = run(&m, &mut ());
+    let t_end = out.state.time(&m);
+    println!("w28: {:?} at {t_end} s: {}", out.termination, out.detail);
+    assert_eq!(out.termination, Termination::Stalled, "{}", out.detail);
+    assert!(
+        out.detail.contains("the tip within 0.01 m of where it was"),
+        "{}",
+        out.detail
+    );
+    // Named well before the horizon (measured: 33 s), short of the goal.
+    assert!(t_end < 60.0, "{t_end}");
+    assert!((out.state.x - m.goal).norm() > 0.05);
+}

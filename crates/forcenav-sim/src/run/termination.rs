@@ -171,10 +171,17 @@ pub fn stalled(
     if t - t_ref < sim.stall_time || state.t_converged.is_some() || dist < model.converge_tol {
         return None;
     }
+    let rest = if state.controller.arm().is_some() {
+        format!(
+            "the tip within {} m of where it was",
+            sim.stall_speed * sim.stall_time
+        )
+    } else {
+        format!("slower than {} m/s", sim.stall_speed)
+    };
     let what = format!(
-        "for {:.3} s (since t = {t_ref} s) slower than {} m/s with φ = {phi:.6e} not 1 % below {phi_ref:.6e}, {dist:.4} m from the goal",
+        "for {:.3} s (since t = {t_ref} s) {rest} with φ = {phi:.6e} not 1 % below {phi_ref:.6e}, {dist:.4} m from the goal",
         t - t_ref,
-        sim.stall_speed
     );
     let mut what = what;
     if let Some(a) = state.controller.arm() {
