@@ -158,7 +158,8 @@ pub fn stalled(
     // the per-sample test never counts as rest.
     let moving = if state.controller.arm().is_some() {
         let moved = (x - state.stall_x).norm();
-        !(moved < sim.stall_speed * sim.stall_time)
+        // NaN before the first sample: counted as motion.
+        moved.is_nan() || moved >= sim.stall_speed * sim.stall_time
     } else {
         v.norm() >= sim.stall_speed
     };
