@@ -29,7 +29,7 @@ use forcenav_control::math::Vec2;
 
 use super::draw::Draw;
 use super::{inside, GeneratedWorld, Mix, WorldGenError, MAX_ATTEMPTS};
-use crate::scenario::{RobotKind, Spec};
+use crate::scenario::{RobotKind, ScenarioError, Spec};
 
 /// Version of the arm mix: bumped whenever an arm world seed would give a different world.
 pub const ARM_GENERATOR_VERSION: u32 = 1;
@@ -84,9 +84,22 @@ pub(crate) fn generate(base: &Spec, seed: u64) -> Result<GeneratedWorld, WorldGe
         if !inside(&spec) {
             continue;
         }
-        // A draw the arm validation refuses (goal with no clear configuration, …) is redrawn.
-        let Ok(model) = spec.compile() else {
-            continue;
+        // A draw the arm validation refuses (a goal with no clear configuration, an obstacle
+        // over the base or a link) is redrawn; any other error is the generator's.
+        let model = match spec.compile() {
+            Ok(m) => m,
+            Err(ScenarioError::Invalid { field, .. })
+                if field == "goal" || field.starts_with("world.obstacles[") =>
+            {
+                continue;
+            }
+            Err(source) => {
+                return Err(WorldGenError::Compile {
+                    seed,
+                    family,
+                    source,
+                })
+            }
         };
         let Some(reachable) = joint_reach(&model).decided() else {
             continue;

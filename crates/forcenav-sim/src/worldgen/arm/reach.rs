@@ -239,6 +239,7 @@ fn classify(
         }
         return out;
     }
+    // Settled: every level decided by the bounds.
     let settled = |lo: f64, hi: f64| th.iter().all(|&t| lo >= t || hi < t);
     let mut i = 0;
     while i < STEPS {
