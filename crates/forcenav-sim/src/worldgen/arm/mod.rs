@@ -1,11 +1,11 @@
-//! Seeded random worlds for the planar 3-link arm (the `arm` mix, issue 16 item 7): fig12-arm-disk-pi's
-//! arm, start pose, gains and settings with the disk and the Π moved, resized and rotated, extra
-//! disks and capsules, goals near the edge of reach and near the base, obstacles a link meets
-//! before the tip, and an enclosed goal ([`families`]).
+//! Seeded random worlds for the planar 3-link arm (the `arm` mix, issue 16 item 7):
+//! fig12-arm-disk-pi's arm, start pose, gains and settings with the disk and the Π moved,
+//! resized and rotated, extra disks and capsules, goals near the edge of reach and near the
+//! base, obstacles a link meets before the tip, and an enclosed goal (`families`).
 //!
-//! [`generate`] keeps everything of the base but `name`, `description`, `goal` and
-//! `world.obstacles`, draws a family from [`Mix::Arm`](super::Mix::Arm), then a goal and the
-//! obstacles, and checks the draw:
+//! [`generate`](super::generate) with [`Mix::Arm`](super::Mix) keeps everything of the base
+//! but `name`, `description`, `goal` and `world.obstacles`, draws a family from the mix, then a
+//! goal and the obstacles, and checks the draw:
 //!
 //! - every obstacle's bounding box within [`OBSTACLE_LIMIT`](super::OBSTACLE_LIMIT) of the
 //!   origin, and at least [`CLEARANCE`](super::CLEARANCE) (2 cm) from every link of the arm at
@@ -18,7 +18,7 @@
 //!   is redrawn, and an enclosed-goal world must be unreachable.
 //!
 //! A draw that fails a check is replaced by the next draw from the same stream (at most
-//! [`MAX_ATTEMPTS`](super::MAX_ATTEMPTS)), so the world depends on the seed alone.
+//! [`MAX_ATTEMPTS`]), so the world depends on the seed alone.
 //!
 //! What it is not: a runner, and not the point-mass generator (`worldgen`'s own families).
 

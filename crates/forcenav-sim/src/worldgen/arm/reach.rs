@@ -106,9 +106,9 @@ fn sdf(shapes: &[&Shape], p: Vec2) -> f64 {
 /// Branch and bound on the 1-Lipschitz sdf: between two samples `h` apart with values `d₀`,
 /// `d₁` the minimum is at least `(d₀ + d₁ − h)/2`; the interval with the smallest such bound is
 /// halved until the bounds are [`LINK_TOL`] apart, `done(lower, upper)` says the caller has
-/// what it needs, or [`MAX_EVALS`] samples are spent. `upper` is the smallest sample (a true
+/// what it needs, or 64 samples are spent. `upper` is the smallest sample (a true
 /// value), `lower` a true lower bound.
-pub(crate) fn link_clearance(
+pub fn link_clearance(
     shapes: &[&Shape],
     a: Vec2,
     b: Vec2,
