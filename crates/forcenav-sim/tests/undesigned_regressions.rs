@@ -79,13 +79,28 @@ fn crevice_between_overlapping_obstacles_no_longer_ends_cycling() {
     // What went wrong: sliding down a capsule into the crevice where a rounded box meets it
     // at a grazing angle, the robot left by the guard each time the sensed normal turned onto
     // the box (−∇φ points away from the box) although −∇φ pointed into the capsule it had
-    // just left: the free law pushed it straight back in, and three short episodes ratcheted
-    // it into the crevice's end, a pocket narrower than the contact's penetration, where it
-    // stayed (`cycling` at 51 s: stalled, flipped, stalled again). With the corner memory the
-    // guard's direction term keeps the normal felt before the concave turn for 0.1 s, the
-    // robot does not ratchet in, and it converges: measured 5 episodes, converged at 76.4 s.
+    // just left: the free law pushed it straight back in, and short episodes ratcheted it
+    // into the crevice's end, a pocket narrower than the contact's penetration. There it
+    // stalled, the stall's flip of the slide sign only made it circle the pocket the other
+    // way, and the run ended `cycling` at 51 s. Two changes get it out: the corner memory
+    // (the guard's direction term keeps the normal felt before a concave turn for 0.1 s)
+    // stops the ratchet after two episodes in, and the stall now backs out along the robot's
+    // own path and slides on away from the stall point. Measured: 5 episodes, the fifth
+    // stalled 10 s in the crevice, backed out, slid round the capsule's end and left by the
+    // guard at 44.0 s; converged at 76.4 s.
     let out = default(CLUTTER_16);
     assert_converged_by_guard(&out);
+    // Without the corner memory the ratchet goes on (7 episodes, the last four within 2 mm
+    // and 0.3 s of each other) until a hit point repeats with no decrease of φ after its
+    // flip: `cycling` again — the back-out alone does not fix this world.
+    let out = go(
+        CLUTTER_16,
+        &[
+            "controller.preset=\"default\"",
+            "controller.cycle_corner_memory=0.0",
+        ],
+    );
+    assert_eq!(out.termination, Termination::Cycling, "{}", out.detail);
 }
 
 #[test]

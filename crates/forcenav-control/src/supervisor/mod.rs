@@ -796,6 +796,69 @@ mod tests {
     }
 
     #[test]
+    fn a_stalled_episode_backs_out_along_its_path_then_slides_away_from_the_stall() {
+        // Regression (random world 16 of examples/sweeps/random-worlds-default.toml): wedged
+        // at the end of a crevice, the bare flip of the slide sign only made the robot circle
+        // a pocket narrower than the contact's penetration, and the run ended `cycling`. Here
+        // the robot slides 20 mm along a wall (η = −y, toward +x), then is stuck at one point;
+        // after cycle_stall_time the supervisor must command motion back along −x (the path
+        // it came by), with no slide, and once 2·cycle_tol from the stall point slide on
+        // with τ pointing away from it (−x).
+        let field = Field::quadratic(vec2(5.0, -5.0), 1.0);
+        let mut sup = Supervisor::new(SupervisorConfig::example());
+        let f = vec2(0.0, -0.1);
+        let dt = 1e-3;
+        let mut t = 0.0;
+        let i = sup.step(t, vec2(0.0, 0.0), vec2(0.05, 0.0), vec2(0.0, -1.0), &field);
+        assert_eq!(i.transition, Some(Transition::Hit));
+        let sign0 = sup.episode().unwrap().slide_sign;
+        assert!(i.tau.x > 0.0, "downhill is +x");
+        for k in 1..=1000 {
+            t = k as f64 * dt;
+            sup.step(t, vec2(0.02 * t, 0.0), vec2(0.02, 0.0), f, &field);
+        }
+        // Stuck at x = 0.02 m: no progress for 10 s.
+        let stuck = vec2(0.02, 0.0);
+        let mut backing = None;
+        for k in 1..=10_100 {
+            let tk = t + k as f64 * dt;
+            let i = sup.step(tk, stuck, Vec2::zeros(), f, &field);
+            if backing.is_none() && i.u_s.x < -0.1 {
+                backing = Some(tk);
+            }
+        }
+        let t_back = backing.expect("the stall starts the back-out");
+        // The stall clock started when the slide last came within cycle_tol (5 mm) of the
+        // point where it stopped: between 0.25 s before the stop (at 0.02 m/s) and the stop.
+        assert!(
+            (t + 10.0 - 0.25 - 2e-3..=t + 10.0 + 2e-3).contains(&t_back),
+            "at {t_back}"
+        );
+        assert_eq!(sup.slide_speed(), 0.0, "no slide while backing out");
+        assert!(sup.cycle().is_none());
+        // Backing out: it moves back to 2·tol = 10 mm from the stall point.
+        t += 10.1;
+        let mut x = stuck;
+        for _ in 0..2000 {
+            t += dt;
+            let i = sup.step(t, x, Vec2::zeros(), f, &field);
+            x.x += i.u_s.x.clamp(-0.02, 0.02) * dt;
+            if sup.slide_speed() > 0.0 {
+                break;
+            }
+        }
+        assert!((stuck - x).norm() >= 0.01 - 1e-4, "backed out 10 mm: {x:?}");
+        let ep = sup.episode().unwrap();
+        assert_eq!(ep.slide_sign, -sign0, "slides on away from the stall point");
+        let i = sup.step(t + dt, x, Vec2::zeros(), f, &field);
+        assert!(
+            i.tau.x < 0.0,
+            "τ points away from the stall point: {:?}",
+            i.tau
+        );
+    }
+
+    #[test]
     fn strict_bound_matches_paper_notes() {
         let cfg = SupervisorConfig::example();
         // K = 1e4, M = 1, K_D = 30, K_F = 0.05: about 0.014.
