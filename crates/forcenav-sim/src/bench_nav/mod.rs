@@ -174,7 +174,33 @@ pub fn base() -> Spec {
     s
 }
 
-fn with_reach(name: String, family: String, canonical: bool, spec: &Spec) -> World {
+/// The keys built-in `name` writes, with the benchmark's sim settings ([`bench_sim`]): what a
+/// benchmark world's text keeps ([`Spec::to_toml_leaving_presets`]), so that every
+/// preset-governed key the file leaves unset (`field.v_max`, …) is left to the controller's
+/// preset rather than written out with `paper-robust`'s value.
+fn written(name: &str) -> toml::Table {
+    let mut t: toml::Table = toml::from_str(builtin(name).expect("benchmark worlds are built in"))
+        .expect("built-in scenarios are TOML");
+    let sim = t
+        .entry("sim")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(sim) = sim {
+        sim.insert("horizon".into(), toml::Value::Float(HORIZON));
+        sim.insert(
+            "stall_time".into(),
+            toml::Value::Float(crate::scenario::SimSpec::default().stall_time),
+        );
+    }
+    t
+}
+
+fn with_reach(
+    name: String,
+    family: String,
+    canonical: bool,
+    spec: &Spec,
+    written: &toml::Table,
+) -> World {
     let model = spec.compile().expect("benchmark worlds compile");
     let obs = &model.world.obstacles;
     let r = model.world.workspace_radius;
@@ -194,7 +220,7 @@ fn with_reach(name: String, family: String, canonical: bool, spec: &Spec) -> Wor
         name,
         family,
         canonical,
-        text: spec.to_toml(),
+        text: spec.to_toml_leaving_presets(written),
         reachable,
         shortest,
     }
@@ -210,10 +236,17 @@ pub fn worlds(count: u64, seed: u64) -> Result<Vec<World>, BenchError> {
             let mut s = Spec::from_toml(builtin(name).expect("canonical worlds are built in"))
                 .expect("built-in scenarios parse");
             bench_sim(&mut s);
-            with_reach(name.to_string(), "canonical".into(), true, &s)
+            with_reach(
+                name.to_string(),
+                "canonical".into(),
+                true,
+                &s,
+                &written(name),
+            )
         })
         .collect();
     let b = base();
+    let base_written = written(BASE);
     let random: Result<Vec<World>, BenchError> = (0..count)
         .into_par_iter()
         .map(|k| {
@@ -224,6 +257,7 @@ pub fn worlds(count: u64, seed: u64) -> Result<Vec<World>, BenchError> {
                 g.family.to_string(),
                 false,
                 &g.spec,
+                &base_written,
             ))
         })
         .collect();
@@ -404,4 +438,33 @@ pub fn execute(
         let rs = run_all(&ws, tick)?;
         Ok((ws, rs))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Regression: bench-nav wrote each world out in full (`Spec::to_toml`), with the values
+    // the built-in's `paper-robust` preset had filled in — `field.v_max = 0` among them — so
+    // the `default` and `bug2` controllers, which replace only `[controller]`, ran without the
+    // new default's free-motion speed limit (fig05's peak force 12.37 N instead of 9.5 N in
+    // the first 1000-world table). A world's text now leaves every preset-governed key its
+    // file leaves unset to the controller's preset.
+    #[test]
+    fn default_controller_gets_the_default_presets_field_keys() {
+        let ws = worlds(2, 1).expect("benchmark worlds");
+        let v_max_default = crate::scenario::FieldSpec::default().v_max;
+        assert!(v_max_default > 0.0, "the default speed limit is on");
+        for w in &ws {
+            for c in &CONTROLLERS {
+                let s = scenario(w, c).expect("scenario");
+                let want = if c.sets.iter().any(|s| s.contains("preset = \"default\"")) {
+                    v_max_default
+                } else {
+                    0.0
+                };
+                assert_eq!(s.resolved().field.v_max, want, "{} under {}", w.name, c.name);
+            }
+        }
+    }
 }
