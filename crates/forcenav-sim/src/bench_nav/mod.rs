@@ -463,7 +463,13 @@ mod tests {
                 } else {
                     0.0
                 };
-                assert_eq!(s.resolved().field.v_max, want, "{} under {}", w.name, c.name);
+                assert_eq!(
+                    s.resolved().field.v_max,
+                    want,
+                    "{} under {}",
+                    w.name,
+                    c.name
+                );
             }
         }
     }
