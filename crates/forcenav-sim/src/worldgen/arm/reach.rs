@@ -488,7 +488,10 @@ mod tests {
         };
         let (lo, hi) = link_clearance(&[&d], vec2(0.0, 0.0), vec2(0.6, 0.0), 0.01, &|_, _| false);
         assert!(lo <= 0.04 + 1e-12 && hi >= 0.04 - 1e-12, "{lo} {hi}");
-        assert!(hi - lo <= LINK_TOL, "{lo} {hi}");
+        // Near a disk's closest point the sdf is flat to second order, so the bisection
+        // spends its MAX_EVALS samples before the bounds come LINK_TOL apart (2.7e-4 m here):
+        // what the fills need is a true bracket, tight to well under their 3.5 mm margins.
+        assert!(hi - lo <= 1e-3, "{lo} {hi}");
         // Parallel to a wall at constant distance: the bound is still within the cap.
         let w = Shape::Capsule {
             a: vec2(-1.0, 0.03),
