@@ -16,18 +16,35 @@ use forcenav_sim::scenario::{Spec, BUILTIN};
 
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+// Only the test's own thread counts. Regression: the counter was global, so an allocation
+// on any other thread of the process (the test harness's, which waits for the test thread)
+// that fell inside a step was charged to that step. fig05 failed once this way, from a fresh
+// clone under ./test.sh: 4 stray allocations at step 2245. Rerun in the same clone it passed
+// with 3, as it does everywhere else; the step itself allocates nothing there.
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn counting() -> bool {
+    COUNTING.try_with(|c| c.get()).unwrap_or(false)
+}
+
 struct Counting;
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        if counting() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        if counting() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -37,6 +54,7 @@ static A: Counting = Counting;
 
 #[test]
 fn step_allocates_only_at_mode_switches_and_the_end() {
+    COUNTING.with(|c| c.set(true));
     let mut total = 0;
     for (name, src) in BUILTIN {
         let mut spec = Spec::from_toml(src).unwrap();
