@@ -7,7 +7,7 @@
 
 #[cfg(doc)]
 use super::ArmRobot;
-use super::{NullSpaceGradient, Sensing};
+use super::{DetourConfig, NullSpaceGradient, Sensing};
 use crate::field::KnownObstacle;
 use crate::supervisor::SupervisorConfig;
 
@@ -47,6 +47,9 @@ pub struct ArmParams {
     /// Largest |θ̇_d,j| the controller commands, per joint (rad/s): when (13) asks for more,
     /// θ̇_d is scaled down as a whole (its direction kept). Empty: no limit.
     pub rate_command_limit: Vec<f64>,
+    /// Joint-space detours round what the arm has touched ([`detour`](super::detour)); `None`:
+    /// the paper's arm.
+    pub detour: Option<DetourConfig>,
 }
 
 impl ArmParams {
@@ -111,6 +114,9 @@ pub struct ArmControlConfig {
     /// never chases a rate the drives cannot give. Empty: no limit; otherwise one entry per
     /// joint.
     pub rate_command_limit: Vec<f64>,
+    /// Joint-space detours round what the arm has touched ([`detour`](super::detour)); `None`:
+    /// the paper's arm.
+    pub detour: Option<DetourConfig>,
 }
 
 impl ArmControlConfig {
@@ -133,6 +139,7 @@ impl ArmControlConfig {
             null_space: NullSpaceGradient::Log,
             sensing: Sensing::Tip,
             rate_command_limit: Vec::new(),
+            detour: None,
         }
     }
 
@@ -161,6 +168,7 @@ impl ArmControlConfig {
             null_space,
             sensing,
             rate_command_limit,
+            detour,
         } = params;
         ArmControlConfig {
             period: supervisor.period,
@@ -178,6 +186,7 @@ impl ArmControlConfig {
             null_space,
             sensing,
             rate_command_limit,
+            detour,
         }
     }
 
@@ -196,6 +205,7 @@ impl ArmControlConfig {
             null_space: self.null_space,
             sensing: self.sensing,
             rate_command_limit: self.rate_command_limit.clone(),
+            detour: self.detour,
         }
     }
 }

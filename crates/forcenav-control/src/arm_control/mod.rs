@@ -64,6 +64,7 @@
 //! [`Controller::new`]: crate::controller::Controller::new
 
 mod config;
+pub mod detour;
 mod inertia;
 pub mod link_guard;
 pub mod null_space;
@@ -74,6 +75,7 @@ pub use config::{ArmControlConfig, ArmParams};
 use inertia::sampled_inertia_bounds;
 pub use inertia::task_inertia_eigenvalues;
 
+pub use detour::{Detour, DetourCommand, DetourConfig, DetourPhase, NoPath};
 pub use link_guard::LinkGuard;
 pub use null_space::{control_points, NullSpaceGradient};
 pub use observer::{MomentumObserver, ObserverConfig, Sensing};
@@ -177,6 +179,8 @@ pub struct ArmStepInfo {
     /// (J M̂⁻¹ Jᵀ)⁻¹ of the controller's models: the arm's counterpart of the point mass's
     /// u = m u_s + f. NaN where J M̂⁻¹ Jᵀ is singular.
     pub u_task: Vec2,
+    /// Whether θ̇_d came from a joint-space detour ([`detour`]) instead of (13).
+    pub detour: DetourPhase,
 }
 
 impl ArmStepInfo {
@@ -192,6 +196,7 @@ impl ArmStepInfo {
             null_space_gain: 1.0,
             rate_scale: 1.0,
             u_task: Vec2::zeros(),
+            detour: DetourPhase::Idle,
         }
     }
 }
@@ -223,10 +228,15 @@ pub struct ArmRobot {
     n: usize,
     points: Vec<(usize, f64)>,
     touch: TouchMemory,
+    /// With a detour: the link contacts the observer located, for the detour's search only
+    /// (without a detour they join `touch`, and the null space of (14)).
+    link_touch: TouchMemory,
     /// The link-contact observer (`Sensing::TipTorque`).
     observer: Option<MomentumObserver>,
     /// The observer's last link contact as a constraint on θ̇_d.
     link_guard: LinkGuard,
+    /// Joint-space detours (`cfg.detour`).
+    detour: Option<Detour>,
     data: ArmData,
     /// Tip Jacobian J (2×n, kinematics model).
     jac: DMatrix<f64>,
@@ -312,6 +322,16 @@ impl ArmRobot {
         );
         let bounds = sampled_inertia_bounds(&kinematics, &dynamics, cfg.pinv_eps);
         let observer = observer::build(&kinematics, &dynamics, cfg.sensing, cfg.period);
+        let detour = cfg.detour.map(|d| Detour::new(&kinematics, d));
+        let link_touch = TouchMemory::new(
+            cfg.touch_spacing,
+            if detour.is_some() {
+                cfg.touch_capacity
+            } else {
+                1
+            },
+            (0.5 * cfg.touch_d).max(cfg.touch_spacing),
+        );
         ArmRobot {
             data: ArmData::new(&dynamics),
             kin: kinematics,
@@ -320,8 +340,10 @@ impl ArmRobot {
             n,
             points,
             touch,
+            link_touch,
             observer,
             link_guard: LinkGuard::default(),
+            detour,
             jac: DMatrix::zeros(2, n),
             pinv: DMatrix::zeros(n, 2),
             joints: vec![Vec2::zeros(); n + 1],
@@ -392,6 +414,11 @@ impl ArmRobot {
     /// The link-contact observer, when `sensing` is [`Sensing::TipTorque`].
     pub fn observer(&self) -> Option<&MomentumObserver> {
         self.observer.as_ref()
+    }
+
+    /// The joint-space detour, when `detour` is configured.
+    pub fn detour(&self) -> Option<&Detour> {
+        self.detour.as_ref()
     }
 
     /// What the last [`Robot::command`] computed.
@@ -591,8 +618,13 @@ impl Robot for ArmRobot {
             self.touch.insert(tip);
         }
         // Link contacts estimated from the joint torques (`Sensing::TipTorque`).
+        let mut new_contact = false;
         if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
-            self.touch.insert(c.obstacle_point);
+            new_contact = if self.detour.is_some() {
+                self.link_touch.insert(c.obstacle_point)
+            } else {
+                self.touch.insert(c.obstacle_point)
+            };
             self.link_guard.report(&c, t);
         }
 
@@ -624,10 +656,54 @@ impl Robot for ArmRobot {
         self.dbeta.iter_mut().for_each(|g| *g *= k_o);
         let h_norm = self.dbeta.norm();
 
+        // A joint-space detour (after a deadlock) replaces (13) while it is followed.
+        let mut detoured = false;
+        if let Some(d) = self.detour.as_mut() {
+            let contact = info.mode == Mode::Contact;
+            let tip = self.kin.tip_position(q);
+            let mut tip_v = Vec2::zeros();
+            let cmd = d.update(
+                t,
+                q,
+                tip,
+                info.phi,
+                contact,
+                info.eta,
+                fnorm,
+                new_contact,
+                &self.kin,
+                self.touch.points(),
+                self.link_touch.points(),
+                &self.cfg.known,
+                self.qd_des.as_mut_slice(),
+                &mut tip_v,
+            );
+            detoured = cmd != DetourCommand::Paper;
+            if cmd == DetourCommand::Tip {
+                // A retreat: θ̇_d = J† ẋ_retreat, no null-space motion.
+                for k in 0..n {
+                    self.qd_des[k] = self.pinv[(k, 0)] * tip_v.x + self.pinv[(k, 1)] * tip_v.y;
+                }
+            }
+            if d.take_restart() {
+                self.started = false;
+            }
+            // A detour given up because the arm is held: the torques locate what holds it.
+            if d.take_stuck() {
+                if let Some(c) = self.observer.as_mut().and_then(|o| o.locate_held(q)) {
+                    self.link_touch.insert(c.obstacle_point);
+                    d.request_replan();
+                }
+            }
+        }
+
         // (13).
-        resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
+        if !detoured {
+            resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
+        }
         // A link contact the observer reported: θ̇_d must not push that link further in.
-        if self.observer.is_some() {
+        // With detours the observer's contacts feed the detour's search instead.
+        if self.observer.is_some() && self.detour.is_none() {
             self.link_guard
                 .enforce(t, &self.joints, &self.nproj, &mut self.qd_des);
         }
@@ -643,10 +719,15 @@ impl Robot for ArmRobot {
         }
 
         // (15): θ̈_d = J†(ẍ_d − J̇θ̇_d), J̇θ̇_d the tip's J̇ evaluated with velocity θ̇_d.
-        let jdot = self.kin.tip_jdot_qd(q, self.qd_des.as_slice());
-        let r = xdd - jdot;
-        for k in 0..n {
-            self.qdd_des[k] = self.pinv[(k, 0)] * r.x + self.pinv[(k, 1)] * r.y;
+        // A detour's θ̇_d is piecewise constant between waypoints: θ̈_d = 0.
+        if detoured {
+            self.qdd_des.fill(0.0);
+        } else {
+            let jdot = self.kin.tip_jdot_qd(q, self.qd_des.as_slice());
+            let r = xdd - jdot;
+            for k in 0..n {
+                self.qdd_des[k] = self.pinv[(k, 0)] * r.x + self.pinv[(k, 1)] * r.y;
+            }
         }
 
         // (16): 𝒯 = M(θ̈_d + K_vj(θ̇_d − θ̇)) + Cθ̇ + G + Jᵀf, the first three by RNEA of the
@@ -677,6 +758,9 @@ impl Robot for ArmRobot {
         last.beta = beta;
         last.sigma_min = pinfo.sigma_min;
         last.touched = self.touch.len();
+        if detoured {
+            last.detour = DetourPhase::Following;
+        }
         self.last = last;
         if let Some(o) = self.observer.as_mut() {
             o.applied(out.as_slice());
@@ -690,10 +774,14 @@ impl Robot for ArmRobot {
         self.xd_dot = Vec2::zeros();
         self.started = false;
         self.touch.clear();
+        self.link_touch.clear();
         if let Some(o) = self.observer.as_mut() {
             o.reset();
         }
         self.link_guard.reset();
+        if let Some(d) = self.detour.as_mut() {
+            d.reset();
+        }
         self.last = ArmStepInfo::initial();
     }
 }

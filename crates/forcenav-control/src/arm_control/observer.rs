@@ -447,6 +447,21 @@ impl MomentumObserver {
         Some(c)
     }
 
+    /// The contact that explains the last residual e (tip explained, echoes removed) on the
+    /// most distal link whose joint exceeds the base threshold alone — without the model-error
+    /// allowance κ|D| of [`MomentumObserver::update`]. For a controller that knows its arm is
+    /// held (commanded to move, not moving), where D, the torque the model believes moves the
+    /// arm, is near zero but a torque below the usual threshold still pushes on a contact.
+    /// None when no joint exceeds it.
+    pub fn locate_held(&mut self, q: &[f64]) -> Option<LinkContact> {
+        let e = self.e_prev;
+        let th = self.cfg.threshold + self.cfg.link_radius * self.f_lag;
+        let link = (0..self.n).rev().find(|&j| e[j].abs() > th)?;
+        let c = self.locate(q, &e, link);
+        self.last = Some(c);
+        Some(c)
+    }
+
     /// The contact on `link` that explains `e` best with a force normal to the link.
     fn locate(&mut self, q: &[f64], e: &[f64; MAX_LINKS], link: usize) -> LinkContact {
         let mut o = [Vec2::zeros(); MAX_LINKS + 1];

@@ -70,6 +70,11 @@ pub struct RunLog {
     pub episode_path: f64,
     /// Farthest distance from the current episode's hit point (m).
     pub episode_reach: f64,
+    /// Signed turn of the sensed normal η since the current episode's hit (rad): ±2π once
+    /// the tip has gone round an obstacle.
+    pub episode_turn: f64,
+    /// η at the last contact-mode sample (zero after a free sample).
+    pub eta_prev: Vec2,
 }
 
 impl RunLog {
@@ -85,6 +90,8 @@ impl RunLog {
             spurious_contact_samples: 0,
             episode_path: 0.0,
             episode_reach: 0.0,
+            episode_turn: 0.0,
+            eta_prev: Vec2::zeros(),
         }
     }
 
@@ -156,9 +163,19 @@ impl RunLog {
             });
             self.episode_path = 0.0;
             self.episode_reach = 0.0;
+            self.episode_turn = 0.0;
         }
         if f_true == 0.0 && info.mode == Mode::Contact {
             self.spurious_contact_samples += 1;
+        }
+        if info.mode == Mode::Contact {
+            let (a, e) = (self.eta_prev, info.eta);
+            if a.norm() > 0.5 && e.norm() > 0.5 {
+                self.episode_turn += (a.x * e.y - a.y * e.x).atan2(a.dot(&e));
+            }
+            self.eta_prev = e;
+        } else {
+            self.eta_prev = Vec2::zeros();
         }
         // Samples at which G_nc was evaluated armed with no true contact (the exit sample itself
         // does not evaluate it: one switch per sample).

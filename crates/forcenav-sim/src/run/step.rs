@@ -272,6 +272,7 @@ pub fn step<O: Observer + ?Sized>(
         .or_else(|| term::loop_closed(model, state, t, x, mode, switched))
         .or_else(|| term::cycling(state, t))
         .or_else(|| term::left_workspace(model, t, x))
+        .or_else(|| term::detour_no_path(state, t))
         .or_else(|| term::stalled(model, state, t, x, v, info.phi))
         .or_else(|| term::horizon(model, state, t));
     if let Some(e) = ending {

@@ -104,7 +104,13 @@ pub fn loop_closed(
     let x_h = log.events.last().map(|e| e.x_hit).unwrap_or(x);
     let d = (x - x_h).norm();
     log.episode_reach = log.episode_reach.max(d);
+    // An arm's tip can be pushed back along its own path by its links, which a point robot's
+    // slide never is: for an arm, back at the hit point closes a loop only once the sensed
+    // normal has turned most of the way round (|Δη| > 1.5π) — the tip went round the obstacle.
+    let wound =
+        state.controller.arm().is_none() || log.episode_turn.abs() > 1.5 * std::f64::consts::PI;
     (!switched
+        && wound
         && log.episode_reach > 4.0 * model.loop_tol
         && log.episode_path > 10.0 * model.loop_tol
         && d < model.loop_tol)
@@ -213,6 +219,22 @@ pub fn stalled(
     Some((
         Termination::Stalled,
         format!("stalled at t = {t} s: {what}"),
+    ))
+}
+
+/// An arm whose joint-space detour ([`forcenav_control::arm_control::detour`]) found no path:
+/// no configuration with the tip at the goal is joined to the present one on the search grid
+/// without bringing a link within the clearance of a point the arm has touched — the goal is
+/// unreachable as far as the arm has sensed.
+pub fn detour_no_path(state: &State, t: f64) -> Option<Ending> {
+    let a = state.controller.arm()?;
+    let e = a.controller.robot().detour()?.verdict()?;
+    Some((
+        Termination::Unreachable,
+        format!(
+            "unreachable at t = {t} s: the joint-space detour planned at t = {} s found no path to the goal (tip within {:.4} m) that keeps the links {} m off the {} points the arm has touched and the known obstacles; the search expanded every one of {} cells of its {} m grid it could reach",
+            e.t, e.goal_tol, e.clearance, e.points, e.expanded, e.step
+        ),
     ))
 }
 

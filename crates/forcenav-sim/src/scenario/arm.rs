@@ -251,6 +251,7 @@ pub(crate) fn compile_arm(
         Vec::new()
     };
     let sensing = compile_sensing(&a, s.sim.control_rate)?;
+    let detour = compile_detour(&a, n, vec2(s.goal[0], s.goal[1]))?;
     let params = ArmParams {
         k_vj: a.k_vj,
         k_o: a.k_o,
@@ -264,6 +265,7 @@ pub(crate) fn compile_arm(
         null_space,
         sensing,
         rate_command_limit,
+        detour,
     };
     Ok(ArmSetup {
         true_model,
@@ -275,6 +277,71 @@ pub(crate) fn compile_arm(
         sample_spacing: a.contact_sample_spacing,
         limits,
     })
+}
+
+/// `robot.arm.detour` and its keys (`detour_*`): the joint-space detour of an arm of at most
+/// three links.
+fn compile_detour(
+    a: &super::arm_spec::ArmSpec,
+    n: usize,
+    goal: Vec2,
+) -> Result<Option<forcenav_control::arm_control::DetourConfig>, ScenarioError> {
+    use super::arm_spec::DetourChoice;
+    use forcenav_control::arm_control::detour::{DetourConfig, DETOUR_MAX_LINKS};
+    if a.detour == DetourChoice::Off {
+        return Ok(None);
+    }
+    if n > DETOUR_MAX_LINKS {
+        return Err(ScenarioError::invalid(
+            "robot.arm.detour",
+            format!(
+                "\"plan\" searches a grid over the joint angles of arms of at most {DETOUR_MAX_LINKS} links; this arm has {n} (set \"off\")"
+            ),
+        ));
+    }
+    for (name, x) in [
+        ("robot.arm.detour_after", a.detour_after),
+        ("robot.arm.detour_step", a.detour_step),
+        ("robot.arm.detour_clearance", a.detour_clearance),
+        ("robot.arm.detour_speed", a.detour_speed),
+        ("robot.arm.detour_goal_tol", a.detour_goal_tol),
+    ] {
+        positive(name, x)?;
+    }
+    if a.detour_step < 2e-3 {
+        return Err(ScenarioError::invalid(
+            "robot.arm.detour_step",
+            format!(
+                "{} m is below the smallest supported 0.002 m (the grid would hold over 10⁹ cells)",
+                a.detour_step
+            ),
+        ));
+    }
+    if a.detour_clearance < 0.5 * a.detour_step {
+        return Err(ScenarioError::invalid(
+            "robot.arm.detour_clearance",
+            format!(
+                "{} m is below half of detour_step = {} m: the motion between two grid cells could then bring a link onto a touched point",
+                a.detour_clearance, a.detour_step
+            ),
+        ));
+    }
+    if a.detour_max > 1000 {
+        return Err(ScenarioError::invalid(
+            "robot.arm.detour_max",
+            format!("expected 0 … 1000, found {}", a.detour_max),
+        ));
+    }
+    Ok(Some(DetourConfig {
+        goal,
+        after: a.detour_after,
+        step: a.detour_step,
+        clearance: a.detour_clearance,
+        link_radius: a.link_radius,
+        speed: a.detour_speed,
+        goal_tol: a.detour_goal_tol,
+        max_detours: a.detour_max,
+    }))
 }
 
 /// `robot.arm.sensing` and the momentum observer's keys (`observer_*`).

@@ -160,6 +160,42 @@ pub struct ArmSpec {
     #[serde(default = "ArmSpec::d_link_penetration_limit")]
     #[schemars(extend("x-unit" = "m"))]
     pub link_penetration_limit: f64,
+    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16e):
+    /// `"plan"`: after `detour_after` s without progress in φ in free mode, the controller
+    /// searches a grid over the joint angles for a path to the goal that keeps the links
+    /// `detour_clearance` off every point it has touched (and every link contact it has
+    /// located), follows it, and replans on each new contact; a search that finds no path ends
+    /// the run `unreachable`. `"off"`: the paper's arm (the `paper-robust` preset). Arms of at
+    /// most 3 links.
+    #[serde(default)]
+    pub detour: DetourChoice,
+    /// Time without progress in free mode (φ not 1 % lower) before a detour is planned (s).
+    #[serde(default = "ArmSpec::d_detour_after")]
+    #[schemars(extend("x-unit" = "s"))]
+    pub detour_after: f64,
+    /// The detour grid's resolution (m): the most any point of the arm moves in one grid
+    /// step of one joint.
+    #[serde(default = "ArmSpec::d_detour_step")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub detour_step: f64,
+    /// Clearance a detour keeps between a link's surface and each touched point (m), at least
+    /// half of `detour_step`; when no path exists with it the search is repeated with half of
+    /// `detour_step`.
+    #[serde(default = "ArmSpec::d_detour_clearance")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub detour_clearance: f64,
+    /// Speed of the arm's fastest point while it follows a detour (m/s).
+    #[serde(default = "ArmSpec::d_detour_speed")]
+    #[schemars(extend("x-unit" = "m/s"))]
+    pub detour_speed: f64,
+    /// Largest goal tolerance of a detour (m): it ends with the tip within min(this, half
+    /// the distance to the goal when planned), at least `detour_step`, of the goal.
+    #[serde(default = "ArmSpec::d_detour_goal_tol")]
+    #[schemars(extend("x-unit" = "m"))]
+    pub detour_goal_tol: f64,
+    /// Detours planned per run at most (0 … 1000).
+    #[serde(default = "ArmSpec::d_detour_max")]
+    pub detour_max: u32,
 }
 
 impl ArmSpec {
@@ -227,6 +263,24 @@ impl ArmSpec {
     fn d_observer_persistence() -> u32 {
         10
     }
+    fn d_detour_after() -> f64 {
+        1.5
+    }
+    fn d_detour_step() -> f64 {
+        0.015
+    }
+    fn d_detour_clearance() -> f64 {
+        0.01
+    }
+    fn d_detour_speed() -> f64 {
+        0.05
+    }
+    fn d_detour_goal_tol() -> f64 {
+        0.03
+    }
+    fn d_detour_max() -> u32 {
+        24
+    }
 }
 
 /// `robot.arm.sensing`: what the arm's controller senses of its contacts.
@@ -257,4 +311,16 @@ impl std::fmt::Display for SensingChoice {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
     }
+}
+
+/// `robot.arm.detour`: whether the arm plans joint-space detours round what it has touched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
+pub enum DetourChoice {
+    /// Plan a detour after a deadlock (the default).
+    #[default]
+    #[serde(rename = "plan")]
+    Plan,
+    /// No detours: the paper's arm (the `paper-robust` preset).
+    #[serde(rename = "off")]
+    Off,
 }

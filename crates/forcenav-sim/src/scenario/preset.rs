@@ -105,6 +105,8 @@ pub const PAPER_ROBUST: &[(&str, &str)] = &[
     // `stalled` end.
     ("robot.arm.null_space", "\"log\""),
     ("robot.arm.limits", "false"),
+    // robot.arm.detour (issue 16, paper-notes §2.16e): no joint-space detours.
+    ("robot.arm.detour", "\"off\""),
     ("sim.stall_time", "0.0"),
 ];
 

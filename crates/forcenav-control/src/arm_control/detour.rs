@@ -1,0 +1,937 @@
+//! Joint-space detours round what the arm has touched: the answer to the link deadlock
+//! (issue 16; paper-notes §2.16e).
+//!
+//! What it is for: the tip's navigation function φ (4) knows nothing of the links. A link can
+//! come to rest on an obstacle short of the goal while −∇φ keeps pulling the tip into a
+//! configuration the links cannot take; the single degree of redundancy of (13)–(14) frees it
+//! only sometimes (measured on the arm mix: 91 of 300 worlds `stalled`, most with a link on an
+//! obstacle). When the tip has made no progress in φ for [`DetourConfig::after`] seconds in
+//! free mode, [`Detour`] searches a grid over the joint torus for a path from the present
+//! configuration to one whose tip lies within a tolerance of x_D, keeping every link
+//! [`DetourConfig::clearance`] away from every point the arm *knows* to be an obstacle: the
+//! touched points of (14) (tip contacts and, with `sensing = "tip+torque"`, the link contacts
+//! the momentum observer located) and the known map. The arm then follows that path at a
+//! bounded speed of its fastest point; on a new contact (the supervisor enters contact mode,
+//! or the observer reports a link contact) the detour is dropped, what was felt is
+//! remembered, and the paper's law runs again until the next deadlock.
+//!
+//! This is the free-space assumption of planning in unknown terrain (Stentz's D*; Koenig &
+//! Likhachev's D* Lite): space not yet felt is free, and each contact refines the map. The
+//! planner never reads obstacle geometry. Its "no path" is a statement about what the arm has
+//! sensed — with a finite grid and clearance — which the run reports as `unreachable` with the
+//! numbers it rests on.
+//!
+//! The grid: joint j gets `ceil(2π λ_j / step)` cells (no joint limits: each joint wraps), λ_j
+//! the distance from joint j to the farthest point outboard of it (the sum of the outer link
+//! lengths), so that one cell step of any joint moves no point of the arm by more than `step`.
+//! A cell is free when every link segment, a capsule of [`DetourConfig::link_radius`], is at
+//! least `clearance` from every known obstacle point (points already closer at the start may
+//! not be approached further). Neighbours differ by one step in one joint; since
+//! `clearance ≥ step / 2`, the motion between two free neighbours keeps every link at least
+//! `clearance − step/2 ≥ 0` off every known point. The search is weighted A* (heuristic: the
+//! tip's distance to the goal tolerance in steps, admissible since a step moves the tip at most
+//! `step`; weight 2), then the path is shortcut greedily with segments checked at least every
+//! `clearance` of point motion.
+//!
+//! What it is not: not a planner over the true world, not a proof of unreachability in the
+//! world itself, and not part of the paper's law (`robot.arm.detour = "off"` is the paper's
+//! arm, and `paper-robust` selects it). It is written for arms of at most three links (the
+//! grid is n-dimensional; four links would need ~10⁹ cells).
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::arm::{ArmModel, MAX_LINKS};
+use crate::field::KnownObstacle;
+use crate::math::Vec2;
+
+/// Sensed tip force (N) above which a detour or retreat is dropped for the paper's contact
+/// law (fig12's contacts peak at 3 N; the limit of issue 16 is 30 N).
+const FORCE_ABORT: f64 = 2.0;
+
+/// Grid steps from a violating start within which the search may pass through cells no worse
+/// than the start ([`Detour`]'s escape from a contact it rests on).
+const ESCAPE_STEPS: f64 = 6.0;
+
+/// The most links a detour plans for (the grid has one dimension per joint).
+pub const DETOUR_MAX_LINKS: usize = 3;
+
+/// Parameters of the joint-space detour (`robot.arm.detour_*` of a scenario).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetourConfig {
+    /// The navigation function's goal x_D (m): where the search ends (the field's goal).
+    pub goal: Vec2,
+    /// Time without progress in free mode before a detour is planned (s): φ not 1 % below its
+    /// value at the last progress.
+    pub after: f64,
+    /// Grid resolution (m): the most any point of the arm moves in one cell step of a joint.
+    pub step: f64,
+    /// Clearance kept between a link's surface and a known obstacle point (m), ≥ `step / 2`.
+    /// When no path exists with it, the search is repeated with `step / 2`.
+    pub clearance: f64,
+    /// Radius of the links as capsules (m): the arm's own body.
+    pub link_radius: f64,
+    /// Speed of the arm's fastest point while following a detour (m/s).
+    pub speed: f64,
+    /// Largest goal tolerance of the search (m): a detour ends with the tip within
+    /// min(`goal_tol`, half the present distance to x_D), at least `step`, of x_D; the paper's
+    /// law then takes the tip the rest of the way.
+    pub goal_tol: f64,
+    /// Detours planned per run at most; after that the paper's law runs alone (and the run
+    /// ends `stalled` if it stays held).
+    pub max_detours: u32,
+}
+
+impl DetourConfig {
+    /// The defaults for an arm of the paper's size (0.8 m reach): replan after 1.5 s without
+    /// progress, 15 mm grid, 10 mm clearance round 10 mm links, 5 cm/s, 3 cm goal tolerance,
+    /// at most 24 detours.
+    pub fn example(goal: Vec2) -> Self {
+        DetourConfig {
+            goal,
+            after: 1.5,
+            step: 0.015,
+            clearance: 0.01,
+            link_radius: 0.01,
+            speed: 0.05,
+            goal_tol: 0.03,
+            max_detours: 24,
+        }
+    }
+}
+
+/// Why a search found no path (the run's `unreachable` reason).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NoPath {
+    /// Time of the search (s).
+    pub t: f64,
+    /// Cells expanded: the whole free component of the start.
+    pub expanded: usize,
+    /// Known obstacle points the links had to clear.
+    pub points: usize,
+    /// Clearance of the last search (m).
+    pub clearance: f64,
+    /// Goal tolerance of the search (m).
+    pub goal_tol: f64,
+    /// Grid step (m).
+    pub step: f64,
+}
+
+/// What the detour is doing at a control sample ([`super::ArmStepInfo::detour`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DetourPhase {
+    /// Detours are off, or the paper's law is running.
+    #[default]
+    Idle,
+    /// Following a planned path: θ̇_d is the path's, not (13)'s.
+    Following,
+}
+
+/// What θ̇_d is at a control sample ([`Detour::update`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DetourCommand {
+    /// The paper's law: θ̇_d of (13).
+    Paper,
+    /// A detour's joint rates (written into `qd_des`).
+    Joints,
+    /// A retreat of the tip at the velocity written into `tip_v` (θ̇_d = J† ẋ, no null space).
+    Tip,
+}
+
+/// A retreat of the tip before a search.
+#[derive(Clone, Copy, Debug)]
+struct Retreat {
+    dir: Vec2,
+    from: Vec2,
+    t0: f64,
+}
+
+/// The nearest of `points` to `p`: (distance, point); (∞, p) when there is none.
+fn nearest(p: Vec2, points: &[Vec2]) -> (f64, Vec2) {
+    points.iter().fold((f64::INFINITY, p), |(d, b), &x| {
+        let dx = (x - p).norm();
+        if dx < d {
+            (dx, x)
+        } else {
+            (d, b)
+        }
+    })
+}
+
+/// An obstacle point for the search: position, radius (0 for a touched point) and the
+/// distance below which a link segment's axis blocks the cell.
+#[derive(Clone, Copy, Debug)]
+struct Blocker {
+    p: Vec2,
+    thr: f64,
+}
+
+/// A planned path being followed.
+#[derive(Clone, Debug)]
+struct Following {
+    waypoints: Vec<[f64; MAX_LINKS]>,
+    k: usize,
+    t_advance: f64,
+    /// When the path was planned (s).
+    t_plan: f64,
+    /// Smallest distance to the current waypoint so far.
+    best: f64,
+    /// Whether the arm has been in free mode since the detour began.
+    left_contact: bool,
+}
+
+/// The joint-space detour: deadlock monitor, planner and path follower (module doc).
+#[derive(Clone, Debug)]
+pub struct Detour {
+    cfg: DetourConfig,
+    n: usize,
+    lengths: [f64; MAX_LINKS],
+    lever: [f64; MAX_LINKS],
+    dims: [usize; MAX_LINKS],
+    delta: [f64; MAX_LINKS],
+    /// Per cell: 0 unknown, 1 free, 2 blocked, | 4 closed (A*).
+    cells: Vec<u8>,
+    /// Per cell: its violation ([`Detour::pen`]), NaN until computed.
+    pens: Vec<f32>,
+    /// Largest blocker threshold of the present search (m).
+    rmax: f64,
+    /// The violation at the start of the present search (m).
+    start_pen: f64,
+    /// The start of the present search.
+    q0: [f64; MAX_LINKS],
+    g: Vec<f32>,
+    /// Per cell: the neighbour direction it was reached by (2·joint + sign), 255 = start.
+    parent: Vec<u8>,
+    touched_cells: Vec<u32>,
+    blockers: Vec<Blocker>,
+    following: Option<Following>,
+    retreat: Option<Retreat>,
+    t_ref: f64,
+    phi_ref: f64,
+    x_ref: Vec2,
+    detours: u32,
+    verdict: Option<NoPath>,
+    /// Set when a detour ended or was dropped: the robot restarts ẋ_d from the measured ẋ.
+    restart: bool,
+    stuck: bool,
+    replan: bool,
+}
+
+impl Detour {
+    /// A detour for an arm with the links of `kinematics` (at most [`DETOUR_MAX_LINKS`]).
+    /// The search grid is allocated at the first plan.
+    ///
+    /// # Panics
+    /// If the arm has more than [`DETOUR_MAX_LINKS`] links, or a parameter is not positive
+    /// and finite, or `clearance < step / 2`.
+    pub fn new(kinematics: &ArmModel, cfg: DetourConfig) -> Self {
+        let n = kinematics.n_links();
+        assert!(n <= DETOUR_MAX_LINKS, "a detour plans for at most 3 links");
+        for (name, v) in [
+            ("after", cfg.after),
+            ("step", cfg.step),
+            ("clearance", cfg.clearance),
+            ("link_radius", cfg.link_radius),
+            ("speed", cfg.speed),
+            ("goal_tol", cfg.goal_tol),
+        ] {
+            assert!(v.is_finite() && v > 0.0, "{name} = {v} must be positive");
+        }
+        assert!(cfg.clearance >= 0.5 * cfg.step, "clearance < step / 2");
+        let mut lengths = [0.0; MAX_LINKS];
+        for (l, p) in lengths.iter_mut().zip(kinematics.links()) {
+            *l = p.length;
+        }
+        let mut lever = [0.0; MAX_LINKS];
+        let mut dims = [1usize; MAX_LINKS];
+        let mut delta = [0.0; MAX_LINKS];
+        for j in 0..n {
+            lever[j] = lengths[j..n].iter().sum();
+            dims[j] = ((std::f64::consts::TAU * lever[j] / cfg.step).ceil() as usize).max(4);
+            delta[j] = std::f64::consts::TAU / dims[j] as f64;
+        }
+        Detour {
+            cfg,
+            n,
+            lengths,
+            lever,
+            dims,
+            delta,
+            cells: Vec::new(),
+            pens: Vec::new(),
+            rmax: 0.0,
+            start_pen: 0.0,
+            q0: [0.0; MAX_LINKS],
+            g: Vec::new(),
+            parent: Vec::new(),
+            touched_cells: Vec::new(),
+            blockers: Vec::new(),
+            following: None,
+            retreat: None,
+            t_ref: 0.0,
+            phi_ref: f64::INFINITY,
+            x_ref: Vec2::zeros(),
+            detours: 0,
+            verdict: None,
+            restart: false,
+            stuck: false,
+            replan: false,
+        }
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &DetourConfig {
+        &self.cfg
+    }
+
+    /// Cells per joint of the search grid.
+    pub fn dims(&self) -> &[usize] {
+        &self.dims[..self.n]
+    }
+
+    /// Detours planned so far.
+    pub fn detours(&self) -> u32 {
+        self.detours
+    }
+
+    /// The search that found no path, once one has: the run ends `unreachable`.
+    pub fn verdict(&self) -> Option<&NoPath> {
+        self.verdict.as_ref()
+    }
+
+    /// What the detour is doing.
+    pub fn phase(&self) -> DetourPhase {
+        if self.following.is_some() || self.retreat.is_some() {
+            DetourPhase::Following
+        } else {
+            DetourPhase::Idle
+        }
+    }
+
+    /// Whether ẋ_d must restart from the measured velocity (a detour just ended), clearing
+    /// the flag.
+    pub fn take_restart(&mut self) -> bool {
+        std::mem::take(&mut self.restart)
+    }
+
+    /// Back to the state of a new run.
+    pub fn reset(&mut self) {
+        self.following = None;
+        self.retreat = None;
+        self.t_ref = 0.0;
+        self.phi_ref = f64::INFINITY;
+        self.detours = 0;
+        self.verdict = None;
+        self.restart = false;
+        self.stuck = false;
+        self.replan = false;
+    }
+
+    /// One control sample. `contact`: the supervisor is in contact mode;
+    /// `new_contact`: the observer reported a link contact this sample. Returns θ̇_d of the
+    /// path when a detour is being followed (into `qd_des`), false when the paper's law runs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        tip: Vec2,
+        phi: f64,
+        contact: bool,
+        eta: Vec2,
+        force: f64,
+        new_contact: bool,
+        kin: &ArmModel,
+        touched: &[Vec2],
+        links: &[Vec2],
+        known: &[KnownObstacle],
+        qd_des: &mut [f64],
+        tip_v: &mut Vec2,
+    ) -> DetourCommand {
+        // A detour presses the tip on something (its path runs along or into a surface the
+        // touched points only sample): the paper's contact law takes over.
+        if force > FORCE_ABORT && (self.following.is_some() || self.retreat.is_some()) {
+            self.following = None;
+            self.retreat = None;
+            self.restart = true;
+            self.reset_progress(t, tip, phi);
+            return DetourCommand::Paper;
+        }
+        if let Some(r) = self.retreat {
+            let done = (tip - r.from).norm() >= 2.0 * self.cfg.step
+                || t - r.t0 > 2.0
+                || nearest(tip, touched).0 >= self.cfg.link_radius + self.cfg.clearance;
+            if !done {
+                *tip_v = r.dir * self.cfg.speed;
+                return DetourCommand::Tip;
+            }
+            self.retreat = None;
+            return self.plan_and_follow(t, q, tip, contact, kin, touched, links, known, qd_des);
+        }
+        let mut replan = std::mem::take(&mut self.replan);
+        if let Some(f) = self.following.as_mut() {
+            // A detour planned in contact mode runs on while that contact is being left; a
+            // contact after the arm was free again ends it.
+            if !contact {
+                f.left_contact = true;
+            }
+            if contact && f.left_contact {
+                self.following = None;
+                self.restart = true;
+                self.reset_progress(t, tip, phi);
+                return DetourCommand::Paper;
+            }
+            if new_contact && t - f.t_plan >= 0.25 {
+                self.following = None;
+                replan = true;
+            } else if self.follow(t, q, kin, qd_des) {
+                return DetourCommand::Joints;
+            } else {
+                // Done or stuck: the paper's law again.
+                self.restart = true;
+                self.reset_progress(t, tip, phi);
+                return DetourCommand::Paper;
+            }
+        }
+        // Progress: φ 1 % below its reference, or the tip out of a ball of radius `step`
+        // round where it was then.
+        if !self.phi_ref.is_finite()
+            || phi < self.phi_ref - 0.01 * self.phi_ref.abs()
+            || (tip - self.x_ref).norm() > self.cfg.step
+        {
+            self.reset_progress(t, tip, phi);
+        }
+        if self.verdict.is_some()
+            || self.detours >= self.cfg.max_detours
+            || (!replan && t - self.t_ref < self.cfg.after)
+        {
+            if replan {
+                self.restart = true;
+            }
+            return DetourCommand::Paper;
+        }
+        self.detours += 1;
+        self.reset_progress(t, tip, phi);
+        // The tip resting on (or near) what it touched: a point obstacle has no inside, so the
+        // search could lead the tip through the surface. Retreat first, against the sensed
+        // normal (in contact) or away from the nearest touched point, until the tip is
+        // `link_radius + clearance` off every touched point (3 cm or 2 s at most).
+        let base = self.cfg.link_radius + self.cfg.clearance;
+        let (near_d, near_p) = nearest(tip, touched);
+        if near_d < base {
+            let away = if near_d > 1e-6 {
+                (tip - near_p) / near_d
+            } else {
+                -eta
+            };
+            let dir = if contact && eta.norm() > 0.5 {
+                -eta
+            } else {
+                away
+            };
+            if dir.iter().all(|x| x.is_finite()) && dir.norm() > 0.5 {
+                self.retreat = Some(Retreat {
+                    dir: dir / dir.norm(),
+                    from: tip,
+                    t0: t,
+                });
+                *tip_v = dir / dir.norm() * self.cfg.speed;
+                return DetourCommand::Tip;
+            }
+        }
+        self.plan_and_follow(t, q, tip, contact, kin, touched, links, known, qd_des)
+    }
+
+    /// Plans from `q` (retrying with half a step's clearance) and starts following, or sets
+    /// the verdict.
+    #[allow(clippy::too_many_arguments)]
+    fn plan_and_follow(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        tip: Vec2,
+        contact: bool,
+        kin: &ArmModel,
+        touched: &[Vec2],
+        links: &[Vec2],
+        known: &[KnownObstacle],
+        qd_des: &mut [f64],
+    ) -> DetourCommand {
+        let dist = (tip - self.cfg.goal).norm();
+        let tol = (0.5 * dist).min(self.cfg.goal_tol).max(self.cfg.step);
+        if dist <= tol {
+            return DetourCommand::Paper;
+        }
+        let mut last = None;
+        for clearance in [self.cfg.clearance, 0.5 * self.cfg.step] {
+            let r = self.plan(t, q, kin, touched, links, known, clearance, tol);
+            match r {
+                Ok(path) => {
+                    self.following = Some(Following {
+                        waypoints: path,
+                        k: 1,
+                        t_advance: t,
+                        best: f64::INFINITY,
+                        t_plan: t,
+                        left_contact: !contact,
+                    });
+                    return if self.follow(t, q, kin, qd_des) {
+                        DetourCommand::Joints
+                    } else {
+                        DetourCommand::Paper
+                    };
+                }
+                Err(e) => last = Some(e),
+            }
+            // From a start lying on what it touches, "no path" may be the escape rule's: no
+            // verdict, the paper's law runs on.
+            if self.start_pen > 0.0 {
+                last = None;
+            }
+            if self.cfg.clearance <= 0.5 * self.cfg.step {
+                break;
+            }
+        }
+        self.verdict = last;
+        self.restart = true;
+        DetourCommand::Paper
+    }
+
+    fn reset_progress(&mut self, t: f64, tip: Vec2, phi: f64) {
+        self.t_ref = t;
+        self.phi_ref = phi;
+        self.x_ref = tip;
+    }
+
+    /// θ̇_d toward the next waypoint, the fastest point of the arm at `speed`; false when the
+    /// path is done, or when the distance to the waypoint has not shrunk by `step / 5` for
+    /// 1.5 s (the arm is held: [`Detour::take_stuck`]).
+    fn follow(&mut self, t: f64, q: &[f64], kin: &ArmModel, qd_des: &mut [f64]) -> bool {
+        let n = self.n;
+        let speed = self.cfg.speed;
+        let (tol, step) = (0.3 * self.cfg.step, self.cfg.step);
+        let lever = self.lever;
+        let dist =
+            |w: &[f64; MAX_LINKS]| -> f64 { (0..n).map(|j| lever[j] * (w[j] - q[j]).abs()).sum() };
+        let Some(f) = self.following.as_mut() else {
+            return false;
+        };
+        loop {
+            if dist(&f.waypoints[f.k]) > tol {
+                break;
+            }
+            f.k += 1;
+            f.best = f64::INFINITY;
+            if f.k == f.waypoints.len() {
+                self.following = None;
+                return false;
+            }
+        }
+        let w = f.waypoints[f.k];
+        let d = dist(&w);
+        // Held: over 1.5 s the distance to the waypoint shrank by less than `step / 5`.
+        if !f.best.is_finite() {
+            f.best = d;
+            f.t_advance = t;
+        } else if f.best - d > 0.2 * step {
+            f.best = d;
+            f.t_advance = t;
+        } else if t - f.t_advance > 1.5 {
+            self.following = None;
+            self.stuck = true;
+            return false;
+        }
+        // The fastest point of the arm for the joint motion w − q: a point's velocity is
+        // affine along a link, so the fastest lies at a joint or the tip.
+        let mut o = [Vec2::zeros(); MAX_LINKS + 1];
+        kin.joint_positions_into(q, &mut o[..=n]);
+        let mut vmax = 0.0f64;
+        for k in 1..=n {
+            let mut v = Vec2::zeros();
+            for j in 0..k {
+                let r = o[k] - o[j];
+                v += Vec2::new(-r.y, r.x) * (w[j] - q[j]);
+            }
+            vmax = vmax.max(v.norm());
+        }
+        // The last waypoint is approached with a 0.3 s time constant (no overshoot).
+        let last = f.k + 1 == f.waypoints.len();
+        let s = if vmax > 0.0 { speed / vmax } else { 0.0 };
+        let s = if last { s.min(1.0 / 0.3) } else { s };
+        for j in 0..n {
+            qd_des[j] = (w[j] - q[j]) * s;
+        }
+        true
+    }
+
+    /// Whether the last detour was given up because the arm was held (no progress toward a
+    /// waypoint), clearing the flag: the robot may then locate the contact that holds it.
+    pub fn take_stuck(&mut self) -> bool {
+        std::mem::take(&mut self.stuck)
+    }
+
+    /// Asks for a new detour at the next sample (a contact that held the arm was located).
+    pub fn request_replan(&mut self) {
+        self.replan = true;
+    }
+
+    /// The blockers of a search from `q`: touched points and known obstacles, each at
+    /// `link_radius + clearance` (+ its radius), or closer where the start already is.
+    fn gather(
+        &mut self,
+        q: &[f64],
+        kin: &ArmModel,
+        touched: &[Vec2],
+        links: &[Vec2],
+        known: &[KnownObstacle],
+        clearance: f64,
+    ) {
+        self.blockers.clear();
+        let base = self.cfg.link_radius + clearance;
+        let pts = touched
+            .iter()
+            .chain(links)
+            .map(|p| (*p, 0.0))
+            .chain(known.iter().map(|k| match *k {
+                KnownObstacle::Point { center, .. } => (center, 0.0),
+                KnownObstacle::Disk { center, radius, .. } => (center, radius),
+            }));
+        let _ = (q, kin);
+        for (p, r) in pts {
+            self.blockers.push(Blocker { p, thr: base + r });
+        }
+        self.blockers.sort_by(|a, b| a.p.x.total_cmp(&b.p.x));
+    }
+
+    /// The violation of configuration `q`: the largest `thr − distance` over the links and
+    /// the blockers (m; ≤ 0: free).
+    fn pen(&self, q: &[f64], kin: &ArmModel) -> f64 {
+        let mut joints = [Vec2::zeros(); MAX_LINKS + 1];
+        kin.joint_positions_into(q, &mut joints[..=self.n]);
+        let rmax = self.rmax;
+        let mut worst = -1.0f64;
+        for j in 0..self.n {
+            let (a, b) = (joints[j], joints[j + 1]);
+            let lo = a.x.min(b.x) - rmax;
+            let hi = a.x.max(b.x) + rmax;
+            let (ylo, yhi) = (a.y.min(b.y) - rmax, a.y.max(b.y) + rmax);
+            let start = self.blockers.partition_point(|k| k.p.x < lo);
+            for k in self.blockers[start..].iter().take_while(|k| k.p.x <= hi) {
+                if k.p.y >= ylo && k.p.y <= yhi {
+                    worst = worst.max(k.thr - seg_dist(a, b, k.p));
+                }
+            }
+        }
+        worst
+    }
+
+    /// Whether a move to violation `to` is allowed: into a free configuration, or — within
+    /// [`ESCAPE_STEPS`] grid steps of a start that itself lies on what it touches — no worse
+    /// than the start (`start`) by more than 1 mm, so that the arm can leave a contact it
+    /// is resting on.
+    fn allowed(to: f64, start: f64, steps: f64) -> bool {
+        to <= 0.0 || (start > 0.0 && steps <= ESCAPE_STEPS && to <= start + 1e-3)
+    }
+
+    /// Whether the straight joint-space segment from `a` to `b` is allowed throughout,
+    /// checked at least every `clearance / 2` of point motion.
+    fn segment_free(
+        &self,
+        a: &[f64; MAX_LINKS],
+        b: &[f64; MAX_LINKS],
+        kin: &ArmModel,
+        c: f64,
+    ) -> bool {
+        let n = self.n;
+        let d: f64 = (0..n).map(|j| self.lever[j] * (b[j] - a[j]).abs()).sum();
+        let k = (d / (0.5 * c)).ceil().max(1.0) as usize;
+        let mut q = [0.0; MAX_LINKS];
+        let start = self.start_pen;
+        (1..=k).all(|i| {
+            let s = i as f64 / k as f64;
+            for j in 0..n {
+                q[j] = a[j] + s * (b[j] - a[j]);
+            }
+            let p = self.pen(&q[..n], kin);
+            // Along a shortcut the escape allowance holds only as near the start as the
+            // search allowed it.
+            let steps = (0..n)
+                .map(|j| self.lever[j] * (q[j] - self.q0[j]).abs())
+                .sum::<f64>()
+                / self.cfg.step;
+            Self::allowed(p, start, steps)
+        })
+    }
+
+    /// Weighted A* over the joint grid anchored at `q`, then a greedy shortcut. The path's
+    /// first entry is `q`.
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        kin: &ArmModel,
+        touched: &[Vec2],
+        links: &[Vec2],
+        known: &[KnownObstacle],
+        clearance: f64,
+        tol: f64,
+    ) -> Result<Vec<[f64; MAX_LINKS]>, NoPath> {
+        let n = self.n;
+        self.gather(q, kin, touched, links, known, clearance);
+        let total: usize = self.dims[..n].iter().product();
+        self.rmax = self.blockers.iter().map(|b| b.thr).fold(0.0, f64::max);
+        if self.cells.len() != total {
+            self.cells = vec![0; total];
+            self.pens = vec![f32::NAN; total];
+            self.g = vec![f32::INFINITY; total];
+            self.parent = vec![255; total];
+        } else {
+            for &c in &self.touched_cells {
+                self.cells[c as usize] = 0;
+                self.pens[c as usize] = f32::NAN;
+                self.g[c as usize] = f32::INFINITY;
+                self.parent[c as usize] = 255;
+            }
+        }
+        self.touched_cells.clear();
+        let (dims, delta, step) = (self.dims, self.delta, self.cfg.step);
+        let goal = self.cfg.goal;
+        let stride = {
+            let mut s = [1usize; MAX_LINKS];
+            for j in 1..n {
+                s[j] = s[j - 1] * dims[j - 1];
+            }
+            s
+        };
+        let coords = |mut c: usize| {
+            let mut i = [0usize; MAX_LINKS];
+            for j in 0..n {
+                i[j] = c % dims[j];
+                c /= dims[j];
+            }
+            i
+        };
+        let config = |i: &[usize; MAX_LINKS]| {
+            let mut a = [0.0; MAX_LINKS];
+            for j in 0..n {
+                a[j] = q[j] + i[j] as f64 * delta[j];
+            }
+            a
+        };
+        let h = |a: &[f64; MAX_LINKS]| {
+            (((kin.tip_position(&a[..n]) - goal).norm() - tol).max(0.0) / step) as f32
+        };
+        let mut open: BinaryHeap<Reverse<(OrdF32, u32)>> = BinaryHeap::new();
+        self.g[0] = 0.0;
+        self.cells[0] = 1;
+        self.pens[0] = self.pen(q, kin) as f32;
+        self.start_pen = f64::from(self.pens[0]);
+        self.q0 = [0.0; MAX_LINKS];
+        self.q0[..n].copy_from_slice(q);
+        self.touched_cells.push(0);
+        open.push(Reverse((OrdF32(2.0 * h(&config(&[0; MAX_LINKS]))), 0)));
+        let mut expanded = 0usize;
+        let mut found = None;
+        while let Some(Reverse((_, c))) = open.pop() {
+            let c = c as usize;
+            if self.cells[c] & 4 != 0 {
+                continue;
+            }
+            self.cells[c] |= 4;
+            expanded += 1;
+            let i = coords(c);
+            let a = config(&i);
+            if self.pens[c] <= 0.0 && (kin.tip_position(&a[..n]) - goal).norm() <= tol {
+                found = Some(c);
+                break;
+            }
+            for j in 0..n {
+                for (dir, up) in [(2 * j, true), (2 * j + 1, false)] {
+                    let mut ni = i;
+                    ni[j] = if up {
+                        (i[j] + 1) % dims[j]
+                    } else {
+                        (i[j] + dims[j] - 1) % dims[j]
+                    };
+                    let nc: usize = (0..n).map(|k| ni[k] * stride[k]).sum();
+                    let st = self.cells[nc];
+                    if st & 4 != 0 {
+                        continue;
+                    }
+                    let na = config(&ni);
+                    if st & 3 == 0 {
+                        self.touched_cells.push(nc as u32);
+                        self.pens[nc] = self.pen(&na[..n], kin) as f32;
+                        self.cells[nc] = 1;
+                    }
+                    let cost = (self.lever[j] * delta[j] / step) as f32;
+                    let ng = self.g[c] + cost;
+                    if !Self::allowed(f64::from(self.pens[nc]), self.start_pen, f64::from(ng)) {
+                        continue;
+                    }
+                    if ng < self.g[nc] {
+                        self.g[nc] = ng;
+                        self.parent[nc] = dir as u8;
+                        open.push(Reverse((OrdF32(ng + 2.0 * h(&na)), nc as u32)));
+                    }
+                }
+            }
+        }
+        let Some(end) = found else {
+            return Err(NoPath {
+                t,
+                expanded,
+                points: self.blockers.len(),
+                clearance,
+                goal_tol: tol,
+                step,
+            });
+        };
+        // Walk back, accumulating unwrapped steps.
+        let mut moves = Vec::new();
+        let mut c = end;
+        while self.parent[c] != 255 {
+            let dir = self.parent[c] as usize;
+            let (j, up) = (dir / 2, dir % 2 == 0);
+            moves.push((j, up));
+            let mut i = coords(c);
+            i[j] = if up {
+                (i[j] + dims[j] - 1) % dims[j]
+            } else {
+                (i[j] + 1) % dims[j]
+            };
+            c = (0..n).map(|k| i[k] * stride[k]).sum();
+        }
+        moves.reverse();
+        let mut path = Vec::with_capacity(moves.len() + 1);
+        let mut a = [0.0; MAX_LINKS];
+        a[..n].copy_from_slice(q);
+        path.push(a);
+        for (j, up) in moves {
+            a[j] += if up { delta[j] } else { -delta[j] };
+            path.push(a);
+        }
+        Ok(self.shortcut(path, kin, clearance))
+    }
+
+    /// Greedy shortcut: from each kept waypoint, the farthest of the next 64 reachable by a
+    /// free straight segment.
+    fn shortcut(
+        &self,
+        path: Vec<[f64; MAX_LINKS]>,
+        kin: &ArmModel,
+        c: f64,
+    ) -> Vec<[f64; MAX_LINKS]> {
+        let last = path.len() - 1;
+        let mut out = vec![path[0]];
+        let mut i = 0;
+        while i < last {
+            let mut j = (i + 64).min(last);
+            while j > i + 1 && !self.segment_free(&path[i], &path[j], kin, c) {
+                j -= 1;
+            }
+            out.push(path[j]);
+            i = j;
+        }
+        out
+    }
+
+    /// Link lengths (m).
+    pub fn lengths(&self) -> &[f64] {
+        &self.lengths[..self.n]
+    }
+}
+
+/// f32 ordered by `total_cmp`, for the open list.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OrdF32(f32);
+
+impl Eq for OrdF32 {}
+
+impl PartialOrd for OrdF32 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF32 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// Distance from `p` to the segment [a, b] (m).
+fn seg_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    let ab = b - a;
+    let l2 = ab.norm_squared();
+    let s = if l2 > 0.0 {
+        ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * s - p).norm()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::{paper_3r, paper_3r_start};
+    use crate::math::vec2;
+
+    /// A wall of touched points between the start and the goal that the straight tip path
+    /// crosses: the planned path reaches the goal tolerance and every waypoint (and every
+    /// point between waypoints, sampled at 1 mm) keeps the links off every touched point.
+    #[test]
+    fn a_planned_detour_reaches_the_goal_and_keeps_the_links_off_the_touched_points() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let goal = vec2(0.375, 0.6);
+        let mut d = Detour::new(&kin, DetourConfig::example(goal));
+        // A wall of points 5 mm apart along y = 0.45 from x = 0.35 to 0.65.
+        let wall: Vec<Vec2> = (0..=60)
+            .map(|k| vec2(0.35 + 0.005 * k as f64, 0.45))
+            .collect();
+        let path = d
+            .plan(0.0, &q0, &kin, &wall, &[], &[], 0.01, 0.03)
+            .expect("a path round the wall");
+        let end = path.last().unwrap();
+        assert!((kin.tip_position(&end[..3]) - goal).norm() <= 0.03);
+        let mut joints = [Vec2::zeros(); 4];
+        for w in path.windows(2) {
+            for k in 0..=200 {
+                let s = k as f64 / 200.0;
+                let q: Vec<f64> = (0..3).map(|j| w[0][j] + s * (w[1][j] - w[0][j])).collect();
+                kin.joint_positions_into(&q, &mut joints);
+                for p in &wall {
+                    for j in 0..3 {
+                        assert!(
+                            seg_dist(joints[j], joints[j + 1], *p) > 0.01,
+                            "link {j} within its radius of {p:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// A goal walled in all round by touched points: no path, with the whole free component
+    /// expanded.
+    #[test]
+    fn a_goal_ringed_by_touched_points_has_no_path() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let goal = vec2(0.375, 0.6);
+        let mut d = Detour::new(&kin, DetourConfig::example(goal));
+        let ring: Vec<Vec2> = (0..200)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 200.0;
+                goal + vec2(a.cos(), a.sin()) * 0.06
+            })
+            .collect();
+        let e = d
+            .plan(0.0, &q0, &kin, &ring, &[], &[], 0.0075, 0.03)
+            .expect_err("the ring closes the goal");
+        assert!(e.expanded > 1000);
+    }
+}

@@ -1,0 +1,81 @@
+//! Issue 16: the joint-space detour (`robot.arm.detour = "plan"`, paper-notes §2.16e) on a
+//! generated arm world where the paper's arm is held by a link. The world is the file
+//! `forcenav world random --mix arm --seed 1 --index 11` wrote (world 11 of
+//! `examples/sweeps/random-arm-worlds.toml`), kept under `tests/undesigned/` so that a later
+//! change of the generator does not change it; it is run as the 100-world sweeps of the
+//! issue's notes run it: `controller.preset = "default"`, tip sensing, the limits on.
+
+use forcenav_sim::scenario::{apply_overrides, Spec};
+use forcenav_sim::{run, Model, Outcome, Termination};
+
+const EXTRA_11: &str = include_str!("undesigned/arm-world-0011-extra.toml");
+
+const SETS: [&str; 3] = [
+    "controller.preset=\"default\"",
+    "robot.arm.sensing=\"tip\"",
+    "robot.arm.limits=true",
+];
+
+fn spec(detour: &str, more: &[&str]) -> Result<Spec, String> {
+    let mut set: Vec<String> = SETS.iter().map(|s| s.to_string()).collect();
+    set.push(format!("robot.arm.detour=\"{detour}\""));
+    set.extend(more.iter().map(|s| s.to_string()));
+    apply_overrides(EXTRA_11, &set).map_err(|e| e.to_string())
+}
+
+fn model(detour: &str) -> Model {
+    spec(detour, &[]).unwrap().compile().unwrap()
+}
+
+fn detours(out: &Outcome) -> u32 {
+    let arm = out.state.controller.arm().expect("an arm run");
+    arm.controller.robot().detour().map_or(0, |d| d.detours())
+}
+
+#[test]
+fn a_link_held_arm_that_stalls_without_detours_converges_with_them() {
+    // What went wrong: with the paper's redundancy resolution alone, the arm's tip presses on
+    // the Π short of the goal while a link rests on an extra obstacle the tip never touched;
+    // −∇φ of the tip cannot free it, and after 10 s without progress the run ends `stalled`
+    // (before the detour existed, every run of this world did).
+    let off = run(&model("off"), &mut ());
+    assert_eq!(off.termination, Termination::Stalled, "{}", off.detail);
+    assert_eq!(detours(&off), 0);
+    // With detours the arm searches the joint grid round what it touched, leaves the contact,
+    // follows the path and converges — within the limits (no `unsafe` end).
+    let on = run(&model("plan"), &mut ());
+    assert_eq!(on.termination, Termination::Converged, "{}", on.detail);
+    assert!(detours(&on) >= 1, "converged without a detour");
+    let arm = on.state.controller.arm().unwrap();
+    assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
+}
+
+#[test]
+fn a_detour_clearance_below_half_the_grid_step_is_refused_naming_the_key() {
+    // Half a step of clearance is what keeps the motion between two free grid cells off the
+    // touched points (module doc of forcenav_control::arm_control::detour).
+    let e = spec(
+        "plan",
+        &[
+            "robot.arm.detour_step=0.02",
+            "robot.arm.detour_clearance=0.009",
+        ],
+    )
+    .unwrap()
+    .compile()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("robot.arm.detour_clearance"), "{e}");
+    assert!(e.contains("half of detour_step"), "{e}");
+    // Off, the keys are not checked against each other.
+    assert!(spec(
+        "off",
+        &[
+            "robot.arm.detour_step=0.02",
+            "robot.arm.detour_clearance=0.009"
+        ]
+    )
+    .unwrap()
+    .compile()
+    .is_ok());
+}
