@@ -269,7 +269,8 @@ fn arm_three_worlds_table_from_runs_limits_hold_failures_replay() {
         assert_ne!(r["termination"], "diverged", "{r:?}");
     }
     for r in runs.iter().filter(|r| {
-        r["family"] == "canonical" && ["paper-robust", "tip"].contains(&r["configuration"].as_str())
+        r["family"] == "canonical"
+            && ["paper-robust", "tip", "tip+torque"].contains(&r["configuration"].as_str())
     }) {
         assert_eq!(r["termination"], "converged", "{r:?}");
     }

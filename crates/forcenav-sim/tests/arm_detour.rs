@@ -1,4 +1,4 @@
-//! Issue 16: the joint-space detour (`robot.arm.detour = "plan"`, paper-notes §2.16e) on a
+//! Issue 16: the joint-space detour (`robot.arm.detour = "plan"`, paper-notes §2.16f) on a
 //! generated arm world where the paper's arm is held by a link. The world is the file
 //! `forcenav world random --mix arm --seed 1 --index 11` wrote (world 11 of
 //! `examples/sweeps/random-arm-worlds.toml`), kept under `tests/undesigned/` so that a later

@@ -79,7 +79,7 @@ fn same_seed_gives_the_same_file_and_different_seeds_differ() {
     assert_eq!(back.robot, base().resolved().robot);
     assert_eq!(back.start, base().start);
     assert_eq!(back.controller, base().resolved().controller);
-    assert!(a.starts_with("# Random arm world, worldgen arm v1, world seed "));
+    assert!(a.starts_with("# Random arm world, worldgen arm v2, world seed "));
 }
 
 /// One world of each family (the first world seed `world_seed(1, k)` that draws it): it is of
@@ -123,7 +123,8 @@ fn every_family_appears_and_its_worlds_validate_strictly() {
 }
 
 /// What the generator decides for the first 8 worlds of sweep seed 1 — the header (family,
-/// reachability, attempts), the goal and `[world]` — is pinned. A change that alters them must
+/// reachability, attempts), the goal, `[world]` and the horizon — is pinned (version 2: version
+/// 1's worlds, fingerprint 531116f7a7e3073a without the horizon, with `sim.horizon = 300`). A change that alters them must
 /// bump `ARM_GENERATOR_VERSION` and this fingerprint in the same commit.
 #[test]
 fn the_first_8_arm_worlds_of_seed_1_are_pinned() {
@@ -134,11 +135,12 @@ fn the_first_8_arm_worlds_of_seed_1_are_pinned() {
         all += text.split("\n\n").next().unwrap();
         all += &format!("{:?}\n", w.spec.goal);
         all += &toml::to_string(&w.spec.world).unwrap();
+        all += &format!("horizon {}\n", w.spec.sim.horizon);
     }
-    assert_eq!(arm::ARM_GENERATOR_VERSION, 1);
+    assert_eq!(arm::ARM_GENERATOR_VERSION, 2);
     assert_eq!(
         format!("{:016x}", fnv1a(all.as_bytes())),
-        "531116f7a7e3073a"
+        "d87fb56b84d23cd2"
     );
 }
 

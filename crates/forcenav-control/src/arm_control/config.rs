@@ -50,6 +50,27 @@ pub struct ArmParams {
     /// Joint-space detours round what the arm has touched ([`detour`](super::detour)); `None`:
     /// the paper's arm.
     pub detour: Option<DetourConfig>,
+    /// Largest tip force the compensation Jᵀf of (16) cancels (N), see
+    /// [`ArmControlConfig::force_compensation_limit`]; `f64::INFINITY`: (16) as printed.
+    pub force_compensation_limit: f64,
+    /// Which side of ‖ẋ_d − ẋ‖ the anti-windup of (12) bounds, see [`AntiWindup`].
+    pub anti_windup: AntiWindup,
+}
+
+/// The anti-windup of ẋ_d (12): when `xd_error_limit` bounds ‖ẋ_d − ẋ‖.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AntiWindup {
+    /// Always (paper-notes §2.16a): ẋ_d stays within `xd_error_limit` of the measured ẋ,
+    /// whether it leads it or lags it. A tip that an unsensed link contact (or any
+    /// disturbance) drives faster than its reference drags the reference along, and the
+    /// joint-velocity loop (16) never brakes it harder than that limit allows.
+    #[default]
+    Symmetric,
+    /// Only while the reference is faster than the tip (‖ẋ_d‖ > ‖ẋ‖): a reference held
+    /// back by a blocked arm is still bounded (the windup §2.16a guards against), but a
+    /// reference slower than a tip that runs away keeps braking it (‖ẋ_d − ẋ‖ ≤ 2‖ẋ‖
+    /// then, bounded by the speed itself; paper-notes §2.16e).
+    LeadOnly,
 }
 
 impl ArmParams {
@@ -117,6 +138,17 @@ pub struct ArmControlConfig {
     /// Joint-space detours round what the arm has touched ([`detour`](super::detour)); `None`:
     /// the paper's arm.
     pub detour: Option<DetourConfig>,
+    /// Largest tip force the compensation Jᵀf of (16) cancels (N): a sensed f beyond it
+    /// enters (16) scaled to this norm, and the rest of the contact force brakes the arm as
+    /// the obstacle pushes it. `f64::INFINITY`: (16) as printed. Why (paper-notes §2.16e):
+    /// the sensor does not tell where on its zone a force acts, and Jᵀf applies it at the
+    /// tip's end; a force acting up to a link radius behind it leaves a couple on the last
+    /// link that turns the tip into the surface, a couple that grows with the force it
+    /// raises. And a fully cancelled contact cannot brake an impact: only the contact law
+    /// does, through ẋ_d.
+    pub force_compensation_limit: f64,
+    /// Which side of ‖ẋ_d − ẋ‖ the anti-windup bounds ([`AntiWindup`]).
+    pub anti_windup: AntiWindup,
 }
 
 impl ArmControlConfig {
@@ -140,6 +172,8 @@ impl ArmControlConfig {
             sensing: Sensing::Tip,
             rate_command_limit: Vec::new(),
             detour: None,
+            force_compensation_limit: f64::INFINITY,
+            anti_windup: AntiWindup::Symmetric,
         }
     }
 
@@ -169,6 +203,8 @@ impl ArmControlConfig {
             sensing,
             rate_command_limit,
             detour,
+            force_compensation_limit,
+            anti_windup,
         } = params;
         ArmControlConfig {
             period: supervisor.period,
@@ -187,6 +223,8 @@ impl ArmControlConfig {
             sensing,
             rate_command_limit,
             detour,
+            force_compensation_limit,
+            anti_windup,
         }
     }
 
@@ -206,6 +244,8 @@ impl ArmControlConfig {
             sensing: self.sensing,
             rate_command_limit: self.rate_command_limit.clone(),
             detour: self.detour,
+            force_compensation_limit: self.force_compensation_limit,
+            anti_windup: self.anti_windup,
         }
     }
 }

@@ -1,5 +1,5 @@
 //! Joint-space detours round what the arm has touched: the answer to the link deadlock
-//! (issue 16; paper-notes §2.16e).
+//! (issue 16; paper-notes §2.16f).
 //!
 //! What it is for: the tip's navigation function φ (4) knows nothing of the links. A link can
 //! come to rest on an obstacle short of the goal while −∇φ keeps pulling the tip into a

@@ -59,7 +59,10 @@
 //!
 //! Besides (12)–(16), [`ArmRobot`] keeps θ̇_d within `rate_command_limit` (the drives' rate
 //! limit) and reports the task-space command Λ̂u_s + f ([`ArmStepInfo::u_task`]). With
-//! [`Sensing::TipTorque`] it also enforces the [`LinkGuard`] on θ̇_d after (13).
+//! [`Sensing::TipTorque`] it also enforces the [`LinkGuard`] on θ̇_d after (13). Two
+//! options keep an unmodelled push from running away (paper-notes §2.16e):
+//! `force_compensation_limit` caps the force that Jᵀf of (16) cancels, and
+//! [`AntiWindup::LeadOnly`] lets ẋ_d lag a tip that runs faster than it.
 //!
 //! [`Controller::new`]: crate::controller::Controller::new
 
@@ -71,7 +74,7 @@ pub mod null_space;
 pub mod observer;
 pub mod touch_memory;
 
-pub use config::{ArmControlConfig, ArmParams};
+pub use config::{AntiWindup, ArmControlConfig, ArmParams};
 use inertia::sampled_inertia_bounds;
 pub use inertia::task_inertia_eigenvalues;
 
@@ -175,7 +178,8 @@ pub struct ArmStepInfo {
     /// The factor θ̇_d of (13) was scaled by to keep within `rate_command_limit` (1: not
     /// limited).
     pub rate_scale: f64,
-    /// The task-space force command u = Λ̂ u_s + f (N) that (16) realises at the tip, Λ̂ =
+    /// The task-space force command u = Λ̂ u_s + f (N) that (16) realises at the tip (f the
+    /// compensated force, capped at `force_compensation_limit`), Λ̂ =
     /// (J M̂⁻¹ Jᵀ)⁻¹ of the controller's models: the arm's counterpart of the point mass's
     /// u = m u_s + f. NaN where J M̂⁻¹ Jᵀ is singular.
     pub u_task: Vec2,
@@ -283,7 +287,7 @@ impl ArmRobot {
     /// # Panics
     /// If the two models have different numbers of links, or a parameter is out of range
     /// (period, spacings and cell not positive and finite; gains, damping, thresholds and
-    /// `touch_d` negative or not finite).
+    /// `touch_d` negative or not finite; `force_compensation_limit` not positive).
     pub fn new(kinematics: ArmModel, dynamics: ArmModel, cfg: ArmControlConfig) -> Self {
         let n = kinematics.n_links();
         assert_eq!(
@@ -305,6 +309,11 @@ impl ArmRobot {
         ] {
             assert!(nonneg(v), "{name} = {v}, but it must be finite and ≥ 0");
         }
+        assert!(
+            cfg.force_compensation_limit > 0.0,
+            "force_compensation_limit = {}, but it must be > 0 (∞: none)",
+            cfg.force_compensation_limit
+        );
         assert!(
             cfg.rate_command_limit.is_empty()
                 || (cfg.rate_command_limit.len() == n
@@ -607,7 +616,11 @@ impl Robot for ArmRobot {
         self.xd_dot += xdd * cfg.period;
         let e = self.xd_dot - v;
         let en = e.norm();
-        if en > cfg.xd_error_limit {
+        let bounded = match cfg.anti_windup {
+            AntiWindup::Symmetric => true,
+            AntiWindup::LeadOnly => self.xd_dot.norm() > v.norm(),
+        };
+        if bounded && en > cfg.xd_error_limit {
             self.xd_dot = v + e * (cfg.xd_error_limit / en);
         }
 
@@ -741,11 +754,17 @@ impl Robot for ArmRobot {
             n,
             tau: [0.0; MAX_LINKS],
         };
+        // The compensated force: f, or f scaled to `force_compensation_limit` beyond it.
+        let f_c = if fnorm > self.cfg.force_compensation_limit {
+            f * (self.cfg.force_compensation_limit / fnorm)
+        } else {
+            f
+        };
         for k in 0..n {
-            out.tau[k] = tau_v[k] + self.jac[(0, k)] * f.x + self.jac[(1, k)] * f.y;
+            out.tau[k] = tau_v[k] + self.jac[(0, k)] * f_c.x + self.jac[(1, k)] * f_c.y;
         }
 
-        let u_task = self.task_force(q, xdd, f);
+        let u_task = self.task_force(q, xdd, f_c);
 
         let mut last = ArmStepInfo::initial();
         last.xd_dot = xd;
@@ -1053,6 +1072,191 @@ mod tests {
         for run in [&exact, &wrong] {
             assert!(run.t_conv < 60.0 && run.final_err < 1e-3);
             assert!(run.max_rate < 3.0, "max |θ̇| = {}", run.max_rate);
+        }
+    }
+
+    // Issue 16, tip-only sensing under the new defaults (12 of 100 generated arm worlds ended
+    // `unsafe`, 9 of them by a tip force above 30 N): the side of the last link, within a
+    // link radius behind the tip's end, lies on a disk, so the tip sensor feels the contact;
+    // (16) cancels it with Jᵀf at the tip's end while the obstacle pushes about 9 mm further
+    // back. The couple left over turns the tip into the disk, the velocity loop K_vj cannot
+    // hold joint 3 against it, and the anti-windup keeps ẋ_d within 2 cm/s of the tip, so the
+    // contact law cannot win it back: on world 35 of the issue's sweep the true force
+    // climbed from 2.7 N to 30 N within 0.11 s of the hit. Capping the force that (16)
+    // cancels lets the contact itself brake the arm.
+    /// The paper arm at its start pose (link 3 along +x) moving its tip up at 2.7 cm/s into
+    /// a disk (radius 37 mm) whose surface touches link 3's capsule 9 mm behind the tip's
+    /// end, in contact mode under the contact law (10) without sliding (fig12's gains). The
+    /// plant applies K δ (K = 10⁴ N/m) at the deepest point of link 3's axis, through that
+    /// point's Jacobian; the sensor reports it as the tip force while that point lies within
+    /// r = 1 cm of the tip's end. Returns the peak force (N) and the peak |θ̇₃| (rad/s) over
+    /// 0.5 s, stopping once the force passes 30 N.
+    fn side_contact_run(force_compensation_limit: f64) -> (f64, f64) {
+        let plant = paper_3r();
+        let (r, stiffness, radius) = (0.01, 1e4, 0.037);
+        let cfg = ArmControlConfig {
+            k_vj: 100.0,
+            k_o: 0.0,
+            force_compensation_limit,
+            ..ArmControlConfig::example()
+        };
+        let mut robot = paper_robot(cfg);
+        let joints = |q: &[f64; 3]| {
+            let mut o = [Vec2::zeros(); 4];
+            plant.joint_positions_into(q, &mut o);
+            o
+        };
+        let mut q = paper_3r_start();
+        let wrist = joints(&q)[2];
+        // The disk's surface 0.1 mm off the capsule's top at s = 0.091 m.
+        let center = wrist + vec2(0.091, r + radius + 1e-4);
+        // Joint rates moving the tip up at 2.7 cm/s.
+        let mut j = DMatrix::zeros(2, 3);
+        plant.tip_jacobian_into(&q, &mut j);
+        let mut p = DMatrix::zeros(3, 2);
+        damped_pinv(&j, 0.05, 0.05, &mut p);
+        let w = &p * DVector::from_column_slice(&[0.0, 0.027]);
+        let mut qd = [w[0], w[1], w[2]];
+        // The contact at q: the generalized force on the plant and the sensed f (the force
+        // the robot exerts, zero when the contact is not in the tip's zone).
+        let contact = |q: &[f64; 3]| -> ([f64; 3], Vec2) {
+            let o = joints(q);
+            let (a, b) = (o[2], o[3]);
+            let d = b - a;
+            let len = d.norm();
+            let s = ((center - a).dot(&d) / len).clamp(0.0, len);
+            let pt = a + d * (s / len);
+            let delta = radius + r - (pt - center).norm();
+            if delta <= 0.0 {
+                return ([0.0; 3], Vec2::zeros());
+            }
+            let f_env = (pt - center).normalize() * (stiffness * delta);
+            let tau = [
+                crate::math::cross(pt - o[0], f_env),
+                crate::math::cross(pt - o[1], f_env),
+                crate::math::cross(pt - o[2], f_env),
+            ];
+            let sensed = if s >= len - r { -f_env } else { Vec2::zeros() };
+            (tau, sensed)
+        };
+        let mut data = ArmData::new(&plant);
+        let (period, sub) = (1e-3, 20);
+        let (mut integral, mut peak, mut peak_rate) = (0.0, 0.0f64, 0.0f64);
+        for k in 0..500 {
+            let (_, f) = contact(&q);
+            let v = plant.point_velocity(&q, &qd, 2, 0.1);
+            let fnorm = f.norm();
+            let eta = if fnorm > 0.0 {
+                f / fnorm
+            } else {
+                vec2(0.0, 1.0)
+            };
+            let terms = crate::laws::ContactTerms {
+                k_d: 30.0,
+                k_f: 0.05,
+                k_i: 0.04,
+                v_d: 0.0,
+                eta,
+                tau: crate::math::rot90(eta),
+                delta_f: 0.1 - fnorm,
+                integral,
+                approach: 0.0,
+            };
+            integral += (0.1 - fnorm) * period;
+            let u_s = crate::laws::contact_law(v, &terms);
+            let hit = (k == 0).then_some(Transition::Hit);
+            let info = step_info(Mode::Contact, u_s, hit);
+            let tau = robot.command(k as f64 * period, &JointState::new(&q, &qd), &info, f);
+            // Semi-implicit Euler, the contact force re-evaluated at every substep.
+            let dt = period / sub as f64;
+            for _ in 0..sub {
+                let (tc, f_sub) = contact(&q);
+                peak = peak.max(f_sub.norm());
+                let total = [tau.tau[0] + tc[0], tau.tau[1] + tc[1], tau.tau[2] + tc[2]];
+                let a = forward_dynamics(&plant, &mut data, &q, &qd, &total);
+                for i in 0..3 {
+                    qd[i] += a[i] * dt;
+                    q[i] += qd[i] * dt;
+                }
+            }
+            peak_rate = peak_rate.max(qd[2].abs());
+            assert!(q.iter().chain(&qd).all(|x| x.is_finite()));
+            if peak > 30.0 {
+                break;
+            }
+        }
+        (peak, peak_rate)
+    }
+
+    #[test]
+    fn a_side_contact_in_the_tip_zone_does_not_run_away_with_a_capped_compensation() {
+        let (printed, printed_rate) = side_contact_run(f64::INFINITY);
+        let (capped, capped_rate) = side_contact_run(10.0);
+        println!(
+            "(16) as printed: peak force {printed:.2} N, peak |θ̇₃| {printed_rate:.3} rad/s; \
+             compensation capped at 10 N: {capped:.2} N, {capped_rate:.3} rad/s"
+        );
+        // The mechanism: with the whole force cancelled at the tip's end the force runs away.
+        assert!(printed > 30.0, "peak force {printed} N");
+        // Capped, the contact brakes the arm well below the 30 N limit.
+        assert!(capped < 15.0, "peak force {capped} N");
+        assert!(capped_rate < 1.0, "peak |θ̇₃| {capped_rate} rad/s");
+    }
+
+    // Issue 16 again (worlds 41 and 56 of the same sweep, `unsafe` by a joint rate above 3
+    // rad/s in free mode): link 1 held by an obstacle the tip never touched, the computed
+    // torque's coupling drove joint 3 on, and the tip ran away from its reference; the
+    // symmetric anti-windup then kept ẋ_d within 2 cm/s of the runaway tip, dragging the
+    // reference along, so the loop never braked harder than that. `LeadOnly` still bounds
+    // a reference that leads a blocked tip, but lets it lag a tip that runs ahead.
+    #[test]
+    fn lead_only_anti_windup_brakes_a_runaway_tip_and_still_bounds_a_blocked_one() {
+        let q = paper_3r_start();
+        let model = paper_3r();
+        let mut j = DMatrix::zeros(2, 3);
+        model.tip_jacobian_into(&q, &mut j);
+        let mut p = DMatrix::zeros(3, 2);
+        damped_pinv(&j, 0.05, 0.05, &mut p);
+        // A joint state whose tip moves at `v` (m/s) along +x.
+        let moving = |v: f64| {
+            let w = &p * DVector::from_column_slice(&[v, 0.0]);
+            JointState::new(&q, &[w[0], w[1], w[2]])
+        };
+        let brake = step_info(Mode::Free, vec2(-2.0, 0.0), None);
+        let push = step_info(Mode::Free, vec2(5.0, 0.0), None);
+        for (form, dragged) in [(AntiWindup::Symmetric, true), (AntiWindup::LeadOnly, false)] {
+            let cfg = ArmControlConfig {
+                anti_windup: form,
+                ..ArmControlConfig::example()
+            };
+            // Runaway: the reference starts at the tip's 0.1 m/s and brakes; the tip is then
+            // driven to 0.3 m/s.
+            let mut r = paper_robot(cfg.clone());
+            r.command(0.0, &moving(0.1), &brake, Vec2::zeros());
+            r.command(0.001, &moving(0.3), &brake, Vec2::zeros());
+            r.command(0.002, &moving(0.3), &brake, Vec2::zeros());
+            let xd = r.last().xd_dot;
+            let v = model.point_velocity(&q, moving(0.3).qd(), 2, 0.1);
+            if dragged {
+                assert!((xd - v).norm() <= 0.02 + 1e-12, "{form:?}: ẋ_d = {xd:?}");
+            } else {
+                // Braked: 0.1 m/s less two samples of 2 m/s², not pulled up to 0.28 m/s.
+                assert!(
+                    (xd.x - 0.096).abs() < 1e-3 && xd.y.abs() < 1e-3,
+                    "ẋ_d = {xd:?}"
+                );
+            }
+            // Blocked: the tip at rest while u_s pushes at 5 m/s² for 20 samples; ẋ_d stays
+            // within xd_error_limit of it under both forms.
+            let mut r = paper_robot(cfg);
+            for k in 0..20 {
+                r.command(k as f64 * 1e-3, &moving(0.0), &push, Vec2::zeros());
+            }
+            let xd = r.last().xd_dot;
+            assert!(
+                xd.norm() <= 0.02 + 1e-12 && xd.x > 0.019,
+                "{form:?}: ẋ_d = {xd:?}"
+            );
         }
     }
 

@@ -9,7 +9,7 @@ use forcenav_control::arm_control::ArmParams;
 use forcenav_control::math::{vec2, Vec2};
 
 use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
-use super::spec::{NullSpaceChoice, Spec};
+use super::spec::{AntiWindupChoice, NullSpaceChoice, Spec};
 
 /// Joint angles that put the tip of `arm` at `start`, for an arm without `q0`: damped least
 /// squares from zig-zag seeds (alternating ±0.5 rad, then ±1 rad, then all 0.3 rad), the
@@ -206,6 +206,20 @@ pub(crate) fn compile_arm(
             ),
         ));
     }
+    non_negative(
+        "robot.arm.force_compensation_limit",
+        a.force_compensation_limit,
+    )?;
+    // 0: no limit, (16) as printed.
+    let force_compensation_limit = if a.force_compensation_limit == 0.0 {
+        f64::INFINITY
+    } else {
+        a.force_compensation_limit
+    };
+    let anti_windup = match a.anti_windup {
+        AntiWindupChoice::LeadOnly => forcenav_control::arm_control::AntiWindup::LeadOnly,
+        AntiWindupChoice::Symmetric => forcenav_control::arm_control::AntiWindup::Symmetric,
+    };
     let null_space = match a.null_space {
         NullSpaceChoice::Log => forcenav_control::arm_control::NullSpaceGradient::Log,
         NullSpaceChoice::Product => forcenav_control::arm_control::NullSpaceGradient::Product,
@@ -266,6 +280,8 @@ pub(crate) fn compile_arm(
         sensing,
         rate_command_limit,
         detour,
+        force_compensation_limit,
+        anti_windup,
     };
     Ok(ArmSetup {
         true_model,

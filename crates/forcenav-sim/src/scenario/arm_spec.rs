@@ -7,7 +7,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::choices::NullSpaceChoice;
+use super::choices::{AntiWindupChoice, NullSpaceChoice};
 
 /// `[robot.arm]`: a planar redundant manipulator whose tip carries the force sensor
 /// (Sec. 3.4, 6.2), controlled by the redundancy resolution (12)–(16).
@@ -101,15 +101,30 @@ pub struct ArmSpec {
     #[serde(default = "ArmSpec::d_xd_limit")]
     #[schemars(extend("x-unit" = "m/s"))]
     pub xd_error_limit: f64,
+    /// When `xd_error_limit` applies: `"lead_only"`, only while ẋ_d is faster than ẋ (a tip
+    /// driven faster than its reference, e.g. by a link contact the sensor cannot see, is
+    /// braked rather than followed); `"symmetric"`, always.
+    #[serde(default)]
+    pub anti_windup: AntiWindupChoice,
+    /// Largest tip force the compensation +Jᵀf of (16) cancels (N): a larger sensed force
+    /// enters (16) scaled to this norm, the rest brakes the arm; 0 turns the limit off ((16)
+    /// as printed).
+    /// The sensor cannot tell where on its zone (the last `link_radius` of the last link) a
+    /// force acts; applied at the tip's end, a force acting behind it turns the tip into the
+    /// surface with a couple that grows with the force.
+    #[serde(default = "ArmSpec::d_force_compensation_limit")]
+    #[schemars(extend("x-unit" = "N"))]
+    pub force_compensation_limit: f64,
     /// Form of the null-space term h of (14).
     #[serde(default)]
     pub null_space: NullSpaceChoice,
     /// What the controller senses of its contacts: `"tip"`, the tip force sensor only (the
-    /// paper, Sec. 2: a link pressing on an obstacle is unseen); `"tip+torque"`, also link
-    /// contacts estimated from the commanded torques and the encoders by a
+    /// paper, Sec. 2: a link pressing on an obstacle is unseen); `"tip+torque"` (the default),
+    /// also link contacts estimated from the commanded torques and the encoders by a
     /// generalized-momentum observer on the controller's (possibly wrong) model (De Luca et
-    /// al. 2006), located on the link and added to the touched points of (14) so that the
-    /// null space moves the link away.
+    /// al. 2006), located on the link and handed to the joint-space detour's search
+    /// (`detour = "plan"`), or, with `detour = "off"`, added to the touched points of (14) so
+    /// that the null space moves the link away.
     #[serde(default)]
     pub sensing: SensingChoice,
     /// Gain K_O of the momentum observer (1/s) with `sensing = "tip+torque"`: the bandwidth of
@@ -160,7 +175,7 @@ pub struct ArmSpec {
     #[serde(default = "ArmSpec::d_link_penetration_limit")]
     #[schemars(extend("x-unit" = "m"))]
     pub link_penetration_limit: f64,
-    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16e):
+    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16f):
     /// `"plan"`: after `detour_after` s without progress in φ in free mode, the controller
     /// searches a grid over the joint angles for a path to the goal that keeps the links
     /// `detour_clearance` off every point it has touched (and every link contact it has
@@ -232,6 +247,9 @@ impl ArmSpec {
     fn d_xd_limit() -> f64 {
         0.02
     }
+    fn d_force_compensation_limit() -> f64 {
+        10.0
+    }
     fn d_true() -> bool {
         true
     }
@@ -286,13 +304,14 @@ impl ArmSpec {
 /// `robot.arm.sensing`: what the arm's controller senses of its contacts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
 pub enum SensingChoice {
-    /// The tip force sensor only (the paper's arm, Sec. 2). The default for now: with
-    /// `tip+torque`, fig17-arm-error-50 (50 % model error) ends `unsafe` (joint 3 above its
-    /// rate limit at 8.97 s), while it converges with the tip alone (issue 16's notes).
-    #[default]
+    /// The tip force sensor only (the paper's arm, Sec. 2).
     #[serde(rename = "tip")]
     Tip,
-    /// The tip sensor and link contacts from the joint torques (a momentum observer).
+    /// The tip sensor and link contacts from the joint torques (a momentum observer): the
+    /// default. With `detour = "plan"` the located contacts feed the detour's search (not
+    /// the null space of (14)); measured on 100 generated arm worlds, 85 % of the reachable
+    /// ones converge against 72 % with the tip alone (paper-notes §2.16f).
+    #[default]
     #[serde(rename = "tip+torque")]
     TipTorque,
 }

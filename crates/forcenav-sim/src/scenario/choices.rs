@@ -1,5 +1,6 @@
 //! The choice fields of a scenario file as unit enums (serde names as written in the file):
-//! `robot.kind`, `robot.arm.null_space`, `field.kind` and the `[controller]` options.
+//! `robot.kind`, `robot.arm.null_space`, `robot.arm.anti_windup`, `field.kind` and the
+//! `[controller]` options.
 //!
 //! What it is not: the controller's types; [`super::compile`] maps each choice onto
 //! `forcenav_control`'s (with the parameters the option takes).
@@ -57,6 +58,17 @@ choice!(
         /// The literal K_o ∂β/∂θ of (14).
         Product = "product",
     } default Bounded
+);
+
+choice!(
+    /// `robot.arm.anti_windup`: when `xd_error_limit` bounds ‖ẋ_d − ẋ‖ (12).
+    AntiWindupChoice {
+        /// Only while the reference is faster than the tip: a tip that runs ahead of its
+        /// reference is braked, not followed (paper-notes §2.16e).
+        LeadOnly = "lead_only",
+        /// Always (paper-notes §2.16a).
+        Symmetric = "symmetric",
+    } default LeadOnly
 );
 
 choice!(

@@ -44,7 +44,8 @@ pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, Sc
 pub use overrides::apply_overrides;
 pub use preset::Preset;
 pub use spec::{
-    ArmSpec, ControllerKindChoice, ControllerSpec, CurvatureChoice, FieldChoice, FieldSpec,
-    KappaSpec, KnownSpec, NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice, RobotKind,
-    RobotSpec, SensorSpec, SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec, MAX_SUBSTEPS,
+    AntiWindupChoice, ArmSpec, ControllerKindChoice, ControllerSpec, CurvatureChoice, FieldChoice,
+    FieldSpec, KappaSpec, KnownSpec, NullSpaceChoice, ObstacleSpec, ReArmChoice, RecoveryChoice,
+    RobotKind, RobotSpec, SensorSpec, SimSpec, Spec, SpeedTestChoice, WorkspaceSpec, WorldSpec,
+    MAX_SUBSTEPS,
 };

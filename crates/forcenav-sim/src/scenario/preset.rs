@@ -105,9 +105,13 @@ pub const PAPER_ROBUST: &[(&str, &str)] = &[
     // `stalled` end.
     ("robot.arm.null_space", "\"log\""),
     ("robot.arm.limits", "false"),
-    // robot.arm.detour (issue 16, paper-notes §2.16e): no joint-space detours.
+    // robot.arm.detour (issue 16, paper-notes §2.16f): no joint-space detours.
     ("robot.arm.detour", "\"off\""),
     ("sim.stall_time", "0.0"),
+    // robot.arm.force_compensation_limit, robot.arm.anti_windup (issue 16, paper-notes
+    // §2.16e): (16) cancels the whole sensed force, ‖ẋ_d − ẋ‖ bounded both ways.
+    ("robot.arm.force_compensation_limit", "0.0"),
+    ("robot.arm.anti_windup", "\"symmetric\""),
 ];
 
 /// What `paper-literal` sets on top of [`PAPER_ROBUST`]: the literal contact law (10).

@@ -16,8 +16,8 @@ use forcenav_control::supervisor::SupervisorConfig;
 pub use super::arm_spec::ArmSpec;
 pub use super::choices::ControllerKindChoice;
 pub use super::choices::{
-    CurvatureChoice, CycleChoice, FieldChoice, NullSpaceChoice, ReArmChoice, ReacquireChoice,
-    RecoveryChoice, RobotKind, SlideSpeedChoice, SpeedTestChoice,
+    AntiWindupChoice, CurvatureChoice, CycleChoice, FieldChoice, NullSpaceChoice, ReArmChoice,
+    ReacquireChoice, RecoveryChoice, RobotKind, SlideSpeedChoice, SpeedTestChoice,
 };
 pub use super::controller_spec::ControllerSpec;
 use super::diagnostics::{

@@ -183,7 +183,7 @@ fn spread_text(s: Spread, scale: f64, digits: usize) -> String {
 }
 
 /// `table.md`: the outcome table, the safety table, each configuration's `--set` list, and
-/// the runs of the `tip` configuration (the new defaults) that did not succeed, with why.
+/// the runs of the `tip+torque` configuration (the new defaults) that did not succeed, with why.
 pub fn table_md(
     rows: &[ArmTableRow],
     worlds: &[World],
@@ -264,14 +264,14 @@ pub fn table_md(
     }
     let tip = ARM_CONFIGS
         .iter()
-        .position(|c| c.name == "tip")
-        .expect("tip is a configuration");
+        .position(|c| c.name == "tip+torque")
+        .expect("tip+torque is a configuration");
     let failed: Vec<&RunResult> = results
         .iter()
         .filter(|r| r.controller == tip && !r.success)
         .collect();
     s += &format!(
-        "\nRuns of `tip` (the new defaults) that did not succeed: {} (every configuration's \
+        "\nRuns of `tip+torque` (the new defaults) that did not succeed: {} (every configuration's \
          in runs.csv, scenario files in failures/):\n\n",
         failed.len()
     );
@@ -294,7 +294,7 @@ pub fn table_md(
 fn must_show(rows: &[ArmTableRow], worlds: &[World], results: &[RunResult]) -> String {
     let mut s = String::from(
         "\nIssue 16, must-show 1, on the generated worlds, for each configuration with the \
-         limits on (`tip` is the new defaults):\n\n\
+         limits on (`tip+torque` is the new defaults):\n\n\
          | configuration | no `diverged` | no limit broken without `unsafe` | `unsafe` ≤ 1 % of \
          worlds | ≥ 95 % of reachable worlds converge | every other run `stalled` or \
          `unreachable` |\n\

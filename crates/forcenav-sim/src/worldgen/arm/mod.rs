@@ -32,7 +32,15 @@ use super::{inside, GeneratedWorld, Mix, WorldGenError, MAX_ATTEMPTS};
 use crate::scenario::{RobotKind, ScenarioError, Spec};
 
 /// Version of the arm mix: bumped whenever an arm world seed would give a different world.
-pub const ARM_GENERATOR_VERSION: u32 = 1;
+/// Version 2: the same worlds as version 1 with `sim.horizon` raised to [`ARM_HORIZON`].
+pub const ARM_GENERATOR_VERSION: u32 = 2;
+
+/// The horizon of a generated arm world (s), at least: fig12's 100 s is the paper's run
+/// (converged at 52 s); a generated world may need joint-space detours round obstacles the
+/// arm has to find by touch, at 5 cm/s, and a final approach after each (paper-notes
+/// §2.16f) — measured on 100 worlds, 19 runs still under way at 100 s. The mobile mix's
+/// horizon is 300 s as well.
+pub const ARM_HORIZON: f64 = 300.0;
 
 /// The arm world of seed `seed`, in the arm scenario `base`'s settings (fig12-arm-disk-pi's,
 /// for the command line and the sweeps that name it).
@@ -81,6 +89,7 @@ pub(crate) fn generate(base: &Spec, seed: u64) -> Result<GeneratedWorld, WorldGe
         spec.name = format!("random-{}-{seed}", family.name());
         spec.goal = [c.goal.x, c.goal.y];
         spec.world.obstacles = c.obstacles;
+        spec.sim.horizon = spec.sim.horizon.max(ARM_HORIZON);
         if !inside(&spec) {
             continue;
         }
