@@ -530,10 +530,7 @@ impl Detour {
         let w = f.waypoints[f.k];
         let d = dist(&w);
         // Held: over 1.5 s the distance to the waypoint shrank by less than `step / 5`.
-        if !f.best.is_finite() {
-            f.best = d;
-            f.t_advance = t;
-        } else if f.best - d > 0.2 * step {
+        if !f.best.is_finite() || f.best - d > 0.2 * step {
             f.best = d;
             f.t_advance = t;
         } else if t - f.t_advance > 1.5 {
@@ -793,7 +790,7 @@ impl Detour {
         let mut c = end;
         while self.parent[c] != 255 {
             let dir = self.parent[c] as usize;
-            let (j, up) = (dir / 2, dir % 2 == 0);
+            let (j, up) = (dir / 2, dir.is_multiple_of(2));
             moves.push((j, up));
             let mut i = coords(c);
             i[j] = if up {
