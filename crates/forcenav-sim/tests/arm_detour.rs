@@ -34,10 +34,10 @@ fn detours(out: &Outcome) -> u32 {
 
 #[test]
 fn a_link_held_arm_that_stalls_without_detours_converges_with_them() {
-    // What went wrong: with the paper's redundancy resolution alone, the arm's tip presses on
-    // the Π short of the goal while a link rests on an extra obstacle the tip never touched;
-    // −∇φ of the tip cannot free it, and after 10 s without progress the run ends `stalled`
-    // (before the detour existed, every run of this world did).
+    // What went wrong: with the paper's redundancy resolution alone, links 2 and 3 come to
+    // rest on an extra obstacle (world.obstacles[3]) the tip never touched, 9 cm short of the
+    // goal; −∇φ of the tip cannot free them, and after 10 s without progress the run ends
+    // `stalled` (before the detour existed, every run of this world did).
     let off = run(&model("off"), &mut ());
     assert_eq!(off.termination, Termination::Stalled, "{}", off.detail);
     assert_eq!(detours(&off), 0);

@@ -191,6 +191,14 @@ fn world_text(spec: &Spec, written: &toml::Table) -> String {
     if let (Some(o), Some(toml::Value::Table(w))) = (obstacles, t.get_mut("world")) {
         w.insert("obstacles".into(), o.clone());
     }
+    // The generator's horizon (generated arm worlds run 300 s, fig12 100 s).
+    let horizon = full
+        .get("sim")
+        .and_then(|w| w.as_table())
+        .and_then(|w| w.get("horizon"));
+    if let (Some(h), Some(toml::Value::Table(sim))) = (horizon, t.get_mut("sim")) {
+        sim.insert("horizon".into(), h.clone());
+    }
     let text = toml::to_string(&t).expect("a table always serialises");
     match Spec::from_toml(&text) {
         Ok(back) if back == *spec => text,
