@@ -25,12 +25,11 @@ pub(super) struct Blocker {
 }
 
 impl Detour {
-    /// The blockers of a search from `q`: touched points and known obstacles, each at
-    /// `link_radius + clearance` (+ its radius), or closer where the start already is.
+    /// The blockers of a search: touched points, located link contacts and known obstacles,
+    /// each at `link_radius + clearance` (+ its radius); a start already closer may leave
+    /// ([`Detour::plan`]'s escape rule).
     pub(super) fn gather(
         &mut self,
-        q: &[f64],
-        kin: &ArmModel,
         touched: &[Vec2],
         links: &[Vec2],
         known: &[KnownObstacle],
@@ -46,7 +45,6 @@ impl Detour {
                 KnownObstacle::Point { center, .. } => (center, 0.0),
                 KnownObstacle::Disk { center, radius, .. } => (center, radius),
             }));
-        let _ = (q, kin);
         for (p, r) in pts {
             self.blockers.push(Blocker { p, thr: base + r });
         }
@@ -128,7 +126,7 @@ impl Detour {
         tol: f64,
     ) -> Result<Vec<[f64; MAX_LINKS]>, NoPath> {
         let n = self.n;
-        self.gather(q, kin, touched, links, known, clearance);
+        self.gather(touched, links, known, clearance);
         let total: usize = self.dims[..n].iter().product();
         self.rmax = self.blockers.iter().map(|b| b.thr).fold(0.0, f64::max);
         if self.cells.len() != total {
