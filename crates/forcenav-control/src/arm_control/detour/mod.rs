@@ -315,9 +315,11 @@ impl Detour {
         self.replan = false;
     }
 
-    /// One control sample. `contact`: the supervisor is in contact mode;
-    /// `new_contact`: the observer reported a link contact this sample. Returns θ̇_d of the
-    /// path when a detour is being followed (into `qd_des`), false when the paper's law runs.
+    /// One control sample. `contact`: the supervisor is in contact mode; `eta`: its sensed
+    /// normal; `force`: ‖f‖ of the tip sensor; `new_contact`: the observer stored a new link
+    /// contact point (in `links`) this sample. Returns what θ̇_d is: the paper's law, a
+    /// detour's joint rates (written into `qd_des`), or a retreat's tip velocity (written
+    /// into `tip_v`).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
