@@ -273,7 +273,7 @@ fn torque_sensing_moves_a_pressed_link_off_the_disk() {
 #[test]
 fn fig12_with_torque_sensing_under_the_new_defaults_converges_with_guard_ended_episodes() {
     // The new defaults (`controller.preset = "default"`: the options of issue 16) with
-    // tip+torque sensing (not the default yet, see below) on fig12: the observer reports link 3's graze of the disk before
+    // tip+torque sensing (now the default) on fig12: the observer reports link 3's graze of the disk before
     // the tip's first hit (2 samples), and the run still converges with both episodes ended
     // by the guard (measured 63.5 s).
     //
@@ -313,8 +313,8 @@ fn fig12_with_torque_sensing_under_the_new_defaults_converges_with_guard_ended_e
 #[test]
 fn fig12_and_fig17_under_the_new_defaults_converge_with_two_guard_exits() {
     // Issue 16, "what it must show" 2: under the new defaults (limits, the bounded null
-    // space, the stall test; tip sensing, since tip+torque sends fig17-arm-error-50 to
-    // `unsafe`) the paper's arm runs still converge, each with two guard-ended episodes.
+    // space, the stall test, tip+torque sensing with joint-space detours — paper-notes
+    // §2.16f) the paper's arm runs still converge, each with two guard-ended episodes.
     for name in [
         "fig12-arm-disk-pi",
         "fig17-arm-error-10",
