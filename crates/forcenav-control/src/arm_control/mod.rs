@@ -17,7 +17,9 @@
 //! 5. the computed-torque law 𝒯 = M(θ̈_d + K_vj(θ̇_d − θ̇)) + Cθ̇ + G + Jᵀf of (16), with the
 //!    controller's (possibly wrong, Table 3) dynamics model.
 //!
-//! Everything is preallocated in [`ArmRobot::new`]; [`Robot::command`] allocates nothing.
+//! Everything is preallocated in [`ArmRobot::new`]; [`Robot::command`] allocates nothing,
+//! except when a joint-space detour is planned ([`detour`]: the search grid at the first plan,
+//! its open list and path at each).
 //!
 //! What it is not: it is not the plant (the simulator integrates the true arm), it does not
 //! decide modes or guards (the supervisor does), it does not sense link contacts (the arm has
@@ -49,6 +51,8 @@
 //! - [`touch_memory`]: [`TouchMemory`], the touched points — storage and queries, no β;
 //! - [`observer`]: [`MomentumObserver`], link contacts from the joint torques (`sensing =
 //!   "tip+torque"`), whose estimated obstacle points join the touched points;
+//! - [`detour`]: [`Detour`], joint-space detours round what the arm has touched after a
+//!   deadlock (paper-notes §2.16f), replacing θ̇_d of (13) while one is followed;
 //! - [`link_guard`]: [`LinkGuard`], the observer's last link contact as a one-sided
 //!   constraint on θ̇_d (the link may not be driven further into it);
 //! - [`null_space`]: [`NullSpaceGradient`], [`control_points`] and β, ∂β/∂θ of (14) over
