@@ -641,7 +641,7 @@ impl Robot for ArmRobot {
                 fnorm,
                 new_contact,
                 &self.kin,
-                self.touch.points(),
+                &self.touch,
                 self.link_touch.points(),
                 &self.cfg.known,
                 self.qd_des.as_mut_slice(),

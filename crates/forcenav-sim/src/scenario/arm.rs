@@ -368,10 +368,7 @@ fn compile_sensing(
     use super::arm_spec::SensingChoice;
     use forcenav_control::arm_control::{ObserverConfig, Sensing};
     positive("robot.arm.observer_gain", a.observer_gain)?;
-    // A control rate out of its own range is `sim.control_rate`'s error, reported later
-    // (found by the fuzzer's subnormal rate once tip+torque became the default).
-    let rate_ok = (1e-3..=1e7).contains(&control_rate);
-    if a.sensing == SensingChoice::TipTorque && rate_ok && a.observer_gain >= control_rate {
+    if a.sensing == SensingChoice::TipTorque && a.observer_gain >= control_rate {
         return Err(ScenarioError::invalid(
             "robot.arm.observer_gain",
             format!(

@@ -103,6 +103,17 @@ impl Spec {
         let s = self.resolved();
         finite_pair("start", &s.start)?;
         finite_pair("goal", &s.goal)?;
+        // Before the robot: the arm's observer is checked against the control rate.
+        positive("sim.control_rate", s.sim.control_rate)?;
+        if !(1e-3..=1e7).contains(&s.sim.control_rate) {
+            return Err(ScenarioError::invalid(
+                "sim.control_rate",
+                format!(
+                    "expected 0.001 … 1e7 Hz, found {} (the period must be a normal number)",
+                    s.sim.control_rate
+                ),
+            ));
+        }
         let arm = match s.robot.kind {
             RobotKind::Arm => Some(compile_arm(&s, base_dir)?),
             RobotKind::PointMass => {
@@ -266,16 +277,6 @@ impl Spec {
         non_negative("sensor.saturation", se.saturation)?;
         non_negative("sensor.quantization", se.quantization)?;
         let sim = &s.sim;
-        positive("sim.control_rate", sim.control_rate)?;
-        if !(1e-3..=1e7).contains(&sim.control_rate) {
-            return Err(ScenarioError::invalid(
-                "sim.control_rate",
-                format!(
-                    "expected 0.001 … 1e7 Hz, found {} (the period must be a normal number)",
-                    sim.control_rate
-                ),
-            ));
-        }
         let substeps = match sim.plant_rate {
             Some(pr) => {
                 positive("sim.plant_rate", pr)?;

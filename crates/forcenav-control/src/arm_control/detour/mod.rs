@@ -43,6 +43,7 @@ use crate::field::KnownObstacle;
 use crate::math::Vec2;
 
 mod search;
+use super::TouchMemory;
 use search::Blocker;
 
 /// Sensed tip force (N) above which a detour or retreat is dropped for the paper's contact
@@ -142,16 +143,17 @@ struct Retreat {
     t0: f64,
 }
 
-/// The nearest of `points` to `p`: (distance, point); (∞, p) when there is none.
-fn nearest(p: Vec2, points: &[Vec2]) -> (f64, Vec2) {
-    points.iter().fold((f64::INFINITY, p), |(d, b), &x| {
-        let dx = (x - p).norm();
-        if dx < d {
-            (dx, x)
-        } else {
-            (d, b)
+/// The nearest point of `touched` within `r` of `p`: (distance, point); (∞, p) when there is
+/// none. The memory's own grid query: O(1) per sample, whatever the number of points.
+fn nearest(p: Vec2, touched: &TouchMemory, r: f64) -> (f64, Vec2) {
+    let mut best = (f64::INFINITY, p);
+    touched.for_each_within(p, r, |x| {
+        let d = (x - p).norm();
+        if d < best.0 {
+            best = (d, x);
         }
-    })
+    });
+    best
 }
 
 /// A planned path being followed.
@@ -173,7 +175,6 @@ struct Following {
 pub struct Detour {
     cfg: DetourConfig,
     n: usize,
-    lengths: [f64; MAX_LINKS],
     lever: [f64; MAX_LINKS],
     dims: [usize; MAX_LINKS],
     delta: [f64; MAX_LINKS],
@@ -226,22 +227,17 @@ impl Detour {
             assert!(v.is_finite() && v > 0.0, "{name} = {v} must be positive");
         }
         assert!(cfg.clearance >= 0.5 * cfg.step, "clearance < step / 2");
-        let mut lengths = [0.0; MAX_LINKS];
-        for (l, p) in lengths.iter_mut().zip(kinematics.links()) {
-            *l = p.length;
-        }
         let mut lever = [0.0; MAX_LINKS];
         let mut dims = [1usize; MAX_LINKS];
         let mut delta = [0.0; MAX_LINKS];
         for j in 0..n {
-            lever[j] = lengths[j..n].iter().sum();
+            lever[j] = kinematics.links()[j..n].iter().map(|l| l.length).sum();
             dims[j] = ((std::f64::consts::TAU * lever[j] / cfg.step).ceil() as usize).max(4);
             delta[j] = std::f64::consts::TAU / dims[j] as f64;
         }
         Detour {
             cfg,
             n,
-            lengths,
             lever,
             dims,
             delta,
@@ -332,7 +328,7 @@ impl Detour {
         force: f64,
         new_contact: bool,
         kin: &ArmModel,
-        touched: &[Vec2],
+        touched: &TouchMemory,
         links: &[Vec2],
         known: &[KnownObstacle],
         qd_des: &mut [f64],
@@ -347,10 +343,11 @@ impl Detour {
             self.reset_progress(t, tip, phi);
             return DetourCommand::Paper;
         }
+        let base = self.cfg.link_radius + self.cfg.clearance;
         if let Some(r) = self.retreat {
             let done = (tip - r.from).norm() >= 2.0 * self.cfg.step
                 || t - r.t0 > 2.0
-                || nearest(tip, touched).0 >= self.cfg.link_radius + self.cfg.clearance;
+                || nearest(tip, touched, base).0 >= base;
             if !done {
                 *tip_v = r.dir * self.cfg.speed;
                 return DetourCommand::Tip;
@@ -406,8 +403,7 @@ impl Detour {
         // search could lead the tip through the surface. Retreat first, against the sensed
         // normal (in contact) or away from the nearest touched point, until the tip is
         // `link_radius + clearance` off every touched point (3 cm or 2 s at most).
-        let base = self.cfg.link_radius + self.cfg.clearance;
-        let (near_d, near_p) = nearest(tip, touched);
+        let (near_d, near_p) = nearest(tip, touched, base);
         if near_d < base {
             let away = if near_d > 1e-6 {
                 (tip - near_p) / near_d
@@ -442,7 +438,7 @@ impl Detour {
         tip: Vec2,
         contact: bool,
         kin: &ArmModel,
-        touched: &[Vec2],
+        touched: &TouchMemory,
         links: &[Vec2],
         known: &[KnownObstacle],
         qd_des: &mut [f64],
@@ -454,7 +450,7 @@ impl Detour {
         }
         let mut last = None;
         for clearance in [self.cfg.clearance, 0.5 * self.cfg.step] {
-            let r = self.plan(t, q, kin, touched, links, known, clearance, tol);
+            let r = self.plan(t, q, kin, touched.points(), links, known, clearance, tol);
             match r {
                 Ok(path) => {
                     self.following = Some(Following {
@@ -560,11 +556,6 @@ impl Detour {
     /// Asks for a new detour at the next sample (a contact that held the arm was located).
     pub fn request_replan(&mut self) {
         self.replan = true;
-    }
-
-    /// Link lengths (m).
-    pub fn lengths(&self) -> &[f64] {
-        &self.lengths[..self.n]
     }
 }
 
