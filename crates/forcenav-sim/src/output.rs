@@ -14,7 +14,10 @@ use std::path::{Path, PathBuf};
 use forcenav_control::field::analysis::FieldGrid;
 
 use crate::analysis::monitor::{analyse, MonitorParams};
-use crate::record::{EventRow, Row, Safety, StabilityReport, Summary, UnsensedContact};
+use crate::record::{
+    DetourEntry, DetourEventName, DetourLog, EventRow, Row, Safety, StabilityReport, Summary,
+    UnsensedContact,
+};
 use crate::run::{run, Observer, Outcome};
 use crate::scenario::{gain_warnings, Model};
 
@@ -233,6 +236,11 @@ impl Summary {
                     broken: a.safety.broken.iter().map(|b| b.to_string()).collect(),
                 }
             }),
+            detours: s
+                .controller
+                .arm()
+                .and_then(|a| a.controller.robot().detour())
+                .map(detour_log),
             kappa: model.field.kappa,
             learned: model.spec.field.learn_touched.then(|| {
                 serde_json::json!({
@@ -553,6 +561,56 @@ pub fn write_field_csv(grid: &FieldGrid, path: impl AsRef<Path>) -> io::Result<(
         }
     }
     w.flush()
+}
+
+/// summary.json's `detours` from the controller's detour.
+fn detour_log(d: &forcenav_control::arm_control::Detour) -> DetourLog {
+    use forcenav_control::arm_control::DetourEventKind as K;
+    let events = d
+        .events()
+        .iter()
+        .map(|e| {
+            let (event, waypoints, expanded, clearance) = match e.kind {
+                K::Retreat => (DetourEventName::Retreat, None, None, None),
+                K::Planned {
+                    waypoints,
+                    expanded,
+                    clearance,
+                } => (
+                    DetourEventName::Planned,
+                    Some(waypoints),
+                    Some(expanded),
+                    Some(clearance),
+                ),
+                K::NoPathFromContact { expanded } => (
+                    DetourEventName::NoPathFromContact,
+                    None,
+                    Some(expanded),
+                    None,
+                ),
+                K::NoPath => (DetourEventName::NoPath, None, None, None),
+                K::Reached => (DetourEventName::Reached, None, None, None),
+                K::Held => (DetourEventName::Held, None, None, None),
+                K::Contact => (DetourEventName::Contact, None, None, None),
+                K::Force => (DetourEventName::Force, None, None, None),
+                K::LinkContact => (DetourEventName::LinkContact, None, None, None),
+            };
+            DetourEntry {
+                t: e.t,
+                event,
+                x: e.tip.x,
+                y: e.tip.y,
+                waypoints,
+                expanded,
+                clearance,
+            }
+        })
+        .collect();
+    DetourLog {
+        started: d.detours(),
+        max: d.config().max_detours,
+        events,
+    }
 }
 
 #[cfg(test)]

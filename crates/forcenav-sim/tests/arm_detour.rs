@@ -79,3 +79,52 @@ fn a_detour_clearance_below_half_the_grid_step_is_refused_naming_the_key() {
     .compile()
     .is_ok());
 }
+
+/// World 79 of the same sweep (`--index 79`): the goal lies behind two capsules that meet
+/// near the base, so no configuration with the tip at the goal is joined to the start (the
+/// generator's joint-space flood fill says so).
+const ENCLOSED_79: &str = include_str!("undesigned/arm-world-0079-enclosed.toml");
+
+/// World 0 (`--index 0`): a Π whose opening faces away from the arm; the tip slides along
+/// its outside wall with link 3 lying on the touched points.
+const LINK_FIRST_0: &str = include_str!("undesigned/arm-world-0000-link-first.toml");
+
+fn run_default(world: &str) -> Outcome {
+    let spec = apply_overrides(world, &["controller.preset=\"default\"".to_string()]).unwrap();
+    run(&spec.compile().unwrap(), &mut ())
+}
+
+#[test]
+fn an_enclosed_goal_ends_unreachable_by_the_detours_verdict() {
+    // Under the defaults (tip + torque sensing, the limits on) the arm feels the walls near
+    // the base, and the detour's search — over what the tip touched and the map, not the
+    // observer's link contacts — finds no path: the run ends `unreachable` naming the search,
+    // not `stalled` or at the horizon.
+    let out = run_default(ENCLOSED_79);
+    assert_eq!(out.termination, Termination::Unreachable, "{}", out.detail);
+    assert!(
+        out.detail.contains("joint-space detour") && out.detail.contains("found no path"),
+        "{}",
+        out.detail
+    );
+    let arm = out.state.controller.arm().unwrap();
+    let d = arm.controller.robot().detour().unwrap();
+    let v = d.verdict().expect("the detour's verdict");
+    assert!(v.expanded > 10_000, "{v:?}: the whole free component");
+    assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
+}
+
+#[test]
+fn a_retreat_from_the_outside_of_a_pi_is_not_dropped_for_the_contact_force() {
+    // What went wrong: the tip pressed on the Π's outside wall with link 3 lying along it;
+    // each detour began with a retreat, which the fixed 2 N force abort dropped 1 ms later
+    // (the contact law holds ~3 N), and after 24 such detours the run ended `stalled`. The
+    // observer's trail of misplaced link points then closed every search. Now the abort
+    // counts only a rise above the retreat's starting force, and link points are walls only
+    // while a path exists with them: the arm reaches the opening and converges.
+    let out = run_default(LINK_FIRST_0);
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
+    let arm = out.state.controller.arm().unwrap();
+    assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
+    assert!(detours(&out) >= 1);
+}

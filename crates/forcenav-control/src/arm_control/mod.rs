@@ -83,7 +83,9 @@ pub use config::{AntiWindup, ArmControlConfig, ArmParams};
 use inertia::sampled_inertia_bounds;
 pub use inertia::task_inertia_eigenvalues;
 
-pub use detour::{Detour, DetourCommand, DetourConfig, DetourPhase, NoPath};
+pub use detour::{
+    Detour, DetourCommand, DetourConfig, DetourEvent, DetourEventKind, DetourPhase, NoPath,
+};
 pub use link_guard::LinkGuard;
 pub use null_space::{control_points, NullSpaceGradient};
 pub use observer::{MomentumObserver, ObserverConfig, Sensing};
@@ -590,7 +592,7 @@ impl Robot for ArmRobot {
         let mut new_contact = false;
         if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
             new_contact = if self.detour.is_some() {
-                self.link_touch.insert(c.obstacle_point)
+                store_link_contact(&self.kin, q, &c, &mut self.link_touch)
             } else {
                 self.touch.insert(c.obstacle_point)
             };
@@ -660,7 +662,7 @@ impl Robot for ArmRobot {
             // A detour given up because the arm is held: the torques locate what holds it.
             if d.take_stuck() {
                 if let Some(c) = self.observer.as_mut().and_then(|o| o.locate_held(q)) {
-                    self.link_touch.insert(c.obstacle_point);
+                    store_link_contact(&self.kin, q, &c, &mut self.link_touch);
                     d.request_replan();
                 }
             }
@@ -759,6 +761,32 @@ impl Robot for ArmRobot {
         }
         self.last = ArmStepInfo::initial();
     }
+}
+
+/// Stores a link contact of the observer for the detour's search (its soft blockers): the
+/// located obstacle point; for a contact the torques do not locate along the link (always on
+/// the base link), points along the whole link on the force's side, at a quarter, half,
+/// three quarters and the end — a mid-link guess alone was measured up to 0.33 m off any
+/// surface, and the side is what the search needs to turn the link away. Whether a new point
+/// was stored.
+fn store_link_contact(
+    kin: &ArmModel,
+    q: &[f64],
+    c: &observer::LinkContact,
+    memory: &mut TouchMemory,
+) -> bool {
+    if c.located {
+        return memory.insert(c.obstacle_point);
+    }
+    let mut o = [Vec2::zeros(); MAX_LINKS + 1];
+    kin.joint_positions_into(q, &mut o[..=kin.n_links()]);
+    let offset = c.obstacle_point - c.point;
+    let (a, b) = (o[c.link], o[c.link + 1]);
+    let mut new = false;
+    for s in [0.25, 0.5, 0.75, 1.0] {
+        new |= memory.insert(a + (b - a) * s + offset);
+    }
+    new
 }
 
 #[cfg(test)]
@@ -1239,5 +1267,39 @@ mod tests {
         assert!((ev.min() - at_start.0).abs() < 1e-9 && (ev.max() - at_start.1).abs() < 1e-9);
         r.set_inertia_bounds((1.0, 2.0));
         assert_eq!(r.inertia_bounds(), (1.0, 2.0));
+    }
+
+    /// The torques cannot tell where along the base link a contact is (one joint before it):
+    /// the detour's search gets points along the whole link on the force's side, not one
+    /// mid-link guess.
+    #[test]
+    fn an_unlocated_base_link_contact_is_stored_along_the_whole_link_on_its_side() {
+        let kin = paper_3r();
+        let q = paper_3r_start();
+        let mut o = [Vec2::zeros(); 4];
+        kin.joint_positions_into(&q, &mut o);
+        let u = (o[1] - o[0]).normalize();
+        let normal = Vec2::new(-u.y, u.x);
+        let point = (o[0] + o[1]) * 0.5;
+        let c = observer::LinkContact {
+            link: 0,
+            s: 0.5 * (o[1] - o[0]).norm(),
+            located: false,
+            point,
+            force: normal * 2.0,
+            obstacle_point: point - normal * 0.01,
+        };
+        let mut m = TouchMemory::new(0.005, 100, 0.05);
+        assert!(store_link_contact(&kin, &q, &c, &mut m));
+        assert_eq!(m.len(), 4);
+        for (p, s) in m.points().iter().zip([0.25, 0.5, 0.75, 1.0]) {
+            let want = o[0] + (o[1] - o[0]) * s - normal * 0.01;
+            assert!((p - want).norm() < 1e-12, "{p:?} vs {want:?}");
+        }
+        // A located contact: its one point.
+        let mut m = TouchMemory::new(0.005, 100, 0.05);
+        let located = observer::LinkContact { located: true, ..c };
+        assert!(store_link_contact(&kin, &q, &located, &mut m));
+        assert_eq!(m.points(), &[c.obstacle_point]);
     }
 }

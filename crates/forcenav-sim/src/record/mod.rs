@@ -379,6 +379,65 @@ pub struct Safety {
     pub broken: Vec<String>,
 }
 
+/// What a joint-space detour did at one instant (an entry of summary.json's `detours`;
+/// [`forcenav_control::arm_control::DetourEvent`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DetourEventName {
+    /// The tip backs off from what it touched before a search.
+    Retreat,
+    /// A path was found and is being followed.
+    Planned,
+    /// No path from a start resting on a contact: the paper's law runs on.
+    NoPathFromContact,
+    /// No path from a free start: the run ends `unreachable`.
+    NoPath,
+    /// The path's end was reached.
+    Reached,
+    /// No progress toward a waypoint for 1.5 s: the arm is held.
+    Held,
+    /// A tip contact after the arm had been free.
+    Contact,
+    /// The tip force exceeded the detour's abort force.
+    Force,
+    /// A new link contact located by the observer: planned again.
+    LinkContact,
+}
+
+/// One entry of summary.json's `detours`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DetourEntry {
+    /// When (s).
+    pub t: f64,
+    /// What happened.
+    pub event: DetourEventName,
+    /// The tip then (m).
+    pub x: f64,
+    /// The tip then (m).
+    pub y: f64,
+    /// `planned`: waypoints after the shortcut.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<usize>,
+    /// `planned`, `no_path_from_contact`: cells the search expanded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expanded: Option<usize>,
+    /// `planned`: the clearance the path keeps (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<f64>,
+}
+
+/// summary.json's `detours` (arm runs with `robot.arm.detour = "plan"`): how many detours
+/// were planned, and every event of them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DetourLog {
+    /// Detours begun (searches and retreats count one each time the deadlock monitor fired).
+    pub started: u32,
+    /// The most a run may begin (`robot.arm.detour_max`).
+    pub max: u32,
+    /// Every event, in time order.
+    pub events: Vec<DetourEntry>,
+}
+
 /// summary.json's content.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -444,6 +503,9 @@ pub struct Summary {
     /// Arm runs: the safety record, each peak against its limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<Safety>,
+    /// Arm runs with joint-space detours: what they did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detours: Option<DetourLog>,
     /// κ of the field in use (tuned when the scenario said `"auto"`).
     pub kappa: f64,
     /// The κ search (κ, spurious minima) when `kappa = "auto"`.

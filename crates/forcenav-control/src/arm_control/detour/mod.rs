@@ -15,6 +15,18 @@
 //! or the observer reports a link contact) the detour is dropped, what was felt is
 //! remembered, and the paper's law runs again until the next deadlock.
 //!
+//! What the arm knows is not all equally sure. The tip's touched points (a force sensor) and
+//! the known map are walls. The link contacts the momentum observer located are walls in a
+//! first search and costs in a second, made only when the first finds nothing: a located
+//! point can lie centimetres off along the link (a contact held while the arm moves leaves a
+//! trail of them), and a contact on the base link — whose position along it the torques
+//! cannot tell — is stored as points along the whole link on the force's side. So the
+//! "no path" verdict rests on the tip's touched points and the map alone. A retreat or
+//! detour begun in contact is dropped when the tip force rises 2 N above its value at the
+//! start (not at 2 N, which a contact being left already exceeds); a retreat dropped so is
+//! not tried again at the next detour. [`Detour::events`] logs what each detour did
+//! (summary.json's `detours`).
+//!
 //! This is the free-space assumption of planning in unknown terrain (Stentz's D*; Koenig &
 //! Likhachev's D* Lite): space not yet felt is free, and each contact refines the map. The
 //! planner never reads obstacle geometry. Its "no path" is a statement about what the arm has
@@ -135,12 +147,61 @@ pub enum DetourCommand {
     Tip,
 }
 
+/// What happened to a detour at one instant: an entry of [`Detour::events`] (summary.json's
+/// `detours` of an arm run).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetourEvent {
+    /// When (s).
+    pub t: f64,
+    /// The tip's position then (m).
+    pub tip: Vec2,
+    /// What happened.
+    pub kind: DetourEventKind,
+}
+
+/// The kinds of [`DetourEvent`]: a detour begins with `Retreat` or `Planned` (or a search
+/// that finds nothing) and ends with one of the others.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DetourEventKind {
+    /// No progress for [`DetourConfig::after`] with the tip near a touched point: it backs off.
+    Retreat,
+    /// A path was found and is being followed.
+    Planned {
+        /// Waypoints after the shortcut (the start included).
+        waypoints: usize,
+        /// Cells the search expanded.
+        expanded: usize,
+        /// Clearance the path keeps (m) from the tip's touched points and the map.
+        clearance: f64,
+    },
+    /// No path from a start resting on a contact (the escape rule's limit): no verdict, the
+    /// paper's law runs on.
+    NoPathFromContact {
+        /// Cells the search expanded.
+        expanded: usize,
+    },
+    /// No path from a free start: the verdict ([`Detour::verdict`]).
+    NoPath,
+    /// The path's end was reached.
+    Reached,
+    /// The arm made no progress toward a waypoint for 1.5 s: held by something.
+    Held,
+    /// A tip contact after the arm had been free: the paper's contact law takes over.
+    Contact,
+    /// The tip force exceeded the abort force (2 N).
+    Force,
+    /// The observer located a new link contact: the path is planned again.
+    LinkContact,
+}
+
 /// A retreat of the tip before a search.
 #[derive(Clone, Copy, Debug)]
 struct Retreat {
     dir: Vec2,
     from: Vec2,
     t0: f64,
+    /// The tip force when it began (N).
+    f0: f64,
 }
 
 /// The nearest point of `touched` within `r` of `p`: (distance, point); (∞, p) when there is
@@ -168,6 +229,8 @@ struct Following {
     best: f64,
     /// Whether the arm has been in free mode since the detour began.
     left_contact: bool,
+    /// The tip force when it began (N).
+    f0: f64,
 }
 
 /// The joint-space detour: deadlock monitor, planner and path follower (module doc).
@@ -180,8 +243,10 @@ pub struct Detour {
     delta: [f64; MAX_LINKS],
     /// Per cell: 0 unknown, 1 free, 2 blocked, | 4 closed (A*).
     cells: Vec<u8>,
-    /// Per cell: its violation ([`Detour::pen`]), NaN until computed.
+    /// Per cell: its violation ([`Detour::pen`]) of the hard blockers, NaN until computed.
     pens: Vec<f32>,
+    /// Per cell: its violation of the soft blockers (the observer's link contacts).
+    softs: Vec<f32>,
     /// Largest blocker threshold of the present search (m).
     rmax: f64,
     /// The violation at the start of the present search (m).
@@ -204,6 +269,11 @@ pub struct Detour {
     restart: bool,
     stuck: bool,
     replan: bool,
+    events: Vec<DetourEvent>,
+    /// Cells expanded by the last search.
+    last_expanded: usize,
+    /// The last retreat was dropped for the force it raised: plan without one next time.
+    skip_retreat: bool,
 }
 
 impl Detour {
@@ -243,6 +313,7 @@ impl Detour {
             delta,
             cells: Vec::new(),
             pens: Vec::new(),
+            softs: Vec::new(),
             rmax: 0.0,
             start_pen: 0.0,
             q0: [0.0; MAX_LINKS],
@@ -260,6 +331,9 @@ impl Detour {
             restart: false,
             stuck: false,
             replan: false,
+            events: Vec::new(),
+            last_expanded: 0,
+            skip_retreat: false,
         }
     }
 
@@ -276,6 +350,15 @@ impl Detour {
     /// Detours planned so far.
     pub fn detours(&self) -> u32 {
         self.detours
+    }
+
+    /// What the detours did, in time order.
+    pub fn events(&self) -> &[DetourEvent] {
+        &self.events
+    }
+
+    fn log(&mut self, t: f64, tip: Vec2, kind: DetourEventKind) {
+        self.events.push(DetourEvent { t, tip, kind });
     }
 
     /// The search that found no path, once one has: the run ends `unreachable`.
@@ -309,6 +392,8 @@ impl Detour {
         self.restart = false;
         self.stuck = false;
         self.replan = false;
+        self.events.clear();
+        self.skip_retreat = false;
     }
 
     /// One control sample. `contact`: the supervisor is in contact mode; `eta`: its sensed
@@ -336,7 +421,17 @@ impl Detour {
     ) -> DetourCommand {
         // A detour presses the tip on something (its path runs along or into a surface the
         // touched points only sample): the paper's contact law takes over.
-        if force > FORCE_ABORT && (self.following.is_some() || self.retreat.is_some()) {
+        // A retreat or detour begun in contact starts with the contact's force (the contact
+        // law regulates it near f_d): only a rise of FORCE_ABORT above that counts.
+        let f0 = self
+            .retreat
+            .map(|r| r.f0)
+            .or(self.following.as_ref().map(|f| f.f0));
+        if f0.is_some_and(|f0| force > FORCE_ABORT + f0 * f64::from(u8::from(f0 > 0.5))) {
+            self.log(t, tip, DetourEventKind::Force);
+            // A retreat pressed the tip harder (a corner, or a link held): the next detour
+            // plans without one.
+            self.skip_retreat = self.retreat.is_some();
             self.following = None;
             self.retreat = None;
             self.restart = true;
@@ -353,7 +448,9 @@ impl Detour {
                 return DetourCommand::Tip;
             }
             self.retreat = None;
-            return self.plan_and_follow(t, q, tip, contact, kin, touched, links, known, qd_des);
+            return self.plan_and_follow(
+                t, q, tip, contact, force, kin, touched, links, known, qd_des,
+            );
         }
         let mut replan = std::mem::take(&mut self.replan);
         if let Some(f) = self.following.as_mut() {
@@ -364,16 +461,24 @@ impl Detour {
             }
             if contact && f.left_contact {
                 self.following = None;
+                self.log(t, tip, DetourEventKind::Contact);
                 self.restart = true;
                 self.reset_progress(t, tip, phi);
                 return DetourCommand::Paper;
             }
             if new_contact && t - f.t_plan >= 0.25 {
                 self.following = None;
+                self.log(t, tip, DetourEventKind::LinkContact);
                 replan = true;
             } else if self.follow(t, q, kin, qd_des) {
                 return DetourCommand::Joints;
             } else {
+                let kind = if self.stuck {
+                    DetourEventKind::Held
+                } else {
+                    DetourEventKind::Reached
+                };
+                self.log(t, tip, kind);
                 // Done or stuck: the paper's law again.
                 self.restart = true;
                 self.reset_progress(t, tip, phi);
@@ -404,7 +509,7 @@ impl Detour {
         // normal (in contact) or away from the nearest touched point, until the tip is
         // `link_radius + clearance` off every touched point (3 cm or 2 s at most).
         let (near_d, near_p) = nearest(tip, touched, base);
-        if near_d < base {
+        if near_d < base && !std::mem::take(&mut self.skip_retreat) {
             let away = if near_d > 1e-6 {
                 (tip - near_p) / near_d
             } else {
@@ -416,16 +521,20 @@ impl Detour {
                 away
             };
             if dir.iter().all(|x| x.is_finite()) && dir.norm() > 0.5 {
+                self.log(t, tip, DetourEventKind::Retreat);
                 self.retreat = Some(Retreat {
                     dir: dir / dir.norm(),
                     from: tip,
                     t0: t,
+                    f0: force,
                 });
                 *tip_v = dir / dir.norm() * self.cfg.speed;
                 return DetourCommand::Tip;
             }
         }
-        self.plan_and_follow(t, q, tip, contact, kin, touched, links, known, qd_des)
+        self.plan_and_follow(
+            t, q, tip, contact, force, kin, touched, links, known, qd_des,
+        )
     }
 
     /// Plans from `q` (retrying with half a step's clearance) and starts following, or sets
@@ -437,6 +546,7 @@ impl Detour {
         q: &[f64],
         tip: Vec2,
         contact: bool,
+        force: f64,
         kin: &ArmModel,
         touched: &TouchMemory,
         links: &[Vec2],
@@ -448,11 +558,39 @@ impl Detour {
         if dist <= tol {
             return DetourCommand::Paper;
         }
+        let (c, half) = (self.cfg.clearance, 0.5 * self.cfg.step);
         let mut last = None;
-        for clearance in [self.cfg.clearance, 0.5 * self.cfg.step] {
-            let r = self.plan(t, q, kin, touched.points(), links, known, clearance, tol);
+        let mut from_contact = None;
+        // Tiers: the observer's link contacts as walls, at the clearance and at half a step;
+        // then as costs (they can be misplaced along the link: search.rs), so that a verdict
+        // rests on the tip's touched points and the map alone.
+        for (soft, clearance) in [(false, c), (false, half), (true, c), (true, half)] {
+            if (clearance < c && c <= half) || (soft && links.is_empty()) {
+                continue;
+            }
+            let r = self.plan(
+                t,
+                q,
+                kin,
+                touched.points(),
+                links,
+                known,
+                clearance,
+                tol,
+                soft,
+            );
             match r {
                 Ok(path) => {
+                    let expanded = self.last_expanded;
+                    self.log(
+                        t,
+                        tip,
+                        DetourEventKind::Planned {
+                            waypoints: path.len(),
+                            expanded,
+                            clearance,
+                        },
+                    );
                     self.following = Some(Following {
                         waypoints: path,
                         k: 1,
@@ -460,6 +598,7 @@ impl Detour {
                         best: f64::INFINITY,
                         t_plan: t,
                         left_contact: !contact,
+                        f0: force,
                     });
                     return if self.follow(t, q, kin, qd_des) {
                         DetourCommand::Joints
@@ -467,16 +606,19 @@ impl Detour {
                         DetourCommand::Paper
                     };
                 }
+                // From a start lying on what it touches, "no path" may be the escape rule's:
+                // no verdict, the paper's law runs on.
+                Err(e) if self.start_pen > 0.0 => {
+                    from_contact = Some(e.expanded);
+                    last = None;
+                }
                 Err(e) => last = Some(e),
             }
-            // From a start lying on what it touches, "no path" may be the escape rule's: no
-            // verdict, the paper's law runs on.
-            if self.start_pen > 0.0 {
-                last = None;
-            }
-            if self.cfg.clearance <= 0.5 * self.cfg.step {
-                break;
-            }
+        }
+        if last.is_some() {
+            self.log(t, tip, DetourEventKind::NoPath);
+        } else if let Some(expanded) = from_contact {
+            self.log(t, tip, DetourEventKind::NoPathFromContact { expanded });
         }
         self.verdict = last;
         self.restart = true;
@@ -580,7 +722,7 @@ mod tests {
             .map(|k| vec2(0.35 + 0.005 * k as f64, 0.45))
             .collect();
         let path = d
-            .plan(0.0, &q0, &kin, &wall, &[], &[], 0.01, 0.03)
+            .plan(0.0, &q0, &kin, &wall, &[], &[], 0.01, 0.03, false)
             .expect("a path round the wall");
         let end = path.last().unwrap();
         assert!((kin.tip_position(&end[..3]) - goal).norm() <= 0.03);
@@ -617,8 +759,145 @@ mod tests {
             })
             .collect();
         let e = d
-            .plan(0.0, &q0, &kin, &ring, &[], &[], 0.0075, 0.03)
+            .plan(0.0, &q0, &kin, &ring, &[], &[], 0.0075, 0.03, false)
             .expect_err("the ring closes the goal");
         assert!(e.expanded > 1000);
+    }
+
+    /// One sample of `d.update` with the tip at `q`'s, φ = 1, free space known.
+    #[allow(clippy::too_many_arguments)]
+    fn sample(
+        d: &mut Detour,
+        kin: &ArmModel,
+        t: f64,
+        q: &[f64],
+        contact: bool,
+        eta: Vec2,
+        force: f64,
+        touched: &TouchMemory,
+        links: &[Vec2],
+    ) -> DetourCommand {
+        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
+        let tip = kin.tip_position(q);
+        d.update(
+            t,
+            q,
+            tip,
+            1.0,
+            contact,
+            eta,
+            force,
+            false,
+            kin,
+            touched,
+            links,
+            &[],
+            &mut qd,
+            &mut v,
+        )
+    }
+
+    /// The observer's link contacts may lie off along the link: a ring of them round the goal
+    /// (and nothing the tip touched) does not end the run `unreachable` — the second search
+    /// treats them as costs and plans a path.
+    #[test]
+    fn a_goal_ringed_by_link_contacts_alone_gets_a_path_and_no_verdict() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let goal = vec2(0.375, 0.6);
+        let mut d = Detour::new(&kin, DetourConfig::example(goal));
+        let ring: Vec<Vec2> = (0..200)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 200.0;
+                goal + vec2(a.cos(), a.sin()) * 0.06
+            })
+            .collect();
+        let touched = TouchMemory::new(0.005, 1000, 0.05);
+        let z = Vec2::zeros();
+        assert_eq!(
+            sample(&mut d, &kin, 0.0, &q0, false, z, 0.0, &touched, &ring),
+            DetourCommand::Paper
+        );
+        let cmd = sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &touched, &ring);
+        assert_eq!(cmd, DetourCommand::Joints);
+        assert!(d.verdict().is_none());
+        assert!(matches!(
+            d.events().last().map(|e| e.kind),
+            Some(DetourEventKind::Planned { .. })
+        ));
+        // The same ring as touched points (walls): the verdict.
+        let mut d = Detour::new(&kin, DetourConfig::example(goal));
+        let mut walls = TouchMemory::new(0.001, 1000, 0.05);
+        for p in &ring {
+            walls.insert(*p);
+        }
+        sample(&mut d, &kin, 0.0, &q0, false, z, 0.0, &walls, &[]);
+        sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &walls, &[]);
+        assert!(d.verdict().is_some());
+        assert_eq!(d.events().last().unwrap().kind, DetourEventKind::NoPath);
+    }
+
+    /// Regression: a retreat begun in contact started with the contact's force (≈ f_d = 3 N
+    /// and more) and was dropped at the next sample by the fixed 2 N abort — in generated arm
+    /// world 0 twelve retreats in a row ended so, 1 ms after they began, and the run ended
+    /// `stalled`. Now only a rise of 2 N above the force at the start drops it, and a retreat
+    /// dropped so is skipped at the next detour.
+    #[test]
+    fn a_retreat_begun_in_contact_is_not_dropped_for_the_force_of_the_contact_it_leaves() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let tip = kin.tip_position(&q0);
+        let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
+        let mut touched = TouchMemory::new(0.005, 1000, 0.05);
+        touched.insert(tip + vec2(0.0, 0.002));
+        let eta = vec2(0.0, 1.0);
+        sample(&mut d, &kin, 0.0, &q0, true, eta, 3.0, &touched, &[]);
+        let cmd = sample(&mut d, &kin, 2.0, &q0, true, eta, 3.0, &touched, &[]);
+        assert_eq!(cmd, DetourCommand::Tip, "a retreat against the normal");
+        let cmd = sample(&mut d, &kin, 2.001, &q0, true, eta, 4.5, &touched, &[]);
+        assert_eq!(
+            cmd,
+            DetourCommand::Tip,
+            "4.5 N is within 2 N of the 3 N it began with"
+        );
+        let cmd = sample(&mut d, &kin, 2.002, &q0, true, eta, 5.5, &touched, &[]);
+        assert_eq!(cmd, DetourCommand::Paper, "5.5 N is 2.5 N above the start");
+        assert_eq!(d.events().last().unwrap().kind, DetourEventKind::Force);
+        // The next detour plans at once instead of retreating again.
+        sample(&mut d, &kin, 4.0, &q0, true, eta, 3.0, &touched, &[]);
+        let last = d.events().last().unwrap().kind;
+        assert!(
+            !matches!(last, DetourEventKind::Retreat),
+            "retreated again: {last:?}"
+        );
+    }
+
+    /// Regression: the escape rule (a start resting on a touched point may pass through cells
+    /// no worse than it within 6 grid steps) counted the path's cost, which includes the soft
+    /// link contacts' penalty; from a start lying on both, every neighbour cost more than 6
+    /// and the search expanded one cell (generated world 16: 24 detours in a row, `stalled`).
+    #[test]
+    fn the_escape_from_a_start_on_a_link_contact_counts_grid_steps_not_the_soft_penalty() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let goal = vec2(0.375, 0.6);
+        let mut d = Detour::new(&kin, DetourConfig::example(goal));
+        let mut o = [Vec2::zeros(); 4];
+        kin.joint_positions_into(&q0, &mut o);
+        let mid = (o[1] + o[2]) * 0.5;
+        let normal = {
+            let u = (o[2] - o[1]).normalize();
+            vec2(-u.y, u.x)
+        };
+        // A touched point 12 mm off link 2 (inside its 20 mm threshold), and link contacts on it.
+        let touched = [mid + normal * 0.012];
+        let links: Vec<Vec2> = (0..5)
+            .map(|k| o[1] + (o[2] - o[1]) * (0.3 + 0.1 * k as f64) - normal * 0.011)
+            .collect();
+        let path = d
+            .plan(0.0, &q0, &kin, &touched, &links, &[], 0.01, 0.03, true)
+            .expect("the start escapes its contacts");
+        assert!(d.last_expanded > 1);
+        assert!((kin.tip_position(&path.last().unwrap()[..3]) - goal).norm() <= 0.03);
     }
 }

@@ -16,12 +16,24 @@ use crate::math::Vec2;
 /// than the start ([`Detour`]'s escape from a contact it rests on).
 const ESCAPE_STEPS: f64 = 6.0;
 
+/// Cost of a cell step into a configuration whose links lie fully on a soft blocker (an
+/// observer's link contact), in steps, per `link_radius + clearance` of violation.
+const SOFT_COST: f32 = 1000.0;
+
 /// An obstacle point for the search: position, radius (0 for a touched point) and the
-/// distance below which a link segment's axis blocks the cell.
+/// distance below which a link segment's axis blocks the cell (`soft`: costs, not blocks).
+///
+/// Hard blockers are what the tip's force sensor touched and the known map. The momentum
+/// observer's located link contacts are hard in a first search and soft in a second, made
+/// when the first finds nothing: their location along the link can be wrong (measured on
+/// generated worlds: a contact held while the arm moves leaves a trail of points up to 8 cm
+/// off any surface), so the second search pays [`SOFT_COST`] to pass them instead of treating
+/// them as walls, and no "no path" verdict rests on them.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Blocker {
     p: Vec2,
     thr: f64,
+    soft: bool,
 }
 
 impl Detour {
@@ -34,30 +46,35 @@ impl Detour {
         links: &[Vec2],
         known: &[KnownObstacle],
         clearance: f64,
+        soft_links: bool,
     ) {
         self.blockers.clear();
         let base = self.cfg.link_radius + clearance;
         let pts = touched
             .iter()
-            .chain(links)
-            .map(|p| (*p, 0.0))
+            .map(|p| (*p, 0.0, false))
+            .chain(links.iter().map(|p| (*p, 0.0, soft_links)))
             .chain(known.iter().map(|k| match *k {
-                KnownObstacle::Point { center, .. } => (center, 0.0),
-                KnownObstacle::Disk { center, radius, .. } => (center, radius),
+                KnownObstacle::Point { center, .. } => (center, 0.0, false),
+                KnownObstacle::Disk { center, radius, .. } => (center, radius, false),
             }));
-        for (p, r) in pts {
-            self.blockers.push(Blocker { p, thr: base + r });
+        for (p, r, soft) in pts {
+            self.blockers.push(Blocker {
+                p,
+                thr: base + r,
+                soft,
+            });
         }
         self.blockers.sort_by(|a, b| a.p.x.total_cmp(&b.p.x));
     }
 
     /// The violation of configuration `q`: the largest `thr − distance` over the links and
-    /// the blockers (m; ≤ 0: free).
-    pub(super) fn pen(&self, q: &[f64], kin: &ArmModel) -> f64 {
+    /// the hard blockers, and over the soft ones (m; ≤ 0: free).
+    pub(super) fn pen(&self, q: &[f64], kin: &ArmModel) -> (f64, f64) {
         let mut joints = [Vec2::zeros(); MAX_LINKS + 1];
         kin.joint_positions_into(q, &mut joints[..=self.n]);
         let rmax = self.rmax;
-        let mut worst = -1.0f64;
+        let (mut worst, mut soft) = (-1.0f64, -1.0f64);
         for j in 0..self.n {
             let (a, b) = (joints[j], joints[j + 1]);
             let lo = a.x.min(b.x) - rmax;
@@ -66,11 +83,16 @@ impl Detour {
             let start = self.blockers.partition_point(|k| k.p.x < lo);
             for k in self.blockers[start..].iter().take_while(|k| k.p.x <= hi) {
                 if k.p.y >= ylo && k.p.y <= yhi {
-                    worst = worst.max(k.thr - seg_dist(a, b, k.p));
+                    let v = k.thr - seg_dist(a, b, k.p);
+                    if k.soft {
+                        soft = soft.max(v);
+                    } else {
+                        worst = worst.max(v);
+                    }
                 }
             }
         }
-        worst
+        (worst, soft)
     }
 
     /// Whether a move to violation `to` is allowed: into a free configuration, or — within
@@ -81,14 +103,16 @@ impl Detour {
         to <= 0.0 || (start > 0.0 && steps <= ESCAPE_STEPS && to <= start + 1e-3)
     }
 
-    /// Whether the straight joint-space segment from `a` to `b` is allowed throughout,
-    /// checked at least every `clearance / 2` of point motion.
+    /// Whether the straight joint-space segment from `a` to `b` is allowed throughout, and
+    /// comes no nearer the soft blockers than `soft` (violation, m), checked at least every
+    /// `clearance / 2` of point motion.
     fn segment_free(
         &self,
         a: &[f64; MAX_LINKS],
         b: &[f64; MAX_LINKS],
         kin: &ArmModel,
         c: f64,
+        soft: f64,
     ) -> bool {
         let n = self.n;
         let d: f64 = (0..n).map(|j| self.lever[j] * (b[j] - a[j]).abs()).sum();
@@ -100,7 +124,10 @@ impl Detour {
             for j in 0..n {
                 q[j] = a[j] + s * (b[j] - a[j]);
             }
-            let p = self.pen(&q[..n], kin);
+            let (p, ps) = self.pen(&q[..n], kin);
+            if ps > soft.max(0.0) + 1e-3 {
+                return false;
+            }
             // Along a shortcut the escape allowance holds only as near the start as the
             // search allowed it.
             let steps = (0..n)
@@ -124,20 +151,23 @@ impl Detour {
         known: &[KnownObstacle],
         clearance: f64,
         tol: f64,
+        soft_links: bool,
     ) -> Result<Vec<[f64; MAX_LINKS]>, NoPath> {
         let n = self.n;
-        self.gather(touched, links, known, clearance);
+        self.gather(touched, links, known, clearance, soft_links);
         let total: usize = self.dims[..n].iter().product();
         self.rmax = self.blockers.iter().map(|b| b.thr).fold(0.0, f64::max);
         if self.cells.len() != total {
             self.cells = vec![0; total];
             self.pens = vec![f32::NAN; total];
+            self.softs = vec![f32::NAN; total];
             self.g = vec![f32::INFINITY; total];
             self.parent = vec![255; total];
         } else {
             for &c in &self.touched_cells {
                 self.cells[c as usize] = 0;
                 self.pens[c as usize] = f32::NAN;
+                self.softs[c as usize] = f32::NAN;
                 self.g[c as usize] = f32::INFINITY;
                 self.parent[c as usize] = 255;
             }
@@ -170,10 +200,13 @@ impl Detour {
         let h = |a: &[f64; MAX_LINKS]| {
             (((kin.tip_position(&a[..n]) - goal).norm() - tol).max(0.0) / step) as f32
         };
+        let soft_scale = (self.cfg.link_radius + clearance) as f32;
         let mut open: BinaryHeap<Reverse<(OrdF32, u32)>> = BinaryHeap::new();
         self.g[0] = 0.0;
         self.cells[0] = 1;
-        self.pens[0] = self.pen(q, kin) as f32;
+        let (p0, s0) = self.pen(q, kin);
+        self.pens[0] = p0 as f32;
+        self.softs[0] = s0 as f32;
         self.start_pen = f64::from(self.pens[0]);
         self.q0 = [0.0; MAX_LINKS];
         self.q0[..n].copy_from_slice(q);
@@ -210,12 +243,28 @@ impl Detour {
                     let na = config(&ni);
                     if st & 3 == 0 {
                         self.touched_cells.push(nc as u32);
-                        self.pens[nc] = self.pen(&na[..n], kin) as f32;
+                        let (p, s) = self.pen(&na[..n], kin);
+                        self.pens[nc] = p as f32;
+                        self.softs[nc] = s as f32;
                         self.cells[nc] = 1;
                     }
-                    let cost = (self.lever[j] * delta[j] / step) as f32;
+                    let cost = (self.lever[j] * delta[j] / step) as f32
+                        + SOFT_COST * self.softs[nc].max(0.0) / soft_scale;
                     let ng = self.g[c] + cost;
-                    if !Self::allowed(f64::from(self.pens[nc]), self.start_pen, f64::from(ng)) {
+                    // Grid steps from the start (the escape rule's measure: not the cost,
+                    // which includes the soft blockers' penalty).
+                    let pen = f64::from(self.pens[nc]);
+                    let steps = if pen > 0.0 && self.start_pen > 0.0 {
+                        (0..n)
+                            .map(|k| {
+                                let i = ni[k].min(dims[k] - ni[k]) as f64;
+                                self.lever[k] * i * delta[k] / step
+                            })
+                            .sum()
+                    } else {
+                        0.0
+                    };
+                    if !Self::allowed(pen, self.start_pen, steps) {
                         continue;
                     }
                     if ng < self.g[nc] {
@@ -226,11 +275,12 @@ impl Detour {
                 }
             }
         }
+        self.last_expanded = expanded;
         let Some(end) = found else {
             return Err(NoPath {
                 t,
                 expanded,
-                points: self.blockers.len(),
+                points: self.blockers.iter().filter(|b| !b.soft).count(),
                 clearance,
                 goal_tol: tol,
                 step,
@@ -260,14 +310,20 @@ impl Detour {
             a[j] += if up { delta[j] } else { -delta[j] };
             path.push(a);
         }
-        Ok(self.shortcut(path, kin, clearance))
+        let softs: Vec<f64> = path
+            .iter()
+            .map(|a| self.pen(&a[..n], kin).1.max(0.0))
+            .collect();
+        Ok(self.shortcut(path, &softs, kin, clearance))
     }
 
     /// Greedy shortcut: from each kept waypoint, the farthest of the next 64 reachable by a
-    /// free straight segment.
+    /// free straight segment that comes no nearer the soft blockers than the path it replaces
+    /// (`softs`: the violation at each waypoint).
     fn shortcut(
         &self,
         path: Vec<[f64; MAX_LINKS]>,
+        softs: &[f64],
         kin: &ArmModel,
         c: f64,
     ) -> Vec<[f64; MAX_LINKS]> {
@@ -276,7 +332,10 @@ impl Detour {
         let mut i = 0;
         while i < last {
             let mut j = (i + 64).min(last);
-            while j > i + 1 && !self.segment_free(&path[i], &path[j], kin, c) {
+            while j > i + 1 && {
+                let soft = softs[i..=j].iter().fold(0.0f64, |m, &v| m.max(v));
+                !self.segment_free(&path[i], &path[j], kin, c, soft)
+            } {
                 j -= 1;
             }
             out.push(path[j]);
