@@ -594,6 +594,7 @@ fn detour_log(d: &forcenav_control::arm_control::Detour) -> DetourLog {
                 K::Contact => (DetourEventName::Contact, None, None, None),
                 K::Force => (DetourEventName::Force, None, None, None),
                 K::LinkContact => (DetourEventName::LinkContact, None, None, None),
+                K::LinkForce => (DetourEventName::LinkForce, None, None, None),
             };
             DetourEntry {
                 t: e.t,

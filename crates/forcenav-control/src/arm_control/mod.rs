@@ -590,7 +590,9 @@ impl Robot for ArmRobot {
         }
         // Link contacts estimated from the joint torques (`Sensing::TipTorque`).
         let mut new_contact = false;
+        let mut link_force = 0.0;
         if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
+            link_force = c.force.norm().max(f64::MIN_POSITIVE);
             new_contact = if self.detour.is_some() {
                 store_link_contact(&self.kin, q, &c, &mut self.link_touch)
             } else {
@@ -641,6 +643,7 @@ impl Robot for ArmRobot {
                 contact,
                 info.eta,
                 fnorm,
+                link_force,
                 new_contact,
                 &self.kin,
                 &self.touch,

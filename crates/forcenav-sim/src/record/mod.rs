@@ -402,6 +402,8 @@ pub enum DetourEventName {
     Force,
     /// A new link contact located by the observer: planned again.
     LinkContact,
+    /// The observer's link-contact force rose past the detour's limit: the path was dropped.
+    LinkForce,
 }
 
 /// One entry of summary.json's `detours`.

@@ -62,6 +62,12 @@ use search::Blocker;
 /// law (fig12's contacts peak at 3 N; the limit of issue 16 is 30 N).
 const FORCE_ABORT: f64 = 2.0;
 
+/// Estimated link-contact force (N) above which a detour being followed is dropped (or 2 N
+/// above the force its chain of paths began with, if that was higher): the path runs a link
+/// into something the search took for free or only for a cost (a link pressed 5 mm into a
+/// wall carries ~50 N at the generated worlds' stiffness of 10⁴ N/m).
+const LINK_FORCE_ABORT: f64 = 10.0;
+
 /// The most links a detour plans for (the grid has one dimension per joint).
 pub const DETOUR_MAX_LINKS: usize = 3;
 
@@ -83,7 +89,7 @@ pub struct DetourConfig {
     /// Speed of the arm's fastest point while following a detour (m/s).
     pub speed: f64,
     /// Largest goal tolerance of the search (m): a detour ends with the tip within
-    /// min(`goal_tol`, half the present distance to x_D), at least `step`, of x_D; the paper's
+    /// min(`goal_tol`, half the present distance to x_D), at least `step / 3`, of x_D; the paper's
     /// law then takes the tip the rest of the way.
     pub goal_tol: f64,
     /// Detours planned per run at most; after that the paper's law runs alone (and the run
@@ -192,6 +198,8 @@ pub enum DetourEventKind {
     Force,
     /// The observer located a new link contact: the path is planned again.
     LinkContact,
+    /// The observer's link-contact force rose past [`LINK_FORCE_ABORT`]: the path is dropped.
+    LinkForce,
 }
 
 /// A retreat of the tip before a search.
@@ -231,6 +239,8 @@ struct Following {
     left_contact: bool,
     /// The tip force when it began (N).
     f0: f64,
+    /// The observer's link-contact force when it began (N; 0 for none).
+    lf0: f64,
 }
 
 /// The joint-space detour: deadlock monitor, planner and path follower (module doc).
@@ -263,6 +273,11 @@ pub struct Detour {
     t_ref: f64,
     phi_ref: f64,
     x_ref: Vec2,
+    /// When a located link contact last started a search (s).
+    t_contact_plan: f64,
+    /// Start of the present run of link-contact reports, and the last report (s).
+    t_held: f64,
+    t_seen: f64,
     detours: u32,
     verdict: Option<NoPath>,
     /// Set when a detour ended or was dropped: the robot restarts ẋ_d from the measured ẋ.
@@ -274,6 +289,10 @@ pub struct Detour {
     last_expanded: usize,
     /// The last retreat was dropped for the force it raised: plan without one next time.
     skip_retreat: bool,
+    /// The link-contact force of the present sample (N; [`Detour::update`]'s `link_force`).
+    link_force: f64,
+    /// The link force a path dropped for a new link contact began with, for its replan.
+    carry_lf0: Option<f64>,
 }
 
 impl Detour {
@@ -326,6 +345,9 @@ impl Detour {
             t_ref: 0.0,
             phi_ref: f64::INFINITY,
             x_ref: Vec2::zeros(),
+            t_contact_plan: f64::NEG_INFINITY,
+            t_held: f64::NAN,
+            t_seen: f64::NEG_INFINITY,
             detours: 0,
             verdict: None,
             restart: false,
@@ -334,6 +356,8 @@ impl Detour {
             events: Vec::new(),
             last_expanded: 0,
             skip_retreat: false,
+            link_force: 0.0,
+            carry_lf0: None,
         }
     }
 
@@ -387,6 +411,9 @@ impl Detour {
         self.retreat = None;
         self.t_ref = 0.0;
         self.phi_ref = f64::INFINITY;
+        self.t_contact_plan = f64::NEG_INFINITY;
+        self.t_held = f64::NAN;
+        self.t_seen = f64::NEG_INFINITY;
         self.detours = 0;
         self.verdict = None;
         self.restart = false;
@@ -394,11 +421,13 @@ impl Detour {
         self.replan = false;
         self.events.clear();
         self.skip_retreat = false;
+        self.carry_lf0 = None;
     }
 
     /// One control sample. `contact`: the supervisor is in contact mode; `eta`: its sensed
-    /// normal; `force`: ‖f‖ of the tip sensor; `new_contact`: the observer stored a new link
-    /// contact point (in `links`) this sample. Returns what θ̇_d is: the paper's law, a
+    /// normal; `force`: ‖f‖ of the tip sensor; `link_force`: the magnitude of the link contact
+    /// force the observer reported this sample (N; 0 for none); `new_contact`: that report
+    /// stored a new point (in `links`). Returns what θ̇_d is: the paper's law, a
     /// detour's joint rates (written into `qd_des`), or a retreat's tip velocity (written
     /// into `tip_v`).
     #[allow(clippy::too_many_arguments)]
@@ -411,6 +440,7 @@ impl Detour {
         contact: bool,
         eta: Vec2,
         force: f64,
+        link_force: f64,
         new_contact: bool,
         kin: &ArmModel,
         touched: &TouchMemory,
@@ -421,6 +451,7 @@ impl Detour {
     ) -> DetourCommand {
         // A detour presses the tip on something (its path runs along or into a surface the
         // touched points only sample): the paper's contact law takes over.
+        self.link_force = link_force;
         // A retreat or detour begun in contact starts with the contact's force (the contact
         // law regulates it near f_d): only a rise of FORCE_ABORT above that counts.
         let f0 = self
@@ -453,6 +484,27 @@ impl Detour {
             );
         }
         let mut replan = std::mem::take(&mut self.replan);
+        let link_contact = link_force > 0.0;
+        // A link contact the observer keeps reporting for 1 s while the paper's law runs in
+        // free mode: the law cannot see it (a link pressing on it, short of a deadlock, can
+        // only press deeper — measured: links pressed 5 mm into a wall near the base while
+        // the tip still made progress, the run ending `unsafe`); search round it, at most once
+        // per `after` s. (A graze, as link 3's on fig12's Π, is reported for less.)
+        if link_contact && !contact {
+            if !self.t_held.is_finite() || t - self.t_seen > 0.05 {
+                self.t_held = t;
+            }
+            self.t_seen = t;
+        }
+        if link_contact
+            && !contact
+            && self.following.is_none()
+            && t - self.t_held >= 1.0
+            && t - self.t_contact_plan >= self.cfg.after
+        {
+            self.t_contact_plan = t;
+            replan = true;
+        }
         if let Some(f) = self.following.as_mut() {
             // A detour planned in contact mode runs on while that contact is being left; a
             // contact after the arm was free again ends it.
@@ -466,7 +518,18 @@ impl Detour {
                 self.reset_progress(t, tip, phi);
                 return DetourCommand::Paper;
             }
+            if link_force > LINK_FORCE_ABORT.max(f.lf0 + 2.0) {
+                // Pressing a link on something: stop; the next detour starts from the monitor
+                // (no progress) or from the link contact held for 1 s, not at once.
+                self.following = None;
+                self.log(t, tip, DetourEventKind::LinkForce);
+                self.restart = true;
+                self.reset_progress(t, tip, phi);
+                return DetourCommand::Paper;
+            }
             if new_contact && t - f.t_plan >= 0.25 {
+                // The replan keeps the link force this chain of paths began with.
+                self.carry_lf0 = Some(f.lf0);
                 self.following = None;
                 self.log(t, tip, DetourEventKind::LinkContact);
                 replan = true;
@@ -554,7 +617,11 @@ impl Detour {
         qd_des: &mut [f64],
     ) -> DetourCommand {
         let dist = (tip - self.cfg.goal).norm();
-        let tol = (0.5 * dist).min(self.cfg.goal_tol).max(self.cfg.step);
+        // At least a third of a step: the tip positions of the grid's cells are far denser
+        // than its step (three joints for two coordinates), and a deadlock 1 cm short of the
+        // goal (a link on an obstacle at the edge of reach) needs a detour as much as one
+        // farther away.
+        let tol = (0.5 * dist).min(self.cfg.goal_tol).max(self.cfg.step / 3.0);
         if dist <= tol {
             return DetourCommand::Paper;
         }
@@ -599,6 +666,10 @@ impl Detour {
                         t_plan: t,
                         left_contact: !contact,
                         f0: force,
+                        lf0: self
+                            .carry_lf0
+                            .take()
+                            .map_or(self.link_force, |c| c.min(self.link_force)),
                     });
                     return if self.follow(t, q, kin, qd_des) {
                         DetourCommand::Joints
