@@ -128,3 +128,24 @@ fn a_retreat_from_the_outside_of_a_pi_is_not_dropped_for_the_contact_force() {
     assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
     assert!(detours(&out) >= 1);
 }
+
+/// World 259 (`--index 259`): an enclosed goal beyond a wall near the base.
+const ENCLOSED_259: &str = include_str!("undesigned/arm-world-0259-enclosed.toml");
+
+#[test]
+fn a_link_pressed_into_a_wall_near_the_base_ends_unreachable_not_unsafe() {
+    // What went wrong: in free mode the law pulled the tip toward the goal behind the wall
+    // while link 2 pressed on the wall; φ kept falling, so no detour started, and at 14.8 s
+    // the link was 5 mm inside the wall: `unsafe`. Now 1 s of the observer's link-contact
+    // reports starts a search, a path pressing a link past 10 N is dropped, and the run ends
+    // `unreachable` by the detour's verdict, within the limits.
+    let out = run_default(ENCLOSED_259);
+    assert_eq!(out.termination, Termination::Unreachable, "{}", out.detail);
+    let arm = out.state.controller.arm().unwrap();
+    assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
+    assert!(
+        arm.safety.max_link_penetration < 0.005,
+        "{}",
+        arm.safety.max_link_penetration
+    );
+}

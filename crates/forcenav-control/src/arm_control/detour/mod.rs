@@ -858,6 +858,7 @@ mod tests {
             contact,
             eta,
             force,
+            0.0,
             false,
             kin,
             touched,
@@ -970,5 +971,114 @@ mod tests {
             .expect("the start escapes its contacts");
         assert!(d.last_expanded > 1);
         assert!((kin.tip_position(&path.last().unwrap()[..3]) - goal).norm() <= 0.03);
+    }
+
+    /// A link pressed on something while the free law still makes progress (φ falling): no
+    /// deadlock, so the monitor never fires — measured, links pressed 5 mm into a wall near the
+    /// base and the run ended `unsafe`. The observer's reports for 1 s start a search.
+    #[test]
+    fn a_link_contact_reported_for_a_second_in_free_mode_starts_a_search() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let tip = kin.tip_position(&q0);
+        let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
+        let touched = TouchMemory::new(0.005, 1000, 0.05);
+        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
+        let mut first = None;
+        for k in 0..=150 {
+            let t = 0.01 * k as f64;
+            // φ falls 2 % per sample: progress all along.
+            let phi = 0.98f64.powi(k);
+            let cmd = d.update(
+                t,
+                &q0,
+                tip,
+                phi,
+                false,
+                Vec2::zeros(),
+                0.0,
+                5.0,
+                false,
+                &kin,
+                &touched,
+                &[],
+                &[],
+                &mut qd,
+                &mut v,
+            );
+            if cmd != DetourCommand::Paper && first.is_none() {
+                first = Some(t);
+            }
+        }
+        let t = first.expect("a search started");
+        assert!((1.0..1.05).contains(&t), "started at {t} s");
+        // Without the reports, the same samples start nothing.
+        let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
+        for k in 0..=150 {
+            let phi = 0.98f64.powi(k);
+            let cmd = d.update(
+                0.01 * k as f64,
+                &q0,
+                tip,
+                phi,
+                false,
+                Vec2::zeros(),
+                0.0,
+                0.0,
+                false,
+                &kin,
+                &touched,
+                &[],
+                &[],
+                &mut qd,
+                &mut v,
+            );
+            assert_eq!(cmd, DetourCommand::Paper);
+        }
+    }
+
+    /// A path that presses a link on something (the observer's force past 10 N) is dropped.
+    #[test]
+    fn a_detour_that_presses_a_link_past_ten_newtons_is_dropped() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
+        let touched = TouchMemory::new(0.005, 1000, 0.05);
+        let z = Vec2::zeros();
+        sample(&mut d, &kin, 0.0, &q0, false, z, 0.0, &touched, &[]);
+        assert_eq!(
+            sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &touched, &[]),
+            DetourCommand::Joints
+        );
+        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
+        let tip = kin.tip_position(&q0);
+        let run = |d: &mut Detour, t: f64, lf: f64, qd: &mut [f64; 3], v: &mut Vec2| {
+            d.update(
+                t,
+                &q0,
+                tip,
+                1.0,
+                false,
+                z,
+                0.0,
+                lf,
+                false,
+                &kin,
+                &touched,
+                &[],
+                &[],
+                qd,
+                v,
+            )
+        };
+        assert_eq!(
+            run(&mut d, 2.001, 9.0, &mut qd, &mut v),
+            DetourCommand::Joints
+        );
+        assert_eq!(
+            run(&mut d, 2.002, 11.0, &mut qd, &mut v),
+            DetourCommand::Paper
+        );
+        assert_eq!(d.events().last().unwrap().kind, DetourEventKind::LinkForce);
     }
 }
