@@ -175,16 +175,19 @@ pub struct ArmSpec {
     #[serde(default = "ArmSpec::d_link_penetration_limit")]
     #[schemars(extend("x-unit" = "m"))]
     pub link_penetration_limit: f64,
-    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16f):
-    /// `"plan"`: after `detour_after` s without progress in φ in free mode, the controller
-    /// searches a grid over the joint angles for a path to the goal that keeps the links
-    /// `detour_clearance` off every point it has touched (and every link contact it has
-    /// located), follows it, and replans on each new contact; a search that finds no path ends
-    /// the run `unreachable`. `"off"`: the paper's arm (the `paper-robust` preset). Arms of at
-    /// most 3 links.
+    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16f–g):
+    /// `"plan"`: after `detour_after` s without progress in φ (or 1 s of a link contact
+    /// reported by the torques in free mode), the controller searches a grid over the joint
+    /// angles for a path to the goal that keeps the links `detour_clearance` off every point
+    /// its tip has touched and, while a path exists so, off every link contact it has
+    /// located; it follows the path and replans on each new contact. A search that finds no
+    /// path even past the located link contacts ends the run `unreachable`; each detour's
+    /// events are in summary.json's `detours`. `"off"`: the paper's arm (the `paper-robust`
+    /// preset). Arms of at most 3 links.
     #[serde(default)]
     pub detour: DetourChoice,
-    /// Time without progress in free mode (φ not 1 % lower) before a detour is planned (s).
+    /// Time without progress (φ not 1 % lower, the tip within `detour_step` of where it was),
+    /// in free or contact mode, before a detour is planned (s).
     #[serde(default = "ArmSpec::d_detour_after")]
     #[schemars(extend("x-unit" = "s"))]
     pub detour_after: f64,
@@ -309,8 +312,7 @@ pub enum SensingChoice {
     Tip,
     /// The tip sensor and link contacts from the joint torques (a momentum observer): the
     /// default. With `detour = "plan"` the located contacts feed the detour's search (not
-    /// the null space of (14)); measured on 100 generated arm worlds, 85 % of the reachable
-    /// ones converge against 72 % with the tip alone (paper-notes §2.16f).
+    /// the null space of (14)); measured against the tip alone in paper-notes §2.16f–g.
     #[default]
     #[serde(rename = "tip+torque")]
     TipTorque,

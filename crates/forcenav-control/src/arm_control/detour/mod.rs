@@ -24,8 +24,10 @@
 //! "no path" verdict rests on the tip's touched points and the map alone. A retreat or
 //! detour begun in contact is dropped when the tip force rises 2 N above its value at the
 //! start (not at 2 N, which a contact being left already exceeds); a retreat dropped so is
-//! not tried again at the next detour. [`Detour::events`] logs what each detour did
-//! (summary.json's `detours`).
+//! not tried again at the next detour. A link contact the observer reports for 1 s in free
+//! mode starts a search too (the free law may press a link deeper while φ still falls), and a
+//! path is dropped when the observer's link force passes [`LINK_FORCE_ABORT`].
+//! [`Detour::events`] logs what each detour did (summary.json's `detours`).
 //!
 //! This is the free-space assumption of planning in unknown terrain (Stentz's D*; Koenig &
 //! Likhachev's D* Lite): space not yet felt is free, and each contact refines the map. The
@@ -194,7 +196,8 @@ pub enum DetourEventKind {
     Held,
     /// A tip contact after the arm had been free: the paper's contact law takes over.
     Contact,
-    /// The tip force exceeded the abort force (2 N).
+    /// The tip force exceeded the abort force: 2 N, or 2 N above the force the retreat or
+    /// path began with.
     Force,
     /// The observer located a new link contact: the path is planned again.
     LinkContact,
