@@ -23,7 +23,21 @@ fn search(d: &mut Detour, touched: &TouchMemory) -> DetourCommand {
     let z = Vec2::zeros();
     for t in [0.0, 2.0] {
         let c = d.update(
-            t, &q, tip, 1.0, false, z, 0.0, 0.0, false, &kin, touched, &[], &[], &mut qd, &mut v,
+            t,
+            &q,
+            tip,
+            1.0,
+            false,
+            z,
+            0.0,
+            0.0,
+            false,
+            &kin,
+            touched,
+            &[],
+            &[],
+            &mut qd,
+            &mut v,
         );
         if t > 0.0 {
             return c;

@@ -826,16 +826,21 @@ mod tests {
         let q0 = paper_3r_start();
         let goal = vec2(0.375, 0.6);
         let mut d = Detour::new(&kin, DetourConfig::example(goal));
-        let ring: Vec<Vec2> = (0..200)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / 200.0;
-                goal + vec2(a.cos(), a.sin()) * 0.06
-            })
-            .collect();
+        let ring = ring(goal);
         let e = d
             .plan(0.0, &q0, &kin, &ring, &[], &[], 0.0075, 0.03, false)
             .expect_err("the ring closes the goal");
         assert!(e.expanded > 1000);
+    }
+
+    /// 200 points on a 6 cm circle round `goal`.
+    fn ring(goal: Vec2) -> Vec<Vec2> {
+        (0..200)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 200.0;
+                goal + vec2(a.cos(), a.sin()) * 0.06
+            })
+            .collect()
     }
 
     /// One sample of `d.update` with the tip at `q`'s, φ = 1, free space known.
@@ -881,12 +886,7 @@ mod tests {
         let q0 = paper_3r_start();
         let goal = vec2(0.375, 0.6);
         let mut d = Detour::new(&kin, DetourConfig::example(goal));
-        let ring: Vec<Vec2> = (0..200)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / 200.0;
-                goal + vec2(a.cos(), a.sin()) * 0.06
-            })
-            .collect();
+        let ring = ring(goal);
         let touched = TouchMemory::new(0.005, 1000, 0.05);
         let z = Vec2::zeros();
         assert_eq!(
