@@ -361,9 +361,15 @@ fn a_link_held_arm_that_chatters_ends_stalled_not_at_the_horizon() {
     // the stall test, which asked every sample to be slower than stall_speed = 1 mm/s, never
     // fired: the run ended at the horizon (100 s). An arm's stall test now asks that the tip
     // stay within stall_speed · stall_time (1 cm) of where it was at the last progress.
+    // The deadlock is the stall test's subject: detours off and tip sensing, as the defaults
+    // were then (with them, the arm leaves this deadlock: checked at the end).
     let m = compile(
         &fig12_with([0.375, 0.6], W28),
-        &["controller.preset=\"default\""],
+        &[
+            "controller.preset=\"default\"",
+            "robot.arm.detour=\"off\"",
+            "robot.arm.sensing=\"tip\"",
+        ],
     )
     .unwrap();
     let out = run(&m, &mut ());
@@ -378,4 +384,12 @@ fn a_link_held_arm_that_chatters_ends_stalled_not_at_the_horizon() {
     // Named well before the horizon (measured: 33 s), short of the goal.
     assert!(t_end < 60.0, "{t_end}");
     assert!((out.state.x - m.goal).norm() > 0.05);
+    // The full defaults (tip + torque sensing, joint-space detours) get out and converge.
+    let m = compile(
+        &fig12_with([0.375, 0.6], W28),
+        &["controller.preset=\"default\""],
+    )
+    .unwrap();
+    let out = run(&m, &mut ());
+    assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
 }
