@@ -5,6 +5,7 @@
 //! change of the generator does not change it; it is run as the 100-world sweeps of the
 //! issue's notes run it: `controller.preset = "default"`, tip sensing, the limits on.
 
+use forcenav_control::arm_control::DetourEventKind;
 use forcenav_sim::scenario::{apply_overrides, Spec};
 use forcenav_sim::{run, Model, Outcome, Termination};
 
@@ -111,6 +112,9 @@ fn an_enclosed_goal_ends_unreachable_by_the_detours_verdict() {
     let d = arm.controller.robot().detour().unwrap();
     let v = d.verdict().expect("the detour's verdict");
     assert!(v.expanded > 10_000, "{v:?}: the whole free component");
+    // summary.json's `detours` log ends with the search that found no path.
+    let last = d.events().last().expect("the detours' log");
+    assert_eq!(last.kind, DetourEventKind::NoPath);
     assert!(arm.safety.broken.is_empty(), "{:?}", arm.safety.broken);
 }
 

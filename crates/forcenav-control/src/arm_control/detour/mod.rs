@@ -68,7 +68,7 @@ const FORCE_ABORT: f64 = 2.0;
 /// above the force its chain of paths began with, if that was higher): the path runs a link
 /// into something the search took for free or only for a cost (a link pressed 5 mm into a
 /// wall carries ~50 N at the generated worlds' stiffness of 10⁴ N/m).
-const LINK_FORCE_ABORT: f64 = 10.0;
+pub const LINK_FORCE_ABORT: f64 = 10.0;
 
 /// The most links a detour plans for (the grid has one dimension per joint).
 pub const DETOUR_MAX_LINKS: usize = 3;
