@@ -121,11 +121,11 @@ fn an_enclosed_goal_ends_unreachable_by_the_detours_verdict() {
 #[test]
 fn a_retreat_from_the_outside_of_a_pi_is_not_dropped_for_the_contact_force() {
     // What went wrong: the tip pressed on the Π's outside wall with link 3 lying along it;
-    // each detour began with a retreat, which the fixed 2 N force abort dropped 1 ms later
-    // (the contact law holds ~3 N), and after 24 such detours the run ended `stalled`. The
-    // observer's trail of misplaced link points then closed every search. Now the abort
-    // counts only a rise above the retreat's starting force, and link points are walls only
-    // while a path exists with them: the arm reaches the opening and converges.
+    // the retreats of 11 of its 24 detours were dropped 1 ms after they began by the fixed
+    // 2 N force abort (the contact law holds ~3 N), the searches of the others failed, and
+    // the run ended `stalled`. Now the abort counts only a rise above the retreat's starting
+    // force, and link points are walls only while a path exists with them: the arm reaches
+    // the opening and converges.
     let out = run_default(LINK_FIRST_0);
     assert_eq!(out.termination, Termination::Converged, "{}", out.detail);
     let arm = out.state.controller.arm().unwrap();

@@ -914,7 +914,7 @@ mod tests {
 
     /// Regression: a retreat begun in contact started with the contact's force (≈ f_d = 3 N
     /// and more) and was dropped at the next sample by the fixed 2 N abort — in generated arm
-    /// world 0 twelve retreats in a row ended so, 1 ms after they began, and the run ended
+    /// world 0 the retreats of 11 of its 24 detours ended so, 1 ms after they began, and it ended
     /// `stalled`. Now only a rise of 2 N above the force at the start drops it, and a retreat
     /// dropped so is skipped at the next detour.
     #[test]
