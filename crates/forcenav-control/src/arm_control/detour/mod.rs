@@ -288,12 +288,8 @@ pub struct Detour {
     stuck: bool,
     replan: bool,
     events: Vec<DetourEvent>,
-    /// Cells expanded by the last search.
-    last_expanded: usize,
     /// The last retreat was dropped for the force it raised: plan without one next time.
     skip_retreat: bool,
-    /// The link-contact force of the present sample (N; [`Detour::update`]'s `link_force`).
-    link_force: f64,
     /// The link force a path dropped for a new link contact began with, for its replan.
     carry_lf0: Option<f64>,
 }
@@ -357,9 +353,7 @@ impl Detour {
             stuck: false,
             replan: false,
             events: Vec::new(),
-            last_expanded: 0,
             skip_retreat: false,
-            link_force: 0.0,
             carry_lf0: None,
         }
     }
@@ -454,14 +448,20 @@ impl Detour {
     ) -> DetourCommand {
         // A detour presses the tip on something (its path runs along or into a surface the
         // touched points only sample): the paper's contact law takes over.
-        self.link_force = link_force;
         // A retreat or detour begun in contact starts with the contact's force (the contact
         // law regulates it near f_d): only a rise of FORCE_ABORT above that counts.
         let f0 = self
             .retreat
             .map(|r| r.f0)
             .or(self.following.as_ref().map(|f| f.f0));
-        if f0.is_some_and(|f0| force > FORCE_ABORT + f0 * f64::from(u8::from(f0 > 0.5))) {
+        let limit = |f0: f64| {
+            if f0 > 0.5 {
+                f0 + FORCE_ABORT
+            } else {
+                FORCE_ABORT
+            }
+        };
+        if f0.is_some_and(|f0| force > limit(f0)) {
             self.log(t, tip, DetourEventKind::Force);
             // A retreat pressed the tip harder (a corner, or a link held): the next detour
             // plans without one.
@@ -483,7 +483,7 @@ impl Detour {
             }
             self.retreat = None;
             return self.plan_and_follow(
-                t, q, tip, contact, force, kin, touched, links, known, qd_des,
+                t, q, tip, contact, force, link_force, kin, touched, links, known, qd_des,
             );
         }
         let mut replan = std::mem::take(&mut self.replan);
@@ -599,7 +599,7 @@ impl Detour {
             }
         }
         self.plan_and_follow(
-            t, q, tip, contact, force, kin, touched, links, known, qd_des,
+            t, q, tip, contact, force, link_force, kin, touched, links, known, qd_des,
         )
     }
 
@@ -613,6 +613,7 @@ impl Detour {
         tip: Vec2,
         contact: bool,
         force: f64,
+        link_force: f64,
         kin: &ArmModel,
         touched: &TouchMemory,
         links: &[Vec2],
@@ -650,8 +651,7 @@ impl Detour {
                 soft,
             );
             match r {
-                Ok(path) => {
-                    let expanded = self.last_expanded;
+                Ok((path, expanded)) => {
                     self.log(
                         t,
                         tip,
@@ -672,7 +672,7 @@ impl Detour {
                         lf0: self
                             .carry_lf0
                             .take()
-                            .map_or(self.link_force, |c| c.min(self.link_force)),
+                            .map_or(link_force, |c| c.min(link_force)),
                     });
                     return if self.follow(t, q, kin, qd_des) {
                         DetourCommand::Joints
@@ -795,7 +795,7 @@ mod tests {
         let wall: Vec<Vec2> = (0..=60)
             .map(|k| vec2(0.35 + 0.005 * k as f64, 0.45))
             .collect();
-        let path = d
+        let (path, _) = d
             .plan(0.0, &q0, &kin, &wall, &[], &[], 0.01, 0.03, false)
             .expect("a path round the wall");
         let end = path.last().unwrap();
@@ -969,10 +969,10 @@ mod tests {
         let links: Vec<Vec2> = (0..5)
             .map(|k| o[1] + (o[2] - o[1]) * (0.3 + 0.1 * k as f64) - normal * 0.011)
             .collect();
-        let path = d
+        let (path, expanded) = d
             .plan(0.0, &q0, &kin, &touched, &links, &[], 0.01, 0.03, true)
             .expect("the start escapes its contacts");
-        assert!(d.last_expanded > 1);
+        assert!(expanded > 1);
         assert!((kin.tip_position(&path.last().unwrap()[..3]) - goal).norm() <= 0.03);
     }
 

@@ -138,8 +138,8 @@ impl Detour {
         })
     }
 
-    /// Weighted A* over the joint grid anchored at `q`, then a greedy shortcut. The path's
-    /// first entry is `q`.
+    /// Weighted A* over the joint grid anchored at `q`, then a greedy shortcut: the path (its
+    /// first entry `q`) and the cells expanded.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn plan(
         &mut self,
@@ -152,7 +152,7 @@ impl Detour {
         clearance: f64,
         tol: f64,
         soft_links: bool,
-    ) -> Result<Vec<[f64; MAX_LINKS]>, NoPath> {
+    ) -> Result<(Vec<[f64; MAX_LINKS]>, usize), NoPath> {
         let n = self.n;
         self.gather(touched, links, known, clearance, soft_links);
         let total: usize = self.dims[..n].iter().product();
@@ -275,7 +275,6 @@ impl Detour {
                 }
             }
         }
-        self.last_expanded = expanded;
         let Some(end) = found else {
             return Err(NoPath {
                 t,
@@ -314,7 +313,7 @@ impl Detour {
             .iter()
             .map(|a| self.pen(&a[..n], kin).1.max(0.0))
             .collect();
-        Ok(self.shortcut(path, &softs, kin, clearance))
+        Ok((self.shortcut(path, &softs, kin, clearance), expanded))
     }
 
     /// Greedy shortcut: from each kept waypoint, the farthest of the next 64 reachable by a
