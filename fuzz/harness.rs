@@ -1,6 +1,6 @@
 //! The scenario-file fuzz harness, shared by the libFuzzer target
 //! (`fuzz/fuzz_targets/scenario.rs`) and the proptest smoke and corpus replay
-//! (`tests/properties.rs`).
+//! (`tests/integration/properties.rs`).
 //!
 //! One input is a scenario file's text. It goes the way the CLI takes it: parse
 //! (`Spec::from_toml`), the error's span and field lookup (`key_at`, `field_span`, as

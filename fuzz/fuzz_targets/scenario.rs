@@ -1,5 +1,5 @@
 //! Fuzz target: arbitrary bytes as a scenario file → parse → `show` → validate (compile) →
-//! 10 control steps (`fuzz/harness.rs`, shared with `tests/properties.rs`).
+//! 10 control steps (`fuzz/harness.rs`, shared with `tests/integration/properties.rs`).
 //!
 //! Nothing may panic, and every error must be a `ScenarioError` with a non-empty message.
 #![no_main]

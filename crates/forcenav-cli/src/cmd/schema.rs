@@ -2,7 +2,7 @@
 //! `docs/scenario-format.md` rendered from it (one table per section: key, type, unit,
 //! default, meaning).
 //!
-//! Both committed files are this command's output (`crates/forcenav-cli/tests/schema.rs`
+//! Both committed files are this command's output (`crates/forcenav-cli/tests/integration/schema.rs`
 //! fails when they differ):
 //!
 //! ```sh

@@ -94,7 +94,7 @@ pub struct ObserverConfig {
 impl ObserverConfig {
     /// K_O = 50/s, 0.05 N·m over 10 samples, links of 1 cm radius: the values measured on the
     /// paper's arm (threshold above the residual of a 50 % model error, see
-    /// `crates/forcenav-sim/tests/arm_observer.rs`).
+    /// `crates/forcenav-sim/tests/integration/arm_observer.rs`).
     pub fn example() -> Self {
         ObserverConfig {
             gain: 50.0,

@@ -472,7 +472,7 @@ mod tests {
         }
 
         // The table: two rows per world, paper-robust then default, each converged with the
-        // episode sequence the runs logged (tests/presets_episodes.rs asserts docs/scenarios.md's).
+        // episode sequence the runs logged (tests/integration/presets_episodes.rs asserts docs/scenarios.md's).
         let table: Vec<Vec<&str>> = md
             .lines()
             .filter(|l| l.starts_with("| ") && !l.starts_with("| world"))

@@ -335,7 +335,7 @@ fn bases_a_random_world_cannot_use_are_refused() {
 
 /// Not a check but the measurement docs/random-worlds.md quotes: the families and reachable
 /// counts of the default mix's worlds `world_seed(1, k)`, k < 1000, and the time they take
-/// (`cargo test --release -p forcenav-sim --test worldgen census -- --ignored --nocapture`).
+/// (`cargo test --release -p forcenav-sim --test integration worldgen::census -- --ignored --nocapture`).
 #[test]
 #[ignore = "a measurement: run it with --ignored --nocapture"]
 fn census_of_1000_worlds() {

@@ -2,7 +2,7 @@
 //! null-space term at the control rate, every end named (`stalled`), and the arm's
 //! validation. Worlds are fig12's arm, start pose and gains in perturbed worlds (the family
 //! of examples/arm-worlds/perturb_fig12.py).
-mod common;
+use crate::common;
 
 use forcenav_control::arm::{paper_3r, paper_3r_start};
 use forcenav_control::math::{vec2, Vec2};

@@ -9,9 +9,9 @@ use forcenav_sim::record::EpisodeEnd;
 use forcenav_sim::scenario::{apply_overrides, Spec};
 use forcenav_sim::{run, Model, Outcome, Termination};
 
-const ROOM_308: &str = include_str!("undesigned/world-0308-room.toml");
-const CLUTTER_545: &str = include_str!("undesigned/world-0545-clutter.toml");
-const CLUTTER_16: &str = include_str!("undesigned/world-0016-clutter.toml");
+const ROOM_308: &str = include_str!("../undesigned/world-0308-room.toml");
+const CLUTTER_545: &str = include_str!("../undesigned/world-0545-clutter.toml");
+const CLUTTER_16: &str = include_str!("../undesigned/world-0016-clutter.toml");
 
 fn model(src: &str, set: &[&str]) -> Model {
     let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();

@@ -1,6 +1,6 @@
 //! Issue: the plant, the sampled-data loop and the contact model against exact and linear
 //! references.
-mod common;
+use crate::common;
 
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_sim::record::Row;

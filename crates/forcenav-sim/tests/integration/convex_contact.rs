@@ -14,7 +14,7 @@
 //!   cannot hold a 1 cm radius), for at most 25 ms in all, and re-acquired; |f − f_d| ≤ 1 N
 //!   (the re-contact), and ≤ 0.15 N on 95 % of the samples (the re-contact bump lasts ≈ 0.1 s).
 //!
-//! Measured (this commit, `cargo test -p forcenav-sim --test convex_contact -- --nocapture`):
+//! Measured (this commit, `cargo test -p forcenav-sim --test integration convex_contact:: -- --nocapture`):
 //! disk max |f − f_d| 0.044–0.065 N, wall 0.069–0.076 N, neither loses the surface; cap 3–14
 //! ms lost, max |f − f_d| 0.11–0.76 N, 95th percentile 0.063–0.128 N.
 

@@ -23,7 +23,7 @@ const FILES: [&str; 4] = [
 ];
 
 fn expected() -> BTreeMap<String, String> {
-    let text = include_str!("data/output-hashes.txt");
+    let text = include_str!("../data/output-hashes.txt");
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {

@@ -4,7 +4,7 @@
 //! The measurements replay a run's rows (encoders θ, θ̇, the commanded torque and the tip
 //! sensor's f at each sample — exactly what the controller's own observer is fed) through a
 //! shadow observer, and take the truth from the plant's contact search at the same states.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_control::arm_control::observer::LinkContact;

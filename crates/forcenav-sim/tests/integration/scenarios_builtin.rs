@@ -1,5 +1,5 @@
 //! Issue: the other built-in mobile scenarios (fig11-normal-hit, trap-pi) and the CLI list.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_sim::Termination;

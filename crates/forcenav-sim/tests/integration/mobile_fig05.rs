@@ -1,5 +1,5 @@
 //! Issue: the mobile robot end to end on fig05-disk-pi (paper Fig. 5–7, Table 1).
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_sim::Termination;

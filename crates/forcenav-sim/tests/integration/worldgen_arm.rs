@@ -178,7 +178,7 @@ fn a_slit_the_1_degree_grid_cannot_settle_is_undecided() {
 
 /// Not a check but a measurement (docs/random-worlds.md): families, reachability, draws and
 /// time of the arm mix's worlds `world_seed(1, k)`, k < N (`ARM_CENSUS_N`, default 100), on
-/// one thread (`cargo test --release -p forcenav-sim --test worldgen_arm census -- --ignored
+/// one thread (`cargo test --release -p forcenav-sim --test integration worldgen_arm::census -- --ignored
 /// --nocapture`).
 #[test]
 #[ignore = "a measurement: run it with --ignored --nocapture"]

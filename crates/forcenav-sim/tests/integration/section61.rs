@@ -1,6 +1,6 @@
 //! Issue: Section 6.1 in full — maze, noise and dead-zone, stiffness, unreachable goals, and
 //! the multiple-Lyapunov monitor on real runs.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_sim::analysis::monitor::{analyse, MonitorParams};

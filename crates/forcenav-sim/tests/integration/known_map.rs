@@ -1,5 +1,5 @@
 //! Issue: navigation functions with known obstacles — mixed known/unknown worlds.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_control::math::vec2;

@@ -9,7 +9,7 @@ use forcenav_control::arm_control::DetourEventKind;
 use forcenav_sim::scenario::{apply_overrides, Spec};
 use forcenav_sim::{run, Model, Outcome, Termination};
 
-const EXTRA_11: &str = include_str!("undesigned/arm-world-0011-extra.toml");
+const EXTRA_11: &str = include_str!("../undesigned/arm-world-0011-extra.toml");
 
 const SETS: [&str; 3] = [
     "controller.preset=\"default\"",
@@ -84,11 +84,11 @@ fn a_detour_clearance_below_half_the_grid_step_is_refused_naming_the_key() {
 /// World 79 of the same sweep (`--index 79`): the goal lies behind two capsules that meet
 /// near the base, so no configuration with the tip at the goal is joined to the start (the
 /// generator's joint-space flood fill says so).
-const ENCLOSED_79: &str = include_str!("undesigned/arm-world-0079-enclosed.toml");
+const ENCLOSED_79: &str = include_str!("../undesigned/arm-world-0079-enclosed.toml");
 
 /// World 0 (`--index 0`): a Π whose opening faces away from the arm; the tip slides along
 /// its outside wall with link 3 lying on the touched points.
-const LINK_FIRST_0: &str = include_str!("undesigned/arm-world-0000-link-first.toml");
+const LINK_FIRST_0: &str = include_str!("../undesigned/arm-world-0000-link-first.toml");
 
 fn run_default(world: &str) -> Outcome {
     let spec = apply_overrides(world, &["controller.preset=\"default\"".to_string()]).unwrap();
@@ -134,7 +134,7 @@ fn a_retreat_from_the_outside_of_a_pi_is_not_dropped_for_the_contact_force() {
 }
 
 /// World 259 (`--index 259`): an enclosed goal beyond a wall near the base.
-const ENCLOSED_259: &str = include_str!("undesigned/arm-world-0259-enclosed.toml");
+const ENCLOSED_259: &str = include_str!("../undesigned/arm-world-0259-enclosed.toml");
 
 #[test]
 fn a_link_pressed_into_a_wall_near_the_base_ends_unreachable_not_unsafe() {

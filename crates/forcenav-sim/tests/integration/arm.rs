@@ -1,5 +1,5 @@
 //! Issue: the redundant manipulator of Sec. 6.2 — fig12 and the Table 3 model errors.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_sim::{run, Termination};

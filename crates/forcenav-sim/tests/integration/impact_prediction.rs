@@ -1,6 +1,6 @@
 //! Issue 13, item 3: `forcenav check`'s impact prediction against the runs' peaks, and the
 //! free-motion speed limit `field.v_max` (the reshaped field φ̃) in closed loop.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_control::Mode;

@@ -7,10 +7,10 @@
 //! text and goes through `Spec::from_toml` and `compile`, like a scenario file.
 //!
 //! Runtime (test profile, 2 cores): about 4 s for the whole file.
-//! `FORCENAV_FUZZ_CASES=20000 cargo test -p forcenav-sim --test properties toml_mutations`
+//! `FORCENAV_FUZZ_CASES=20000 cargo test -p forcenav-sim --test integration properties::toml_mutations`
 //! runs the scenario fuzzer longer (fuzz/README.md).
 
-mod common;
+use crate::common;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -27,7 +27,7 @@ use proptest::test_runner::{Config as RunnerConfig, FileFailurePersistence, Test
 /// Where proptest keeps the seeds of past failures (next to this file).
 const REGRESSIONS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/tests/proptest-regressions/properties.txt"
+    "/tests/integration/proptest-regressions/properties.txt"
 );
 
 fn config(cases: u32) -> ProptestConfig {
@@ -436,7 +436,7 @@ fn one_and_two_threads_give_identical_csv() {
 // Scenario-file fuzzing: structured-but-wrong TOML (mutations of fig05's file) through
 // parse → show → validate → 10 steps (fuzz/harness.rs), and a replay of fuzz/corpus/.
 
-#[path = "../../../fuzz/harness.rs"]
+#[path = "../../../../fuzz/harness.rs"]
 mod harness;
 
 use toml::Value;

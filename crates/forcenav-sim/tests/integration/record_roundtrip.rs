@@ -1,6 +1,6 @@
 //! The run record read back: trajectory.csv and events.csv parse into the rows and episodes
 //! that were written, bit for bit.
-mod common;
+use crate::common;
 
 use common::*;
 use forcenav_sim::output::{events_csv, format_row, TRAJECTORY_EXTRA, TRAJECTORY_HEADER};
