@@ -3,22 +3,11 @@
 //! here (successes, Wilson interval, contact_lost share); every failure's scenario file
 //! replays with `forcenav run` to the termination runs.csv records; the oracle baseline is
 //! marked; bad input is refused without writing anything.
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::{self, forcenav};
+use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("forcenav-bench-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp("bench", name)
 }
 
 fn read(p: PathBuf) -> String {

@@ -1,24 +1,9 @@
 //! Issue: the `forcenav` command line — list, show, run, exit codes, scenario errors.
+use crate::common::{self, forcenav, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("forcenav-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::tmp("cli", name)
 }
 
 #[test]

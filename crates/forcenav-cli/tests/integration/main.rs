@@ -6,6 +6,7 @@
 
 mod bench_nav_cli;
 mod cli;
+mod common;
 mod output_hashes;
 mod reliability_cli;
 mod schema;

@@ -1,34 +1,13 @@
 //! Reliability of the `forcenav` binary: an interrupted run leaves nothing half-written
 //! (SIGKILL, SIGINT), existing output directories are replaced or refused, `validate`'s exit
 //! codes, a diverging run is reported as `diverged` (not NaN rows), usage exit codes.
+use crate::common::{self, bin, forcenav, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-}
-
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "forcenav-reliability-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::tmp("reliability", name)
 }
 
 /// The `.NAME.tmp-*` directories in `dir`.

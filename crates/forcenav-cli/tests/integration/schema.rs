@@ -4,23 +4,12 @@
 //! every key has a meaning and a visible default; `show` names the reference; and a missing
 //! key inside `[[world.obstacles]]` names the element and its line.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use crate::common::{self, forcenav};
 use serde_json::Value;
 
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("forcenav-schema-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp("schema", name)
 }
 
 fn repo() -> PathBuf {

@@ -4,31 +4,13 @@
 //! sweep file's line, a changed sweep file refused, missing indices reported. Sweeps are
 //! tiny (horizons of a few seconds).
 
+use crate::common::{self, bin, forcenav, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-}
-
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("forcenav-sweepcli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::tmp("sweepcli", name)
 }
 
 /// runs.csv's lines without the last column (wall_s).

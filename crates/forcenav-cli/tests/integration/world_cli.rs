@@ -2,23 +2,12 @@
 //! for the same seed, that `validate --strict` and `run` accept, and refuses bad input
 //! without writing anything.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use crate::common::{self, forcenav};
 use forcenav_sim::worldgen::{family, world_seed, Family, Mix};
 
-fn forcenav(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcenav"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("forcenav-world-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp("world", name)
 }
 
 fn random(dir: &Path, seed: &str, extra: &[&str], out: &str) -> String {

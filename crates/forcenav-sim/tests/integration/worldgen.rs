@@ -2,6 +2,7 @@
 //! and clearance every world keeps, the families' promises, and reachability on hand-made
 //! worlds.
 
+use crate::common::numbers;
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_sim::scenario::{builtin, ObstacleSpec, Spec};
 use forcenav_sim::world::shapes::{PointQuery, Shape};
@@ -102,33 +103,6 @@ fn family_frequencies_over_2000_seeds_match_the_mix() {
             (got - mean).abs() <= 4.0 * sigma,
             "{f}: {got} of {n}, expected {mean} ± 4·{sigma:.1}"
         );
-    }
-}
-
-/// Every number of an obstacle, for the rounding check.
-fn numbers(o: &ObstacleSpec, out: &mut Vec<f64>) {
-    match o {
-        ObstacleSpec::Disk { center, radius } => out.extend([center[0], center[1], *radius]),
-        ObstacleSpec::Capsule { a, b, radius } => out.extend([a[0], a[1], b[0], b[1], *radius]),
-        ObstacleSpec::RoundedBox {
-            center,
-            half_extents,
-            angle,
-            radius,
-        } => out.extend([
-            center[0],
-            center[1],
-            half_extents[0],
-            half_extents[1],
-            *angle,
-            *radius,
-        ]),
-        ObstacleSpec::Group { blend, members } => {
-            out.push(*blend);
-            for m in members {
-                numbers(m, out);
-            }
-        }
     }
 }
 

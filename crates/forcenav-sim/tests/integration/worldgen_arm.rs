@@ -3,9 +3,10 @@
 //! joint-space flood fill on fig12, the enclosed goal and a slit the 1° grid cannot settle, and
 //! a pin of the generator's output.
 
+use crate::common::numbers;
 use forcenav_control::math::Vec2;
 use forcenav_sim::analysis::check::sampled_data_warnings;
-use forcenav_sim::scenario::{builtin, gain_warnings, ObstacleSpec, Spec};
+use forcenav_sim::scenario::{builtin, gain_warnings, Spec};
 use forcenav_sim::world::shapes::PointQuery;
 use forcenav_sim::worldgen::{
     self, arm, draw::q, family, generate, world_seed, Family, GeneratedWorld, Mix, WorldGenError,
@@ -26,33 +27,6 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
-}
-
-/// Every number an obstacle spec holds.
-fn numbers(o: &ObstacleSpec, out: &mut Vec<f64>) {
-    match o {
-        ObstacleSpec::Disk { center, radius } => out.extend([center[0], center[1], *radius]),
-        ObstacleSpec::Capsule { a, b, radius } => out.extend([a[0], a[1], b[0], b[1], *radius]),
-        ObstacleSpec::RoundedBox {
-            center,
-            half_extents,
-            angle,
-            radius,
-        } => out.extend([
-            center[0],
-            center[1],
-            half_extents[0],
-            half_extents[1],
-            *angle,
-            *radius,
-        ]),
-        ObstacleSpec::Group { blend, members } => {
-            out.push(*blend);
-            for m in members {
-                numbers(m, out);
-            }
-        }
-    }
 }
 
 #[test]

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use forcenav_sim::record::Row;
-use forcenav_sim::scenario::{apply_overrides, builtin};
+use forcenav_sim::scenario::{apply_overrides, builtin, ObstacleSpec};
 use forcenav_sim::{run, Model, Outcome};
 
 /// Compiles built-in scenario `name` with `--set` style overrides.
@@ -48,4 +48,31 @@ pub fn median_force_error(rows: &[Row], h: usize, e: usize, f_d: f64) -> f64 {
         .collect();
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
     v[v.len() / 2]
+}
+
+/// Every number an obstacle spec holds, in order (the generators' rounding checks).
+pub fn numbers(o: &ObstacleSpec, out: &mut Vec<f64>) {
+    match o {
+        ObstacleSpec::Disk { center, radius } => out.extend([center[0], center[1], *radius]),
+        ObstacleSpec::Capsule { a, b, radius } => out.extend([a[0], a[1], b[0], b[1], *radius]),
+        ObstacleSpec::RoundedBox {
+            center,
+            half_extents,
+            angle,
+            radius,
+        } => out.extend([
+            center[0],
+            center[1],
+            half_extents[0],
+            half_extents[1],
+            *angle,
+            *radius,
+        ]),
+        ObstacleSpec::Group { blend, members } => {
+            out.push(*blend);
+            for m in members {
+                numbers(m, out);
+            }
+        }
+    }
 }
