@@ -2,7 +2,7 @@
 //! and clearance every world keeps, the families' promises, and reachability on hand-made
 //! worlds.
 
-use crate::common::numbers;
+use crate::common::{numbers, print_family_table};
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_sim::scenario::{builtin, ObstacleSpec, Spec};
 use forcenav_sim::world::shapes::{PointQuery, Shape};
@@ -319,18 +319,7 @@ fn census_of_1000_worlds() {
         .map(|k| generate(&b, world_seed(1, k), Mix::Default).unwrap())
         .collect();
     let wall = t.elapsed();
-    let mut rows = std::collections::BTreeMap::new();
-    for w in &worlds {
-        let e = rows.entry(w.family).or_insert((0u32, 0u32, 0u32));
-        e.0 += 1;
-        e.1 += u32::from(w.reachable);
-        e.2 += w.attempts;
-    }
-    println!("| family | worlds | reachable | draws |");
-    println!("|---|---|---|---|");
-    for (f, (n, r, a)) in &rows {
-        println!("| {f} | {n} | {r} | {a} |");
-    }
+    let rows = print_family_table(&worlds);
     let reachable = worlds.iter().filter(|w| w.reachable).count();
     let gaps: Vec<f64> = worlds.iter().filter_map(|w| w.gap).collect();
     let lo = gaps.iter().copied().fold(f64::INFINITY, f64::min);

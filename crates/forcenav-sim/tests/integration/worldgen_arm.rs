@@ -3,7 +3,7 @@
 //! joint-space flood fill on fig12, the enclosed goal and a slit the 1° grid cannot settle, and
 //! a pin of the generator's output.
 
-use crate::common::numbers;
+use crate::common::{numbers, print_family_table};
 use forcenav_control::math::Vec2;
 use forcenav_sim::analysis::check::sampled_data_warnings;
 use forcenav_sim::scenario::{builtin, gain_warnings, Spec};
@@ -167,18 +167,7 @@ fn census_of_arm_worlds() {
         .map(|k| generate(&b, world_seed(1, k), Mix::Arm).unwrap())
         .collect();
     let wall = t.elapsed();
-    let mut rows = std::collections::BTreeMap::new();
-    for w in &worlds {
-        let e = rows.entry(w.family).or_insert((0u32, 0u32, 0u32));
-        e.0 += 1;
-        e.1 += u32::from(w.reachable);
-        e.2 += w.attempts;
-    }
-    println!("| family | worlds | reachable | draws |");
-    println!("|---|---|---|---|");
-    for (f, (k, r, a)) in &rows {
-        println!("| {f} | {k} | {r} | {a} |");
-    }
+    print_family_table(&worlds);
     let t1 = std::time::Instant::now();
     let m = b.compile().unwrap();
     let r = arm::joint_reach(&m);

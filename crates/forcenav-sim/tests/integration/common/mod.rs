@@ -3,7 +3,9 @@
 
 use forcenav_sim::record::Row;
 use forcenav_sim::scenario::{apply_overrides, builtin, ObstacleSpec};
+use forcenav_sim::worldgen::{Family, GeneratedWorld};
 use forcenav_sim::{run, Model, Outcome};
+use std::collections::BTreeMap;
 
 /// Compiles built-in scenario `name` with `--set` style overrides.
 pub fn model(name: &str, set: &[&str]) -> Model {
@@ -75,4 +77,22 @@ pub fn numbers(o: &ObstacleSpec, out: &mut Vec<f64>) {
             }
         }
     }
+}
+
+/// Prints the censuses' table and returns its rows: per family, the worlds drawn, how many are
+/// reachable and the draws they took.
+pub fn print_family_table(worlds: &[GeneratedWorld]) -> BTreeMap<Family, (u32, u32, u32)> {
+    let mut rows = BTreeMap::new();
+    for w in worlds {
+        let e = rows.entry(w.family).or_insert((0u32, 0u32, 0u32));
+        e.0 += 1;
+        e.1 += u32::from(w.reachable);
+        e.2 += w.attempts;
+    }
+    println!("| family | worlds | reachable | draws |");
+    println!("|---|---|---|---|");
+    for (f, (n, r, a)) in &rows {
+        println!("| {f} | {n} | {r} | {a} |");
+    }
+    rows
 }
