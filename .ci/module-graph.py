@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Checks the workspace's module structure (issue #8).
+"""Checks the workspace's module structure, in every crate under crates/ and in python/src.
 
 1. No cycle in any crate's module graph: module a uses module b (directly, through `use` or an
    inline path `crate::b::…`/`super::b::…`) and b uses a, directly or through others. Only code
    before a file's first `#[cfg(test)]` counts; comments and doc comments do not. A module's
    use of one of its ancestors (`super::`, `crate::` items re-exported by the root) does not
    count, as the issue states.
-2. No `.rs` file under crates/*/src has more than 800 lines before its `#[cfg(test)]` module
-   (doc comments and blank lines count).
+2. No `.rs` file under crates/*/src or python/src has more than 800 lines before its
+   `#[cfg(test)]` module (doc comments and blank lines count).
+3. No function in those files is longer than 120 lines, from its `fn` line to its closing
+   brace (tests, after the first `#[cfg(test)]`, excluded; a stage of an algorithm is a
+   function of its own).
 
 Prints every violation and exits 1 if there is one. Usage: module-graph.py [WORKSPACE_ROOT]
 """
@@ -16,6 +19,7 @@ import re
 import sys
 
 LIMIT = 800
+FN_LIMIT = 120
 
 
 def module_of(src_root, path):
@@ -168,14 +172,106 @@ def sccs(edges):
     return out
 
 
-def main():
-    root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..")
+def blank_literals(text):
+    """`text` with comments, string and char literals replaced by spaces (newlines kept), so
+    that braces inside them do not count."""
+    out, i, n = [], 0, len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            out.append(" " * (j - i))
+            i = j
+        elif text.startswith("/*", i):
+            depth, j = 1, i + 2
+            while j < n and depth:
+                if text.startswith("/*", j):
+                    depth, j = depth + 1, j + 2
+                elif text.startswith("*/", j):
+                    depth, j = depth - 1, j + 2
+                else:
+                    j += 1
+            out.append(re.sub(r"[^\n]", " ", text[i:j]))
+            i = j
+        elif re.match(r'(b?r#*")', text[i:i + 40]) and (i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_")):
+            m = re.match(r'b?r(#*)"', text[i:])
+            end = '"' + m.group(1)
+            j = text.find(end, i + m.end())
+            j = n if j < 0 else j + len(end)
+            out.append(re.sub(r"[^\n]", " ", text[i:j]))
+            i = j
+        elif c == '"':
+            j = i + 1
+            while j < n and text[j] != '"':
+                j += 2 if text[j] == "\\" else 1
+            out.append(re.sub(r"[^\n]", " ", text[i:j + 1]))
+            i = j + 1
+        elif c == "'":
+            m = re.match(r"'(\\.|\\u\{[0-9a-fA-F]+\}|[^'\\])'", text[i:])
+            if m:  # a char literal; otherwise a lifetime
+                out.append(" " * m.end())
+                i += m.end()
+            else:
+                out.append(c)
+                i += 1
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)
+
+
+def long_functions(path):
+    """(line, name, length) of every function over FN_LIMIT lines before the file's tests."""
+    code = blank_literals("\n".join(code_before_tests(open(path, encoding="utf-8").read())))
+    found = []
+    for m in re.finditer(r"\bfn\s+([A-Za-z_][A-Za-z0-9_]*)", code):
+        j, paren = m.end(), 0
+        while j < len(code):
+            ch = code[j]
+            if ch in "([":
+                paren += 1
+            elif ch in ")]":
+                paren -= 1
+            elif ch == ";" and paren == 0:
+                j = -1  # a declaration without a body
+                break
+            elif ch == "{" and paren == 0:
+                break
+            j += 1
+        if j < 0 or j >= len(code):
+            continue
+        depth, k = 0, j
+        while k < len(code):
+            if code[k] == "{":
+                depth += 1
+            elif code[k] == "}":
+                depth -= 1
+                if depth == 0:
+                    break
+            k += 1
+        first = code.count("\n", 0, m.start()) + 1
+        last = code.count("\n", 0, k) + 1
+        if last - first + 1 > FN_LIMIT:
+            found.append((first, m.group(1), last - first + 1))
+    return found
+
+
+def source_roots(root):
     crates = os.path.join(root, "crates")
-    problems = []
     for c in sorted(os.listdir(crates)):
         src = os.path.join(crates, c, "src")
-        if not os.path.isdir(src):
-            continue
+        if os.path.isdir(src):
+            yield c, src
+    py = os.path.join(root, "python", "src")
+    if os.path.isdir(py):
+        yield "python", py
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..")
+    problems = []
+    for c, src in source_roots(root):
         modules, edges = crate_graph(src)
         for comp in sccs(edges):
             if len(comp) > 1:
@@ -185,11 +281,18 @@ def main():
             n = len(code_before_tests(open(f, encoding="utf-8").read()))
             if n > LIMIT:
                 problems.append(f"{os.path.relpath(f, root)}: {n} lines before #[cfg(test)] (limit {LIMIT})")
+            for line, name, length in long_functions(f):
+                problems.append(
+                    f"{os.path.relpath(f, root)}:{line}: fn {name} is {length} lines (limit {FN_LIMIT})"
+                )
     for p in problems:
         print(p)
     if problems:
         sys.exit(1)
-    print("module graph: no cycles; every file within", LIMIT, "lines before its tests")
+    print(
+        f"module graph: no cycles; every file within {LIMIT} lines before its tests; "
+        f"every function within {FN_LIMIT} lines"
+    )
 
 
 if __name__ == "__main__":

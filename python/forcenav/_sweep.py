@@ -1,4 +1,4 @@
-"""forcenav.sweep and the Sweep it returns (the sweep itself is forcenav_sim::sweep, in Rust)."""
+"""forcenav.sweep and the Sweep it returns (the sweep itself is forcenav_lab::sweep, in Rust)."""
 
 from __future__ import annotations
 
@@ -156,7 +156,8 @@ class Sweep:
 
     @property
     def success_rate(self) -> Optional[float]:
-        """The overall share of runs that converged (summary.json), None without a summary."""
+        """The overall share of runs that answered their world correctly (summary.json: converged,
+        or `unreachable` on a generated world whose goal is enclosed), None without a summary."""
         if self.summary is None:
             return None
         return self.summary["overall"]["success_rate"]
@@ -205,7 +206,7 @@ def sweep(
 ) -> Sweep:
     """Run a sweep file, as ``forcenav sweep``, and return its :class:`Sweep` (the runs table).
 
-    The engine is the CLI's (forcenav_sim::sweep): the same runs.csv, summary.json and
+    The engine is the CLI's (forcenav_lab::sweep): the same runs.csv, summary.json and
     sweep.json, bit for bit apart from runs.csv's ``wall_s``, whatever ``threads``. The file
     format is docs/sweeps.md's (``base``, ``seeds``, ``seed``, ``[set]``, ``[grid]``,
     ``[worlds]``).

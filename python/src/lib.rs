@@ -9,7 +9,7 @@
 //! | [`load`] | a scenario argument (built-in name, path or dict) and `set` overrides into a compiled model; [`load::ScenarioError`] with file, line and field |
 //! | [`runs`] | `run`: a whole run with the GIL released, its trajectory as numpy columns |
 //! | [`scenarios`] | `list_scenarios`, `show`, `validate` |
-//! | [`sweeps`] | `sweep`: a sweep file run by `forcenav_sim::sweep` with the GIL released, runs.csv and summary.json read back; [`sweeps::SweepError`] |
+//! | [`sweeps`] | `sweep`: a sweep file run by `forcenav_lab::sweep` with the GIL released, runs.csv and summary.json read back; [`sweeps::SweepError`] |
 //! | [`controller`] | `Controller` and `ArmController`: one control sample per call |
 //! | [`convert`] | numpy/JSON conversions and the checks of shapes and finiteness |
 //!

@@ -1,18 +1,18 @@
-//! `sweep`: a sweep file run by `forcenav_sim::sweep::execute` (the engine `forcenav sweep`
+//! `sweep`: a sweep file run by `forcenav_lab::sweep::execute` (the engine `forcenav sweep`
 //! runs) into a directory with the GIL released, and what it wrote read back: runs.csv as
 //! its header and columns of text (typed by python/forcenav/_sweep.py), summary.json and
 //! sweep.json as dicts (the files' own text through Python's `json`, so every number is the
 //! file's). Sweep-file errors become [`SweepError`] with `file`, `line`, `column`, `field`
 //! and `message`, as [`crate::load::ScenarioError`] does for scenarios.
 //!
-//! What it is not: the sweep itself (runs, journal, statistics are `forcenav_sim::sweep`'s),
+//! What it is not: the sweep itself (runs, journal, statistics are `forcenav_lab::sweep`'s),
 //! the temporary directory for `out=None` or the `Sweep` class (both Python), and no
 //! progress bar or signal handling (a Ctrl-C is seen when the sweep returns).
 
 use std::path::{Path, PathBuf};
 
+use forcenav_lab::sweep::{self, journal, Build, ExecOptions, Plan, Shard, SweepError as SimError};
 use forcenav_sim::scenario::key_at;
-use forcenav_sim::sweep::{self, journal, Build, ExecOptions, Plan, Shard, SweepError as SimError};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -317,7 +317,7 @@ fn main() -> ExitCode {
     // A sweep keeps its journal: the append in progress completes, and the message says how
     // many runs runs.csv holds.
     let _ = ctrlc::set_handler(|| {
-        let sweep = forcenav_sim::sweep::interrupt_note();
+        let sweep = forcenav_lab::sweep::interrupt_note();
         forcenav_sim::output::cleanup_pending();
         match sweep {
             Some(note) => eprintln!(

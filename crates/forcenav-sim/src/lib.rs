@@ -4,8 +4,9 @@
 //! unilateral contact, the force sensor and the plants ([`world`]); scenario files compiled
 //! into an immutable model ([`scenario`]); the sampled-data run loop as named stages
 //! ([`run`](mod@run)); the one schema of what a run writes ([`record`]) and the writers ([`output`]);
-//! analyses of finished runs and of a scenario's gains ([`analysis`]); seeded random worlds
-//! with their reachability ([`worldgen`]). The controller itself comes from `forcenav-control`.
+//! analyses of finished runs and of a scenario's gains ([`analysis`]). The controller itself
+//! comes from `forcenav-control`; the experiments run on this simulator (sweeps, random-world
+//! generators, bench-nav) live in `forcenav-lab`, which this crate does not know of.
 //!
 //! ```text
 //! world/      shapes (one point-query trait), contact, sensor, point_plant, arm_plant
@@ -15,25 +16,18 @@
 //! record.rs   Row, EventRow, SwitchRecord, Summary, StabilityReport, Termination, EpisodeEnd
 //! output.rs   trajectory.csv / events.csv / *.json writers, atomic run directories
 //! analysis/   monitor (multiple-Lyapunov, Theorem 4), check (gains: (23), spectra, bounds)
-//! sweep/      sweep files, the run index set, runs.csv journal, summary.json, shards, merge
-//! worldgen/   random worlds: mix (families), families, draw (exact draws), reach (flood
-//!             fill), emit (the scenario file)
-//! bench_nav/  forcenav bench-nav: every controller on canonical and random worlds, the table
 //! ```
 //!
 //! Dependencies run one way: `world` ← `scenario` ← `run` ← `analysis` ← `output`, and
-//! `record` uses only `scenario::spec`; `worldgen` uses `scenario` and `world` only.
+//! `record` uses only `scenario::spec`.
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod bench_nav;
 pub mod output;
 pub mod record;
 pub mod run;
 pub mod scenario;
-pub mod sweep;
 pub mod world;
-pub mod worldgen;
 
 pub use record::Termination;
 pub use run::{run, step, Outcome, State};

@@ -3,16 +3,16 @@
 //! of seed `--seed`, on a rayon pool of `--threads`, with a progress bar; writes the table,
 //! runs, worlds, failures and the figure into `--out` (default `runs/bench-nav`) atomically.
 //! `--robot arm`: the arm's five configurations on the canonical arm worlds and `--worlds N`
-//! worlds of the `arm` mix (`forcenav_sim::bench_nav::arm`), into `runs/bench-nav-arm`, no
+//! worlds of the `arm` mix (`forcenav_lab::bench_nav::arm`), into `runs/bench-nav-arm`, no
 //! figure.
 //!
-//! What it is not: the benchmark (`forcenav_sim::bench_nav`) or the figure
+//! What it is not: the benchmark (`forcenav_lab::bench_nav`) or the figure
 //! (`forcenav_report::fig_bench_nav`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use forcenav_sim::bench_nav::{self, arm, BenchError, TableRow};
+use forcenav_lab::bench_nav::{self, arm, BenchError, TableRow};
 use forcenav_sim::output::OutputError;
 
 use crate::diag::Failure;

@@ -2,15 +2,15 @@
 //! `--shard I/N` of it) with a progress bar and ETA on a terminal, resumed with `--resume`,
 //! and the heat maps of a finished two-key grid; shards merged back into one directory.
 //!
-//! What it is not: the sweep itself (`forcenav_sim::sweep`) or the figures
+//! What it is not: the sweep itself (`forcenav_lab::sweep`) or the figures
 //! (`forcenav_report::fig_sweep_heatmaps`). Signals are handled in `main.rs`, which asks
-//! `forcenav_sim::sweep::interrupt_note` how many runs finished.
+//! `forcenav_lab::sweep::interrupt_note` how many runs finished.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use forcenav_sim::sweep::merge::ranges;
-use forcenav_sim::sweep::{self, Build, ExecOptions, Plan, Shard, SweepError};
+use forcenav_lab::sweep::merge::ranges;
+use forcenav_lab::sweep::{self, Build, ExecOptions, Plan, Shard, SweepError};
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
 use crate::diag::Failure;

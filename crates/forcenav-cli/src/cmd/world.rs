@@ -1,13 +1,13 @@
 //! `forcenav world random`: one seeded random world written as a scenario file
 //! (docs/random-worlds.md).
 //!
-//! The world is `forcenav_sim::worldgen::generate` on the built-in fig05-disk-pi's robot,
+//! The world is `forcenav_lab::worldgen::generate` on the built-in fig05-disk-pi's robot,
 //! contact, field, controller, sensor and sim settings with `sim.horizon = 300` s (a random
 //! world's route can be several times fig05's); with `--mix arm`, on fig12-arm-disk-pi's arm,
 //! start pose and settings as they are. The file's comment header says how it was made and
 //! whether its goal is reachable.
 //!
-//! What it is not: the generator (`forcenav_sim::worldgen`) or a runner: `forcenav run FILE`
+//! What it is not: the generator (`forcenav_lab::worldgen`) or a runner: `forcenav run FILE`
 //! runs the world.
 
 use std::io::Write;
@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Subcommand;
+use forcenav_lab::worldgen::{self, world_seed, Mix, CLEARANCE};
 use forcenav_sim::scenario::builtin;
-use forcenav_sim::worldgen::{self, world_seed, Mix, CLEARANCE};
 use forcenav_sim::Spec;
 
 use crate::diag::Failure;

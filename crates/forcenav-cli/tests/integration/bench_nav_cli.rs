@@ -94,7 +94,7 @@ fn three_worlds_same_files_on_one_and_two_threads_table_from_runs_failures_repla
             assert_eq!(r["success"] == "true", r["termination"] == want, "{r:?}");
         }
         let w =
-            forcenav_sim::sweep::stats::wilson(ok as u64, mine.len() as u64, 1.959_963_984_540_054);
+            forcenav_lab::sweep::stats::wilson(ok as u64, mine.len() as u64, 1.959_963_984_540_054);
         assert_eq!(row["wilson_lo"], w[0].to_string());
         assert_eq!(row["wilson_hi"], w[1].to_string());
         let episodes: usize = mine
@@ -206,7 +206,7 @@ fn arm_three_worlds_table_from_runs_limits_hold_failures_replay() {
         let ok = mine.iter().filter(|r| r["success"] == "true").count();
         assert_eq!(row["successes"], ok.to_string());
         let w =
-            forcenav_sim::sweep::stats::wilson(ok as u64, mine.len() as u64, 1.959_963_984_540_054);
+            forcenav_lab::sweep::stats::wilson(ok as u64, mine.len() as u64, 1.959_963_984_540_054);
         assert_eq!(row["wilson_lo"], w[0].to_string());
         assert_eq!(row["wilson_hi"], w[1].to_string());
         for end in ["diverged", "unsafe", "stalled", "unreachable", "horizon"] {
@@ -239,7 +239,7 @@ fn arm_three_worlds_table_from_runs_limits_hold_failures_replay() {
             let max = xs.last().copied().unwrap();
             assert_eq!(f(row, max_col), max, "{max_col}");
             let median_col = max_col.replacen("max_", "median_", 1);
-            let median = forcenav_sim::sweep::stats::quantile(&xs, 0.5);
+            let median = forcenav_lab::sweep::stats::quantile(&xs, 0.5);
             assert_eq!(f(row, &median_col), median, "{median_col}");
         }
         assert!(row["set"].contains("--set controller.preset="), "{row:?}");

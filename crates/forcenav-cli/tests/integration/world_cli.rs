@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::common::{self, forcenav};
-use forcenav_sim::worldgen::{family, world_seed, Family, Mix};
+use forcenav_lab::worldgen::{family, world_seed, Family, Mix};
 
 fn tmp(name: &str) -> PathBuf {
     common::tmp("world", name)

@@ -1,11 +1,11 @@
 //! The figure of `forcenav bench-nav`: per controller, the success rate with its 95 % Wilson
 //! interval and the median and max peak force, canonical and generated worlds side by side.
 //!
-//! What it is not: the benchmark (`forcenav_sim::bench_nav`) or its table.
+//! What it is not: the benchmark (`forcenav_lab::bench_nav`) or its table.
 
 use std::path::{Path, PathBuf};
 
-use forcenav_sim::bench_nav::{TableRow, CONTROLLERS};
+use forcenav_lab::bench_nav::{TableRow, CONTROLLERS};
 
 use super::legend::MarkerKind;
 use super::panel::{render_fig, Line, Markers, Panel};

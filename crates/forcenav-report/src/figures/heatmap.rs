@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use forcenav_sim::sweep::{Plan, SweepSummary};
+use forcenav_lab::sweep::{Plan, SweepSummary};
 use plotters::style::{RGBColor, BLACK, WHITE};
 
 use super::legend::ColorKey;

@@ -3,14 +3,14 @@
 //! its figure, the table, and a paragraph per controller written from runs.csv's numbers:
 //! how many runs failed, how they ended and in which world families.
 //!
-//! What it is not: the benchmark (`forcenav_sim::bench_nav`) or its figure
+//! What it is not: the benchmark (`forcenav_lab::bench_nav`) or its figure
 //! (`crate::fig_bench_nav`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use forcenav_sim::bench_nav::{self, RunResult, TableRow, World, CONTROLLERS};
+use forcenav_lab::bench_nav::{self, RunResult, TableRow, World, CONTROLLERS};
 use forcenav_sim::output::OutputError;
 
 use super::tables::Table;

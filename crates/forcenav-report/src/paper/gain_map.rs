@@ -10,16 +10,16 @@
 //! run to run apart from runs.csv's `wall_s` column; the sweep's wall time is returned to the
 //! caller (the CLI prints it) and is not written into the report.
 //!
-//! What it is not: the sweep engine (`forcenav_sim::sweep`), the heat maps
+//! What it is not: the sweep engine (`forcenav_lab::sweep`), the heat maps
 //! (`crate::fig_sweep_heatmaps`) or the sweep command (`forcenav sweep` in forcenav-cli).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use forcenav_lab::sweep::file::Parsed;
+use forcenav_lab::sweep::journal::{self, Rows};
+use forcenav_lab::sweep::{self, Build, ExecOptions, Plan, SweepError, SweepSummary};
 use forcenav_sim::output::OutputError;
-use forcenav_sim::sweep::file::Parsed;
-use forcenav_sim::sweep::journal::{self, Rows};
-use forcenav_sim::sweep::{self, Build, ExecOptions, Plan, SweepError, SweepSummary};
 
 use super::{counted, rep_err, Ctx, Section};
 

@@ -29,9 +29,9 @@
 
 use std::path::{Path, PathBuf};
 
+use forcenav_lab::sweep::Build;
 use forcenav_sim::output::{run_to_dir, OutputError};
 use forcenav_sim::record::Summary;
-use forcenav_sim::sweep::Build;
 use forcenav_sim::Model;
 
 use crate::{ReportError, RunData};

@@ -18,7 +18,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use forcenav_sim::bench_nav::CONTROLLERS;
+use forcenav_lab::bench_nav::CONTROLLERS;
 use forcenav_sim::output::{run_to_dir, OutputError};
 use forcenav_sim::scenario::{apply_overrides, builtin, preset};
 use forcenav_sim::Model;

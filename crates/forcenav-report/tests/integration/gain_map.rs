@@ -9,8 +9,8 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+use forcenav_lab::sweep::Build;
 use forcenav_report::paper::{write_report, Written};
-use forcenav_sim::sweep::Build;
 
 fn scratch(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR"))

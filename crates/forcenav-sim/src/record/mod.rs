@@ -72,6 +72,25 @@ impl Termination {
         }
     }
 
+    /// Whether a run that ended so answered its world correctly — the one meaning of success
+    /// shared by sweeps and bench-nav: `Converged` where the goal is reachable, `Unreachable`
+    /// where it is known to be enclosed. `goal_reachable` is `None` where nobody decided it
+    /// (a hand-written scenario): then only `Converged` is a success.
+    ///
+    /// ```
+    /// use forcenav_sim::Termination;
+    /// assert!(Termination::Converged.answers(Some(true)));
+    /// assert!(Termination::Unreachable.answers(Some(false)));
+    /// assert!(!Termination::Unreachable.answers(None));
+    /// assert!(!Termination::Stalled.answers(Some(false)));
+    /// ```
+    pub fn answers(self, goal_reachable: Option<bool>) -> bool {
+        match goal_reachable {
+            Some(false) => self == Termination::Unreachable,
+            Some(true) | None => self == Termination::Converged,
+        }
+    }
+
     /// Parses a logged name (the inverse of [`Termination::as_str`]).
     pub fn parse(s: &str) -> Option<Self> {
         [

@@ -25,7 +25,4 @@ mod record_roundtrip;
 mod scenario_errors;
 mod scenarios_builtin;
 mod section61;
-mod sweep;
 mod undesigned_regressions;
-mod worldgen;
-mod worldgen_arm;

@@ -389,11 +389,10 @@ proptest! {
     }
 }
 
-/// Property 6: the same models on a 1-thread and a 2-thread rayon pool give byte-identical trajectory
-/// CSV lines (a `&Model` shared across threads, each run owning its state).
+/// Property 6: the same models run on one thread and on two threads at once give byte-identical
+/// trajectory CSV lines (a `&Model` shared across threads, each run owning its state).
 #[test]
 fn one_and_two_threads_give_identical_csv() {
-    use rayon::prelude::*;
     let mut runner = TestRunner::new_with_rng(
         RunnerConfig::default(),
         TestRng::deterministic_rng(proptest::test_runner::RngAlgorithm::ChaCha),
@@ -402,20 +401,32 @@ fn one_and_two_threads_give_identical_csv() {
         .map(|i| world(i % 2 == 0).new_tree(&mut runner).unwrap().current())
         .collect();
     let models: Vec<Model> = worlds.iter().map(|w| w.model(15.0)).collect();
+    let lines = |m: &Model| {
+        let (_, rows) = common::run_rows(m);
+        csv_lines(m, &rows)
+    };
+    // `threads` scoped threads, each taking every `threads`-th model, their results put back
+    // in the models' order.
     let go = |threads: usize| -> Vec<Vec<String>> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            models
-                .par_iter()
-                .map(|m| {
-                    let (_, rows) = common::run_rows(m);
-                    csv_lines(m, &rows)
+        let mut out: Vec<Vec<String>> = vec![Vec::new(); models.len()];
+        let parts: Vec<Vec<(usize, Vec<String>)>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    let models = &models;
+                    s.spawn(move || {
+                        (t..models.len())
+                            .step_by(threads)
+                            .map(|i| (i, lines(&models[i])))
+                            .collect::<Vec<_>>()
+                    })
                 })
-                .collect()
-        })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for (i, l) in parts.into_iter().flatten() {
+            out[i] = l;
+        }
+        out
     };
     let one = go(1);
     let two = go(2);

@@ -23,7 +23,7 @@ use std::collections::BinaryHeap;
 
 use forcenav_control::math::{vec2, Vec2};
 
-use crate::world::shapes::{PointQuery, Shape};
+use forcenav_sim::world::shapes::{PointQuery, Shape};
 
 /// Distance between grid cell centres (m): 0.5 mm.
 pub const SPACING: f64 = 5e-4;

@@ -14,7 +14,7 @@ use forcenav_control::math::{vec2, Vec2};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::scenario::ObstacleSpec;
+use forcenav_sim::scenario::ObstacleSpec;
 
 /// Steps per metre (or per radian) of every emitted number: 10⁴, a resolution of 0.1 mm.
 pub const STEPS_PER_UNIT: f64 = 1e4;

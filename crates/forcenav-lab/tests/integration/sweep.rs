@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use forcenav_sim::sweep::{self, Build, ExecOptions, Plan, Shard, SweepError};
+use forcenav_lab::sweep::{self, Build, ExecOptions, Plan, Shard, SweepError};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("forcenav-sweep-{}-{name}", std::process::id()));
@@ -324,9 +324,9 @@ fn random_worlds_are_runs_with_their_family_and_reachability() {
     )
     .unwrap();
     for k in 0..3u64 {
-        let g = forcenav_sim::worldgen::generate(
+        let g = forcenav_lab::worldgen::generate(
             &base,
-            forcenav_sim::worldgen::world_seed(7, k),
+            forcenav_lab::worldgen::world_seed(7, k),
             Default::default(),
         )
         .unwrap();

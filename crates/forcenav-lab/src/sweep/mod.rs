@@ -6,7 +6,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`file`](mod@file) | the sweep file's serde image ([`SweepFile`]) and its TOML spans |
-//! | [`plan`] | the run index set worlds × grid points × seeds, one compiled [`Model`](crate::Model) per point, shards |
+//! | [`plan`] | the run index set worlds × grid points × seeds, one compiled [`Model`](forcenav_sim::Model) per point, shards |
 //! | [`journal`] | `runs.csv`: its columns, the append-and-flush journal, reading it back, the final rewrite in index order |
 //! | [`execute`](mod@execute) | one run → one row; the whole sweep in parallel (resume, interruption) |
 //! | [`stats`] | `summary.json`: success rates with Wilson intervals, quantiles, termination counts |
@@ -34,8 +34,8 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::output::OutputError;
-use crate::scenario::ScenarioError;
+use forcenav_sim::output::OutputError;
+use forcenav_sim::scenario::ScenarioError;
 
 pub use execute::{execute, interrupt_note, ExecOptions, ExecReport};
 pub use file::{SweepFile, WorldsSpec};

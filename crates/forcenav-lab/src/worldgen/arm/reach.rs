@@ -44,7 +44,7 @@ use std::collections::VecDeque;
 
 use forcenav_control::math::{vec2, Vec2};
 
-use crate::world::shapes::{PointQuery, Shape};
+use forcenav_sim::world::shapes::{PointQuery, Shape};
 
 /// Cells per joint: 360, a 1° grid.
 pub const STEPS: usize = 360;
@@ -376,36 +376,40 @@ pub fn joint_reach(
             .map(|r| r[v].iter().map(|w| u64::from(w.count_ones())).sum::<u64>())
             .sum()
     });
-    // Goal cells per level: rows whose wrist is within l₃ ± tol of the goal.
-    let goal_rows = |tol: f64| -> Vec<Option<Ring>> {
-        let mut g = vec![None; n * n];
-        for i1 in 0..n {
-            for i2 in 0..n {
-                let p2 = dirs[0][i1] * l[0] + dirs[1][(i1 + i2) % n] * l[1];
-                if ((goal - p2).norm() - l[2]).abs() > tol {
-                    continue;
-                }
-                let mut m = [0; WORDS];
-                for i3 in 0..n {
-                    let tip = p2 + dirs[2][(i1 + i2 + i3) % n] * l[2];
-                    if (tip - goal).norm() <= tol {
-                        set_range(&mut m, i3, i3 + 1);
-                    }
-                }
-                g[i1 * n + i2] = Some(m);
-            }
-        }
-        g
-    };
-    let over = fill(&rows, OVER, &goal_rows(tol[OVER]));
+    let over = fill(&rows, OVER, &goal_rows(&dirs, l, goal, tol[OVER]));
     // The under-approximation is inside the over one: it can only reach if that does.
-    let under = over && fill(&rows, UNDER, &goal_rows(tol[UNDER]));
+    let under = over && fill(&rows, UNDER, &goal_rows(&dirs, l, goal, tol[UNDER]));
     JointReach {
         over,
         under,
         free_cells,
         queries,
     }
+}
+
+/// The goal cells of the joint grid, per (q₁, q₂) row: the q₃ cells whose tip lies within
+/// `tol` of `goal` (`None` for a row whose wrist is not within l₃ ± tol of it). `dirs[k][m]` is
+/// link k's unit vector at absolute angle index m, `l` the link lengths.
+fn goal_rows(dirs: &[Vec<Vec2>; 3], l: [f64; 3], goal: Vec2, tol: f64) -> Vec<Option<Ring>> {
+    let n = STEPS;
+    let mut g = vec![None; n * n];
+    for i1 in 0..n {
+        for i2 in 0..n {
+            let p2 = dirs[0][i1] * l[0] + dirs[1][(i1 + i2) % n] * l[1];
+            if ((goal - p2).norm() - l[2]).abs() > tol {
+                continue;
+            }
+            let mut m = [0; WORDS];
+            for i3 in 0..n {
+                let tip = p2 + dirs[2][(i1 + i2 + i3) % n] * l[2];
+                if (tip - goal).norm() <= tol {
+                    set_range(&mut m, i3, i3 + 1);
+                }
+            }
+            g[i1 * n + i2] = Some(m);
+        }
+    }
+    g
 }
 
 /// The flood fill at level `v` from cell (0, 0, 0): whether it reaches a cell of `goal`

@@ -14,8 +14,8 @@ use super::draw::{
     segment_segment, unit, Draw,
 };
 use super::{Candidate, Family, CLEARANCE, OBSTACLE_LIMIT, POINT_LIMIT};
-use crate::scenario::ObstacleSpec;
-use crate::world::shapes::PointQuery;
+use forcenav_sim::scenario::ObstacleSpec;
+use forcenav_sim::world::shapes::PointQuery;
 
 /// Tries per extra obstacle before the candidate is given up.
 const TRIES: u32 = 100;

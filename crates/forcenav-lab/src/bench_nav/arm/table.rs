@@ -15,11 +15,18 @@ use std::path::Path;
 use super::{ArmPeaks, ARM_CONFIGS};
 use crate::bench_nav::table::{median, num, summarise_of, terminations_text, write_files};
 use crate::bench_nav::{BenchError, RunResult, TableRow, World};
-use crate::output::OutputError;
 use crate::sweep::journal::csv_line;
+use forcenav_sim::output::OutputError;
+use forcenav_sim::Termination;
 
 /// The ends the table counts in their own columns, in its order.
-pub const NAMED_ENDS: [&str; 5] = ["diverged", "unsafe", "stalled", "unreachable", "horizon"];
+pub const NAMED_ENDS: [Termination; 5] = [
+    Termination::Diverged,
+    Termination::Unsafe,
+    Termination::Stalled,
+    Termination::Unreachable,
+    Termination::Horizon,
+];
 
 /// Median and maximum of one peak over a row's runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,8 +74,7 @@ pub struct ArmTableRow {
 
 /// Whether run `r` broke a limit of its safety record without ending `unsafe`.
 pub fn broke_without_unsafe(r: &RunResult) -> bool {
-    r.arm.as_ref().is_some_and(|a| !a.broken.is_empty())
-        && r.termination != crate::record::Termination::Unsafe
+    r.arm.as_ref().is_some_and(|a| !a.broken.is_empty()) && r.termination != Termination::Unsafe
 }
 
 /// The arm table: the mobile table's rows for [`ARM_CONFIGS`] with the arm's columns.
@@ -88,7 +94,7 @@ pub fn summarise(worlds: &[World], results: &[RunResult]) -> Vec<ArmTableRow> {
             let peaks: Vec<&ArmPeaks> = rs.iter().filter_map(|r| r.arm.as_ref()).collect();
             let spread = |f: fn(&ArmPeaks) -> f64| Spread::of(peaks.iter().map(|p| f(p)).collect());
             ArmTableRow {
-                ends: NAMED_ENDS.map(|e| row.terminations.get(e).copied().unwrap_or(0)),
+                ends: NAMED_ENDS.map(|e| row.terminations.get(e.as_str()).copied().unwrap_or(0)),
                 enforced: peaks.iter().filter(|p| p.enforced).count(),
                 broke_without_unsafe: rs.iter().filter(|r| broke_without_unsafe(r)).count(),
                 joint_rate: spread(|p| p.joint_rate),
@@ -119,7 +125,7 @@ pub fn table_csv(rows: &[ArmTableRow]) -> String {
     ]
     .map(String::from)
     .to_vec();
-    head.extend(NAMED_ENDS.map(String::from));
+    head.extend(NAMED_ENDS.map(|e| e.as_str().to_string()));
     head.extend(
         [
             "terminations",
@@ -324,7 +330,10 @@ fn must_show(rows: &[ArmTableRow], worlds: &[World], results: &[RunResult]) -> S
             .iter()
             .filter(|x| {
                 !x.success
-                    && !matches!(x.termination.as_str(), "unsafe" | "stalled" | "unreachable")
+                    && !matches!(
+                        x.termination,
+                        Termination::Unsafe | Termination::Stalled | Termination::Unreachable
+                    )
             })
             .count();
         let pct = |k: usize, n: usize| 100.0 * k as f64 / n.max(1) as f64;

@@ -51,8 +51,8 @@ use forcenav_control::math::{vec2, Vec2};
 pub use emit::{to_toml, to_toml_from};
 pub use mix::{Family, Mix};
 
-use crate::scenario::{ScenarioError, Spec};
-use crate::world::shapes::PointQuery;
+use forcenav_sim::scenario::{ScenarioError, Spec};
+use forcenav_sim::world::shapes::PointQuery;
 
 /// Version of the generator: bumped whenever a seed would give a different world.
 pub const GENERATOR_VERSION: u32 = 1;
@@ -172,7 +172,7 @@ pub fn family(seed: u64, mix: Mix) -> Family {
 pub(crate) struct Candidate {
     pub(crate) start: Vec2,
     pub(crate) goal: Vec2,
-    pub(crate) obstacles: Vec<crate::scenario::ObstacleSpec>,
+    pub(crate) obstacles: Vec<forcenav_sim::scenario::ObstacleSpec>,
     pub(crate) gap: Option<f64>,
 }
 
@@ -185,7 +185,7 @@ pub fn generate(base: &Spec, seed: u64, mix: Mix) -> Result<GeneratedWorld, Worl
     if mix == Mix::Arm {
         return arm::generate(base, seed);
     }
-    if base.robot.kind != crate::scenario::RobotKind::PointMass {
+    if base.robot.kind != forcenav_sim::scenario::RobotKind::PointMass {
         return Err(WorldGenError::Unsupported {
             name: base.name.clone(),
             reason: "random worlds are for the point-mass robot (robot.kind = \"point_mass\")"

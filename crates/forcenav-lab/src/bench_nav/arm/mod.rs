@@ -24,10 +24,10 @@
 pub mod table;
 
 use super::{on_pool, run_all_of, scenario, BenchError, ControllerDef, RunResult, World};
-use crate::run::ArmSim;
-use crate::scenario::overrides::{parse_value, set_path};
-use crate::scenario::{builtin, Spec};
 use crate::worldgen::{generate, world_seed, Mix};
+use forcenav_sim::run::ArmSim;
+use forcenav_sim::scenario::overrides::{parse_value, set_path};
+use forcenav_sim::scenario::{builtin, Spec};
 
 pub use table::{summarise, write, ArmTableRow};
 
@@ -139,7 +139,7 @@ fn written(name: &str) -> toml::Table {
     if let toml::Value::Table(sim) = sim {
         sim.insert(
             "stall_time".into(),
-            toml::Value::Float(crate::scenario::SimSpec::default().stall_time),
+            toml::Value::Float(forcenav_sim::scenario::SimSpec::default().stall_time),
         );
     }
     t
@@ -150,7 +150,7 @@ fn written(name: &str) -> toml::Table {
 fn bench_spec(name: &str) -> Spec {
     let mut s = Spec::from_toml(builtin(name).expect("arm worlds are built in"))
         .expect("built-in scenarios parse");
-    s.sim.stall_time = crate::scenario::SimSpec::default().stall_time;
+    s.sim.stall_time = forcenav_sim::scenario::SimSpec::default().stall_time;
     s
 }
 

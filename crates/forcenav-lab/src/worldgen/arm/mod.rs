@@ -29,7 +29,7 @@ use forcenav_control::math::Vec2;
 
 use super::draw::Draw;
 use super::{inside, GeneratedWorld, Mix, WorldGenError, MAX_ATTEMPTS};
-use crate::scenario::{RobotKind, ScenarioError, Spec};
+use forcenav_sim::scenario::{RobotKind, ScenarioError, Spec};
 
 /// Version of the arm mix: bumped whenever an arm world seed would give a different world.
 /// Version 2: the same worlds as version 1 with `sim.horizon` raised to [`ARM_HORIZON`].
@@ -169,7 +169,7 @@ pub(crate) fn header(world: &GeneratedWorld) -> String {
 ///
 /// # Panics
 /// If `model` is not a 3-link arm world.
-pub fn joint_reach(model: &crate::Model) -> reach::JointReach {
+pub fn joint_reach(model: &forcenav_sim::Model) -> reach::JointReach {
     let arm = model.arm.as_ref().expect("an arm world");
     let lengths: Vec<f64> = arm.true_model.links().iter().map(|l| l.length).collect();
     reach::joint_reach(

@@ -10,9 +10,9 @@ use sha2::{Digest, Sha256};
 
 use super::file::Parsed;
 use super::{Build, Meta, SweepError};
-use crate::scenario::overrides::apply_values;
-use crate::scenario::{builtin, ScenarioError};
-use crate::Model;
+use forcenav_sim::scenario::overrides::apply_values;
+use forcenav_sim::scenario::{builtin, ScenarioError};
+use forcenav_sim::Model;
 
 /// One point of the sweep: a world (or the base's) and a grid point, compiled.
 #[derive(Clone, Debug)]
@@ -137,6 +137,174 @@ pub fn sweep_hash(sweep_text: &str, base_text: &str) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Checks the sweep file's counts and keys: at least one seed and one world; every `[set]`
+/// and `[grid]` key a valid key path, none of them `sim.seed` (the sweep's) nor, with
+/// `[worlds]`, a key the generator writes; no key both fixed and swept.
+fn check_keys(parsed: &Parsed) -> Result<(), SweepError> {
+    let f = &parsed.file;
+    if f.seeds == 0 {
+        return Err(parsed.invalid("seeds", None, "must be at least 1".into()));
+    }
+    if let Some(w) = &f.worlds {
+        if w.count == 0 {
+            return Err(parsed.invalid("worlds", None, "count must be at least 1".into()));
+        }
+    }
+    for (section, keys) in [("set", &parsed.set_keys), ("grid", &parsed.grid_keys)] {
+        for k in keys.iter() {
+            if let Err(m) = forcenav_sim::scenario::overrides::parse_key_path(k) {
+                return Err(parsed.invalid(section, Some(k), m));
+            }
+            if k == "sim.seed" {
+                return Err(parsed.invalid(
+                    section,
+                    Some(k),
+                    "the noise seed is the sweep's: use `seed` and `seeds` (sim.seed = seed + k)"
+                        .into(),
+                ));
+            }
+            if f.worlds.is_some()
+                && (k.starts_with("world.")
+                    || k.starts_with("world[")
+                    || k == "world"
+                    || k == "start"
+                    || k == "goal")
+            {
+                return Err(parsed.invalid(
+                    section,
+                    Some(k),
+                    "[worlds] generates the world, start and goal: a key under `world.` (or `start`, `goal`) would be overwritten or would change every world; remove it or remove [worlds]".into(),
+                ));
+            }
+        }
+    }
+    for k in &parsed.grid_keys {
+        if f.set.contains_key(k) {
+            return Err(parsed.invalid(
+                "grid",
+                Some(k),
+                "also in [set]: a key is either fixed or swept".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each `[grid]` key's list of values, in the keys' order; refused unless a non-empty list.
+fn grid_lists(parsed: &Parsed) -> Result<Vec<Vec<toml::Value>>, SweepError> {
+    let mut values = Vec::new();
+    for k in &parsed.grid_keys {
+        match &parsed.file.grid[k] {
+            toml::Value::Array(a) if !a.is_empty() => values.push(a.clone()),
+            _ => {
+                return Err(parsed.invalid(
+                    "grid",
+                    Some(k),
+                    "expected a non-empty list of values, e.g. [0.02, 0.05]".into(),
+                ))
+            }
+        }
+    }
+    Ok(values)
+}
+
+/// A scenario error met while compiling the sweep's `context`, pointed at the `[grid]` or
+/// `[set]` key it blames (an override's key, an invalid field), else at `base`.
+fn scenario_error(parsed: &Parsed, context: String, source: ScenarioError) -> SweepError {
+    let key = match &source {
+        ScenarioError::Override { arg, .. } => Some(arg.as_str()),
+        ScenarioError::Invalid { field, .. } => Some(field.as_str()),
+        _ => None,
+    };
+    let span = match key {
+        Some(k) if parsed.grid_keys.iter().any(|g| g == k) => parsed.span("grid", Some(k)),
+        Some(k) if parsed.set_keys.iter().any(|g| g == k) => parsed.span("set", Some(k)),
+        _ => parsed.span("base", None),
+    };
+    SweepError::Scenario {
+        file: parsed.path.clone(),
+        context,
+        source: Box::new(source),
+        span,
+    }
+}
+
+/// What compiling one sweep point (world w, grid point g) reads.
+struct PointCompiler<'a> {
+    parsed: &'a Parsed,
+    /// `[set]` and the first seed, applied to the base (not to generated worlds, which carry
+    /// them already).
+    fixed: &'a [(String, toml::Value)],
+    /// Each grid key's values.
+    values: &'a [Vec<toml::Value>],
+    /// The scenario text of each world (the base alone without `[worlds]`).
+    world_texts: &'a [String],
+    /// The context named for the base scenario.
+    base_ctx: &'a str,
+    /// The directory the base's relative paths resolve against.
+    base_dir: Option<&'a Path>,
+}
+
+impl PointCompiler<'_> {
+    /// The context an error at point (w, g) names: the world and the grid values.
+    fn context(&self, w: usize, g: usize, gv: &[toml::Value]) -> String {
+        let keys = &self.parsed.grid_keys;
+        let mut c = if self.parsed.file.worlds.is_some() {
+            format!("world {w}")
+        } else {
+            String::new()
+        };
+        if !keys.is_empty() {
+            if !c.is_empty() {
+                c.push_str(", ");
+            }
+            let desc: Vec<String> = keys
+                .iter()
+                .zip(gv)
+                .map(|(k, v)| format!("{k} = {}", value_text(v)))
+                .collect();
+            c.push_str(&format!("grid point {g} ({})", desc.join(", ")));
+        }
+        if c.is_empty() {
+            c = self.base_ctx.to_string();
+        }
+        c
+    }
+
+    /// Compiles world `w` at grid point `g` into its model.
+    fn compile(&self, w: usize, g: usize) -> Result<Point, SweepError> {
+        let (parsed, f) = (self.parsed, &self.parsed.file);
+        let mut vals = if f.worlds.is_some() {
+            // The generated scenario already carries [set] and the seed.
+            Vec::new()
+        } else {
+            self.fixed.to_vec()
+        };
+        let gv = grid_values(self.values, g);
+        for (k, v) in parsed.grid_keys.iter().zip(&gv) {
+            vals.push((k.clone(), v.clone()));
+        }
+        let spec = apply_values(&self.world_texts[w], &vals)
+            .map_err(|e| scenario_error(parsed, self.context(w, g, &gv), e))?;
+        if f.seeds > 1 && spec.sensor.noise_sigma == 0.0 && spec.sensor.drift_sigma == 0.0 {
+            return Err(parsed.invalid(
+                "seeds",
+                None,
+                format!(
+                    "{}: sim.seed seeds only the sensor noise and drift, and this scenario has neither (sensor.noise_sigma = 0, sensor.drift_sigma = 0): its {} seeds would be {} copies of one run; set seeds = 1",
+                    self.context(w, g, &gv),
+                    f.seeds,
+                    f.seeds
+                ),
+            ));
+        }
+        let model = spec
+            .compile_in(self.base_dir)
+            .map_err(|e| scenario_error(parsed, self.context(w, g, &gv), e))?;
+        Ok(Point { model })
+    }
+}
+
 impl Plan {
     /// Reads the sweep file at `path`, its base scenario, and compiles every point.
     pub fn load(path: &Path) -> Result<Plan, SweepError> {
@@ -148,101 +316,19 @@ impl Plan {
         let f = &parsed.file;
         let (base_text, base_dir) = base_source(&parsed)?;
         let hash = sweep_hash(&parsed.text, &base_text);
-        if f.seeds == 0 {
-            return Err(parsed.invalid("seeds", None, "must be at least 1".into()));
-        }
-        if let Some(w) = &f.worlds {
-            if w.count == 0 {
-                return Err(parsed.invalid("worlds", None, "count must be at least 1".into()));
-            }
-        }
-        for (section, keys) in [("set", &parsed.set_keys), ("grid", &parsed.grid_keys)] {
-            for k in keys.iter() {
-                if let Err(m) = crate::scenario::overrides::parse_key_path(k) {
-                    return Err(parsed.invalid(section, Some(k), m));
-                }
-                if k == "sim.seed" {
-                    return Err(parsed.invalid(
-                        section,
-                        Some(k),
-                        "the noise seed is the sweep's: use `seed` and `seeds` (sim.seed = seed + k)"
-                            .into(),
-                    ));
-                }
-                if f.worlds.is_some()
-                    && (k.starts_with("world.")
-                        || k.starts_with("world[")
-                        || k == "world"
-                        || k == "start"
-                        || k == "goal")
-                {
-                    return Err(parsed.invalid(
-                        section,
-                        Some(k),
-                        "[worlds] generates the world, start and goal: a key under `world.` (or `start`, `goal`) would be overwritten or would change every world; remove it or remove [worlds]".into(),
-                    ));
-                }
-            }
-        }
-        for k in &parsed.grid_keys {
-            if f.set.contains_key(k) {
-                return Err(parsed.invalid(
-                    "grid",
-                    Some(k),
-                    "also in [set]: a key is either fixed or swept".into(),
-                ));
-            }
-        }
-        let mut values = Vec::new();
-        for k in &parsed.grid_keys {
-            match &f.grid[k] {
-                toml::Value::Array(a) if !a.is_empty() => values.push(a.clone()),
-                _ => {
-                    return Err(parsed.invalid(
-                        "grid",
-                        Some(k),
-                        "expected a non-empty list of values, e.g. [0.02, 0.05]".into(),
-                    ))
-                }
-            }
-        }
+        check_keys(&parsed)?;
+        let values = grid_lists(&parsed)?;
         let set: Vec<(String, toml::Value)> = parsed
             .set_keys
             .iter()
             .map(|k| (k.clone(), f.set[k].clone()))
             .collect();
-        let scenario_err = |context: String, source: ScenarioError, key: Option<&str>| {
-            let span = match (&source, key) {
-                (_, Some(k)) if parsed.grid_keys.iter().any(|g| g == k) => {
-                    parsed.span("grid", Some(k))
-                }
-                (_, Some(k)) if parsed.set_keys.iter().any(|g| g == k) => {
-                    parsed.span("set", Some(k))
-                }
-                _ => parsed.span("base", None),
-            };
-            SweepError::Scenario {
-                file: parsed.path.clone(),
-                context,
-                source: Box::new(source),
-                span,
-            }
-        };
-        let blame = |e: &ScenarioError| -> Option<String> {
-            match e {
-                ScenarioError::Override { arg, .. } => Some(arg.clone()),
-                ScenarioError::Invalid { field, .. } => Some(field.clone()),
-                _ => None,
-            }
-        };
         // The base with [set] (and the sweep's first seed) applied: a world source.
         let mut fixed = set.clone();
         fixed.push(("sim.seed".into(), toml::Value::Integer(f.seed as i64)));
         let base_ctx = format!("base scenario `{}`", f.base);
-        let base_spec = apply_values(&base_text, &fixed).map_err(|e| {
-            let b = blame(&e);
-            scenario_err(base_ctx.clone(), e, b.as_deref())
-        })?;
+        let base_spec = apply_values(&base_text, &fixed)
+            .map_err(|e| scenario_error(&parsed, base_ctx.clone(), e))?;
         let (world_texts, worlds) = match &f.worlds {
             None => (vec![base_text.clone()], Vec::new()),
             Some(w) => {
@@ -251,7 +337,7 @@ impl Plan {
                 let mut written: toml::Table =
                     toml::from_str(&base_text).expect("the base parsed above");
                 for (k, v) in &fixed {
-                    crate::scenario::overrides::set_path(&mut written, k, v.clone())
+                    forcenav_sim::scenario::overrides::set_path(&mut written, k, v.clone())
                         .expect("the override applied above");
                 }
                 super_worlds(&parsed, &base_spec, &written, w)?
@@ -261,66 +347,21 @@ impl Plan {
         let points_spec: Vec<(usize, usize)> = (0..world_texts.len())
             .flat_map(|w| (0..g_count).map(move |g| (w, g)))
             .collect();
-        let keys = parsed.grid_keys.clone();
-        let compile_point = |&(w, g): &(usize, usize)| -> Result<Point, SweepError> {
-            let mut vals = if f.worlds.is_some() {
-                // The generated scenario already carries [set] and the seed.
-                Vec::new()
-            } else {
-                fixed.clone()
-            };
-            let gv = grid_values(&values, g);
-            for (k, v) in keys.iter().zip(&gv) {
-                vals.push((k.clone(), v.clone()));
-            }
-            let ctx = || {
-                let mut c = if f.worlds.is_some() {
-                    format!("world {w}")
-                } else {
-                    String::new()
-                };
-                if !keys.is_empty() {
-                    if !c.is_empty() {
-                        c.push_str(", ");
-                    }
-                    let desc: Vec<String> = keys
-                        .iter()
-                        .zip(&gv)
-                        .map(|(k, v)| format!("{k} = {}", value_text(v)))
-                        .collect();
-                    c.push_str(&format!("grid point {g} ({})", desc.join(", ")));
-                }
-                if c.is_empty() {
-                    c = base_ctx.clone();
-                }
-                c
-            };
-            let spec = apply_values(&world_texts[w], &vals).map_err(|e| {
-                let b = blame(&e);
-                scenario_err(ctx(), e, b.as_deref())
-            })?;
-            if f.seeds > 1 && spec.sensor.noise_sigma == 0.0 && spec.sensor.drift_sigma == 0.0 {
-                return Err(parsed.invalid(
-                    "seeds",
-                    None,
-                    format!(
-                        "{}: sim.seed seeds only the sensor noise and drift, and this scenario has neither (sensor.noise_sigma = 0, sensor.drift_sigma = 0): its {} seeds would be {} copies of one run; set seeds = 1",
-                        ctx(),
-                        f.seeds,
-                        f.seeds
-                    ),
-                ));
-            }
-            let model = spec.compile_in(base_dir.as_deref()).map_err(|e| {
-                let b = blame(&e);
-                scenario_err(ctx(), e, b.as_deref())
-            })?;
-            Ok(Point { model })
+        let compiler = PointCompiler {
+            parsed: &parsed,
+            fixed: &fixed,
+            values: &values,
+            world_texts: &world_texts,
+            base_ctx: &base_ctx,
+            base_dir: base_dir.as_deref(),
         };
         use rayon::prelude::*;
-        let points: Vec<Result<Point, SweepError>> =
-            points_spec.par_iter().map(compile_point).collect();
+        let points: Vec<Result<Point, SweepError>> = points_spec
+            .par_iter()
+            .map(|&(w, g)| compiler.compile(w, g))
+            .collect();
         let points = points.into_iter().collect::<Result<Vec<_>, _>>()?;
+        let keys = parsed.grid_keys.clone();
         Ok(Plan {
             base_name: f.base.clone(),
             hash,
@@ -400,7 +441,7 @@ fn grid_values(values: &[Vec<toml::Value>], mut g: usize) -> Vec<toml::Value> {
 /// The scenario texts and records of the random worlds of `[worlds]`.
 fn super_worlds(
     parsed: &Parsed,
-    base: &crate::Spec,
+    base: &forcenav_sim::Spec,
     written: &toml::Table,
     w: &super::file::WorldsSpec,
 ) -> Result<(Vec<String>, Vec<WorldInfo>), SweepError> {

@@ -12,9 +12,9 @@ use std::fs;
 use std::path::Path;
 
 use super::{scenario, BenchError, ControllerDef, RunResult, World, CONTROLLERS};
-use crate::output::{write_dir_atomically, OutputError};
 use crate::sweep::journal::csv_line;
 use crate::sweep::stats::{quantile, wilson, Z95};
+use forcenav_sim::output::{write_dir_atomically, OutputError};
 
 /// One row of the table: a controller on one group of worlds.
 #[derive(Clone, Debug, PartialEq)]

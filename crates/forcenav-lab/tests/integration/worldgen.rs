@@ -1,15 +1,15 @@
-//! Random worlds (`forcenav_sim::worldgen`): determinism, the mix's frequencies, the limits
+//! Random worlds (`forcenav_lab::worldgen`): determinism, the mix's frequencies, the limits
 //! and clearance every world keeps, the families' promises, and reachability on hand-made
 //! worlds.
 
 use crate::common::{numbers, print_family_table};
 use forcenav_control::math::{vec2, Vec2};
-use forcenav_sim::scenario::{builtin, ObstacleSpec, Spec};
-use forcenav_sim::world::shapes::{PointQuery, Shape};
-use forcenav_sim::worldgen::{
+use forcenav_lab::worldgen::{
     self, draw::q, family, generate, reach, world_seed, Family, GeneratedWorld, Mix, WorldGenError,
     CLEARANCE, OBSTACLE_LIMIT, POINT_LIMIT, REACH_CLEARANCE,
 };
+use forcenav_sim::scenario::{builtin, ObstacleSpec, Spec};
+use forcenav_sim::world::shapes::{PointQuery, Shape};
 
 /// fig05-disk-pi with sim.horizon = 300 s, the CLI's base.
 fn base() -> Spec {
@@ -309,7 +309,7 @@ fn bases_a_random_world_cannot_use_are_refused() {
 
 /// Not a check but the measurement docs/random-worlds.md quotes: the families and reachable
 /// counts of the default mix's worlds `world_seed(1, k)`, k < 1000, and the time they take
-/// (`cargo test --release -p forcenav-sim --test integration worldgen::census -- --ignored --nocapture`).
+/// (`cargo test --release -p forcenav-lab --test integration worldgen::census -- --ignored --nocapture`).
 #[test]
 #[ignore = "a measurement: run it with --ignored --nocapture"]
 fn census_of_1000_worlds() {

@@ -1,17 +1,17 @@
-//! The arm mix of the random-world generator (`forcenav_sim::worldgen`, `Mix::Arm`, issue 16
+//! The arm mix of the random-world generator (`forcenav_lab::worldgen`, `Mix::Arm`, issue 16
 //! item 7): determinism, every family, validity under `forcenav validate --strict`, the
 //! joint-space flood fill on fig12, the enclosed goal and a slit the 1° grid cannot settle, and
 //! a pin of the generator's output.
 
 use crate::common::{numbers, print_family_table};
 use forcenav_control::math::Vec2;
-use forcenav_sim::analysis::check::sampled_data_warnings;
-use forcenav_sim::scenario::{builtin, gain_warnings, Spec};
-use forcenav_sim::world::shapes::PointQuery;
-use forcenav_sim::worldgen::{
+use forcenav_lab::worldgen::{
     self, arm, draw::q, family, generate, world_seed, Family, GeneratedWorld, Mix, WorldGenError,
     CLEARANCE,
 };
+use forcenav_sim::analysis::check::sampled_data_warnings;
+use forcenav_sim::scenario::{builtin, gain_warnings, Spec};
+use forcenav_sim::world::shapes::PointQuery;
 
 /// fig12-arm-disk-pi as built in: the arm mix's base (the CLI's too).
 fn base() -> Spec {
@@ -152,7 +152,7 @@ fn a_slit_the_1_degree_grid_cannot_settle_is_undecided() {
 
 /// Not a check but a measurement (docs/random-worlds.md): families, reachability, draws and
 /// time of the arm mix's worlds `world_seed(1, k)`, k < N (`ARM_CENSUS_N`, default 100), on
-/// one thread (`cargo test --release -p forcenav-sim --test integration worldgen_arm::census -- --ignored
+/// one thread (`cargo test --release -p forcenav-lab --test integration worldgen_arm::census -- --ignored
 /// --nocapture`).
 #[test]
 #[ignore = "a measurement: run it with --ignored --nocapture"]

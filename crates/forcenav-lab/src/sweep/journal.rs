@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use super::{io_err, SweepError};
+use forcenav_sim::Termination;
 
 /// The columns after the grid keys, seed and world columns.
 /// `wall_s` is last: the only column that differs between identical runs.
@@ -68,8 +69,8 @@ pub struct RunRecord {
     pub reachable: Option<bool>,
     /// With `[worlds]`: the world's family.
     pub family: Option<String>,
-    /// Termination cause (`converged`, …).
-    pub termination: String,
+    /// Why the run ended.
+    pub termination: Termination,
     /// First time the convergence condition held (s).
     pub t_converged: Option<f64>,
     /// ‖x − x_D‖ at the end (m).
@@ -114,7 +115,7 @@ impl RunRecord {
             f.push(opt(&self.family));
         }
         f.extend([
-            self.termination.clone(),
+            self.termination.as_str().to_string(),
             opt(&self.t_converged),
             self.final_distance.to_string(),
             self.episodes.to_string(),

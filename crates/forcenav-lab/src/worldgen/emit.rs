@@ -1,6 +1,6 @@
 //! A generated world as a scenario file: a comment header saying what it is (family, seed,
 //! reachability, narrowest passage, how it was checked) above the resolved scenario
-//! ([`Spec::to_toml`](crate::Spec::to_toml)), which `forcenav run` and `forcenav validate`
+//! ([`Spec::to_toml`](forcenav_sim::Spec::to_toml)), which `forcenav run` and `forcenav validate`
 //! read like any other.
 //!
 //! Comments carry the provenance because the scenario format has no key for it (and a key
@@ -27,7 +27,7 @@ pub fn to_toml(world: &GeneratedWorld, provenance: &[String]) -> String {
 
 /// [`to_toml`], leaving to the scenario's preset the keys a preset governs that `written` (the
 /// base scenario's source as written, overrides included) leaves unset
-/// ([`Spec::to_toml_leaving_presets`](crate::Spec::to_toml_leaving_presets)).
+/// ([`Spec::to_toml_leaving_presets`](forcenav_sim::Spec::to_toml_leaving_presets)).
 pub fn to_toml_from(
     world: &GeneratedWorld,
     provenance: &[String],

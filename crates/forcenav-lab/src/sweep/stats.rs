@@ -1,5 +1,7 @@
 //! `summary.json` of a finished sweep: per grid point (pooling its worlds and noise seeds) and
-//! overall, the success rate (termination `converged`) with its 95 % Wilson score interval,
+//! overall, the success rate with its 95 % Wilson score interval — success as bench-nav counts
+//! it ([`Termination::answers`]): `converged`, or `unreachable` on a generated world whose goal
+//! is enclosed —
 //! the quantiles of the time to goal (converged runs) and of the peak force, the counts per
 //! termination, and the pooled share of contact-mode time without true contact.
 //!
@@ -13,6 +15,8 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
+
+use forcenav_sim::Termination;
 
 use super::journal::Rows;
 use super::{Build, Meta};
@@ -94,7 +98,10 @@ pub struct Stats {
     pub runs: u64,
     /// Runs that converged.
     pub converged: u64,
-    /// converged / runs.
+    /// Runs that answered their world correctly ([`Termination::answers`]): converged, or
+    /// with `[worlds]` ended `unreachable` where the goal is enclosed.
+    pub successes: u64,
+    /// successes / runs.
     pub success_rate: f64,
     /// 95 % Wilson interval of the success rate.
     pub success_wilson95: [f64; 2],
@@ -153,6 +160,7 @@ pub struct SweepSummary {
 struct Acc {
     runs: u64,
     converged: u64,
+    successes: u64,
     terms: BTreeMap<String, u64>,
     ttg: Vec<f64>,
     force: Vec<f64>,
@@ -166,7 +174,10 @@ impl Acc {
         let num = |c: &str| rows.get(r, c).and_then(|s| s.parse::<f64>().ok());
         self.runs += 1;
         let term = rows.get(r, "termination").unwrap_or("").to_string();
-        if term == "converged" {
+        let ended = Termination::parse(&term);
+        let reachable = rows.get(r, "reachable").map(|s| s == "true");
+        self.successes += u64::from(ended.is_some_and(|t| t.answers(reachable)));
+        if ended == Some(Termination::Converged) {
             self.converged += 1;
             if let Some(t) = num("t_converged") {
                 self.ttg.push(t);
@@ -187,12 +198,13 @@ impl Acc {
         Stats {
             runs: self.runs,
             converged: self.converged,
+            successes: self.successes,
             success_rate: if self.runs > 0 {
-                self.converged as f64 / self.runs as f64
+                self.successes as f64 / self.runs as f64
             } else {
                 0.0
             },
-            success_wilson95: wilson(self.converged, self.runs, Z95),
+            success_wilson95: wilson(self.successes, self.runs, Z95),
             terminations: self.terms.clone(),
             time_to_goal: Quantiles::of(&self.ttg),
             peak_force: Quantiles::of(&self.force),

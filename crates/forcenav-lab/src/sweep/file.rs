@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::SweepError;
-use crate::scenario::with_suggestion;
+use forcenav_sim::scenario::with_suggestion;
 
 fn d_one_u32() -> u32 {
     1

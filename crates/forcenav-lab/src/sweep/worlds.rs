@@ -2,14 +2,14 @@
 //! `[set]` applied) by [`crate::worldgen::generate`] with seed
 //! [`crate::worldgen::world_seed`]`(seed, k)`, in parallel; each world's scenario is then the
 //! starting text of its grid points. A key some preset governs is written in a world's text only
-//! when the base (with `[set]`) writes it ([`crate::scenario::preset::strip_unwritten`]).
+//! when the base (with `[set]`) writes it ([`forcenav_sim::scenario::preset::strip_unwritten`]).
 //!
 //! What it is not: the generator itself ([`crate::worldgen`]).
 
 use super::file::{Parsed, WorldsSpec};
 use super::SweepError;
 use crate::worldgen::{generate, world_seed, Mix};
-use crate::Spec;
+use forcenav_sim::Spec;
 
 /// What a random world records besides its scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,7 +35,7 @@ pub(crate) fn generate_all(
                 parsed.invalid(
                     "worlds",
                     Some("mix"),
-                    crate::scenario::with_suggestion(e.message()),
+                    forcenav_sim::scenario::with_suggestion(e.message()),
                 )
             })?;
     let worlds: Vec<Result<(String, WorldInfo), SweepError>> = (0..w.count)
@@ -46,7 +46,7 @@ pub(crate) fn generate_all(
             // Keys the base left to its preset stay unset, so that a `controller.preset`
             // grid or set key still selects them.
             let mut table = toml::Table::try_from(&g.spec).expect("a spec always serialises");
-            crate::scenario::preset::strip_unwritten(&mut table, written);
+            forcenav_sim::scenario::preset::strip_unwritten(&mut table, written);
             let text = toml::to_string(&table).expect("a table always serialises");
             Ok((
                 text,

@@ -23,10 +23,10 @@ pub mod table;
 
 use forcenav_control::supervisor::ExitCause;
 
-use crate::record::{EpisodeEnd, Row, Termination};
-use crate::run::{run, Observer};
-use crate::scenario::{apply_overrides, builtin, KnownSpec, ScenarioError, Spec};
 use crate::worldgen::{generate, reach, world_seed, Mix, WorldGenError};
+use forcenav_sim::record::{EpisodeEnd, Row, Termination};
+use forcenav_sim::run::{run, Observer};
+use forcenav_sim::scenario::{apply_overrides, builtin, KnownSpec, ScenarioError, Spec};
 
 pub use table::{summarise, write, TableRow};
 
@@ -43,7 +43,7 @@ pub const HORIZON: f64 = 300.0;
 /// potential field's local minima) ends `stalled` rather than at the horizon.
 fn bench_sim(s: &mut Spec) {
     s.sim.horizon = HORIZON;
-    s.sim.stall_time = crate::scenario::SimSpec::default().stall_time;
+    s.sim.stall_time = forcenav_sim::scenario::SimSpec::default().stall_time;
 }
 
 /// The built-in scenario whose robot, gains, sensor and sim settings the random worlds keep.
@@ -137,7 +137,7 @@ pub enum BenchError {
     },
     /// Writing the output failed.
     #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
+    Output(#[from] forcenav_sim::output::OutputError),
     /// The thread pool could not be built.
     #[error("thread pool of {threads} threads: {message}")]
     Threads {
@@ -188,7 +188,7 @@ fn written(name: &str) -> toml::Table {
         sim.insert("horizon".into(), toml::Value::Float(HORIZON));
         sim.insert(
             "stall_time".into(),
-            toml::Value::Float(crate::scenario::SimSpec::default().stall_time),
+            toml::Value::Float(forcenav_sim::scenario::SimSpec::default().stall_time),
         );
     }
     t
@@ -364,11 +364,7 @@ pub(crate) fn run_def(
         .iter()
         .filter(|e| e.exit_cause == EpisodeEnd::Exit(ExitCause::ContactLost))
         .count();
-    let success = if w.reachable {
-        out.termination == Termination::Converged
-    } else {
-        out.termination == Termination::Unreachable
-    };
+    let success = out.termination.answers(Some(w.reachable));
     Ok(RunResult {
         world: wi,
         controller: ci,
@@ -453,7 +449,7 @@ mod tests {
     #[test]
     fn default_controller_gets_the_default_presets_field_keys() {
         let ws = worlds(2, 1).expect("benchmark worlds");
-        let v_max_default = crate::scenario::FieldSpec::default().v_max;
+        let v_max_default = forcenav_sim::scenario::FieldSpec::default().v_max;
         assert!(v_max_default > 0.0, "the default speed limit is on");
         for w in &ws {
             for c in &CONTROLLERS {

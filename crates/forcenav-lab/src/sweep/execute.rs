@@ -7,7 +7,7 @@
 //! Interruption: while [`execute`] runs, [`interrupt_note`] (called from a signal handler)
 //! waits for the append in progress, stops further appends and says how many runs are in
 //! runs.csv; the handler then removes the kept runs' temporaries
-//! ([`crate::output::cleanup_pending`]) and exits.
+//! ([`forcenav_sim::output::cleanup_pending`]) and exits.
 //!
 //! What it is not: the progress bar and the signal handler (the CLI's).
 
@@ -22,11 +22,11 @@ use forcenav_control::supervisor::{ExitCause, Mode};
 use super::journal::{self, Journal, RunRecord};
 use super::plan::{value_text, Plan, Shard};
 use super::{io_err, stats, Build, Meta, SweepError};
-use crate::analysis::monitor::{analyse, MonitorParams};
-use crate::output::{events_csv, write_dir_atomically, CsvObserver, OutputError};
-use crate::record::{EpisodeEnd, Row, Summary, SwitchRecord};
-use crate::run::{run, Observer};
-use crate::Model;
+use forcenav_sim::analysis::monitor::{analyse, MonitorParams};
+use forcenav_sim::output::{events_csv, write_dir_atomically, CsvObserver, OutputError};
+use forcenav_sim::record::{EpisodeEnd, Row, Summary, SwitchRecord};
+use forcenav_sim::run::{run, Observer};
+use forcenav_sim::Model;
 
 /// Counts control samples in contact mode.
 #[derive(Default)]
@@ -124,7 +124,7 @@ pub fn run_index(plan: &Plan, i: u64, keep: Option<(&Path, u64)>) -> Result<RunR
         world,
         reachable: world.map(|_| plan.worlds[w].reachable),
         family: world.map(|_| plan.worlds[w].family.clone()),
-        termination: summary.termination.as_str().to_string(),
+        termination: summary.termination,
         t_converged: summary.t_converged,
         final_distance: summary.final_distance,
         episodes: summary.episodes as u64,
@@ -276,6 +276,97 @@ pub(crate) fn finish_dir(
     Ok((complete, terms.into_iter().collect()))
 }
 
+/// The error for a sweep directory `out` that cannot be used, with why.
+fn dir_error(out: &Path, message: String) -> SweepError {
+    SweepError::Directory {
+        dir: out.to_path_buf(),
+        message,
+    }
+}
+
+/// Checks that `out` may take this sweep: a sweep directory only with `opts.resume`, otherwise
+/// absent or empty (its lock file aside). Returns whether it holds a sweep already.
+fn check_out_dir(out: &Path, opts: &ExecOptions) -> Result<bool, SweepError> {
+    let existing = out.join("sweep.json").exists();
+    if existing && !opts.resume {
+        return Err(dir_error(
+            out,
+            "holds a sweep already: pass --resume to continue it, or choose another --out".into(),
+        ));
+    }
+    if !existing && out.exists() {
+        let non_empty = fs::read_dir(out)
+            .map_err(io_err(out))?
+            .any(|e| e.map(|e| e.file_name() != ".sweep.lock").unwrap_or(true));
+        if non_empty {
+            return Err(dir_error(
+                out,
+                "exists and is not a sweep directory (no sweep.json); choose another --out".into(),
+            ));
+        }
+    }
+    Ok(existing)
+}
+
+/// Checks that the sweep in `out` (described by `old`) is this one (`meta`): the same sweep
+/// hash, build and shard, so that resuming it cannot mix results.
+fn check_resumable(out: &Path, old: Meta, meta: &Meta) -> Result<(), SweepError> {
+    if old.sweep_hash != meta.sweep_hash {
+        return Err(SweepError::Changed {
+            dir: out.to_path_buf(),
+            expected: meta.sweep_hash.clone(),
+            found: old.sweep_hash,
+        });
+    }
+    if old.build != meta.build {
+        return Err(dir_error(out, format!(
+            "was written by forcenav {} (commit {}), this is forcenav {} (commit {}): results could differ, so it is not resumed; use a new --out",
+            old.build.version, old.build.commit, meta.build.version, meta.build.commit
+        )));
+    }
+    if old.shard != meta.shard {
+        return Err(dir_error(
+            out,
+            format!(
+                "holds shard {}, not {}",
+                old.shard.as_deref().unwrap_or("(all)"),
+                meta.shard.as_deref().unwrap_or("(all)")
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Opens the journal of the sweep in `out`: reopened after its last complete line when the
+/// sweep is `existing` (checked to be this one), created with `sweep.json` otherwise. Returns
+/// the journal, the run indices it holds and whether a torn last line was dropped.
+fn open_journal(
+    out: &Path,
+    existing: bool,
+    meta: &Meta,
+    header: &[String],
+) -> Result<(Journal, Vec<u64>, bool), SweepError> {
+    let runs_path = out.join("runs.csv");
+    if !existing {
+        write_meta(out, meta)?;
+        return Ok((Journal::create(&runs_path, header)?, Vec::new(), false));
+    }
+    check_resumable(out, read_meta(&out.join("sweep.json"))?, meta)?;
+    if !runs_path.exists() {
+        return Ok((Journal::create(&runs_path, header)?, Vec::new(), false));
+    }
+    let rows = journal::read(&runs_path)?;
+    if rows.header != header {
+        return Err(SweepError::Journal {
+            path: runs_path.clone(),
+            line: 1,
+            message: "the header is not this sweep's".into(),
+        });
+    }
+    let j = Journal::reopen(&runs_path, rows.complete_len)?;
+    Ok((j, rows.rows.keys().copied().collect(), rows.torn))
+}
+
 /// Runs the sweep `plan` (or its `opts.shard`) into directory `out`, built by `build`;
 /// `progress(done, slice)` is called after every finished run.
 pub fn execute(
@@ -286,71 +377,12 @@ pub fn execute(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<ExecReport, SweepError> {
     let meta = plan.meta(build, opts.shard);
-    let meta_path = out.join("sweep.json");
     let runs_path = out.join("runs.csv");
     let header = journal::header(&plan.keys, plan.parsed.file.worlds.is_some());
-    let dir_err = |m: String| SweepError::Directory {
-        dir: out.to_path_buf(),
-        message: m,
-    };
-    let existing = meta_path.exists();
-    if existing && !opts.resume {
-        return Err(dir_err(
-            "holds a sweep already: pass --resume to continue it, or choose another --out".into(),
-        ));
-    }
-    if !existing && out.exists() {
-        let non_empty = fs::read_dir(out)
-            .map_err(io_err(out))?
-            .any(|e| e.map(|e| e.file_name() != ".sweep.lock").unwrap_or(true));
-        if non_empty {
-            return Err(dir_err(
-                "exists and is not a sweep directory (no sweep.json); choose another --out".into(),
-            ));
-        }
-    }
+    let existing = check_out_dir(out, opts)?;
     fs::create_dir_all(out).map_err(io_err(out))?;
     let _lock = lock_dir(out)?;
-    let (journal, done, torn) = if existing {
-        let old = read_meta(&meta_path)?;
-        if old.sweep_hash != meta.sweep_hash {
-            return Err(SweepError::Changed {
-                dir: out.to_path_buf(),
-                expected: meta.sweep_hash.clone(),
-                found: old.sweep_hash,
-            });
-        }
-        if old.build != meta.build {
-            return Err(dir_err(format!(
-                "was written by forcenav {} (commit {}), this is forcenav {} (commit {}): results could differ, so it is not resumed; use a new --out",
-                old.build.version, old.build.commit, meta.build.version, meta.build.commit
-            )));
-        }
-        if old.shard != meta.shard {
-            return Err(dir_err(format!(
-                "holds shard {}, not {}",
-                old.shard.as_deref().unwrap_or("(all)"),
-                meta.shard.as_deref().unwrap_or("(all)")
-            )));
-        }
-        if runs_path.exists() {
-            let rows = journal::read(&runs_path)?;
-            if rows.header != header {
-                return Err(SweepError::Journal {
-                    path: runs_path.clone(),
-                    line: 1,
-                    message: "the header is not this sweep's".into(),
-                });
-            }
-            let j = Journal::reopen(&runs_path, rows.complete_len)?;
-            (j, rows.rows.keys().copied().collect(), rows.torn)
-        } else {
-            (Journal::create(&runs_path, &header)?, Vec::new(), false)
-        }
-    } else {
-        write_meta(out, &meta)?;
-        (Journal::create(&runs_path, &header)?, Vec::new(), false)
-    };
+    let (journal, done, torn) = open_journal(out, existing, &meta, &header)?;
     let slice = plan.indices(opts.shard);
     let done: std::collections::BTreeSet<u64> = done.into_iter().collect();
     if let Some(stray) = done.iter().find(|i| !slice.contains(i)) {
@@ -379,7 +411,7 @@ pub fn execute(
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(opts.threads.max(1))
             .build()
-            .map_err(|e| dir_err(format!("cannot start {} threads: {e}", opts.threads)))?;
+            .map_err(|e| dir_error(out, format!("cannot start {} threads: {e}", opts.threads)))?;
         use rayon::prelude::*;
         progress(finished.load(Ordering::SeqCst), slice_n);
         pool.install(|| {

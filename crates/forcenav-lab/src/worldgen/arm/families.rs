@@ -17,8 +17,8 @@ use forcenav_control::math::{vec2, Vec2};
 use super::super::draw::{capsule, cross, disk, group, perp, qv, rotate, unit, Draw};
 use super::super::{Family, CLEARANCE};
 use super::reach::link_clearance;
-use crate::scenario::ObstacleSpec;
-use crate::world::shapes::PointQuery;
+use forcenav_sim::scenario::ObstacleSpec;
+use forcenav_sim::world::shapes::PointQuery;
 
 /// Tries per obstacle before the candidate is given up.
 const TRIES: u32 = 100;
