@@ -6,9 +6,9 @@
 //!
 //! What it is not: it runs nothing.
 
-use std::path::{Path, PathBuf};
-
-use forcenav_sim::scenario::{self, apply_overrides, field_span, ScenarioError as SimError};
+pub use forcenav_sim::scenario::source::Source;
+use forcenav_sim::scenario::source::{Location, OpenError};
+use forcenav_sim::scenario::ScenarioError as SimError;
 use forcenav_sim::{Model, Spec};
 use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -23,17 +23,6 @@ pyo3::create_exception!(
      None when unknown), `field` (dotted key such as `world.stiffness`, None when unknown) and \
      `message` (what is wrong)."
 );
-
-/// Where a scenario came from.
-#[derive(Clone, Debug)]
-pub struct Source {
-    /// The path as given, `<built-in NAME>` or `<dict>`.
-    pub file: String,
-    /// The TOML text.
-    pub text: String,
-    /// The directory its relative paths are resolved against (files only).
-    pub dir: Option<PathBuf>,
-}
 
 /// Reads the scenario argument `obj`: a str or `os.PathLike` (built-in name first, then a
 /// file), or a dict (turned into TOML text).
@@ -71,36 +60,19 @@ pub fn source(obj: &Bound<'_, PyAny>) -> PyResult<Source> {
             })?
             .extract()?
     };
-    if let Some(text) = scenario::builtin(&name) {
-        return Ok(Source {
-            file: format!("<built-in {name}>"),
-            text: text.to_string(),
-            dir: None,
-        });
+    match Source::open(&name) {
+        Ok(src) => Ok(src),
+        Err(OpenError::Unknown(e)) => Err(scenario_error(
+            py,
+            &Source {
+                file: name.clone(),
+                text: String::new(),
+                dir: None,
+            },
+            e,
+        )),
+        Err(e @ OpenError::Read { .. }) => Err(PyOSError::new_err(e.to_string())),
     }
-    let p = Path::new(&name);
-    if p.exists() {
-        let text = std::fs::read_to_string(p)
-            .map_err(|e| PyOSError::new_err(format!("cannot read {}: {e}", p.display())))?;
-        let dir = match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        return Ok(Source {
-            file: name.clone(),
-            text,
-            dir: Some(dir),
-        });
-    }
-    Err(scenario_error(
-        py,
-        &Source {
-            file: name.clone(),
-            text: String::new(),
-            dir: None,
-        },
-        SimError::Unknown { name },
-    ))
 }
 
 /// The `set` argument as `KEY=VALUE` strings: a dict (values: str as written — TOML, a bare
@@ -182,45 +154,20 @@ pub fn load(
     let py = obj.py();
     let src = source(obj)?;
     let set = overrides(set)?;
-    let spec = apply_overrides(&src.text, &set).map_err(|e| scenario_error(py, &src, e))?;
-    let model = spec
-        .compile_in(src.dir.as_deref())
-        .map_err(|e| scenario_error(py, &src, e))?;
+    let (spec, model) = src.load(&set).map_err(|e| scenario_error(py, &src, e))?;
     Ok((src, spec, model))
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map(|i| offset - i).unwrap_or(offset + 1);
-    (line, col)
 }
 
 /// A scenario error as a Python [`ScenarioError`] with `file`, `line`, `column`, `field` and
 /// `message`; its text is `invalid scenario FILE: field `F` (line L, column C): MESSAGE`, as
 /// the CLI's first line.
 pub fn scenario_error(py: Python<'_>, src: &Source, err: SimError) -> PyErr {
-    let (field, span, message) = match &err {
-        SimError::Parse { message, span } => (
-            span.as_ref()
-                .and_then(|s| scenario::key_at(&src.text, s.start)),
-            span.clone(),
-            message.trim().to_string(),
-        ),
-        SimError::Invalid { field, message } => (
-            Some(field.clone()),
-            field_span(&src.text, field),
-            message.clone(),
-        ),
-        SimError::Override { arg, .. } => (
-            arg.split('=').next().map(|k| k.trim().to_string()),
-            None,
-            err.to_string(),
-        ),
-        SimError::Unknown { .. } => (None, None, err.to_string()),
-    };
-    let lc = span.as_ref().map(|s| line_col(&src.text, s.start));
+    let Location {
+        field,
+        line_col: lc,
+        message,
+        ..
+    } = src.locate(&err);
     let mut text = format!("invalid scenario {}: ", src.file);
     if let Some(f) = &field {
         text.push_str(&format!("field `{f}`"));

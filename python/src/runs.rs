@@ -8,10 +8,10 @@
 //! (`forcenav_sim::output`); the `Run` class is Python (python/forcenav/_run.py).
 
 use forcenav_control::supervisor::Mode;
-use forcenav_sim::analysis::monitor::{analyse, MonitorParams};
-use forcenav_sim::output::{TRAJECTORY_EXTRA, TRAJECTORY_HEADER};
-use forcenav_sim::record::{EventRow, Row, Summary};
-use forcenav_sim::run::{run, Observer};
+use forcenav_sim::analysis::{run_analysed, Analysed};
+use forcenav_sim::record::csv::trajectory_columns;
+use forcenav_sim::record::{EventRow, Row};
+use forcenav_sim::run::Observer;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -56,17 +56,7 @@ impl Columns {
 
     /// The column names of trajectory.csv, in its order (`mode` second).
     pub fn names(joints: usize) -> Vec<String> {
-        let mut v: Vec<String> = TRAJECTORY_HEADER
-            .split(',')
-            .chain(TRAJECTORY_EXTRA.split(','))
-            .map(str::to_string)
-            .collect();
-        for p in ["q", "qd", "tau"] {
-            for j in 1..=joints {
-                v.push(format!("{p}{j}"));
-            }
-        }
-        v
+        trajectory_columns(joints)
     }
 }
 
@@ -139,14 +129,11 @@ pub fn run_raw<'py>(
     let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
     let mut cols = Columns::new(every as u64, model.supervisor.stiffness, joints);
     // The run touches no Python object: other Python threads run meanwhile.
-    let (out, stability, wall) = py.detach(|| {
-        let t0 = std::time::Instant::now();
-        let out = run(&model, &mut cols);
-        let wall = t0.elapsed().as_secs_f64();
-        let stability = analyse(&out.state.log.switches, &MonitorParams::of(&model));
-        (out, stability, wall)
-    });
-    let summary = Summary::new(&model, &out, &stability, wall);
+    let Analysed {
+        out,
+        stability,
+        summary,
+    } = py.detach(|| run_analysed(&model, &mut cols));
     let names = Columns::names(joints);
     let traj = PyDict::new(py);
     let modes = numpy::PyArray1::from_vec(py, std::mem::take(&mut cols.mode));

@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::json_to_py;
-use crate::load::line_col;
+use forcenav_sim::scenario::source::line_col;
 
 pyo3::create_exception!(
     forcenav,

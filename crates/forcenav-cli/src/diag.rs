@@ -4,7 +4,8 @@
 //! What it is not: it loads nothing (see `load`) and decides no command's outcome.
 
 use forcenav_sim::output::OutputError;
-use forcenav_sim::scenario::{self, field_span, ScenarioError};
+use forcenav_sim::scenario::source::Source;
+use forcenav_sim::scenario::ScenarioError;
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
 /// A scenario error rendered with its TOML source and span.
@@ -56,63 +57,41 @@ impl Failure {
     }
 }
 
-/// Where a scenario came from: its file name (or `<built-in name>`) and its text.
-pub(crate) struct Source {
-    /// The file as given, or `<built-in NAME>`.
-    pub(crate) file: String,
-    /// The TOML text.
-    pub(crate) text: String,
-    /// The file's directory, against which its relative paths (`robot.arm.urdf`) are
-    /// resolved; `None` for a built-in.
-    pub(crate) dir: Option<std::path::PathBuf>,
-}
-
 /// A scenario error as a usage failure: the message with the field and its line and column,
 /// the source with the offending span labelled.
 pub(crate) fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
-    let (message, span, label, help) = match &err {
-        ScenarioError::Parse { message, span } => {
-            let line = span
+    let loc = src.locate(&err);
+    let line = loc
+        .line_col
+        .map(|(l, c)| format!(" (line {l}, column {c})"))
+        .unwrap_or_default();
+    let (message, label, help) = match &err {
+        ScenarioError::Parse { .. } => {
+            let field = loc
+                .field
                 .as_ref()
-                .map(|s| line_col(&src.text, s.start))
-                .map(|(l, c)| format!(" (line {l}, column {c})"))
-                .unwrap_or_default();
-            let field = span
-                .as_ref()
-                .and_then(|s| scenario::key_at(&src.text, s.start))
                 .map(|k| format!("field `{k}`: "))
                 .unwrap_or_default();
             (
-                format!("{field}{}{line}", message.trim()),
-                span.clone(),
+                format!("{field}{}{line}", loc.message),
                 "here".to_string(),
                 None,
             )
         }
-        ScenarioError::Invalid { field, message } => {
-            let span = field_span(&src.text, field);
-            let line = span
-                .as_ref()
-                .map(|s| line_col(&src.text, s.start))
-                .map(|(l, c)| format!(" (line {l}, column {c})"))
-                .unwrap_or_default();
-            (
-                format!("field `{field}`{line}: {message}"),
-                span,
-                format!("`{field}`"),
-                None,
-            )
-        }
-        ScenarioError::Override { .. } => (
-            err.to_string(),
+        ScenarioError::Invalid { field, .. } => (
+            format!("field `{field}`{line}: {}", loc.message),
+            format!("`{field}`"),
             None,
+        ),
+        ScenarioError::Override { .. } => (
+            loc.message,
             String::new(),
             Some(
                 "--set takes KEY=VALUE with a dotted key, e.g. --set controller.k_d_contact=40"
                     .into(),
             ),
         ),
-        ScenarioError::Unknown { .. } => (err.to_string(), None, String::new(), None),
+        ScenarioError::Unknown { .. } => (loc.message, String::new(), None),
     };
     Failure {
         code: 2,
@@ -120,28 +99,11 @@ pub(crate) fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
             file: src.file.clone(),
             message,
             src: NamedSource::new(src.file.clone(), src.text.clone()),
-            span: span.map(|s| SourceSpan::new(s.start.into(), s.end - s.start)),
+            span: loc
+                .span
+                .map(|s| SourceSpan::new(s.start.into(), s.end - s.start)),
             label,
             help,
         }),
-    }
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map(|i| offset - i).unwrap_or(offset + 1);
-    (line, col)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::line_col;
-
-    #[test]
-    fn lines_and_columns() {
-        assert_eq!(line_col("ab\ncd", 0), (1, 1));
-        assert_eq!(line_col("ab\ncd", 4), (2, 2));
     }
 }

@@ -13,18 +13,20 @@ use std::path::{Path, PathBuf};
 
 use forcenav_control::field::analysis::FieldGrid;
 
-use crate::analysis::monitor::{analyse, MonitorParams};
+use crate::analysis::run_analysed;
 use crate::record::{
     DetourEntry, DetourEventName, DetourLog, EventRow, Row, Safety, StabilityReport, Summary,
     UnsensedContact,
 };
-use crate::run::{run, Observer, Outcome};
+use crate::run::{Observer, Outcome, Tee};
 use crate::scenario::{gain_warnings, Model};
 
 /// File that marks a directory as written by forcenav (safe to replace).
 pub const MARKER: &str = ".forcenav-run";
 
-pub use crate::record::csv::{EVENTS_HEADER, TRAJECTORY_EXTRA, TRAJECTORY_HEADER};
+pub use crate::record::csv::{
+    trajectory_columns, EVENTS_HEADER, TRAJECTORY_EXTRA, TRAJECTORY_HEADER,
+};
 
 /// Streams rows to a CSV writer, keeping every `every`-th row and every switch row.
 pub struct CsvObserver<W: Write> {
@@ -43,12 +45,7 @@ impl<W: Write> CsvObserver<W> {
     /// A writer keeping every `every`-th row (≥ 1); `stiffness` converts ∫Δf to x₃; `joints`
     /// adds the arm's columns q1..qn, qd1..qdn, tau1..taun.
     pub fn new(mut out: W, every: u64, stiffness: f64, joints: usize) -> Self {
-        let mut header = format!("{TRAJECTORY_HEADER},{TRAJECTORY_EXTRA}");
-        for p in ["q", "qd", "tau"] {
-            for j in 1..=joints {
-                let _ = write!(header, ",{p}{j}");
-            }
-        }
+        let header = trajectory_columns(joints).join(",");
         let error = writeln!(out, "{header}").err();
         CsvObserver {
             out,
@@ -259,7 +256,7 @@ impl Summary {
                 .arm()
                 .map(|a| a.plant.model.links().iter().map(|l| l.length).collect()),
             gain_warnings: gain_warnings(&model.supervisor),
-            options: serde_json::to_value(&model.spec).expect("a spec serialises to JSON"),
+            options: model.spec.clone(),
         }
     }
 }
@@ -517,31 +514,40 @@ pub fn run_to_dir(
     force: bool,
 ) -> Result<(Outcome, Summary), OutputError> {
     write_dir_atomically(dir, force, |tmp| {
-        let path = tmp.join("trajectory.csv");
-        let file = fs::File::create(&path).map_err(io_err(&path))?;
-        let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
-        let mut obs = CsvObserver::new(
-            BufWriter::with_capacity(1 << 16, file),
-            every,
-            model.supervisor.stiffness,
-            joints,
-        );
-        let t0 = std::time::Instant::now();
-        let out = run(model, &mut obs);
-        let wall = t0.elapsed().as_secs_f64();
-        obs.finish().map_err(io_err(&path))?;
-        let ev = tmp.join("events.csv");
-        fs::write(&ev, events_csv(&out.state.log.events)).map_err(io_err(&ev))?;
-        let stability = analyse(&out.state.log.switches, &MonitorParams::of(model));
-        let st = tmp.join("stability.json");
-        let json = serde_json::to_string_pretty(&stability).expect("report serialises");
-        fs::write(&st, json + "\n").map_err(io_err(&st))?;
-        let summary = Summary::new(model, &out, &stability, wall);
-        let sp = tmp.join("summary.json");
-        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-        fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
-        Ok((out, summary))
+        write_run_files(model, tmp, every, &mut ())
     })
+}
+
+/// Runs `model` and writes its files into directory `tmp`: trajectory.csv (every `every`-th
+/// row and every mode-switch row), events.csv, stability.json and summary.json; `extra`
+/// observes the run too. Used inside [`write_dir_atomically`] by `forcenav run` and by sweeps
+/// that keep their runs.
+pub fn write_run_files<O: Observer>(
+    model: &Model,
+    tmp: &Path,
+    every: u64,
+    extra: &mut O,
+) -> Result<(Outcome, Summary), OutputError> {
+    let path = tmp.join("trajectory.csv");
+    let file = fs::File::create(&path).map_err(io_err(&path))?;
+    let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
+    let mut obs = CsvObserver::new(
+        BufWriter::with_capacity(1 << 16, file),
+        every,
+        model.supervisor.stiffness,
+        joints,
+    );
+    let done = run_analysed(model, &mut Tee(&mut obs, extra));
+    obs.finish().map_err(io_err(&path))?;
+    let ev = tmp.join("events.csv");
+    fs::write(&ev, events_csv(&done.out.state.log.events)).map_err(io_err(&ev))?;
+    let st = tmp.join("stability.json");
+    let json = serde_json::to_string_pretty(&done.stability).expect("report serialises");
+    fs::write(&st, json + "\n").map_err(io_err(&st))?;
+    let sp = tmp.join("summary.json");
+    let json = serde_json::to_string_pretty(&done.summary).expect("summary serialises");
+    fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
+    Ok((done.out, done.summary))
 }
 
 /// Writes a sampled field as `field.csv`: `x,y,phi,grad_x,grad_y,beta`, one row per grid

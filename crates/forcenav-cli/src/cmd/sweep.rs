@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 use forcenav_lab::sweep::merge::ranges;
 use forcenav_lab::sweep::{self, Build, ExecOptions, Plan, Shard, SweepError};
+use forcenav_sim::scenario::source::line_col;
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
 use crate::diag::Failure;
@@ -36,14 +37,6 @@ struct SweepDiag {
     span: Option<SourceSpan>,
     #[help]
     help: Option<String>,
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map(|i| offset - i).unwrap_or(offset + 1);
-    (line, col)
 }
 
 /// A sweep error as a failure: errors in the sweep file (or a point's scenario) with the

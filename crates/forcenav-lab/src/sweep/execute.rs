@@ -12,7 +12,7 @@
 //! What it is not: the progress bar and the signal handler (the CLI's).
 
 use std::fs;
-use std::io::{BufWriter, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -22,10 +22,10 @@ use forcenav_control::supervisor::{ExitCause, Mode};
 use super::journal::{self, Journal, RunRecord};
 use super::plan::{value_text, Plan, Shard};
 use super::{io_err, stats, Build, Meta, SweepError};
-use forcenav_sim::analysis::monitor::{analyse, MonitorParams};
-use forcenav_sim::output::{events_csv, write_dir_atomically, CsvObserver, OutputError};
-use forcenav_sim::record::{EpisodeEnd, Row, Summary, SwitchRecord};
-use forcenav_sim::run::{run, Observer};
+use forcenav_sim::analysis::run_analysed;
+use forcenav_sim::output::{write_dir_atomically, write_run_files};
+use forcenav_sim::record::{EpisodeEnd, Row};
+use forcenav_sim::run::Observer;
 use forcenav_sim::Model;
 
 /// Counts control samples in contact mode.
@@ -37,20 +37,6 @@ impl Observer for ContactSamples {
         if r.mode == Mode::Contact {
             self.0 += 1;
         }
-    }
-}
-
-/// Feeds two observers.
-struct Tee<'a, A: Observer, B: Observer>(&'a mut A, &'a mut B);
-
-impl<A: Observer, B: Observer> Observer for Tee<'_, A, B> {
-    fn row(&mut self, r: &Row) {
-        self.0.row(r);
-        self.1.row(r);
-    }
-    fn switch(&mut self, s: &SwitchRecord) {
-        self.0.switch(s);
-        self.1.switch(s);
     }
 }
 
@@ -71,43 +57,13 @@ pub fn run_index(plan: &Plan, i: u64, keep: Option<(&Path, u64)>) -> Result<RunR
         &seeded
     };
     let mut contact = ContactSamples::default();
-    let t0 = std::time::Instant::now();
     let (out, summary) = match keep {
         None => {
-            let out = run(model, &mut contact);
-            let wall = t0.elapsed().as_secs_f64();
-            let stability = analyse(&out.state.log.switches, &MonitorParams::of(model));
-            let summary = Summary::new(model, &out, &stability, wall);
-            (out, summary)
+            let done = run_analysed(model, &mut contact);
+            (done.out, done.summary)
         }
         Some((dir, every)) => write_dir_atomically(&dir.join(i.to_string()), false, |tmp| {
-            let io = |p: &Path| {
-                let p = p.to_path_buf();
-                move |source| OutputError::Io { path: p, source }
-            };
-            let path = tmp.join("trajectory.csv");
-            let file = fs::File::create(&path).map_err(io(&path))?;
-            let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
-            let mut csv = CsvObserver::new(
-                BufWriter::with_capacity(1 << 16, file),
-                every,
-                model.supervisor.stiffness,
-                joints,
-            );
-            let out = run(model, &mut Tee(&mut csv, &mut contact));
-            let wall = t0.elapsed().as_secs_f64();
-            csv.finish().map_err(io(&path))?;
-            let ev = tmp.join("events.csv");
-            fs::write(&ev, events_csv(&out.state.log.events)).map_err(io(&ev))?;
-            let stability = analyse(&out.state.log.switches, &MonitorParams::of(model));
-            let st = tmp.join("stability.json");
-            let json = serde_json::to_string_pretty(&stability).expect("report serialises");
-            fs::write(&st, json + "\n").map_err(io(&st))?;
-            let summary = Summary::new(model, &out, &stability, wall);
-            let sp = tmp.join("summary.json");
-            let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-            fs::write(&sp, json + "\n").map_err(io(&sp))?;
-            Ok((out, summary))
+            write_run_files(model, tmp, every, &mut contact)
         })?,
     };
     let events = &out.state.log.events;

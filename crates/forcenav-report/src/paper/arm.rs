@@ -190,10 +190,13 @@ fn table3(
         "unsensed link penetration (m)",
     ]);
     for x in std::iter::once(s).chain(errs.iter().copied()) {
-        let a = &x.options["robot"]["arm"];
+        // `{:?}`: the shortest round-trip digits with a decimal point, as JSON writes them.
+        let scales = x.options.robot.arm.as_ref().map_or("—".to_string(), |a| {
+            format!("{:?} / {:?}", a.model_length_scale, a.model_mass_scale)
+        });
         t3.rows.push(vec![
             x.scenario.clone(),
-            format!("{} / {}", a["model_length_scale"], a["model_mass_scale"]),
+            scales,
             x.termination.to_string(),
             fixed_or_dash(x.t_converged, 3),
             x.episodes.to_string(),

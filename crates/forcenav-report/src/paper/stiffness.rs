@@ -18,7 +18,7 @@ pub(super) fn stiffness(cx: &Ctx) -> Result<Option<Section>, OutputError> {
     if stiff.is_empty() {
         return Ok(None);
     }
-    let k_of = |s: &Summary| s.options["world"]["stiffness"].as_f64().unwrap_or(f64::NAN);
+    let k_of = |s: &Summary| s.options.world.stiffness;
     let force: Vec<(f64, f64)> = stiff.iter().map(|s| (k_of(s), s.max_force)).collect();
     let pen: Vec<(f64, f64)> = stiff
         .iter()

@@ -7,3 +7,34 @@
 pub mod check;
 pub mod impact;
 pub mod monitor;
+
+use crate::record::{StabilityReport, Summary};
+use crate::run::{run, Observer, Outcome};
+use crate::scenario::Model;
+
+/// A finished run with what every front end derives from it: the stability monitor's report
+/// and the summary ([`run_analysed`]).
+pub struct Analysed {
+    /// The run's outcome and final state.
+    pub out: Outcome,
+    /// The multiple-Lyapunov monitor's report (stability.json).
+    pub stability: StabilityReport,
+    /// The run's summary (summary.json).
+    pub summary: Summary,
+}
+
+/// Runs `model` with observer `obs`, then the stability monitor over its switch records and
+/// the summary: the one sequence the CLI, sweeps and the Python package share. The summary's
+/// wall time is the run's alone.
+pub fn run_analysed<O: Observer + ?Sized>(model: &Model, obs: &mut O) -> Analysed {
+    let t0 = std::time::Instant::now();
+    let out = run(model, obs);
+    let wall = t0.elapsed().as_secs_f64();
+    let stability = monitor::analyse(&out.state.log.switches, &monitor::MonitorParams::of(model));
+    let summary = Summary::new(model, &out, &stability, wall);
+    Analysed {
+        out,
+        stability,
+        summary,
+    }
+}

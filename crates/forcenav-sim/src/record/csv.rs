@@ -26,6 +26,31 @@ pub const TRAJECTORY_HEADER: &str =
 pub const TRAJECTORY_EXTRA: &str =
     "x3,force_integral,a_curv,eta_x,eta_y,tau_x,tau_y,ux,uy,g_force,g_phi,g_dir,g_speed,armed,episode";
 
+/// The arm's column groups of trajectory.csv, after [`TRAJECTORY_EXTRA`]: each group a column
+/// per joint j = 1…n (`q1`…`qn` the angles, `qd1`… the rates, `tau1`… the torques).
+pub const JOINT_COLUMN_GROUPS: [&str; 3] = ["q", "qd", "tau"];
+
+/// Every column name of trajectory.csv in order: [`TRAJECTORY_HEADER`], [`TRAJECTORY_EXTRA`],
+/// then for an arm of `joints` joints each of [`JOINT_COLUMN_GROUPS`] (none for the point
+/// robot, `joints` = 0).
+///
+/// ```
+/// let c = forcenav_sim::record::csv::trajectory_columns(2);
+/// assert_eq!(&c[..3], ["t", "mode", "x"]);
+/// assert_eq!(&c[c.len() - 6..], ["q1", "q2", "qd1", "qd2", "tau1", "tau2"]);
+/// ```
+pub fn trajectory_columns(joints: usize) -> Vec<String> {
+    let mut v: Vec<String> = TRAJECTORY_HEADER
+        .split(',')
+        .chain(TRAJECTORY_EXTRA.split(','))
+        .map(str::to_string)
+        .collect();
+    for p in JOINT_COLUMN_GROUPS {
+        v.extend((1..=joints).map(|j| format!("{p}{j}")));
+    }
+    v
+}
+
 /// Header of events.csv.
 pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
 

@@ -25,6 +25,7 @@ use forcenav_control::supervisor::{ExitCause, GuardTerms};
 use serde::{Deserialize, Serialize};
 
 use crate::scenario::choices::{RecoveryChoice, SpeedTestChoice};
+use crate::scenario::spec::Spec;
 
 /// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -537,8 +538,27 @@ pub struct Summary {
     pub learned: Option<serde_json::Value>,
     /// Gain conditions (23) that fail for the model stiffness (warnings).
     pub gain_warnings: Vec<String>,
-    /// The resolved scenario.
-    pub options: serde_json::Value,
+    /// The resolved scenario, every default filled in. Written with its keys sorted (through
+    /// a JSON value, as summary.json always wrote it) and read back as a typed [`Spec`].
+    #[serde(with = "sorted_spec")]
+    pub options: Spec,
+}
+
+/// summary.json's `options`: a [`Spec`] written through a `serde_json::Value`, whose object
+/// keys are sorted, so that the file's bytes do not depend on the spec's field order.
+mod sorted_spec {
+    use super::Spec;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(spec: &Spec, s: S) -> Result<S::Ok, S::Error> {
+        serde_json::to_value(spec)
+            .map_err(serde::ser::Error::custom)?
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Spec, D::Error> {
+        Spec::deserialize(d)
+    }
 }
 
 /// One value of a Lyapunov sequence.

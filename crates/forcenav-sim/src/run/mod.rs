@@ -23,7 +23,7 @@ pub mod state;
 pub mod step;
 pub mod termination;
 
-pub use observe::{Observer, RunLog};
+pub use observe::{Observer, RunLog, Tee};
 pub use state::{ArmSafety, ArmSim, RobotSim, State, UnsensedPair};
 pub use step::step;
 

@@ -32,6 +32,20 @@ impl Observer for Vec<Row> {
     }
 }
 
+/// Feeds two observers, the first first.
+pub struct Tee<'a, A: Observer + ?Sized, B: Observer + ?Sized>(pub &'a mut A, pub &'a mut B);
+
+impl<A: Observer + ?Sized, B: Observer + ?Sized> Observer for Tee<'_, A, B> {
+    fn row(&mut self, r: &Row) {
+        self.0.row(r);
+        self.1.row(r);
+    }
+    fn switch(&mut self, s: &SwitchRecord) {
+        self.0.switch(s);
+        self.1.switch(s);
+    }
+}
+
 /// What the observe stage knows of one control sample at t_k.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample<'a> {

@@ -34,6 +34,7 @@ pub mod keypath;
 pub mod obstacles;
 pub mod overrides;
 pub mod preset;
+pub mod source;
 pub mod spec;
 mod toml_floats;
 

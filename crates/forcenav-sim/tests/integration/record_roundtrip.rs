@@ -82,5 +82,25 @@ fn summary_and_stability_json_read_back_into_the_record() {
         assert_eq!(s.episodes, summary.episodes);
         assert_eq!(s.link_lengths, summary.link_lengths);
         assert_eq!(s.stability, st.verdict);
+        assert_eq!(
+            s.options, m.spec,
+            "{name}: summary.json's options read back typed"
+        );
+    }
+}
+
+/// summary.json's `options` is the resolved scenario, written through a JSON value (keys
+/// sorted) and read back as a typed `Spec`: for every built-in, what is read is what was
+/// written.
+#[test]
+fn every_builtin_spec_reads_back_from_summary_options() {
+    use forcenav_sim::record::json::from_json;
+    use forcenav_sim::scenario::BUILTIN;
+    for (name, _) in BUILTIN {
+        let m = model(name, &[]);
+        let text = serde_json::to_string(&serde_json::to_value(&m.spec).unwrap()).unwrap();
+        let back: forcenav_sim::Spec =
+            from_json(&text).unwrap_or_else(|e| panic!("{name}: options: {e}"));
+        assert_eq!(back, m.spec, "{name}");
     }
 }
