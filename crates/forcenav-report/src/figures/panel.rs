@@ -322,141 +322,70 @@ fn column_shares(iv: &[(f64, f64)], xr: (f64, f64), n: usize, log: bool) -> Vec<
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 
+/// The smallest plot area (px) either side is fitted to, however small the panel.
+const MIN_PLOT_PX: f64 = 50.0;
+/// Padding of a fitted range as a share of its span, with equal scaling.
+const PAD_EQUAL: f64 = 0.06;
+/// Padding of a fitted x range as a share of its span.
+const PAD_X: f64 = 0.03;
+/// Padding of a fitted y range as a share of its span.
+const PAD_Y: f64 = 0.05;
+/// Step (share of the plot's side) at which lines and outlines are sampled for the legend
+/// placement, so that a long straight segment counts where it passes.
+const LEGEND_SAMPLE_STEP: f64 = 0.004;
+/// Room made above the data for a corner legend: the legend's height plus this share of
+/// the plot, at most [`LEGEND_ROOM_MAX`] of it.
+const LEGEND_ROOM_GAP: f64 = 0.04;
+/// The largest share of the plot made room for a corner legend.
+const LEGEND_ROOM_MAX: f64 = 0.6;
+/// Pixels per tick on the x axis.
+const PX_PER_X_TICK: f64 = 80.0;
+/// Pixels per tick on the y axis.
+const PX_PER_Y_TICK: f64 = 45.0;
+/// The fewest ticks on an axis.
+const TICKS_MIN: usize = 3;
+/// The most ticks on an axis.
+const TICKS_MAX: usize = 10;
+/// Grey of a panel's caption.
+const CAPTION_GREY: RGBColor = RGBColor(60, 60, 60);
+/// The corner legend's margin (px).
+const LEGEND_MARGIN: u32 = 8;
+/// The corner legend's height per entry (px).
+const LEGEND_ENTRY_PX: u32 = 24;
+/// The opacity of the corner legend's white background.
+const LEGEND_OPACITY: f64 = 0.9;
+/// The corner legend's border.
+const LEGEND_BORDER: RGBColor = RGBColor(150, 150, 150);
+
+/// The legend column split off a panel: its area and the colour key over its entries.
+type LegendColumn<'k, DB> = (DrawingArea<DB, Shift>, Option<&'k ColorKey>);
+
+/// A data point of `p` in axis units (log10 on a log axis).
+fn axis_point(p: &Panel, q: (f64, f64)) -> (f64, f64) {
+    (to_axis(q.0, p.log_x), to_axis(q.1, p.log_y))
+}
+
 /// Draws `p` on `area`: axes fitted to the data, grid, shading, cells, polygons, lines,
 /// markers, labels, legend.
 pub(super) fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
 ) -> Result<(), String> {
-    let area = match &p.caption {
-        Some(c) => area
-            .titled(
-                c,
-                (FONT, CAPTION_PX).into_font().color(&RGBColor(60, 60, 60)),
-            )
-            .pe()?,
-        None => area.clone(),
-    };
-    let (area, column) = match &p.legend {
-        LegendAt::Corner => (area, None),
-        LegendAt::Column { width, key } => {
-            let (w, _) = area.dim_in_pixel();
-            let (left, right) = area.split_horizontally(w.saturating_sub(*width));
-            (left, Some((right, key.as_ref())))
-        }
-    };
+    let (area, column) = panel_areas(area, p)?;
     let (w, h) = area.dim_in_pixel();
-    let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(50.0);
-    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(50.0);
-
-    // Everything in axis units (log10 for log axes).
-    let ax = |pt: (f64, f64)| (to_axis(pt.0, p.log_x), to_axis(pt.1, p.log_y));
-    let mut all: Vec<(f64, f64)> = Vec::new();
-    for l in p.under.iter().chain(&p.lines) {
-        all.extend(l.pts.iter().map(|&q| ax(q)));
-    }
-    for m in &p.markers {
-        all.extend(m.pts.iter().map(|&q| ax(q)));
-    }
-    for (o, _, _) in &p.polygons {
-        all.extend(o.iter().map(|&q| ax(q)));
-    }
-    for (c, _) in &p.cells {
-        all.extend(c.iter().map(|&q| ax(q)));
-    }
-    all.extend(p.extent.iter().map(|&q| ax(q)));
-    let mut xr = match p.x_range {
-        Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
-        None => {
-            let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
-            let pad = p.pad.unwrap_or(if p.equal { 0.06 } else { 0.03 });
-            pad_range(r, pad, false, p.log_x)
-        }
-    };
-    // The y range of what is in the x range.
-    let yr_data = finite_range(
-        all.iter()
-            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
-            .map(|q| q.1),
-    );
-    let mut yr = match p.y_range {
-        Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
-        None => pad_range(
-            yr_data.ok_or("no data to plot")?,
-            p.pad.unwrap_or(if p.equal { 0.06 } else { 0.05 }),
-            p.y_from_zero,
-            p.log_y,
-        ),
-    };
-    let equalize = |xr: &mut (f64, f64), yr: &mut (f64, f64)| {
-        let sx = (xr.1 - xr.0) / pw;
-        let sy = (yr.1 - yr.0) / ph;
-        let s = sx.max(sy);
-        let cx = 0.5 * (xr.0 + xr.1);
-        let cy = 0.5 * (yr.0 + yr.1);
-        *xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
-        *yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
-    };
-    if p.equal {
-        equalize(&mut xr, &mut yr);
-    }
-
-    // Legend placement: the corner meeting the least data; if every corner has data, make
-    // room above it.
+    let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(MIN_PLOT_PX);
+    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(MIN_PLOT_PX);
+    let ax = |q: (f64, f64)| axis_point(p, q);
+    let (mut xr, mut yr) = fit_ranges(p, &axis_points(p), (pw, ph))?;
     let entries = p.legend_entries();
-    let mut corner = SeriesLabelPosition::UpperRight;
-    if column.is_none() {
-        let (lw, lh) = p.legend_box();
-        let (lw, lh) = (lw / pw, lh / ph);
-        let mut dense = Vec::new();
-        {
-            let norm = |q: (f64, f64), xr: (f64, f64), yr: (f64, f64)| {
-                ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
-            };
-            let mut push_poly = |pts: &[(f64, f64)], xr, yr| {
-                let n: Vec<(f64, f64)> = pts.iter().map(|&q| norm(ax(q), xr, yr)).collect();
-                densify(&n, 0.004, &mut dense);
-            };
-            for l in p.under.iter().chain(&p.lines) {
-                push_poly(&l.pts, xr, yr);
-            }
-            for (o, _, _) in &p.polygons {
-                let mut closed = o.clone();
-                closed.extend(o.first().copied());
-                push_poly(&closed, xr, yr);
-            }
-            for m in &p.markers {
-                dense.extend(m.pts.iter().map(|&q| norm(ax(q), xr, yr)));
-            }
-        }
-        let count;
-        (corner, count) = best_corner(&dense, (lw, lh));
-        if count > 0 && !entries.is_empty() && p.y_range.is_none() {
-            let frac = (lh + 0.04).min(0.6);
-            yr.1 = yr.0 + (yr.1 - yr.0) / (1.0 - frac);
-            if p.equal {
-                equalize(&mut xr, &mut yr);
-            }
-            corner = SeriesLabelPosition::UpperRight;
-            // Prefer the upper corner with less data (both are free now up to rounding).
-            let renorm: Vec<(f64, f64)> =
-                dense.iter().map(|&(u, v)| (u, v * (1.0 - frac))).collect();
-            let left = renorm
-                .iter()
-                .filter(|q| q.0 <= lw && q.1 >= 1.0 - lh)
-                .count();
-            let right = renorm
-                .iter()
-                .filter(|q| q.0 >= 1.0 - lw && q.1 >= 1.0 - lh)
-                .count();
-            if left < right {
-                corner = SeriesLabelPosition::UpperLeft;
-            }
-        }
-    }
+    let corner = if column.is_none() {
+        legend_corner(p, &entries, &mut xr, &mut yr, (pw, ph))
+    } else {
+        SeriesLabelPosition::UpperRight
+    };
 
-    let n_x = ((pw / 80.0) as usize).clamp(3, 10);
-    let n_y = ((ph / 45.0) as usize).clamp(3, 10);
+    let n_x = ((pw / PX_PER_X_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
+    let n_y = ((ph / PX_PER_Y_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
     let (xt, yt) = (ticks(xr, n_x, p.log_x), ticks(yr, n_y, p.log_y));
     let fx = tick_formatter(&xt.0, p.log_x);
     let fy = tick_formatter(&yt.0, p.log_y);
@@ -490,6 +419,189 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
         .draw()
         .pe()?;
 
+    draw_data(&mut chart, p, &ax, xr, yr)?;
+
+    match column {
+        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
+        None if !entries.is_empty() => chart
+            .configure_series_labels()
+            .position(corner)
+            .margin(LEGEND_MARGIN)
+            .legend_area_size(LEGEND_ENTRY_PX)
+            .label_font((FONT, LEGEND_PX))
+            .background_style(WHITE.mix(LEGEND_OPACITY))
+            .border_style(LEGEND_BORDER)
+            .draw()
+            .pe()?,
+        None => {}
+    }
+    Ok(())
+}
+
+/// The chart's area of `area` under the panel's caption, and the legend column split off
+/// its right (for [`LegendAt::Column`]).
+fn panel_areas<'k, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &'k Panel,
+) -> Result<(DrawingArea<DB, Shift>, Option<LegendColumn<'k, DB>>), String> {
+    let area = match &p.caption {
+        Some(c) => area
+            .titled(c, (FONT, CAPTION_PX).into_font().color(&CAPTION_GREY))
+            .pe()?,
+        None => area.clone(),
+    };
+    Ok(match &p.legend {
+        LegendAt::Corner => (area, None),
+        LegendAt::Column { width, key } => {
+            let (w, _) = area.dim_in_pixel();
+            let (left, right) = area.split_horizontally(w.saturating_sub(*width));
+            (left, Some((right, key.as_ref())))
+        }
+    })
+}
+
+/// Every point of `p` that must be in view, in axis units: lines, markers, polygons,
+/// cells and the extent.
+fn axis_points(p: &Panel) -> Vec<(f64, f64)> {
+    let ax = |q: (f64, f64)| axis_point(p, q);
+    let mut all: Vec<(f64, f64)> = Vec::new();
+    for l in p.under.iter().chain(&p.lines) {
+        all.extend(l.pts.iter().map(|&q| ax(q)));
+    }
+    for m in &p.markers {
+        all.extend(m.pts.iter().map(|&q| ax(q)));
+    }
+    for (o, _, _) in &p.polygons {
+        all.extend(o.iter().map(|&q| ax(q)));
+    }
+    for (c, _) in &p.cells {
+        all.extend(c.iter().map(|&q| ax(q)));
+    }
+    all.extend(p.extent.iter().map(|&q| ax(q)));
+    all
+}
+
+/// The axis ranges (axis units) of a plot `pw` × `ph` px: the fixed ones, else fitted to
+/// `all` and padded (y to what lies in the x range), equalized for equal scaling.
+fn fit_ranges(
+    p: &Panel,
+    all: &[(f64, f64)],
+    (pw, ph): (f64, f64),
+) -> Result<((f64, f64), (f64, f64)), String> {
+    let mut xr = match p.x_range {
+        Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
+        None => {
+            let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
+            let pad = p.pad.unwrap_or(if p.equal { PAD_EQUAL } else { PAD_X });
+            pad_range(r, pad, false, p.log_x)
+        }
+    };
+    // The y range of what is in the x range.
+    let yr_data = finite_range(
+        all.iter()
+            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
+            .map(|q| q.1),
+    );
+    let mut yr = match p.y_range {
+        Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
+        None => pad_range(
+            yr_data.ok_or("no data to plot")?,
+            p.pad.unwrap_or(if p.equal { PAD_EQUAL } else { PAD_Y }),
+            p.y_from_zero,
+            p.log_y,
+        ),
+    };
+    if p.equal {
+        equalize(&mut xr, &mut yr, (pw, ph));
+    }
+    Ok((xr, yr))
+}
+
+/// Widens the shorter of the ranges about its centre so that x and y have one scale on a
+/// plot `pw` × `ph` px.
+fn equalize(xr: &mut (f64, f64), yr: &mut (f64, f64), (pw, ph): (f64, f64)) {
+    let sx = (xr.1 - xr.0) / pw;
+    let sy = (yr.1 - yr.0) / ph;
+    let s = sx.max(sy);
+    let cx = 0.5 * (xr.0 + xr.1);
+    let cy = 0.5 * (yr.0 + yr.1);
+    *xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
+    *yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
+}
+
+/// The corner legend's placement: the corner meeting the least data; if every corner has
+/// data (and the y range is not fixed), room is made above the data (`yr` grows, `xr` too
+/// when equalized) and the upper corner with less data is taken.
+fn legend_corner(
+    p: &Panel,
+    entries: &[(String, Symbol)],
+    xr: &mut (f64, f64),
+    yr: &mut (f64, f64),
+    (pw, ph): (f64, f64),
+) -> SeriesLabelPosition {
+    let (lw, lh) = p.legend_box();
+    let (lw, lh) = (lw / pw, lh / ph);
+    let dense = normalized_data(p, *xr, *yr);
+    let (mut corner, count) = best_corner(&dense, (lw, lh));
+    if count > 0 && !entries.is_empty() && p.y_range.is_none() {
+        let frac = (lh + LEGEND_ROOM_GAP).min(LEGEND_ROOM_MAX);
+        yr.1 = yr.0 + (yr.1 - yr.0) / (1.0 - frac);
+        if p.equal {
+            equalize(xr, yr, (pw, ph));
+        }
+        corner = SeriesLabelPosition::UpperRight;
+        // Prefer the upper corner with less data (both are free now up to rounding).
+        let renorm: Vec<(f64, f64)> = dense.iter().map(|&(u, v)| (u, v * (1.0 - frac))).collect();
+        let left = renorm
+            .iter()
+            .filter(|q| q.0 <= lw && q.1 >= 1.0 - lh)
+            .count();
+        let right = renorm
+            .iter()
+            .filter(|q| q.0 >= 1.0 - lw && q.1 >= 1.0 - lh)
+            .count();
+        if left < right {
+            corner = SeriesLabelPosition::UpperLeft;
+        }
+    }
+    corner
+}
+
+/// The lines, closed polygon outlines (both densified) and markers of `p` in the unit
+/// square of the ranges `xr` × `yr`: where the data meets a corner legend.
+fn normalized_data(p: &Panel, xr: (f64, f64), yr: (f64, f64)) -> Vec<(f64, f64)> {
+    let norm = |q: (f64, f64)| {
+        let q = axis_point(p, q);
+        ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
+    };
+    let mut dense = Vec::new();
+    let mut push_poly = |pts: &[(f64, f64)]| {
+        let n: Vec<(f64, f64)> = pts.iter().map(|&q| norm(q)).collect();
+        densify(&n, LEGEND_SAMPLE_STEP, &mut dense);
+    };
+    for l in p.under.iter().chain(&p.lines) {
+        push_poly(&l.pts);
+    }
+    for (o, _, _) in &p.polygons {
+        let mut closed = o.clone();
+        closed.extend(o.first().copied());
+        push_poly(&closed);
+    }
+    for m in &p.markers {
+        dense.extend(m.pts.iter().map(|&q| norm(q)));
+    }
+    dense
+}
+
+/// The data of `p` over the grid, bottom to top: cells, direction-field lines, polygons,
+/// lines, markers, labels.
+fn draw_data<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<(), String> {
     if !p.cells.is_empty() {
         chart
             .draw_series(
@@ -500,80 +612,83 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
             .pe()?;
     }
     for l in &p.under {
-        draw_line(&mut chart, l, &ax, xr, yr)?;
+        draw_line(chart, l, ax, xr, yr)?;
     }
-
-    // Polygons, holes (odd nesting depth) filled white.
     if !p.polygons.is_empty() {
-        let mut labelled = false;
-        for (o, fill, edge) in &p.polygons {
-            let pts: Vec<(f64, f64)> = o.iter().map(|&q| ax(q)).collect();
-            let a = chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), fill.filled())))
-                .pe()?;
-            if !labelled && *fill != WHITE {
-                if let Some(l) = &p.polygon_label {
-                    let s = Symbol::Swatch {
-                        fill: *fill,
-                        edge: edge.unwrap_or(*fill),
-                    };
-                    a.label(l.clone()).legend(move |c| Glyph::legend(s, c));
-                    labelled = true;
-                }
-            }
-            if let Some(e) = edge {
-                let mut closed = pts;
-                closed.extend(closed.first().copied());
-                chart
-                    .draw_series(std::iter::once(PathElement::new(closed, e.stroke_width(1))))
-                    .pe()?;
-            }
-        }
+        draw_polygons(chart, p, ax)?;
     }
-
     for l in &p.lines {
-        draw_line(&mut chart, l, &ax, xr, yr)?;
+        draw_line(chart, l, ax, xr, yr)?;
     }
-
     for m in &p.markers {
-        // One glyph per pixel: thousands of hits of a chattering run fall on a few pixels.
-        let mut seen = std::collections::HashSet::new();
-        let pts: Vec<(f64, f64)> = m
-            .pts
-            .iter()
-            .map(|&q| ax(q))
-            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
-            .filter(|q| seen.insert(chart.backend_coord(q)))
-            .collect();
-        if pts.is_empty() {
-            continue;
-        }
-        let sym = m.symbol();
-        chart
-            .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
-            .pe()?
-            .label(m.label.clone())
-            .legend(move |at| Glyph::legend(sym, at));
+        draw_markers(chart, m, ax, xr, yr)?;
     }
-
     if !p.labels.is_empty() {
-        draw_labels(&chart, p, &ax, xr, yr)?;
+        draw_labels(chart, p, ax, xr, yr)?;
     }
+    Ok(())
+}
 
-    match column {
-        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
-        None if !entries.is_empty() => chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(8)
-            .legend_area_size(24)
-            .label_font((FONT, LEGEND_PX))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(150, 150, 150))
-            .draw()
-            .pe()?,
-        None => {}
+/// The polygons of `p`, holes (odd nesting depth) filled white; the first filled one
+/// carries the legend label.
+fn draw_polygons<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+) -> Result<(), String> {
+    let mut labelled = false;
+    for (o, fill, edge) in &p.polygons {
+        let pts: Vec<(f64, f64)> = o.iter().map(|&q| ax(q)).collect();
+        let a = chart
+            .draw_series(std::iter::once(Polygon::new(pts.clone(), fill.filled())))
+            .pe()?;
+        if !labelled && *fill != WHITE {
+            if let Some(l) = &p.polygon_label {
+                let s = Symbol::Swatch {
+                    fill: *fill,
+                    edge: edge.unwrap_or(*fill),
+                };
+                a.label(l.clone()).legend(move |c| Glyph::legend(s, c));
+                labelled = true;
+            }
+        }
+        if let Some(e) = edge {
+            let mut closed = pts;
+            closed.extend(closed.first().copied());
+            chart
+                .draw_series(std::iter::once(PathElement::new(closed, e.stroke_width(1))))
+                .pe()?;
+        }
     }
+    Ok(())
+}
+
+/// One marker set, the points in view only, one glyph per pixel (thousands of hits of a
+/// chattering run fall on a few pixels); nothing (and no legend entry) when none is in view.
+fn draw_markers<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    m: &Markers,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<(), String> {
+    let mut seen = std::collections::HashSet::new();
+    let pts: Vec<(f64, f64)> = m
+        .pts
+        .iter()
+        .map(|&q| ax(q))
+        .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
+        .filter(|q| seen.insert(chart.backend_coord(q)))
+        .collect();
+    if pts.is_empty() {
+        return Ok(());
+    }
+    let sym = m.symbol();
+    chart
+        .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
+        .pe()?
+        .label(m.label.clone())
+        .legend(move |at| Glyph::legend(sym, at));
     Ok(())
 }
 

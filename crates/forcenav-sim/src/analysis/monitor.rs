@@ -120,9 +120,13 @@ fn mark(values: Vec<(f64, f64)>) -> (Vec<Entry>, bool) {
     (out, all)
 }
 
+/// V_nc = ½‖ẋ‖² + φ at a switch (Prop. 3, corrected).
+fn v_nc(r: &SwitchRecord) -> f64 {
+    0.5 * r.v.norm_squared() + r.phi
+}
+
 /// Analyses the switch records of a run (the first record is the initial free entry).
 pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
-    let v_nc = |r: &SwitchRecord| 0.5 * r.v.norm_squared() + r.phi;
     let (v_nc_entries, v_nc_decreasing) = mark(
         records
             .iter()
@@ -141,6 +145,47 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
             .collect(),
     );
     let bound = p.strict_bound();
+    let exits = exit_checks(records, bound);
+    let successive_hits = hit_pairs(&hits, bound);
+    let p_pd = p
+        .p_matrix(Vec2::new(1.0, 0.0))
+        .symmetric_eigenvalues()
+        .iter()
+        .all(|&l| l > 0.0);
+    let failed = failed_conditions(
+        (&v_nc_entries, v_nc_decreasing),
+        (&v_c_entries, v_c_decreasing),
+        p_pd,
+        p,
+    );
+    let theorem4_holds = failed.is_empty();
+    let verdict = verdict(
+        &failed,
+        &v_nc_entries,
+        &v_c_entries,
+        &exits,
+        &successive_hits,
+        bound,
+        p,
+    );
+    StabilityReport {
+        v_nc_entries,
+        v_c_entries,
+        v_nc_decreasing,
+        v_c_decreasing,
+        exits,
+        successive_hits,
+        strict_bound: bound,
+        p_positive_definite: p_pd,
+        theorem4_holds,
+        verdict,
+    }
+}
+
+/// Per exit (a contact entry followed by a free entry), Prop. 5's conditions, V_nc at
+/// the exit against the hit, and the speed ratio against the strict `bound` (as (33b)).
+/// Episodes are numbered by contact entries, from 1.
+fn exit_checks(records: &[SwitchRecord], bound: f64) -> Vec<ExitCheck> {
     let mut exits = Vec::new();
     let mut episode = 0;
     for w in records.windows(2) {
@@ -168,8 +213,13 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
             }
         }
     }
-    let successive_hits = hits
-        .windows(2)
+    exits
+}
+
+/// The speed ratio of each pair of successive hits against the strict `bound` (as
+/// Prop. 6).
+fn hit_pairs(hits: &[&SwitchRecord], bound: f64) -> Vec<HitPair> {
+    hits.windows(2)
         .enumerate()
         .map(|(i, w)| {
             let (a, b) = (w[0].v.norm(), w[1].v.norm());
@@ -181,17 +231,25 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
                 strict_bound_held: ratio < bound,
             }
         })
-        .collect::<Vec<_>>();
-    let p_pd = p
-        .p_matrix(Vec2::new(1.0, 0.0))
-        .symmetric_eigenvalues()
-        .iter()
-        .all(|&l| l > 0.0);
-    let count = |v: &[Entry]| v.iter().filter(|e| e.decreased).count();
-    let (n_nc, n_c) = (count(&v_nc_entries), count(&v_c_entries));
-    // The conditions Theorem 4 rests on, each named when it fails: the two sequences, P of
-    // (21) (V_c is a Lyapunov function only when P ≻ 0) and the sampled loops (the theorem is
-    // continuous-time).
+        .collect()
+}
+
+/// How many entries of a sequence decreased.
+fn decreased(v: &[Entry]) -> usize {
+    v.iter().filter(|e| e.decreased).count()
+}
+
+/// The conditions Theorem 4 rests on that fail, each named: the two sequences (each with
+/// whether it decreased throughout), P of (21) (V_c is a Lyapunov function only when P ≻ 0,
+/// `p_pd`) and the sampled loops (the theorem is continuous-time). Empty when Theorem 4's
+/// conditions hold.
+fn failed_conditions(
+    (v_nc_entries, v_nc_decreasing): (&[Entry], bool),
+    (v_c_entries, v_c_decreasing): (&[Entry], bool),
+    p_pd: bool,
+    p: &MonitorParams,
+) -> Vec<String> {
+    let (n_nc, n_c) = (decreased(v_nc_entries), decreased(v_c_entries));
     let mut failed = Vec::new();
     if !v_nc_decreasing {
         failed.push(format!(
@@ -213,7 +271,22 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
     for l in p.sampled_loops.iter().filter(|l| !l.holds()) {
         failed.push(format!("{} fails", l.statement()));
     }
-    let theorem4_holds = failed.is_empty();
+    failed
+}
+
+/// The verdict: whether Theorem 4's conditions hold (else the `failed` ones), the two
+/// sequences counted, and beside it Prop. 5 at the exits and the strict `bound` at the exits
+/// and successive hits.
+fn verdict(
+    failed: &[String],
+    v_nc_entries: &[Entry],
+    v_c_entries: &[Entry],
+    exits: &[ExitCheck],
+    successive_hits: &[HitPair],
+    bound: f64,
+    p: &MonitorParams,
+) -> String {
+    let (n_nc, n_c) = (decreased(v_nc_entries), decreased(v_c_entries));
     let n5 = exits.iter().filter(|e| e.prop5_conditions).count();
     let ns = exits.iter().filter(|e| e.strict_bound_held).count();
     let nh = successive_hits
@@ -225,7 +298,7 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
         v_nc_entries.len(),
         v_c_entries.len()
     );
-    let headline = if theorem4_holds {
+    let headline = if failed.is_empty() {
         let loops = if p.sampled_loops.is_empty() {
             ""
         } else {
@@ -243,25 +316,13 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
     } else {
         ""
     };
-    let verdict = format!(
+    format!(
         "{headline}. Beside it: Prop. 5 conditions held at {n5}/{} exits; strict bound {:.3e} held at {ns}/{} exits and {nh}/{} successive hits{strict_role}",
         exits.len(),
         bound,
         exits.len(),
         successive_hits.len(),
-    );
-    StabilityReport {
-        v_nc_entries,
-        v_c_entries,
-        v_nc_decreasing,
-        v_c_decreasing,
-        exits,
-        successive_hits,
-        strict_bound: bound,
-        p_positive_definite: p_pd,
-        theorem4_holds,
-        verdict,
-    }
+    )
 }
 
 #[cfg(test)]

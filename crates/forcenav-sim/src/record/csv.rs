@@ -210,35 +210,64 @@ fn number(s: &str) -> Option<f64> {
     }
 }
 
+/// trajectory.csv's header read: the column names, where each is, and the arm's joint
+/// columns.
+struct Header {
+    /// The column names, trimmed, in file order.
+    columns: Vec<String>,
+    /// Column index by name.
+    index: HashMap<String, usize>,
+    /// Joints of an arm run (the `q1…qn` columns), 0 for the point robot.
+    joints: usize,
+    /// Per joint, the columns of q, q̇ and τ (absent ones `None`).
+    joint_cols: Vec<[Option<usize>; 3]>,
+}
+
+impl Header {
+    /// The header `headers`; an error names the columns of [`TRAJECTORY_HEADER`] it lacks.
+    fn read(headers: &csv::StringRecord) -> Result<Header, CsvError> {
+        let columns: Vec<String> = headers.iter().map(|h| h.trim().to_string()).collect();
+        let index: HashMap<String, usize> = columns
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (h.clone(), i))
+            .collect();
+        let missing: Vec<&str> = TRAJECTORY_HEADER
+            .split(',')
+            .filter(|c| !index.contains_key(*c))
+            .collect();
+        if !missing.is_empty() {
+            return Err(CsvError {
+                line: Some(1),
+                message: format!("missing column(s) {}", missing.join(", ")),
+            });
+        }
+        let joints = (1..=MAX_LINKS)
+            .take_while(|j| index.contains_key(format!("q{j}").as_str()))
+            .count();
+        let joint_cols: Vec<[Option<usize>; 3]> = (1..=joints)
+            .map(|j| ["q", "qd", "tau"].map(|p| index.get(format!("{p}{j}").as_str()).copied()))
+            .collect();
+        Ok(Header {
+            columns,
+            index,
+            joints,
+            joint_cols,
+        })
+    }
+
+    /// The index of column `name`, if present.
+    fn col(&self, name: &str) -> Option<usize> {
+        self.index.get(name).copied()
+    }
+}
+
 /// Reads trajectory.csv text.
 pub fn read_trajectory(text: &str) -> Result<Trajectory, CsvError> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(text.as_bytes());
-    let headers = rdr.headers().map_err(csv_error)?.clone();
-    let columns: Vec<String> = headers.iter().map(|h| h.trim().to_string()).collect();
-    let index: HashMap<&str, usize> = columns
-        .iter()
-        .enumerate()
-        .map(|(i, h)| (h.as_str(), i))
-        .collect();
-    let missing: Vec<&str> = TRAJECTORY_HEADER
-        .split(',')
-        .filter(|c| !index.contains_key(c))
-        .collect();
-    if !missing.is_empty() {
-        return Err(CsvError {
-            line: Some(1),
-            message: format!("missing column(s) {}", missing.join(", ")),
-        });
-    }
-    let joints = (1..=MAX_LINKS)
-        .take_while(|j| index.contains_key(format!("q{j}").as_str()))
-        .count();
-    let joint_cols: Vec<[Option<usize>; 3]> = (1..=joints)
-        .map(|j| ["q", "qd", "tau"].map(|p| index.get(format!("{p}{j}").as_str()).copied()))
-        .collect();
-    let col = |name: &str| index.get(name).copied();
+    let header = Header::read(rdr.headers().map_err(csv_error)?)?;
     let mut rows: Vec<Row> = Vec::new();
     let mut record = csv::StringRecord::new();
     loop {
@@ -247,93 +276,136 @@ pub fn read_trajectory(text: &str) -> Result<Trajectory, CsvError> {
             Ok(true) => {}
             Err(e) => return Err(csv_error(e)),
         }
-        let line = record.position().map(|p| p.line());
-        let bad = |message: String| CsvError { line, message };
-        let get = |name: &str| -> Result<f64, CsvError> {
-            match col(name) {
-                None => Ok(f64::NAN),
-                Some(i) => {
-                    let s = record.get(i).unwrap_or("");
-                    number(s).ok_or_else(|| bad(format!("column `{name}`: `{s}` is not a number")))
-                }
-            }
-        };
-        let pair = |a: &str, b: &str| -> Result<Vec2, CsvError> { Ok(Vec2::new(get(a)?, get(b)?)) };
-        let mode_s = record.get(index["mode"]).map(str::trim).unwrap_or("");
-        let mode: Mode = parse_mode(mode_s).ok_or_else(|| {
-            bad(format!(
-                "column `mode`: expected `free` or `contact`, found `{mode_s}`"
-            ))
-        })?;
-        let armed = match col("armed").map(|i| record.get(i).unwrap_or("").trim()) {
-            None | Some("") | Some("0") => false,
-            Some("1") => true,
-            Some(s) => return Err(bad(format!("column `armed`: expected 0 or 1, found `{s}`"))),
-        };
-        let episode = match col("episode").map(|i| record.get(i).unwrap_or("").trim()) {
-            None | Some("") => 0,
-            Some(s) => s
-                .parse()
-                .map_err(|_| bad(format!("column `episode`: `{s}` is not a whole number")))?,
-        };
-        let joints_row = if joints > 0 {
-            let mut j = JointRow {
-                n: joints,
-                q: [0.0; MAX_LINKS],
-                qd: [0.0; MAX_LINKS],
-                tau: [0.0; MAX_LINKS],
-            };
-            for (k, cols) in joint_cols.iter().enumerate() {
-                for (which, c) in cols.iter().enumerate() {
-                    let v = match c {
-                        None => f64::NAN,
-                        Some(i) => {
-                            let s = record.get(*i).unwrap_or("");
-                            number(s).ok_or_else(|| {
-                                bad(format!("column `{}`: `{s}` is not a number", columns[*i]))
-                            })?
-                        }
-                    };
-                    [&mut j.q, &mut j.qd, &mut j.tau][which][k] = v;
-                }
-            }
-            Some(j)
-        } else {
-            None
-        };
-        let switched = rows.last().is_some_and(|p| p.mode != mode);
-        rows.push(Row {
-            t: get("t")?,
-            mode,
-            x: pair("x", "y")?,
-            v: pair("vx", "vy")?,
-            f: pair("fx", "fy")?,
-            f_true: get("f_true")?,
-            penetration: get("penetration")?,
-            phi: get("phi")?,
-            grad: pair("grad_x", "grad_y")?,
-            force_integral: get("force_integral")?,
-            curvature_accel: get("a_curv")?,
-            eta: pair("eta_x", "eta_y")?,
-            tau: pair("tau_x", "tau_y")?,
-            u: pair("ux", "uy")?,
-            guards: GuardTerms {
-                g_force: get("g_force")?,
-                g_phi: get("g_phi")?,
-                g_dir: get("g_dir")?,
-                g_speed: get("g_speed")?,
-            },
-            armed,
-            episode,
-            switched,
-            joints: joints_row,
-        });
+        let row = read_row(&record, &header, rows.last().map(|p| p.mode))?;
+        rows.push(row);
     }
     Ok(Trajectory {
         rows,
-        columns,
+        columns: header.columns,
+        joints: header.joints,
+    })
+}
+
+/// One record of trajectory.csv as a [`Row`]; `prev` is the previous row's mode (the row
+/// is `switched` when its mode differs).
+fn read_row(
+    record: &csv::StringRecord,
+    header: &Header,
+    prev: Option<Mode>,
+) -> Result<Row, CsvError> {
+    let line = record.position().map(|p| p.line());
+    let bad = |message: String| CsvError { line, message };
+    let get = |name: &str| -> Result<f64, CsvError> {
+        match header.col(name) {
+            None => Ok(f64::NAN),
+            Some(i) => {
+                let s = record.get(i).unwrap_or("");
+                number(s).ok_or_else(|| bad(format!("column `{name}`: `{s}` is not a number")))
+            }
+        }
+    };
+    let pair = |a: &str, b: &str| -> Result<Vec2, CsvError> { Ok(Vec2::new(get(a)?, get(b)?)) };
+    let (mode, armed, episode) = read_flags(record, header, &bad)?;
+    let joints = read_joints(record, header, &bad)?;
+    let switched = prev.is_some_and(|p| p != mode);
+    Ok(Row {
+        t: get("t")?,
+        mode,
+        x: pair("x", "y")?,
+        v: pair("vx", "vy")?,
+        f: pair("fx", "fy")?,
+        f_true: get("f_true")?,
+        penetration: get("penetration")?,
+        phi: get("phi")?,
+        grad: pair("grad_x", "grad_y")?,
+        force_integral: get("force_integral")?,
+        curvature_accel: get("a_curv")?,
+        eta: pair("eta_x", "eta_y")?,
+        tau: pair("tau_x", "tau_y")?,
+        u: pair("ux", "uy")?,
+        guards: GuardTerms {
+            g_force: get("g_force")?,
+            g_phi: get("g_phi")?,
+            g_dir: get("g_dir")?,
+            g_speed: get("g_speed")?,
+        },
+        armed,
+        episode,
+        switched,
         joints,
     })
+}
+
+/// A record's mode, `armed` flag (absent or empty: false) and episode number (absent or
+/// empty: 0); `bad` makes the error of a malformed one.
+fn read_flags(
+    record: &csv::StringRecord,
+    header: &Header,
+    bad: &impl Fn(String) -> CsvError,
+) -> Result<(Mode, bool, u32), CsvError> {
+    let mode_s = record
+        .get(header.index["mode"])
+        .map(str::trim)
+        .unwrap_or("");
+    let mode: Mode = parse_mode(mode_s).ok_or_else(|| {
+        bad(format!(
+            "column `mode`: expected `free` or `contact`, found `{mode_s}`"
+        ))
+    })?;
+    let armed = match header
+        .col("armed")
+        .map(|i| record.get(i).unwrap_or("").trim())
+    {
+        None | Some("") | Some("0") => false,
+        Some("1") => true,
+        Some(s) => return Err(bad(format!("column `armed`: expected 0 or 1, found `{s}`"))),
+    };
+    let episode = match header
+        .col("episode")
+        .map(|i| record.get(i).unwrap_or("").trim())
+    {
+        None | Some("") => 0,
+        Some(s) => s
+            .parse()
+            .map_err(|_| bad(format!("column `episode`: `{s}` is not a whole number")))?,
+    };
+    Ok((mode, armed, episode))
+}
+
+/// A record's joint columns (q, q̇, τ per joint; an absent column NaN), `None` for the point
+/// robot; `bad` makes the error of a malformed number.
+fn read_joints(
+    record: &csv::StringRecord,
+    header: &Header,
+    bad: &impl Fn(String) -> CsvError,
+) -> Result<Option<JointRow>, CsvError> {
+    if header.joints == 0 {
+        return Ok(None);
+    }
+    let mut j = JointRow {
+        n: header.joints,
+        q: [0.0; MAX_LINKS],
+        qd: [0.0; MAX_LINKS],
+        tau: [0.0; MAX_LINKS],
+    };
+    for (k, cols) in header.joint_cols.iter().enumerate() {
+        for (which, c) in cols.iter().enumerate() {
+            let v = match c {
+                None => f64::NAN,
+                Some(i) => {
+                    let s = record.get(*i).unwrap_or("");
+                    number(s).ok_or_else(|| {
+                        bad(format!(
+                            "column `{}`: `{s}` is not a number",
+                            header.columns[*i]
+                        ))
+                    })?
+                }
+            };
+            [&mut j.q, &mut j.qd, &mut j.tau][which][k] = v;
+        }
+    }
+    Ok(Some(j))
 }
 
 /// Reads events.csv text (columns by name; extra columns ignored).
