@@ -360,6 +360,12 @@ const LEGEND_BORDER: RGBColor = RGBColor(150, 150, 150);
 /// The legend column split off a panel: its area and the colour key over its entries.
 type LegendColumn<'k, DB> = (DrawingArea<DB, Shift>, Option<&'k ColorKey>);
 
+/// A panel's chart area and its legend column, if any.
+type PanelAreas<'k, DB> = (DrawingArea<DB, Shift>, Option<LegendColumn<'k, DB>>);
+
+/// An axis range (axis units): (low, high).
+type Range = (f64, f64);
+
 /// A data point of `p` in axis units (log10 on a log axis).
 fn axis_point(p: &Panel, q: (f64, f64)) -> (f64, f64) {
     (to_axis(q.0, p.log_x), to_axis(q.1, p.log_y))
@@ -443,7 +449,7 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
 fn panel_areas<'k, DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &'k Panel,
-) -> Result<(DrawingArea<DB, Shift>, Option<LegendColumn<'k, DB>>), String> {
+) -> Result<PanelAreas<'k, DB>, String> {
     let area = match &p.caption {
         Some(c) => area
             .titled(c, (FONT, CAPTION_PX).into_font().color(&CAPTION_GREY))
@@ -487,7 +493,7 @@ fn fit_ranges(
     p: &Panel,
     all: &[(f64, f64)],
     (pw, ph): (f64, f64),
-) -> Result<((f64, f64), (f64, f64)), String> {
+) -> Result<(Range, Range), String> {
     let mut xr = match p.x_range {
         Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
         None => {
