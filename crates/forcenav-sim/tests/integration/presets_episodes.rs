@@ -4,12 +4,14 @@
 //! `[controller]` table replaced by the preset's defaults, as `forcenav bench-nav`'s
 //! `default` controller and the report's preset page define it).
 //!
-//! For each world and preset the test asserts that the run converges, the obstacles the
-//! episodes hit in order (the obstacle nearest each hit point, by the true geometry's signed
-//! distance), each episode's slide sign s (τ = s·R(90°)η) and tie-break flag, its exit cause,
-//! and the geometric story docs/scenarios.md tells: where each hit lies, which way the robot
-//! slides (τ at the first contact sample), round which end it goes and where it leaves. The
-//! coordinates are those of docs/scenarios.md; each margin is stated where it is asserted.
+//! What is expected is read from the document itself: the table under
+//! [`TABLE_HEADING`] in docs/scenarios.md, one row per episode, so the document and the test
+//! cannot drift apart. For each world and preset the test asserts that the run converges,
+//! the obstacles the episodes hit in order (the obstacle nearest each hit point, by the true
+//! geometry's signed distance), each episode's slide sign s (τ = s·R(90°)η) and tie-break
+//! flag, its exit cause, and every condition of the row's geometric columns: where the hit
+//! lies, which way the robot slides (τ at the first contact sample), how far it goes on the
+//! way (round which end) and where it leaves.
 
 use forcenav_control::math::Vec2;
 use forcenav_control::Mode;
@@ -23,6 +25,15 @@ const PRESETS: [(&str, &[&str]); 2] = [
     ("paper-robust", &[]),
     ("default", &["controller={ preset = \"default\" }"]),
 ];
+
+/// docs/scenarios.md, which states the episodes this test checks.
+const SCENARIOS_MD: &str = include_str!("../../../../docs/scenarios.md");
+
+/// The heading of docs/scenarios.md over the episode table.
+const TABLE_HEADING: &str = "### The episodes, under both presets";
+
+/// Where docs/scenarios.md defines *r*, the walls' capsule radius its conditions use.
+const R_DEFINITION: &str = "*r* = ";
 
 /// Compiles built-in `name` with the overrides `set`.
 fn model(name: &str, set: &[&str]) -> Model {
@@ -60,6 +71,12 @@ impl Episode {
             .iter()
             .map(|r| r.x.x)
             .fold(f64::INFINITY, f64::min)
+    }
+    fn max_x(&self) -> f64 {
+        self.rows
+            .iter()
+            .map(|r| r.x.x)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
     fn min_y(&self) -> f64 {
         self.rows
@@ -153,155 +170,384 @@ fn episodes(name: &str, preset: &str, set: &[&str]) -> Vec<Episode> {
     eps
 }
 
-/// Obstacle order, slide signs, tie-break flags and exit causes.
-fn assert_sequence(
-    eps: &[Episode],
-    what: &str,
-    obstacles: &[usize],
-    signs: &[f64],
-    tie: &[bool],
-    causes: &[&str],
-) {
-    let got: Vec<usize> = eps.iter().map(|e| e.obstacle).collect();
-    assert_eq!(got, obstacles, "{what}: obstacles hit");
-    let got: Vec<f64> = eps.iter().map(|e| e.event.slide_sign).collect();
-    assert_eq!(got, signs, "{what}: slide signs");
-    let got: Vec<bool> = eps.iter().map(|e| e.event.tie_break).collect();
-    assert_eq!(got, tie, "{what}: tie-breaks");
-    let got: Vec<&str> = eps.iter().map(|e| e.cause()).collect();
-    assert_eq!(got, causes, "{what}: exit causes");
-    assert!(
-        eps.iter()
-            .all(|e| e.event.exit_cause != EpisodeEnd::Open && e.event.t_exit.is_some()),
-        "{what}: every episode ended"
-    );
+/// What a condition of the table bounds: a coordinate of the hit or exit point, of τ at the
+/// first contact sample, or the least or largest coordinate over the episode.
+#[derive(Clone, Copy, Debug)]
+enum Quantity {
+    HitX,
+    HitY,
+    TauX,
+    TauY,
+    MinX,
+    MaxX,
+    MinY,
+    MaxY,
+    ExitX,
+    ExitY,
 }
 
-/// fig05's and trap-pi's disk, centre x.
-const DISK_X: f64 = 0.535;
+impl Quantity {
+    /// The quantity named `name` in the column `column` of the table.
+    fn parse(column: &str, name: &str) -> Option<Quantity> {
+        Some(match (column, name) {
+            ("hit at", "x") => Quantity::HitX,
+            ("hit at", "y") => Quantity::HitY,
+            ("slide starts", "τ_x") => Quantity::TauX,
+            ("slide starts", "τ_y") => Quantity::TauY,
+            ("on the way", "min x") => Quantity::MinX,
+            ("on the way", "max x") => Quantity::MaxX,
+            ("on the way", "min y") => Quantity::MinY,
+            ("on the way", "max y") => Quantity::MaxY,
+            ("leaves at", "x") => Quantity::ExitX,
+            ("leaves at", "y") => Quantity::ExitY,
+            _ => return None,
+        })
+    }
 
-/// The walls' capsule radius: a robot sliding round a wall's end is on the end cap's surface,
-/// this far from the end point; "round the end" is asserted as more than half of it past the
-/// end point.
-const R: f64 = 0.01;
+    fn of(self, e: &Episode) -> f64 {
+        match self {
+            Quantity::HitX => e.hit().x,
+            Quantity::HitY => e.hit().y,
+            Quantity::TauX => e.tau0().x,
+            Quantity::TauY => e.tau0().y,
+            Quantity::MinX => e.min_x(),
+            Quantity::MaxX => e.max_x(),
+            Quantity::MinY => e.min_y(),
+            Quantity::MaxY => e.max_y(),
+            Quantity::ExitX => e.exit().x,
+            Quantity::ExitY => e.exit().y,
+        }
+    }
+}
+
+/// One bound of a condition: the value and whether it is strict (`<`, `>`).
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    value: f64,
+    strict: bool,
+}
+
+/// One condition of the table's geometric columns: `q < b`, `q > a` or `a ≤ q < b`.
+#[derive(Clone, Debug)]
+struct Condition {
+    /// The column and the condition as the document writes it.
+    text: String,
+    quantity: Quantity,
+    lower: Option<Bound>,
+    upper: Option<Bound>,
+}
+
+impl Condition {
+    fn holds(&self, v: f64) -> bool {
+        let above = self
+            .lower
+            .is_none_or(|b| if b.strict { v > b.value } else { v >= b.value });
+        let below = self
+            .upper
+            .is_none_or(|b| if b.strict { v < b.value } else { v <= b.value });
+        above && below
+    }
+}
+
+/// One row of the table: an episode as the document states it.
+struct Expected {
+    obstacle: usize,
+    slide_sign: f64,
+    tie_break: bool,
+    cause: String,
+    conditions: Vec<Condition>,
+}
+
+/// The table's columns, in the order the document writes them.
+const COLUMNS: [&str; 10] = [
+    "world",
+    "episode",
+    "obstacle",
+    "s",
+    "tie-break",
+    "ends by",
+    "hit at",
+    "slide starts",
+    "on the way",
+    "leaves at",
+];
+
+/// The columns holding conditions.
+const CONDITION_COLUMNS: [&str; 4] = ["hit at", "slide starts", "on the way", "leaves at"];
+
+/// The cells of a markdown table row `| a | b |`.
+fn cells(line: &str) -> Vec<&str> {
+    let inner = line.trim();
+    let inner = inner.strip_prefix('|').unwrap_or(inner);
+    let inner = inner.strip_suffix('|').unwrap_or(inner);
+    inner.split('|').map(str::trim).collect()
+}
+
+/// A value of the document: numbers and *r* joined by `+` and `−` (`0.30 − r/2`), evaluated
+/// left to right as the f64 sum the test would write (`0.30 - R / 2.0`).
+fn value(text: &str, r: f64) -> Option<f64> {
+    let text = text.replace('−', "-");
+    let mut tokens = text.split_whitespace();
+    let atom = |t: &str| match t {
+        "r" => Some(r),
+        "r/2" => Some(r / 2.0),
+        t => t.parse::<f64>().ok(),
+    };
+    let mut v = atom(tokens.next()?)?;
+    while let Some(op) = tokens.next() {
+        let a = atom(tokens.next()?)?;
+        v = match op {
+            "+" => v + a,
+            "-" => v - a,
+            _ => return None,
+        };
+    }
+    Some(v)
+}
+
+/// The comparison operator `op`: (strict, whether the quantity is below the value).
+fn operator(op: &str) -> Option<(bool, bool)> {
+    match op {
+        "<" => Some((true, true)),
+        "≤" | "<=" => Some((false, true)),
+        ">" => Some((true, false)),
+        "≥" | ">=" => Some((false, false)),
+        _ => None,
+    }
+}
+
+/// The condition `text` of column `column`: `q op v`, or `a op q op b` for a range.
+fn condition(column: &str, text: &str, r: f64) -> Option<Condition> {
+    let ops: Vec<(usize, &str)> = text
+        .split_whitespace()
+        .enumerate()
+        .filter(|(_, t)| operator(t).is_some())
+        .collect();
+    let words: Vec<&str> = text.split_whitespace().collect();
+    let join = |w: &[&str]| w.join(" ");
+    let (quantity, lower, upper) = match ops[..] {
+        [(i, op)] => {
+            let q = Quantity::parse(column, &join(&words[..i]))?;
+            let (strict, below) = operator(op)?;
+            let b = Some(Bound {
+                value: value(&join(&words[i + 1..]), r)?,
+                strict,
+            });
+            if below {
+                (q, None, b)
+            } else {
+                (q, b, None)
+            }
+        }
+        [(i, op1), (j, op2)] => {
+            let ((s1, true), (s2, true)) = (operator(op1)?, operator(op2)?) else {
+                return None;
+            };
+            let q = Quantity::parse(column, &join(&words[i + 1..j]))?;
+            let lo = value(&join(&words[..i]), r)?;
+            let hi = value(&join(&words[j + 1..]), r)?;
+            (
+                q,
+                Some(Bound {
+                    value: lo,
+                    strict: s1,
+                }),
+                Some(Bound {
+                    value: hi,
+                    strict: s2,
+                }),
+            )
+        }
+        _ => return None,
+    };
+    Some(Condition {
+        text: format!("{column}: {text}"),
+        quantity,
+        lower,
+        upper,
+    })
+}
+
+/// *r*, as docs/scenarios.md defines it (`*r* = 0.01 m`).
+fn capsule_radius() -> f64 {
+    let at = SCENARIOS_MD
+        .find(R_DEFINITION)
+        .unwrap_or_else(|| panic!("docs/scenarios.md: no `{R_DEFINITION}` defining r"));
+    let rest = &SCENARIOS_MD[at + R_DEFINITION.len()..];
+    let number = rest.split_whitespace().next().unwrap_or("");
+    number.parse().unwrap_or_else(|_| {
+        panic!("docs/scenarios.md: `{R_DEFINITION}{number}`: r is not a number")
+    })
+}
+
+/// The episodes docs/scenarios.md's table states for `world`, in order. Panics naming the
+/// line of a malformed row, and when the table has no row for `world`.
+fn expected(world: &str) -> Vec<Expected> {
+    let r = capsule_radius();
+    let start = SCENARIOS_MD
+        .lines()
+        .position(|l| l.trim() == TABLE_HEADING)
+        .unwrap_or_else(|| panic!("docs/scenarios.md: no heading `{TABLE_HEADING}`"));
+    let mut table = SCENARIOS_MD
+        .lines()
+        .enumerate()
+        .skip(start + 1)
+        .skip_while(|(_, l)| !l.trim_start().starts_with('|'))
+        .take_while(|(_, l)| l.trim_start().starts_with('|'));
+    let (header_line, header) = table
+        .next()
+        .unwrap_or_else(|| panic!("docs/scenarios.md: no table under `{TABLE_HEADING}`"));
+    assert_eq!(
+        cells(header),
+        COLUMNS,
+        "docs/scenarios.md line {}: the episode table's columns",
+        header_line + 1
+    );
+    let (rule_line, rule) = table
+        .next()
+        .unwrap_or_else(|| panic!("docs/scenarios.md: the episode table has no rows"));
+    assert!(
+        cells(rule)
+            .iter()
+            .all(|c| !c.is_empty() && c.chars().all(|ch| matches!(ch, '-' | ':'))),
+        "docs/scenarios.md line {} (`{rule}`): not the rule under the table's header",
+        rule_line + 1
+    );
+    let mut out = Vec::new();
+    for (k, line) in table {
+        let row = cells(line);
+        let at = format!("docs/scenarios.md line {} (`{line}`)", k + 1);
+        assert_eq!(row.len(), COLUMNS.len(), "{at}: {} cells", row.len());
+        let cell = |name: &str| row[COLUMNS.iter().position(|c| *c == name).unwrap()];
+        if cell("world").trim_matches('`') != world {
+            continue;
+        }
+        let episode: usize = cell("episode")
+            .parse()
+            .unwrap_or_else(|_| panic!("{at}: episode is not a number"));
+        assert_eq!(
+            episode,
+            out.len() + 1,
+            "{at}: episodes are numbered 1, 2, … in order"
+        );
+        let obstacle = cell("obstacle")
+            .split_whitespace()
+            .next()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{at}: obstacle is not `N (name)`"));
+        let slide_sign = match cell("s") {
+            "+1" => 1.0,
+            "−1" | "-1" => -1.0,
+            s => panic!("{at}: s is `{s}`, not +1 or −1"),
+        };
+        let tie_break = match cell("tie-break") {
+            "yes" => true,
+            "no" => false,
+            s => panic!("{at}: tie-break is `{s}`, not yes or no"),
+        };
+        let mut conditions = Vec::new();
+        for column in CONDITION_COLUMNS {
+            let text = cell(column);
+            if text == "—" {
+                continue;
+            }
+            for c in text.split(", ") {
+                conditions.push(condition(column, c, r).unwrap_or_else(|| {
+                    panic!("{at}: `{c}` is not a condition of column `{column}`")
+                }));
+            }
+        }
+        out.push(Expected {
+            obstacle,
+            slide_sign,
+            tie_break,
+            cause: cell("ends by").to_string(),
+            conditions,
+        });
+    }
+    assert!(
+        !out.is_empty(),
+        "docs/scenarios.md's episode table has no row for {world}"
+    );
+    out
+}
+
+/// Runs `world` under both presets and checks its episodes against docs/scenarios.md's
+/// table: obstacle order, slide signs, tie-break flags and exit causes exactly, and every
+/// condition of each episode's row.
+fn check_world(world: &str) {
+    let want = expected(world);
+    for (preset, set) in PRESETS {
+        let what = format!("{world} under {preset}");
+        let eps = episodes(world, preset, set);
+        let got: Vec<usize> = eps.iter().map(|e| e.obstacle).collect();
+        let exp: Vec<usize> = want.iter().map(|e| e.obstacle).collect();
+        assert_eq!(got, exp, "{what}: obstacles hit");
+        let got: Vec<f64> = eps.iter().map(|e| e.event.slide_sign).collect();
+        let exp: Vec<f64> = want.iter().map(|e| e.slide_sign).collect();
+        assert_eq!(got, exp, "{what}: slide signs");
+        let got: Vec<bool> = eps.iter().map(|e| e.event.tie_break).collect();
+        let exp: Vec<bool> = want.iter().map(|e| e.tie_break).collect();
+        assert_eq!(got, exp, "{what}: tie-breaks");
+        let got: Vec<&str> = eps.iter().map(|e| e.cause()).collect();
+        let exp: Vec<&str> = want.iter().map(|e| e.cause.as_str()).collect();
+        assert_eq!(got, exp, "{what}: exit causes");
+        assert!(
+            eps.iter()
+                .all(|e| e.event.exit_cause != EpisodeEnd::Open && e.event.t_exit.is_some()),
+            "{what}: every episode ended"
+        );
+        for (k, (e, w)) in eps.iter().zip(&want).enumerate() {
+            for c in &w.conditions {
+                let v = c.quantity.of(e);
+                assert!(
+                    c.holds(v),
+                    "{what}: episode {}: {} does not hold ({:?} = {v})",
+                    k + 1,
+                    c.text,
+                    c.quantity
+                );
+            }
+        }
+    }
+}
 
 #[test]
 fn fig05_keeps_disk_then_pi_under_both_presets() {
-    // Story: hit the disk, slide round it, leave on its left side; hit the underside of the
-    // Π's lower bar (y = 0.55 ± 0.01, x from 0.32 to 0.44), slide toward −x round its end cap
-    // at (0.32, 0.55), leave into the opening.
-    for (preset, set) in PRESETS {
-        let what = format!("fig05-disk-pi under {preset}");
-        let eps = episodes("fig05-disk-pi", preset, set);
-        assert_sequence(
-            &eps,
-            &what,
-            &[0, 1],
-            &[1.0, 1.0],
-            &[false, false],
-            &["guard", "guard"],
-        );
-        // Left side of the disk: left of its centre (measured 31 mm left of it).
-        assert!(eps[0].exit().x < DISK_X - 0.01, "{what}: disk exit");
-        // The underside of the lower bar: below the bar's axis, within its span.
-        let h = eps[1].hit();
-        assert!(h.y < 0.55 && (0.32..0.44).contains(&h.x), "{what}: Π hit");
-        // Toward −x from the first sample (τ along the bar's axis).
-        assert!(eps[1].tau0().x < -0.9, "{what}: Π slide direction");
-        // Round the end cap: past its centre in x, above the bar's axis (in the opening).
-        let x = eps[1].exit();
-        assert!(x.x < 0.32 && x.y > 0.55, "{what}: Π exit");
-    }
+    check_world("fig05-disk-pi");
 }
 
 #[test]
 fn fig09_keeps_box_then_wall_under_both_presets() {
-    // Story: hit the box's top (y = 0.45) from inside, slide toward −x, down the inside of
-    // the left wall (x = 0.45), round its lower end (y = 0.30), up its outside, leave; hit the
-    // underside of the outer wall (y = 0.52, x from 0.30 to 0.58), slide round its left end,
-    // leave over its top.
-    for (preset, set) in PRESETS {
-        let what = format!("fig09-maze under {preset}");
-        let eps = episodes("fig09-maze", preset, set);
-        assert_sequence(
-            &eps,
-            &what,
-            &[0, 1],
-            &[1.0, 1.0],
-            &[false, false],
-            &["guard", "guard"],
-        );
-        let h = eps[0].hit();
-        assert!(h.y < 0.45 && (0.45..0.65).contains(&h.x), "{what}: box hit");
-        assert!(eps[0].tau0().x < -0.9, "{what}: box slide direction");
-        // Round the left wall's lower end: more than half the cap's radius below the end
-        // point (the robot slides on the cap's surface, 0.01 below it), then up the wall's
-        // outside (left of its axis x = 0.45, above its lower end) to the exit.
-        assert!(
-            eps[0].min_y() < 0.30 - R / 2.0,
-            "{what}: round the lower end"
-        );
-        let x = eps[0].exit();
-        assert!(
-            x.x < 0.45 - R / 2.0 && x.y > 0.30,
-            "{what}: leaves the left wall's outside"
-        );
-        let h = eps[1].hit();
-        assert!(
-            h.y < 0.52 && (0.30..0.58).contains(&h.x),
-            "{what}: wall hit"
-        );
-        assert!(eps[1].tau0().x < -0.9, "{what}: wall slide direction");
-        assert!(
-            eps[1].min_x() < 0.30 - R / 2.0,
-            "{what}: round the left end"
-        );
-        assert!(
-            eps[1].exit().y > 0.52 + R / 2.0,
-            "{what}: leaves over its top"
-        );
-    }
+    check_world("fig09-maze");
 }
 
 #[test]
 fn fig11_keeps_the_tie_broken_normal_hit_under_both_presets() {
-    // Story: one episode on the disk, hit along the normal; the slide direction comes from
-    // the tie-break (default_slide_sign = +1); the guard ends the episode.
-    for (preset, set) in PRESETS {
-        let what = format!("fig11-normal-hit under {preset}");
-        let eps = episodes("fig11-normal-hit", preset, set);
-        assert_sequence(&eps, &what, &[0], &[1.0], &[true], &["guard"]);
-    }
+    check_world("fig11-normal-hit");
 }
 
 #[test]
 fn trap_pi_keeps_disk_then_round_the_pi_under_both_presets() {
-    // Story: the disk episode as in fig05; then hit the right leg's outer face (x = 0.42,
-    // y from 0.45 to 0.68), slide up, over the top bar (y = 0.68), down the outside of the
-    // left leg (x = 0.30), round its lower end (y = 0.55), leave into the pocket.
-    for (preset, set) in PRESETS {
-        let what = format!("trap-pi under {preset}");
-        let eps = episodes("trap-pi", preset, set);
-        assert_sequence(
-            &eps,
-            &what,
-            &[0, 1],
-            &[1.0, -1.0],
-            &[false, false],
-            &["guard", "guard"],
-        );
-        assert!(eps[0].exit().x < DISK_X - 0.01, "{what}: disk exit");
-        let h = eps[1].hit();
-        assert!(h.x > 0.42 && (0.45..0.68).contains(&h.y), "{what}: leg hit");
-        assert!(eps[1].tau0().y > 0.9, "{what}: slides up");
-        assert!(eps[1].max_y() > 0.68 + R / 2.0, "{what}: over the top bar");
-        assert!(
-            eps[1].min_x() < 0.30 - R / 2.0,
-            "{what}: down the left leg's outside"
-        );
-        assert!(
-            eps[1].exit().y < 0.55,
-            "{what}: round the left leg's lower end"
-        );
-    }
+    check_world("trap-pi");
+}
+
+#[test]
+fn the_documents_conditions_read_as_the_test_would_write_them() {
+    // The values evaluate left to right in f64, as `0.30 - R / 2.0` does.
+    let r = 0.01;
+    assert_eq!(value("0.30 − r/2", r), Some(0.30 - r / 2.0));
+    assert_eq!(value("0.535 − 0.01", r), Some(0.535 - 0.01));
+    assert_eq!(value("−0.9", r), Some(-0.9));
+    assert_eq!(value("0.52 + r/2", r), Some(0.52 + r / 2.0));
+    assert_eq!(value("0.52 +", r), None);
+    // A range is half-open, as `(a..b).contains(&x)`.
+    let c = condition("hit at", "0.32 ≤ x < 0.44", r).unwrap();
+    assert!(c.holds(0.32) && c.holds(0.43) && !c.holds(0.44) && !c.holds(0.31));
+    assert!(!c.holds(f64::NAN));
+    let c = condition("slide starts", "τ_y > 0.9", r).unwrap();
+    assert!(!c.holds(0.9) && c.holds(0.91));
+    // A quantity belongs to its column.
+    assert!(condition("hit at", "τ_x < −0.9", r).is_none());
+    assert!(condition("on the way", "min x 0.30", r).is_none());
 }
