@@ -9,6 +9,7 @@
 //! | `style` | fonts, margins, colours, short number format |
 //! | `axis` | axis units, padded ranges, ticks, the plotters coordinate |
 //! | `legend` | legend symbols, corner-legend size, a legend column with a colour key |
+//! | `layers` | chart layers drawn from their data alone: contact shading, polygons, point labels, polyline thinning |
 //! | `panel` | the framework: `Panel`, `Line`, `Markers`, `Fig`, `draw_panel`, `render_fig` |
 //! | `world` | obstacles from their true geometry, start and goal markers |
 //! | `run` | the figures of a run, of several runs, of a sweep |
@@ -26,6 +27,7 @@ mod bench_nav;
 mod compare;
 mod field;
 mod heatmap;
+mod layers;
 mod legend;
 mod panel;
 mod run;
