@@ -1,8 +1,8 @@
-//! Issue 13, "what it must show" 1: fig05, fig09, fig11 and trap-pi keep the episode
-//! sequences of docs/scenarios.md under both presets — `paper-robust`, as the built-in files
-//! select it, and the new default, `controller={ preset = "default" }` (the whole
-//! `[controller]` table replaced by the preset's defaults, as `forcenav bench-nav`'s
-//! `default` controller and the report's preset page define it).
+//! fig05, fig09, fig11 and trap-pi keep the episode sequences of docs/scenarios.md under
+//! both presets — `paper-robust`, as the built-in files select it, and the new default,
+//! `controller={ preset = "default" }` (the whole `[controller]` table replaced by the
+//! preset's defaults, as `forcenav bench-nav`'s `default` controller and the report's preset
+//! page define it).
 //!
 //! What is expected is read from the document itself: the table under
 //! [`TABLE_HEADING`] in docs/scenarios.md, one row per episode, so the document and the test
