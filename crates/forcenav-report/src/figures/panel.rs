@@ -4,7 +4,8 @@
 //! vertically) and [`draw_panel`], which fits the axes, ticks and legend to the data.
 //!
 //! What it is not: it knows nothing of runs, arms or fields; `run`, `arm` and `field` fill
-//! panels with their data.
+//! panels with their data. The layers drawn from their data alone (contact shading,
+//! polygons, point labels, polyline thinning) are `layers`.
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axis::{finite_range, pad_range, tick_formatter, ticks, to_axis, Axis};
+use super::layers::{draw_labels, draw_polygons, draw_shading, thin_to_pixels, Chart};
 use super::legend::{self, ColorKey, Glyph, MarkerKind, Symbol};
 use super::style::{
     CAPTION_PX, DESC_PX, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_PX, MARGIN_BOTTOM, MARGIN_LEFT,
@@ -292,35 +294,54 @@ pub(super) fn render_fig_sized(
     render(out, base, size, &Fig { title, panels })
 }
 
-/// Share of each of `n` equal columns of the axis range `xr` covered by the intervals
-/// (data units, converted to axis units).
-fn column_shares(iv: &[(f64, f64)], xr: (f64, f64), n: usize, log: bool) -> Vec<f64> {
-    let mut share = vec![0.0; n];
-    let bw = (xr.1 - xr.0) / n as f64;
-    if bw.is_nan() || bw <= 0.0 {
-        return share;
-    }
-    for &(a, b) in iv {
-        let (a, b) = (to_axis(a, log).max(xr.0), to_axis(b, log).min(xr.1));
-        if b.is_nan() || a.is_nan() || b < a {
-            continue;
-        }
-        let k0 = (((a - xr.0) / bw).floor() as usize).min(n - 1);
-        let k1 = (((b - xr.0) / bw).floor() as usize).min(n - 1);
-        for (k, s) in share.iter_mut().enumerate().take(k1 + 1).skip(k0) {
-            let lo = xr.0 + k as f64 * bw;
-            let overlap = (b.min(lo + bw) - a.max(lo)).max(0.0);
-            // A contact shorter than the column still counts (it is drawn at least lightly).
-            *s += (overlap / bw).max(1e-9);
-        }
-    }
-    for s in &mut share {
-        *s = s.min(1.0);
-    }
-    share
-}
+/// The smallest plot area (px) either side is fitted to, however small the panel.
+const MIN_PLOT_PX: f64 = 50.0;
+/// Padding of a fitted range as a share of its span, with equal scaling.
+const PAD_EQUAL: f64 = 0.06;
+/// Padding of a fitted x range as a share of its span.
+const PAD_X: f64 = 0.03;
+/// Padding of a fitted y range as a share of its span.
+const PAD_Y: f64 = 0.05;
+/// Step (share of the plot's side) at which lines and outlines are sampled for the legend
+/// placement, so that a long straight segment counts where it passes.
+const LEGEND_SAMPLE_STEP: f64 = 0.004;
+/// Room made above the data for a corner legend: the legend's height plus this share of
+/// the plot, at most [`LEGEND_ROOM_MAX`] of it.
+const LEGEND_ROOM_GAP: f64 = 0.04;
+/// The largest share of the plot made room for a corner legend.
+const LEGEND_ROOM_MAX: f64 = 0.6;
+/// Pixels per tick on the x axis.
+const PX_PER_X_TICK: f64 = 80.0;
+/// Pixels per tick on the y axis.
+const PX_PER_Y_TICK: f64 = 45.0;
+/// The fewest ticks on an axis.
+const TICKS_MIN: usize = 3;
+/// The most ticks on an axis.
+const TICKS_MAX: usize = 10;
+/// Grey of a panel's caption.
+const CAPTION_GREY: RGBColor = RGBColor(60, 60, 60);
+/// The corner legend's margin (px).
+const LEGEND_MARGIN: u32 = 8;
+/// The corner legend's height per entry (px).
+const LEGEND_ENTRY_PX: u32 = 24;
+/// The opacity of the corner legend's white background.
+const LEGEND_OPACITY: f64 = 0.9;
+/// The corner legend's border.
+const LEGEND_BORDER: RGBColor = RGBColor(150, 150, 150);
 
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
+/// The legend column split off a panel: its area and the colour key over its entries.
+type LegendColumn<'k, DB> = (DrawingArea<DB, Shift>, Option<&'k ColorKey>);
+
+/// A panel's chart area and its legend column, if any.
+type PanelAreas<'k, DB> = (DrawingArea<DB, Shift>, Option<LegendColumn<'k, DB>>);
+
+/// An axis range (axis units): (low, high).
+type Range = (f64, f64);
+
+/// A data point of `p` in axis units (log10 on a log axis).
+fn axis_point(p: &Panel, q: (f64, f64)) -> (f64, f64) {
+    (to_axis(q.0, p.log_x), to_axis(q.1, p.log_y))
+}
 
 /// Draws `p` on `area`: axes fitted to the data, grid, shading, cells, polygons, lines,
 /// markers, labels, legend.
@@ -328,135 +349,21 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
 ) -> Result<(), String> {
-    let area = match &p.caption {
-        Some(c) => area
-            .titled(
-                c,
-                (FONT, CAPTION_PX).into_font().color(&RGBColor(60, 60, 60)),
-            )
-            .pe()?,
-        None => area.clone(),
-    };
-    let (area, column) = match &p.legend {
-        LegendAt::Corner => (area, None),
-        LegendAt::Column { width, key } => {
-            let (w, _) = area.dim_in_pixel();
-            let (left, right) = area.split_horizontally(w.saturating_sub(*width));
-            (left, Some((right, key.as_ref())))
-        }
-    };
+    let (area, column) = panel_areas(area, p)?;
     let (w, h) = area.dim_in_pixel();
-    let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(50.0);
-    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(50.0);
-
-    // Everything in axis units (log10 for log axes).
-    let ax = |pt: (f64, f64)| (to_axis(pt.0, p.log_x), to_axis(pt.1, p.log_y));
-    let mut all: Vec<(f64, f64)> = Vec::new();
-    for l in p.under.iter().chain(&p.lines) {
-        all.extend(l.pts.iter().map(|&q| ax(q)));
-    }
-    for m in &p.markers {
-        all.extend(m.pts.iter().map(|&q| ax(q)));
-    }
-    for (o, _, _) in &p.polygons {
-        all.extend(o.iter().map(|&q| ax(q)));
-    }
-    for (c, _) in &p.cells {
-        all.extend(c.iter().map(|&q| ax(q)));
-    }
-    all.extend(p.extent.iter().map(|&q| ax(q)));
-    let mut xr = match p.x_range {
-        Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
-        None => {
-            let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
-            let pad = p.pad.unwrap_or(if p.equal { 0.06 } else { 0.03 });
-            pad_range(r, pad, false, p.log_x)
-        }
-    };
-    // The y range of what is in the x range.
-    let yr_data = finite_range(
-        all.iter()
-            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
-            .map(|q| q.1),
-    );
-    let mut yr = match p.y_range {
-        Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
-        None => pad_range(
-            yr_data.ok_or("no data to plot")?,
-            p.pad.unwrap_or(if p.equal { 0.06 } else { 0.05 }),
-            p.y_from_zero,
-            p.log_y,
-        ),
-    };
-    let equalize = |xr: &mut (f64, f64), yr: &mut (f64, f64)| {
-        let sx = (xr.1 - xr.0) / pw;
-        let sy = (yr.1 - yr.0) / ph;
-        let s = sx.max(sy);
-        let cx = 0.5 * (xr.0 + xr.1);
-        let cy = 0.5 * (yr.0 + yr.1);
-        *xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
-        *yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
-    };
-    if p.equal {
-        equalize(&mut xr, &mut yr);
-    }
-
-    // Legend placement: the corner meeting the least data; if every corner has data, make
-    // room above it.
+    let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(MIN_PLOT_PX);
+    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(MIN_PLOT_PX);
+    let ax = |q: (f64, f64)| axis_point(p, q);
+    let (mut xr, mut yr) = fit_ranges(p, &axis_points(p), (pw, ph))?;
     let entries = p.legend_entries();
-    let mut corner = SeriesLabelPosition::UpperRight;
-    if column.is_none() {
-        let (lw, lh) = p.legend_box();
-        let (lw, lh) = (lw / pw, lh / ph);
-        let mut dense = Vec::new();
-        {
-            let norm = |q: (f64, f64), xr: (f64, f64), yr: (f64, f64)| {
-                ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
-            };
-            let mut push_poly = |pts: &[(f64, f64)], xr, yr| {
-                let n: Vec<(f64, f64)> = pts.iter().map(|&q| norm(ax(q), xr, yr)).collect();
-                densify(&n, 0.004, &mut dense);
-            };
-            for l in p.under.iter().chain(&p.lines) {
-                push_poly(&l.pts, xr, yr);
-            }
-            for (o, _, _) in &p.polygons {
-                let mut closed = o.clone();
-                closed.extend(o.first().copied());
-                push_poly(&closed, xr, yr);
-            }
-            for m in &p.markers {
-                dense.extend(m.pts.iter().map(|&q| norm(ax(q), xr, yr)));
-            }
-        }
-        let count;
-        (corner, count) = best_corner(&dense, (lw, lh));
-        if count > 0 && !entries.is_empty() && p.y_range.is_none() {
-            let frac = (lh + 0.04).min(0.6);
-            yr.1 = yr.0 + (yr.1 - yr.0) / (1.0 - frac);
-            if p.equal {
-                equalize(&mut xr, &mut yr);
-            }
-            corner = SeriesLabelPosition::UpperRight;
-            // Prefer the upper corner with less data (both are free now up to rounding).
-            let renorm: Vec<(f64, f64)> =
-                dense.iter().map(|&(u, v)| (u, v * (1.0 - frac))).collect();
-            let left = renorm
-                .iter()
-                .filter(|q| q.0 <= lw && q.1 >= 1.0 - lh)
-                .count();
-            let right = renorm
-                .iter()
-                .filter(|q| q.0 >= 1.0 - lw && q.1 >= 1.0 - lh)
-                .count();
-            if left < right {
-                corner = SeriesLabelPosition::UpperLeft;
-            }
-        }
-    }
+    let corner = if column.is_none() {
+        legend_corner(p, &entries, &mut xr, &mut yr, (pw, ph))
+    } else {
+        SeriesLabelPosition::UpperRight
+    };
 
-    let n_x = ((pw / 80.0) as usize).clamp(3, 10);
-    let n_y = ((ph / 45.0) as usize).clamp(3, 10);
+    let n_x = ((pw / PX_PER_X_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
+    let n_y = ((ph / PX_PER_Y_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
     let (xt, yt) = (ticks(xr, n_x, p.log_x), ticks(yr, n_y, p.log_y));
     let fx = tick_formatter(&xt.0, p.log_x);
     let fy = tick_formatter(&yt.0, p.log_y);
@@ -473,7 +380,15 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
 
     // Shading first, then the grid over it, then the data.
     if !p.shading.is_empty() {
-        draw_shading(&mut chart, p, xr, yr, pw)?;
+        draw_shading(
+            &mut chart,
+            &p.shading,
+            &p.shading_label,
+            p.log_x,
+            xr,
+            yr,
+            pw,
+        )?;
     }
 
     chart
@@ -490,6 +405,189 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
         .draw()
         .pe()?;
 
+    draw_data(&mut chart, p, &ax, xr, yr)?;
+
+    match column {
+        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
+        None if !entries.is_empty() => chart
+            .configure_series_labels()
+            .position(corner)
+            .margin(LEGEND_MARGIN)
+            .legend_area_size(LEGEND_ENTRY_PX)
+            .label_font((FONT, LEGEND_PX))
+            .background_style(WHITE.mix(LEGEND_OPACITY))
+            .border_style(LEGEND_BORDER)
+            .draw()
+            .pe()?,
+        None => {}
+    }
+    Ok(())
+}
+
+/// The chart's area of `area` under the panel's caption, and the legend column split off
+/// its right (for [`LegendAt::Column`]).
+fn panel_areas<'k, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &'k Panel,
+) -> Result<PanelAreas<'k, DB>, String> {
+    let area = match &p.caption {
+        Some(c) => area
+            .titled(c, (FONT, CAPTION_PX).into_font().color(&CAPTION_GREY))
+            .pe()?,
+        None => area.clone(),
+    };
+    Ok(match &p.legend {
+        LegendAt::Corner => (area, None),
+        LegendAt::Column { width, key } => {
+            let (w, _) = area.dim_in_pixel();
+            let (left, right) = area.split_horizontally(w.saturating_sub(*width));
+            (left, Some((right, key.as_ref())))
+        }
+    })
+}
+
+/// Every point of `p` that must be in view, in axis units: lines, markers, polygons,
+/// cells and the extent.
+fn axis_points(p: &Panel) -> Vec<(f64, f64)> {
+    let ax = |q: (f64, f64)| axis_point(p, q);
+    let mut all: Vec<(f64, f64)> = Vec::new();
+    for l in p.under.iter().chain(&p.lines) {
+        all.extend(l.pts.iter().map(|&q| ax(q)));
+    }
+    for m in &p.markers {
+        all.extend(m.pts.iter().map(|&q| ax(q)));
+    }
+    for (o, _, _) in &p.polygons {
+        all.extend(o.iter().map(|&q| ax(q)));
+    }
+    for (c, _) in &p.cells {
+        all.extend(c.iter().map(|&q| ax(q)));
+    }
+    all.extend(p.extent.iter().map(|&q| ax(q)));
+    all
+}
+
+/// The axis ranges (axis units) of a plot `pw` × `ph` px: the fixed ones, else fitted to
+/// `all` and padded (y to what lies in the x range), equalized for equal scaling.
+fn fit_ranges(
+    p: &Panel,
+    all: &[(f64, f64)],
+    (pw, ph): (f64, f64),
+) -> Result<(Range, Range), String> {
+    let mut xr = match p.x_range {
+        Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
+        None => {
+            let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
+            let pad = p.pad.unwrap_or(if p.equal { PAD_EQUAL } else { PAD_X });
+            pad_range(r, pad, false, p.log_x)
+        }
+    };
+    // The y range of what is in the x range.
+    let yr_data = finite_range(
+        all.iter()
+            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
+            .map(|q| q.1),
+    );
+    let mut yr = match p.y_range {
+        Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
+        None => pad_range(
+            yr_data.ok_or("no data to plot")?,
+            p.pad.unwrap_or(if p.equal { PAD_EQUAL } else { PAD_Y }),
+            p.y_from_zero,
+            p.log_y,
+        ),
+    };
+    if p.equal {
+        equalize(&mut xr, &mut yr, (pw, ph));
+    }
+    Ok((xr, yr))
+}
+
+/// Widens the shorter of the ranges about its centre so that x and y have one scale on a
+/// plot `pw` × `ph` px.
+fn equalize(xr: &mut (f64, f64), yr: &mut (f64, f64), (pw, ph): (f64, f64)) {
+    let sx = (xr.1 - xr.0) / pw;
+    let sy = (yr.1 - yr.0) / ph;
+    let s = sx.max(sy);
+    let cx = 0.5 * (xr.0 + xr.1);
+    let cy = 0.5 * (yr.0 + yr.1);
+    *xr = (cx - 0.5 * s * pw, cx + 0.5 * s * pw);
+    *yr = (cy - 0.5 * s * ph, cy + 0.5 * s * ph);
+}
+
+/// The corner legend's placement: the corner meeting the least data; if every corner has
+/// data (and the y range is not fixed), room is made above the data (`yr` grows, `xr` too
+/// when equalized) and the upper corner with less data is taken.
+fn legend_corner(
+    p: &Panel,
+    entries: &[(String, Symbol)],
+    xr: &mut (f64, f64),
+    yr: &mut (f64, f64),
+    (pw, ph): (f64, f64),
+) -> SeriesLabelPosition {
+    let (lw, lh) = p.legend_box();
+    let (lw, lh) = (lw / pw, lh / ph);
+    let dense = normalized_data(p, *xr, *yr);
+    let (mut corner, count) = best_corner(&dense, (lw, lh));
+    if count > 0 && !entries.is_empty() && p.y_range.is_none() {
+        let frac = (lh + LEGEND_ROOM_GAP).min(LEGEND_ROOM_MAX);
+        yr.1 = yr.0 + (yr.1 - yr.0) / (1.0 - frac);
+        if p.equal {
+            equalize(xr, yr, (pw, ph));
+        }
+        corner = SeriesLabelPosition::UpperRight;
+        // Prefer the upper corner with less data (both are free now up to rounding).
+        let renorm: Vec<(f64, f64)> = dense.iter().map(|&(u, v)| (u, v * (1.0 - frac))).collect();
+        let left = renorm
+            .iter()
+            .filter(|q| q.0 <= lw && q.1 >= 1.0 - lh)
+            .count();
+        let right = renorm
+            .iter()
+            .filter(|q| q.0 >= 1.0 - lw && q.1 >= 1.0 - lh)
+            .count();
+        if left < right {
+            corner = SeriesLabelPosition::UpperLeft;
+        }
+    }
+    corner
+}
+
+/// The lines, closed polygon outlines (both densified) and markers of `p` in the unit
+/// square of the ranges `xr` × `yr`: where the data meets a corner legend.
+fn normalized_data(p: &Panel, xr: (f64, f64), yr: (f64, f64)) -> Vec<(f64, f64)> {
+    let norm = |q: (f64, f64)| {
+        let q = axis_point(p, q);
+        ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
+    };
+    let mut dense = Vec::new();
+    let mut push_poly = |pts: &[(f64, f64)]| {
+        let n: Vec<(f64, f64)> = pts.iter().map(|&q| norm(q)).collect();
+        densify(&n, LEGEND_SAMPLE_STEP, &mut dense);
+    };
+    for l in p.under.iter().chain(&p.lines) {
+        push_poly(&l.pts);
+    }
+    for (o, _, _) in &p.polygons {
+        let mut closed = o.clone();
+        closed.extend(o.first().copied());
+        push_poly(&closed);
+    }
+    for m in &p.markers {
+        dense.extend(m.pts.iter().map(|&q| norm(q)));
+    }
+    dense
+}
+
+/// The data of `p` over the grid, bottom to top: cells, direction-field lines, polygons,
+/// lines, markers, labels.
+fn draw_data<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    p: &Panel,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<(), String> {
     if !p.cells.is_empty() {
         chart
             .draw_series(
@@ -500,173 +598,50 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
             .pe()?;
     }
     for l in &p.under {
-        draw_line(&mut chart, l, &ax, xr, yr)?;
+        draw_line(chart, l, ax, xr, yr)?;
     }
-
-    // Polygons, holes (odd nesting depth) filled white.
     if !p.polygons.is_empty() {
-        let mut labelled = false;
-        for (o, fill, edge) in &p.polygons {
-            let pts: Vec<(f64, f64)> = o.iter().map(|&q| ax(q)).collect();
-            let a = chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), fill.filled())))
-                .pe()?;
-            if !labelled && *fill != WHITE {
-                if let Some(l) = &p.polygon_label {
-                    let s = Symbol::Swatch {
-                        fill: *fill,
-                        edge: edge.unwrap_or(*fill),
-                    };
-                    a.label(l.clone()).legend(move |c| Glyph::legend(s, c));
-                    labelled = true;
-                }
-            }
-            if let Some(e) = edge {
-                let mut closed = pts;
-                closed.extend(closed.first().copied());
-                chart
-                    .draw_series(std::iter::once(PathElement::new(closed, e.stroke_width(1))))
-                    .pe()?;
-            }
-        }
+        draw_polygons(chart, &p.polygons, p.polygon_label.as_ref(), ax)?;
     }
-
     for l in &p.lines {
-        draw_line(&mut chart, l, &ax, xr, yr)?;
+        draw_line(chart, l, ax, xr, yr)?;
     }
-
     for m in &p.markers {
-        // One glyph per pixel: thousands of hits of a chattering run fall on a few pixels.
-        let mut seen = std::collections::HashSet::new();
-        let pts: Vec<(f64, f64)> = m
-            .pts
-            .iter()
-            .map(|&q| ax(q))
-            .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
-            .filter(|q| seen.insert(chart.backend_coord(q)))
-            .collect();
-        if pts.is_empty() {
-            continue;
-        }
-        let sym = m.symbol();
-        chart
-            .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
-            .pe()?
-            .label(m.label.clone())
-            .legend(move |at| Glyph::legend(sym, at));
+        draw_markers(chart, m, ax, xr, yr)?;
     }
-
     if !p.labels.is_empty() {
-        draw_labels(&chart, p, &ax, xr, yr)?;
-    }
-
-    match column {
-        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
-        None if !entries.is_empty() => chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(8)
-            .legend_area_size(24)
-            .label_font((FONT, LEGEND_PX))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(150, 150, 150))
-            .draw()
-            .pe()?,
-        None => {}
+        draw_labels(chart, &p.labels, ax, xr, yr)?;
     }
     Ok(())
 }
 
-/// The contact shading: per pixel column, the grey is the share of the column's time spent
-/// in contact, so that chattering (Fig. 8) reads lighter than a steady contact; any contact
-/// at all is at least the lightest grey.
-fn draw_shading<DB: DrawingBackend>(
+/// One marker set, the points in view only, one glyph per pixel (thousands of hits of a
+/// chattering run fall on a few pixels); nothing (and no legend entry) when none is in view.
+fn draw_markers<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
-    p: &Panel,
+    m: &Markers,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
     xr: (f64, f64),
     yr: (f64, f64),
-    pw: f64,
 ) -> Result<(), String> {
-    let bins = column_shares(&p.shading, xr, pw.round().max(1.0) as usize, p.log_x);
-    let levels = 8usize;
-    let level = |share: f64| {
-        if share <= 0.0 {
-            0
-        } else {
-            ((share * levels as f64).round() as usize).clamp(1, levels)
-        }
-    };
-    let bw = (xr.1 - xr.0) / bins.len() as f64;
-    let mut rects = Vec::new();
-    let mut k = 0;
-    while k < bins.len() {
-        let q = level(bins[k]);
-        let mut e = k + 1;
-        while e < bins.len() && level(bins[e]) == q {
-            e += 1;
-        }
-        if q > 0 {
-            let t = q as f64 / levels as f64;
-            let mix = |w: u8, c: u8| (w as f64 + t * (c as f64 - w as f64)).round() as u8;
-            let color = RGBColor(mix(255, SHADE.0), mix(255, SHADE.1), mix(255, SHADE.2));
-            rects.push((xr.0 + k as f64 * bw, xr.0 + e as f64 * bw, color));
-        }
-        k = e;
+    let mut seen = std::collections::HashSet::new();
+    let pts: Vec<(f64, f64)> = m
+        .pts
+        .iter()
+        .map(|&q| ax(q))
+        .filter(|q| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1)
+        .filter(|q| seen.insert(chart.backend_coord(q)))
+        .collect();
+    if pts.is_empty() {
+        return Ok(());
     }
-    let partial = bins.iter().filter(|&&b| b > 0.05 && b < 0.95).count();
-    let label = if partial > 20 {
-        format!("{} (grey = share of time)", p.shading_label)
-    } else {
-        p.shading_label.clone()
-    };
+    let sym = m.symbol();
     chart
-        .draw_series(
-            rects
-                .iter()
-                .map(|&(a, b, c)| Rectangle::new([(a, yr.0), (b, yr.1)], c.filled())),
-        )
+        .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
         .pe()?
-        .label(label)
-        .legend(|at| Glyph::legend(Symbol::Shade(SHADE), at));
+        .label(m.label.clone())
+        .legend(move |at| Glyph::legend(sym, at));
     Ok(())
-}
-
-/// The points of a polyline that change what is drawn at whole pixels (`px`: data → pixel):
-/// of each run of consecutive points in one pixel column, the first, the lowest, the highest
-/// and the last (in their order), and no point on the same pixel as the one before. The
-/// line through them covers the same pixels, with far fewer points in the SVG (a chattering
-/// run logs tens of thousands of switch rows).
-pub(super) fn thin_to_pixels(
-    pts: Vec<(f64, f64)>,
-    px: impl Fn(&(f64, f64)) -> (i32, i32),
-) -> Vec<(f64, f64)> {
-    if pts.len() <= 4 {
-        return pts;
-    }
-    let p: Vec<(i32, i32)> = pts.iter().map(&px).collect();
-    let mut keep: Vec<usize> = Vec::with_capacity(pts.len().min(4096));
-    let mut s = 0;
-    while s < pts.len() {
-        let mut e = s + 1;
-        while e < pts.len() && p[e].0 == p[s].0 {
-            e += 1;
-        }
-        let (lo, hi) = (s..e).fold((s, s), |(lo, hi), i| {
-            (
-                if p[i].1 < p[lo].1 { i } else { lo },
-                if p[i].1 > p[hi].1 { i } else { hi },
-            )
-        });
-        let mut g = [s, lo, hi, e - 1];
-        g.sort_unstable();
-        for i in g {
-            if keep.last().is_none_or(|&k| k != i && p[k] != p[i]) {
-                keep.push(i);
-            }
-        }
-        s = e;
-    }
-    keep.into_iter().map(|i| pts[i]).collect()
 }
 
 /// One line, clipped to the view; its label goes with its first visible piece.
@@ -708,59 +683,6 @@ fn draw_line<DB: DrawingBackend>(
             }
             first = false;
         }
-    }
-    Ok(())
-}
-
-/// The point labels of `p` in view, on white boxes right of their points (left of them
-/// near the right edge); labels of points within 4 px of each other joined.
-fn draw_labels<DB: DrawingBackend>(
-    chart: &Chart<'_, DB>,
-    p: &Panel,
-    ax: &impl Fn((f64, f64)) -> (f64, f64),
-    xr: (f64, f64),
-    yr: (f64, f64),
-) -> Result<(), String> {
-    let font = (FONT, LEGEND_PX).into_font().color(&BLACK);
-    let em = LEGEND_PX as f64 / 1.24;
-    let plot = chart.plotting_area();
-    let mut joined: Vec<((i32, i32), String)> = Vec::new();
-    for (q, text) in &p.labels {
-        let q = ax(*q);
-        if !(q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1) {
-            continue;
-        }
-        let pq = plot.map_coordinate(&q);
-        match joined
-            .iter_mut()
-            .find(|(o, _)| (o.0 - pq.0).abs() <= 4 && (o.1 - pq.1).abs() <= 4)
-        {
-            Some((_, t)) => {
-                t.push_str(", ");
-                t.push_str(text);
-            }
-            None => joined.push((pq, text.clone())),
-        }
-    }
-    let a = plot.strip_coord_spec();
-    let (ox, oy) = a.get_base_pixel();
-    let (pr, _) = plot.get_pixel_range();
-    for ((px, py), text) in joined {
-        let tw = (0.62 * em * text.chars().count() as f64).round() as i32 + 6;
-        let th = LEGEND_PX as i32 + 2;
-        let x = if px + 10 + tw < pr.end {
-            px + 10
-        } else {
-            px - 10 - tw
-        };
-        let (bx, by) = (x - ox, py - th / 2 - oy);
-        a.draw(&Rectangle::new(
-            [(bx, by), (bx + tw, by + th)],
-            WHITE.mix(0.85).filled(),
-        ))
-        .pe()?;
-        a.draw(&Text::new(text, (bx + 3, by + 1), font.clone()))
-            .pe()?;
     }
     Ok(())
 }
