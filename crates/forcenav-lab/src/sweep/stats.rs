@@ -288,4 +288,36 @@ mod tests {
         assert!((q.p25 - 1.75).abs() < 1e-15 && (q.p90 - 3.7).abs() < 1e-12);
         assert!(Quantiles::of(&[]).is_none());
     }
+
+    /// A sweep's success is bench-nav's: a correct `unreachable` on an enclosed goal counts,
+    /// an `unreachable` on a reachable goal does not, and `converged` on a reachable one does.
+    #[test]
+    fn a_correct_unreachable_is_a_success() {
+        let header: Vec<String> = ["index", "reachable", "termination"]
+            .map(String::from)
+            .to_vec();
+        let rows = Rows {
+            header,
+            rows: [
+                ("true", "converged"),
+                ("false", "unreachable"),
+                ("true", "unreachable"),
+                ("false", "stalled"),
+            ]
+            .iter()
+            .enumerate()
+            .map(|(i, (r, t))| (i as u64, vec![i.to_string(), r.to_string(), t.to_string()]))
+            .collect(),
+            complete_len: 0,
+            torn: false,
+        };
+        let mut acc = Acc::default();
+        for r in rows.rows.values() {
+            acc.add(&rows, r);
+        }
+        let s = acc.stats();
+        assert_eq!((s.runs, s.converged, s.successes), (4, 1, 2));
+        assert_eq!(s.success_rate, 0.5);
+        assert_eq!(s.reachable, Some(2));
+    }
 }

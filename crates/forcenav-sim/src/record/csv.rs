@@ -268,10 +268,10 @@ impl Header {
             });
         }
         let joints = (1..=MAX_LINKS)
-            .take_while(|j| index.contains_key(format!("q{j}").as_str()))
+            .take_while(|j| index.contains_key(format!("{}{j}", JOINT_COLUMN_GROUPS[0]).as_str()))
             .count();
         let joint_cols: Vec<[Option<usize>; 3]> = (1..=joints)
-            .map(|j| ["q", "qd", "tau"].map(|p| index.get(format!("{p}{j}").as_str()).copied()))
+            .map(|j| JOINT_COLUMN_GROUPS.map(|p| index.get(format!("{p}{j}").as_str()).copied()))
             .collect();
         Ok(Header {
             columns,
