@@ -42,6 +42,18 @@ pub enum CycleBreak {
     },
 }
 
+impl CycleBreak {
+    /// How long the exit guard remembers a sensed normal across a concave turn (s): the
+    /// `corner_memory` of [`CycleBreak::FlipOnce`], 0 (the literal −∇φᵀη) without cycle
+    /// detection.
+    pub fn corner_memory(&self) -> f64 {
+        match *self {
+            CycleBreak::FlipOnce { corner_memory, .. } => corner_memory,
+            CycleBreak::None => 0.0,
+        }
+    }
+}
+
 /// Entries of the hit memory.
 pub const HIT_MEMORY: usize = 64;
 
@@ -312,7 +324,7 @@ impl CornerMemory {
     pub fn direction_term(&self, t: f64, memory: f64, eta: Vec2, tau: Vec2, neg_grad: Vec2) -> f64 {
         let mut g = neg_grad.dot(&eta);
         for &(tj, ej) in &self.normals[..self.len] {
-            if t - tj <= memory + 1e-12 && (eta - ej).dot(&tau) > CONCAVE_TURN {
+            if t - tj <= memory + super::TIME_SLACK && (eta - ej).dot(&tau) > CONCAVE_TURN {
                 g = g.max(neg_grad.dot(&ej));
             }
         }

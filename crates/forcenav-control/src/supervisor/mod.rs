@@ -33,6 +33,7 @@ pub mod cycles;
 pub mod guards;
 pub mod sampled;
 pub mod slide_speed;
+mod step;
 
 pub use config::{
     strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, ReArm, Reason,
@@ -48,9 +49,7 @@ pub use cycles::{
 pub use guards::{Crossing, ExitCause, Guard, GuardTerms, Transition, Witness};
 pub use slide_speed::{Reacquire, SlideSpeed};
 
-use crate::field::NavigationField;
-use crate::laws::{contact_law, free_law, ContactTerms};
-use crate::math::{rot90, Vec2};
+use crate::math::Vec2;
 
 /// Discrete state of the automaton (paper Sec. 5.4: Q = {c, nc}).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -142,24 +141,14 @@ pub struct StepInfo {
 pub struct Supervisor {
     cfg: SupervisorConfig,
     mode: Mode,
-    armed: bool,
-    f_exit: f64,
-    above: u32,
-    t_free: f64,
-    eta: Vec2,
-    integral: f64,
+    detector: step::Detector,
+    surface: step::SurfaceMemory,
     episode: Option<Episode>,
-    normal_rate: NormalRate,
+    reference: step::Reference,
+    integral: step::ForceIntegral,
+    cycles: step::CycleMemory,
+    stall: step::StallMemory,
     last: Option<StepInfo>,
-    hits: HitMemory,
-    cycle: Option<Cycle>,
-    last_contact: Option<Vec2>,
-    slide: f64,
-    anchor: (Vec2, f64),
-    stall_flipped: bool,
-    crumbs: Breadcrumbs,
-    retrace: Option<Retrace>,
-    corners: CornerMemory,
 }
 
 /// Gain of the back-out along the robot's own path after a stall (1/s): the velocity reference
@@ -167,13 +156,10 @@ pub struct Supervisor {
 /// default gain).
 pub const RETRACE_GAIN: f64 = 10.0;
 
-/// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
-/// of the breadcrumb it is heading for, and the stall point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Retrace {
-    k: usize,
-    anchor: Vec2,
-}
+/// Slack of the supervisor's time comparisons (s): a duration (a dwell, a stall, a timeout, a
+/// memory) counts as elapsed when it is short of its bound by less than this, so that a bound
+/// that is a whole number of control periods, accumulated in floating point, is met on time.
+pub const TIME_SLACK: f64 = 1e-12;
 
 impl Supervisor {
     /// A supervisor in free mode with the detector armed (Init of Sec. 5.4).
@@ -181,24 +167,14 @@ impl Supervisor {
         Supervisor {
             cfg,
             mode: Mode::Free,
-            armed: true,
-            f_exit: 0.0,
-            above: 0,
-            t_free: 0.0,
-            eta: Vec2::new(f64::NAN, f64::NAN),
-            integral: 0.0,
+            detector: step::Detector::default(),
+            surface: step::SurfaceMemory::default(),
             episode: None,
-            normal_rate: NormalRate::default(),
+            reference: step::Reference::default(),
+            integral: step::ForceIntegral::default(),
+            cycles: step::CycleMemory::default(),
+            stall: step::StallMemory::default(),
             last: None,
-            hits: HitMemory::default(),
-            cycle: None,
-            last_contact: None,
-            slide: 0.0,
-            anchor: (Vec2::zeros(), 0.0),
-            stall_flipped: false,
-            crumbs: Breadcrumbs::default(),
-            retrace: None,
-            corners: CornerMemory::default(),
         }
     }
 
@@ -206,19 +182,19 @@ impl Supervisor {
     /// robot has returned twice to one hit point with no decrease of φ, once with each slide
     /// sign, and the run should end (`cycling`). None otherwise.
     pub fn cycle(&self) -> Option<&Cycle> {
-        self.cycle.as_ref()
+        self.cycles.cycle.as_ref()
     }
 
     /// The hit points remembered across episodes ([`CycleBreak::FlipOnce`]).
     pub fn hit_memory(&self) -> &HitMemory {
-        &self.hits
+        &self.cycles.hits
     }
 
     /// The slide speed v_d(t) the contact law used at the last sample (m/s): the episode's
     /// v̄_d under [`SlideSpeed::Constant`], the adapted one under [`SlideSpeed::Adaptive`]; 0
     /// in free mode.
     pub fn slide_speed(&self) -> f64 {
-        self.slide
+        self.reference.slide
     }
 
     /// The configuration.
@@ -244,402 +220,6 @@ impl Supervisor {
     /// Back to the initial state (free mode, armed, no episode).
     pub fn reset(&mut self) {
         *self = Supervisor::new(self.cfg.clone());
-    }
-
-    fn speed_margin(&self, ep: &Episode, speed: f64, phi: f64) -> f64 {
-        match self.cfg.speed_test {
-            SpeedTest::Simplified => speed - ep.speed_ref,
-            SpeedTest::Strict => speed - self.cfg.strict_bound() * ep.speed_hit,
-            SpeedTest::Lyapunov => {
-                (0.5 * speed * speed + phi) - (0.5 * ep.speed_hit * ep.speed_hit + ep.phi_hit)
-            }
-        }
-    }
-
-    /// One control sample at time `t`: task position `x`, velocity `v`, measured force `f`
-    /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
-    /// including u_s.
-    pub fn step<F: NavigationField + ?Sized>(
-        &mut self,
-        t: f64,
-        x: Vec2,
-        v: Vec2,
-        f: Vec2,
-        field: &F,
-    ) -> StepInfo {
-        let cfg = &self.cfg;
-        let (phi, grad) = field.eval(x);
-        let fnorm = f.norm();
-        let mut guards = GuardTerms {
-            g_force: fnorm - cfg.f_on,
-            g_phi: f64::NAN,
-            g_dir: f64::NAN,
-            g_speed: f64::NAN,
-        };
-        // G_nc's witness: a force above f_on is sensed (‖f‖ − f_on > 0 ⇔ ‖f‖ > f_on).
-        let sensing = guards.hit_holds();
-        if sensing && fnorm > 0.0 {
-            self.eta = f / fnorm;
-        }
-        let speed = v.norm();
-        let mut transition = None;
-        let corner_memory = match cfg.cycles {
-            CycleBreak::FlipOnce { corner_memory, .. } => corner_memory,
-            CycleBreak::None => 0.0,
-        };
-        if matches!(cfg.cycles, CycleBreak::FlipOnce { .. }) && self.retrace.is_none() {
-            self.crumbs.record(x);
-        }
-        if corner_memory > 0.0 && sensing && fnorm > 0.0 {
-            self.corners.push(t, self.eta);
-        }
-
-        match self.mode {
-            Mode::Free => {
-                // Re-arm policy of G_nc.
-                if !self.armed {
-                    self.armed = match cfg.re_arm {
-                        ReArm::Immediate => true,
-                        // Re-arm on release — or when the force *rises* above twice the larger
-                        // of its value at the exit and f_d: that is a new contact, not the
-                        // residual press of a grazing exit (an exit decided on a
-                        // noise-dominated η must not let the free law plow on undetected).
-                        ReArm::AfterRelease => {
-                            !sensing || fnorm > 2.0 * self.f_exit.max(cfg.f_d) + cfg.f_on
-                        }
-                        ReArm::Dwell(d) => t - self.t_free >= d - 1e-12,
-                    };
-                }
-                self.above = if self.armed && sensing {
-                    self.above.saturating_add(1)
-                } else {
-                    0
-                };
-                if self.above >= cfg.detect_samples.max(1) {
-                    self.above = 0;
-                    // Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0).
-                    let n = rot90(self.eta);
-                    let downhill = -grad.dot(&n);
-                    let (mut sign, mut tie) = if downhill.abs() <= cfg.tie_tol * grad.norm() {
-                        (cfg.default_slide_sign, true)
-                    } else {
-                        (downhill.signum(), false)
-                    };
-                    if let CycleBreak::FlipOnce { tol, .. } = cfg.cycles {
-                        match self.hits.visit(t, x, phi, sign, tol) {
-                            Visit::Keep => {}
-                            Visit::Flip(s) => {
-                                sign = s;
-                                tie = false;
-                            }
-                            Visit::Cycling(c) => {
-                                if self.cycle.is_none() {
-                                    self.cycle = Some(c);
-                                }
-                            }
-                        }
-                    }
-                    let mut v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
-                    let mut speed_ref = speed.max(cfg.v_min / cfg.v_d_ratio);
-                    if let SlideSpeed::Adaptive { min_nominal, .. } = cfg.slide_speed {
-                        // The nominal slide speed's floor, and the speed test's reference with
-                        // it (paper-notes §2.11f): an exit at v̄_d must stay possible.
-                        v_d = v_d.max(min_nominal);
-                        speed_ref = speed_ref.max(min_nominal / cfg.v_d_ratio);
-                    }
-                    self.episode = Some(Episode {
-                        t_hit: t,
-                        x_hit: x,
-                        speed_hit: speed,
-                        phi_hit: phi,
-                        slide_sign: sign,
-                        tie_break: tie,
-                        v_d,
-                        speed_ref,
-                        lost_time: 0.0,
-                    });
-                    self.integral = 0.0;
-                    self.normal_rate.clear();
-                    self.last_contact = None;
-                    self.anchor = (x, t);
-                    self.stall_flipped = false;
-                    self.retrace = None;
-                    self.mode = Mode::Contact;
-                    transition = Some(Transition::Hit);
-                }
-            }
-            Mode::Contact => {
-                let ep = self
-                    .episode
-                    .as_mut()
-                    .expect("contact mode always has an episode");
-                if sensing {
-                    ep.lost_time = 0.0;
-                } else {
-                    ep.lost_time += cfg.period;
-                }
-                if let CycleBreak::FlipOnce {
-                    tol, stall_time, ..
-                } = cfg.cycles
-                {
-                    // No progress: within tol of one point for stall_time.
-                    if (x - self.anchor.0).norm() > tol {
-                        self.anchor = (x, t);
-                    } else if t - self.anchor.1 >= stall_time - 1e-12 {
-                        if self.stall_flipped {
-                            if self.cycle.is_none() {
-                                self.cycle = Some(Cycle {
-                                    t,
-                                    x_hit: self.anchor.0,
-                                    phi: (ep.phi_hit, phi),
-                                    hits: self.hits.visits(),
-                                });
-                            }
-                        } else {
-                            // Back out along the path that led here, then slide on away from
-                            // the stall point (the flip is the fallback when no path is held).
-                            ep.slide_sign = -ep.slide_sign;
-                            self.stall_flipped = true;
-                            if !self.crumbs.is_empty() {
-                                self.retrace = Some(Retrace {
-                                    k: 0,
-                                    anchor: self.anchor.0,
-                                });
-                            }
-                        }
-                        self.anchor = (x, t);
-                    }
-                    if let Some(rt) = self.retrace.as_mut() {
-                        let near = |k: usize| {
-                            self.crumbs
-                                .back(k)
-                                .is_some_and(|p| (x - p).norm() < 0.5 * BREADCRUMB_SPACING)
-                        };
-                        while near(rt.k) && rt.k + 1 < self.crumbs.len() {
-                            rt.k += 1;
-                        }
-                        let away = x - rt.anchor;
-                        if away.norm() >= 2.0 * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k))
-                        {
-                            // Out: slide on along the surface, away from where it stalled.
-                            let along = rot90(self.eta).dot(&away);
-                            if along != 0.0 && along.is_finite() {
-                                ep.slide_sign = along.signum();
-                            }
-                            self.retrace = None;
-                        }
-                    }
-                }
-                let ep = *ep;
-                guards.g_phi = phi - ep.phi_hit;
-                guards.g_dir = if corner_memory > 0.0 {
-                    let tau = ep.slide_sign * rot90(self.eta);
-                    self.corners
-                        .direction_term(t, corner_memory, self.eta, tau, -grad)
-                } else {
-                    -grad.dot(&self.eta)
-                };
-                guards.g_speed = self.speed_margin(&ep, speed, phi);
-                let lost = match cfg.contact_recovery {
-                    ContactRecovery::Robust { lost_timeout, .. } => {
-                        ep.lost_time >= lost_timeout - 1e-12
-                    }
-                    ContactRecovery::None => false,
-                };
-                let cause = if guards.exit_holds() {
-                    Some(ExitCause::Guard)
-                } else if lost {
-                    Some(ExitCause::ContactLost)
-                } else {
-                    None
-                };
-                if let Some(cause) = cause {
-                    // Reset map c → nc: x₁ = x₃ = 0.
-                    self.mode = Mode::Free;
-                    self.episode = None;
-                    self.integral = 0.0;
-                    self.t_free = t;
-                    self.f_exit = fnorm;
-                    self.retrace = None;
-                    // A contact_lost exit happens because no force was sensed for
-                    // lost_timeout: the release has been seen, so the detector re-arms at once
-                    // (otherwise a re-touch at the exit sample would never be detected).
-                    self.armed = matches!(self.cfg.re_arm, ReArm::Immediate)
-                        || cause == ExitCause::ContactLost;
-                    transition = Some(Transition::Exit(cause));
-                }
-            }
-        }
-
-        let cfg = &self.cfg;
-        let integral_used = self.integral;
-        let mut curvature_accel = 0.0;
-        let hit_now = transition == Some(Transition::Hit);
-        let slide_before = self.slide;
-        self.slide = 0.0;
-        let (u_s, tau) = match (self.mode, self.episode.as_ref()) {
-            (Mode::Contact, Some(ep)) => {
-                let tau = ep.slide_sign * rot90(self.eta);
-                // The curvature feed-forward first: it feeds this sample's force to the
-                // normal-rate estimator that the adaptive slide speed reads.
-                let ff = cfg.curvature.feed_forward(
-                    &mut self.normal_rate,
-                    cfg.period,
-                    t,
-                    f,
-                    fnorm,
-                    sensing,
-                    v,
-                    self.eta,
-                );
-                let window = match (cfg.curvature, cfg.slide_speed) {
-                    (CurvatureCompensation::Measured { window, .. }, _) => window,
-                    (CurvatureCompensation::None, SlideSpeed::Adaptive { window, .. }) => {
-                        // As the feed-forward does: drop the samples that left the window
-                        // before pushing, so that `rate` walks no stale samples.
-                        self.normal_rate.evict(t - window);
-                        if sensing && fnorm > 0.0 {
-                            self.normal_rate.push(t, f);
-                        }
-                        window
-                    }
-                    (CurvatureCompensation::None, SlideSpeed::Constant) => 0.0,
-                };
-                // v_d(t): the episode's v̄_d at the hit sample (V_c's entry value,
-                // paper-notes §2.11f), adapted afterwards.
-                // Backing out after a stall: no slide, a velocity reference toward the breadcrumb.
-                let retrace = self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
-                    let r = RETRACE_GAIN * (p - x);
-                    let n = r.norm();
-                    if n > ep.v_d && n > 0.0 {
-                        r * (ep.v_d / n)
-                    } else {
-                        r
-                    }
-                });
-                let v_d = match cfg.slide_speed {
-                    _ if retrace.is_some() => Some(0.0),
-                    _ if hit_now => None,
-                    SlideSpeed::Constant => None,
-                    SlideSpeed::Adaptive { max_accel, .. } => slide_speed::adaptive_slide_speed(
-                        &cfg.slide_speed,
-                        &self.normal_rate,
-                        t,
-                        cfg.period,
-                        window,
-                        (ep.v_d, cfg.v_min, cfg.f_d),
-                        (fnorm, sensing),
-                        v,
-                        tau,
-                    )
-                    // Speeding up is slew-limited (slowing down is not): a speed that follows
-                    // the force at once makes a limit cycle with the normal loop.
-                    .map(|target| target.min(slide_before + max_accel * cfg.period)),
-                }
-                .unwrap_or(ep.v_d);
-                self.slide = v_d;
-                if sensing {
-                    self.last_contact = Some(x);
-                }
-                let reacquire = if sensing {
-                    None
-                } else if retrace.is_some() {
-                    retrace
-                } else {
-                    let cap = match cfg.contact_recovery {
-                        ContactRecovery::Robust { approach_speed, .. } => {
-                            ep.v_d.max(approach_speed)
-                        }
-                        ContactRecovery::None => ep.v_d,
-                    };
-                    slide_speed::reacquire_velocity(
-                        &cfg.reacquire,
-                        self.last_contact,
-                        x,
-                        self.eta,
-                        cap,
-                    )
-                };
-                let delta_f = cfg.f_d - fnorm;
-                let (approach, lim, windup_floor) = match cfg.contact_recovery {
-                    ContactRecovery::Robust {
-                        approach_speed,
-                        integral_limit,
-                        windup_floor,
-                        ..
-                    } => (
-                        if sensing || reacquire.is_some() {
-                            0.0
-                        } else {
-                            approach_speed
-                        },
-                        Some(integral_limit),
-                        windup_floor,
-                    ),
-                    ContactRecovery::None => (0.0, None, 0.0),
-                };
-                let terms = ContactTerms {
-                    k_d: cfg.k_d_contact,
-                    k_f: cfg.k_f,
-                    k_i: cfg.k_i,
-                    v_d,
-                    eta: self.eta,
-                    tau,
-                    delta_f,
-                    integral: self.integral,
-                    approach,
-                };
-                let mut u = contact_law(v, &terms);
-                if let Some(r) = reacquire.or(retrace) {
-                    u += cfg.k_d_contact * r;
-                }
-                if let Some(a) = ff {
-                    curvature_accel = a;
-                    u += curvature_accel * self.eta;
-                }
-                // x₃ integrated at the control rate (forward Euler), after use.
-                let robust_lost = lim.is_some() && !sensing;
-                if !robust_lost {
-                    if let SlideSpeed::Adaptive { .. } = cfg.slide_speed {
-                        // The impact's force spike (tens of N against f_d = 0.1 N) would wind
-                        // ∫Δf down to its floor in a few samples, and the slide would then start
-                        // with the force well below f_d: integrate Δf ≥ −f_d only.
-                        self.integral += delta_f.max(-cfg.f_d) * cfg.period;
-                    } else {
-                        self.integral += delta_f * cfg.period;
-                    }
-                }
-                if let Some(lim) = lim {
-                    if cfg.k_i > 0.0 {
-                        let lo = -windup_floor * cfg.k_f * cfg.f_d / cfg.k_i;
-                        let hi = lim / cfg.k_i;
-                        self.integral = self.integral.clamp(lo, hi);
-                    }
-                }
-                (u, tau)
-            }
-            _ => (free_law(cfg.k_d_free, v, grad), Vec2::zeros()),
-        };
-        let info = StepInfo {
-            mode: self.mode,
-            transition,
-            phi,
-            grad,
-            force: fnorm,
-            eta: self.eta,
-            tau,
-            integral: if self.mode == Mode::Contact {
-                integral_used
-            } else {
-                0.0
-            },
-            guards,
-            u_s,
-            curvature_accel,
-            armed: self.armed,
-        };
-        self.last = Some(info);
-        info
     }
 }
 

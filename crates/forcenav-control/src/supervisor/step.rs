@@ -1,0 +1,766 @@
+//! [`Supervisor::step`] as a sequence of named stages, and the state each stage owns.
+//!
+//! What it is for: one control sample of the automaton, read top to bottom — sense, decide
+//! the switch (the hit detector in free mode, the stall watch and the exit guard in contact
+//! mode, each with its reset map), then the contact law's reference (slide direction and
+//! speed, back-out, re-acquisition), the law, and the force integrator. Each stage is a
+//! function; each piece of state is a struct named by the stage that writes it (the table in
+//! the [module doc of the supervisor](super)).
+//!
+//! What it is not: the guards' witness table ([`super::guards`]), the estimators and memories
+//! the stages call ([`super::curvature`], [`super::cycles`], [`super::slide_speed`]) and the
+//! laws themselves ([`crate::laws`]) live elsewhere; this file only sequences them. The
+//! order of the stages and of every floating-point operation inside them is part of the
+//! contract: the same inputs give the same bits.
+
+use super::{
+    slide_speed, Breadcrumbs, ContactRecovery, CornerMemory, CurvatureCompensation, Cycle,
+    CycleBreak, Episode, ExitCause, GuardTerms, HitMemory, Mode, NormalRate, ReArm, SlideSpeed,
+    SpeedTest, StepInfo, Supervisor, SupervisorConfig, Transition, Visit, BREADCRUMB_SPACING,
+    RETRACE_GAIN, TIME_SLACK,
+};
+use crate::field::NavigationField;
+use crate::laws::{contact_law, free_law, ContactTerms};
+use crate::math::{rot90, Vec2};
+
+/// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
+/// while still pressed: a new, harder contact rather than the residual press of the exit.
+const REARM_FORCE_FACTOR: f64 = 2.0;
+
+/// A breadcrumb counts as reached within this fraction of [`BREADCRUMB_SPACING`].
+const CRUMB_REACHED: f64 = 0.5;
+
+/// The back-out after a stall ends this many `cycle_tol` from the stall point.
+const BACK_OUT_TOLS: f64 = 2.0;
+
+/// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
+/// terms (G_nc's at [`Supervisor::sense`], the exit guard's filled by the contact-mode stage).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Sample {
+    /// Time (s).
+    t: f64,
+    /// Task position x.
+    x: Vec2,
+    /// Task velocity ẋ.
+    v: Vec2,
+    /// Measured force f (world frame).
+    f: Vec2,
+    /// φ(x).
+    phi: f64,
+    /// ∇φ(x).
+    grad: Vec2,
+    /// ‖f‖ (N).
+    fnorm: f64,
+    /// ‖ẋ‖ (m/s).
+    speed: f64,
+    /// G_nc's witness holds: ‖f‖ > f_on.
+    sensing: bool,
+    /// Guard terms, evaluated before the switch.
+    guards: GuardTerms,
+}
+
+/// The contact detector G_nc (33a) and its re-arm policy; written by the free-mode stage
+/// ([`Detector::detects`]) and by the exit's reset map ([`Supervisor::end_episode`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Detector {
+    /// Whether G_nc may fire.
+    pub(super) armed: bool,
+    /// Consecutive armed samples with ‖f‖ > f_on.
+    above: u32,
+    /// Time of the last exit (s).
+    t_free: f64,
+    /// ‖f‖ at the last exit (N).
+    f_exit: f64,
+}
+
+impl Default for Detector {
+    /// Armed, nothing counted (Init of Sec. 5.4).
+    fn default() -> Self {
+        Detector {
+            armed: true,
+            above: 0,
+            t_free: 0.0,
+            f_exit: 0.0,
+        }
+    }
+}
+
+impl Detector {
+    /// One free-mode sample of G_nc: re-arms by the policy, counts the samples above f_on, and
+    /// returns true when `detect_samples` consecutive armed ones have been seen (the count
+    /// restarts).
+    fn detects(&mut self, cfg: &SupervisorConfig, s: &Sample) -> bool {
+        if !self.armed {
+            self.armed = match cfg.re_arm {
+                ReArm::Immediate => true,
+                // Re-arm on release — or when the force *rises* above twice the larger of its
+                // value at the exit and f_d: that is a new contact, not the residual press of
+                // a grazing exit (an exit decided on a noise-dominated η must not let the free
+                // law plow on undetected).
+                ReArm::AfterRelease => {
+                    !s.sensing || s.fnorm > REARM_FORCE_FACTOR * self.f_exit.max(cfg.f_d) + cfg.f_on
+                }
+                ReArm::Dwell(d) => s.t - self.t_free >= d - TIME_SLACK,
+            };
+        }
+        self.above = if self.armed && s.sensing {
+            self.above.saturating_add(1)
+        } else {
+            0
+        };
+        if self.above >= cfg.detect_samples.max(1) {
+            self.above = 0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// What the force sensor has said about the surface: the constraint-frame normal η held
+/// while ‖f‖ = 0, the recent normals the exit guard's direction term remembers, and the
+/// normal-rate estimator of the curvature feed-forward and the adaptive slide speed.
+#[derive(Clone, Debug)]
+pub(super) struct SurfaceMemory {
+    /// η (unit; NaN before the first force).
+    pub(super) eta: Vec2,
+    /// Sensed normals across a concave turn ([`CornerMemory`]).
+    corners: CornerMemory,
+    /// The rotation rate of the sensed normal ([`NormalRate`]).
+    normal_rate: NormalRate,
+}
+
+impl Default for SurfaceMemory {
+    /// No normal sensed yet.
+    fn default() -> Self {
+        SurfaceMemory {
+            eta: Vec2::new(f64::NAN, f64::NAN),
+            corners: CornerMemory::default(),
+            normal_rate: NormalRate::default(),
+        }
+    }
+}
+
+/// The contact law's reference between samples: the slide speed last used and the last
+/// position at which the force was sensed (the re-acquisition's target).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Reference {
+    /// v_d(t) of the last sample (m/s); 0 in free mode.
+    pub(super) slide: f64,
+    /// Where the force was last sensed in this episode.
+    last_contact: Option<Vec2>,
+}
+
+/// The force-error integral ∫Δf of (10) (x₃ of (17) times K), N·s; 0 in free mode.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct ForceIntegral {
+    /// ∫Δf (N·s).
+    value: f64,
+}
+
+/// The memory of hit points across episodes and the cycle it found ([`CycleBreak::FlipOnce`]).
+#[derive(Clone, Debug, Default)]
+pub(super) struct CycleMemory {
+    /// Every remembered hit.
+    pub(super) hits: HitMemory,
+    /// The cycle that ends the run, once found.
+    pub(super) cycle: Option<Cycle>,
+}
+
+impl CycleMemory {
+    /// Records the cycle `c` unless one is already recorded (the first one ends the run).
+    fn declare(&mut self, c: Cycle) {
+        if self.cycle.is_none() {
+            self.cycle = Some(c);
+        }
+    }
+}
+
+/// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
+/// of the breadcrumb it is heading for, and the stall point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Retrace {
+    k: usize,
+    anchor: Vec2,
+}
+
+/// The stall watch of a contact episode and its back-out ([`CycleBreak::FlipOnce`]): the
+/// point the episode has stayed near and since when, whether it has stalled once, the
+/// robot's recent path, and the back-out in progress.
+#[derive(Clone, Debug)]
+pub(super) struct StallMemory {
+    /// The point within `cycle_tol` of which the episode has stayed, and since when (s).
+    anchor: (Vec2, f64),
+    /// The episode has stalled once (a second stall is a cycle).
+    flipped: bool,
+    /// The robot's recent path (recorded while not backing out).
+    crumbs: Breadcrumbs,
+    /// The back-out in progress, if any.
+    retrace: Option<Retrace>,
+}
+
+impl Default for StallMemory {
+    /// No stall, no path.
+    fn default() -> Self {
+        StallMemory {
+            anchor: (Vec2::zeros(), 0.0),
+            flipped: false,
+            crumbs: Breadcrumbs::default(),
+            retrace: None,
+        }
+    }
+}
+
+impl StallMemory {
+    /// A new episode: the watch starts at the hit, no stall, no back-out (the path is kept).
+    fn start(&mut self, x: Vec2, t: f64) {
+        self.anchor = (x, t);
+        self.flipped = false;
+        self.retrace = None;
+    }
+
+    /// No progress: within `tol` of one point for `stall_time`. The first stall reverses the
+    /// slide and starts the back-out along the path that led here (the reversal is the
+    /// fallback when no path is held); the second is a [`Cycle`].
+    fn watch(
+        &mut self,
+        s: &Sample,
+        (tol, stall_time): (f64, f64),
+        ep: &mut Episode,
+        cycles: &mut CycleMemory,
+    ) {
+        let (x, t) = (s.x, s.t);
+        if (x - self.anchor.0).norm() > tol {
+            self.anchor = (x, t);
+        } else if t - self.anchor.1 >= stall_time - TIME_SLACK {
+            if self.flipped {
+                cycles.declare(Cycle {
+                    t,
+                    x_hit: self.anchor.0,
+                    phi: (ep.phi_hit, s.phi),
+                    hits: cycles.hits.visits(),
+                });
+            } else {
+                ep.slide_sign = -ep.slide_sign;
+                self.flipped = true;
+                if !self.crumbs.is_empty() {
+                    self.retrace = Some(Retrace {
+                        k: 0,
+                        anchor: self.anchor.0,
+                    });
+                }
+            }
+            self.anchor = (x, t);
+        }
+    }
+
+    /// Advances the back-out to the next breadcrumb once the robot is at the current one,
+    /// and ends it 2·`tol` from the stall point (or at the oldest breadcrumb): the slide
+    /// resumes along the surface, away from the stall point.
+    fn back_out(&mut self, x: Vec2, tol: f64, eta: Vec2, ep: &mut Episode) {
+        let Some(rt) = self.retrace.as_mut() else {
+            return;
+        };
+        let near = |k: usize| {
+            self.crumbs
+                .back(k)
+                .is_some_and(|p| (x - p).norm() < CRUMB_REACHED * BREADCRUMB_SPACING)
+        };
+        while near(rt.k) && rt.k + 1 < self.crumbs.len() {
+            rt.k += 1;
+        }
+        let away = x - rt.anchor;
+        if away.norm() >= BACK_OUT_TOLS * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k)) {
+            // Out: slide on along the surface, away from where it stalled.
+            let along = rot90(eta).dot(&away);
+            if along != 0.0 && along.is_finite() {
+                ep.slide_sign = along.signum();
+            }
+            self.retrace = None;
+        }
+    }
+
+    /// The back-out's velocity reference RETRACE_GAIN·(p − x) toward the breadcrumb p it is
+    /// heading for, its norm capped at the episode's v̄_d; None when not backing out.
+    fn back_out_velocity(&self, x: Vec2, ep: &Episode) -> Option<Vec2> {
+        self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
+            let r = RETRACE_GAIN * (p - x);
+            let n = r.norm();
+            if n > ep.v_d && n > 0.0 {
+                r * (ep.v_d / n)
+            } else {
+                r
+            }
+        })
+    }
+}
+
+/// What the contact law adds to (10) at one sample, besides its own terms.
+struct LawExtras {
+    /// Re-acquisition or back-out velocity reference (m/s), damped by K_D.
+    reference: Option<Vec2>,
+    /// The back-out's velocity reference alone.
+    retrace: Option<Vec2>,
+    /// Curvature feed-forward a_c along η (m/s²), when ready.
+    feed_forward: Option<f64>,
+}
+
+/// The slide sign that points downhill, −∇φ·R(90°)η, or the default sign on a tie
+/// (|−∇φ·R(90°)η| ≤ tie_tol·‖∇φ‖); true when the tie-break decided.
+fn downhill_slide_sign(cfg: &SupervisorConfig, grad: Vec2, eta: Vec2) -> (f64, bool) {
+    let n = rot90(eta);
+    let downhill = -grad.dot(&n);
+    if downhill.abs() <= cfg.tie_tol * grad.norm() {
+        (cfg.default_slide_sign, true)
+    } else {
+        (downhill.signum(), false)
+    }
+}
+
+/// The episode's nominal slide speed v̄_d = max(ratio·‖ẋ_h‖, v_min) and the simplified speed
+/// test's reference max(‖ẋ_h‖, v_min/ratio), both raised to the adaptive slide speed's floor.
+fn nominal_slide_speed(cfg: &SupervisorConfig, speed: f64) -> (f64, f64) {
+    let mut v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
+    let mut speed_ref = speed.max(cfg.v_min / cfg.v_d_ratio);
+    if let SlideSpeed::Adaptive { min_nominal, .. } = cfg.slide_speed {
+        // The nominal slide speed's floor, and the speed test's reference with it
+        // (paper-notes §2.11f): an exit at v̄_d must stay possible.
+        v_d = v_d.max(min_nominal);
+        speed_ref = speed_ref.max(min_nominal / cfg.v_d_ratio);
+    }
+    (v_d, speed_ref)
+}
+
+impl Supervisor {
+    /// One control sample at time `t`: task position `x`, velocity `v`, measured force `f`
+    /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
+    /// including u_s.
+    ///
+    /// The stages, in order: [`sense`](Self::sense); the switch — in free mode
+    /// [`free_mode`](Self::free_mode) (G_nc, then the reset map nc → c), in contact mode
+    /// [`contact_mode`](Self::contact_mode) (stall watch and back-out, G_c, then the reset map
+    /// c → nc); then the input u_s of the mode the sample ends in —
+    /// [`contact_input`](Self::contact_input) (reference, law (10), integrator) or the free
+    /// law (6).
+    pub fn step<F: NavigationField + ?Sized>(
+        &mut self,
+        t: f64,
+        x: Vec2,
+        v: Vec2,
+        f: Vec2,
+        field: &F,
+    ) -> StepInfo {
+        let mut s = self.sense(t, x, v, f, field);
+        let transition = match self.mode {
+            Mode::Free => self.free_mode(&s),
+            Mode::Contact => self.contact_mode(&mut s),
+        };
+        let integral_used = self.integral.value;
+        let hit_now = transition == Some(Transition::Hit);
+        let slide_before = self.reference.slide;
+        self.reference.slide = 0.0;
+        let (u_s, tau, curvature_accel) = match (self.mode, self.episode) {
+            (Mode::Contact, Some(ep)) => self.contact_input(&s, &ep, hit_now, slide_before),
+            _ => (free_law(self.cfg.k_d_free, v, s.grad), Vec2::zeros(), 0.0),
+        };
+        let info = StepInfo {
+            mode: self.mode,
+            transition,
+            phi: s.phi,
+            grad: s.grad,
+            force: s.fnorm,
+            eta: self.surface.eta,
+            tau,
+            integral: if self.mode == Mode::Contact {
+                integral_used
+            } else {
+                0.0
+            },
+            guards: s.guards,
+            u_s,
+            curvature_accel,
+            armed: self.detector.armed,
+        };
+        self.last = Some(info);
+        info
+    }
+
+    /// Sense: φ and ∇φ of the known map, ‖f‖ and G_nc's witness; η follows a sensed force,
+    /// the path is recorded for a back-out (not while backing out) and the sensed normal for
+    /// the exit guard's corner memory.
+    fn sense<F: NavigationField + ?Sized>(
+        &mut self,
+        t: f64,
+        x: Vec2,
+        v: Vec2,
+        f: Vec2,
+        field: &F,
+    ) -> Sample {
+        let cfg = &self.cfg;
+        let (phi, grad) = field.eval(x);
+        let fnorm = f.norm();
+        let guards = GuardTerms {
+            g_force: fnorm - cfg.f_on,
+            g_phi: f64::NAN,
+            g_dir: f64::NAN,
+            g_speed: f64::NAN,
+        };
+        // G_nc's witness: a force above f_on is sensed (‖f‖ − f_on > 0 ⇔ ‖f‖ > f_on).
+        let sensing = guards.hit_holds();
+        if sensing && fnorm > 0.0 {
+            self.surface.eta = f / fnorm;
+        }
+        let speed = v.norm();
+        if matches!(cfg.cycles, CycleBreak::FlipOnce { .. }) && self.stall.retrace.is_none() {
+            self.stall.crumbs.record(x);
+        }
+        if cfg.cycles.corner_memory() > 0.0 && sensing && fnorm > 0.0 {
+            self.surface.corners.push(t, self.surface.eta);
+        }
+        Sample {
+            t,
+            x,
+            v,
+            f,
+            phi,
+            grad,
+            fnorm,
+            speed,
+            sensing,
+            guards,
+        }
+    }
+
+    /// The switch in free mode: G_nc (with its re-arm policy and debounce), then on a hit the
+    /// reset map nc → c.
+    fn free_mode(&mut self, s: &Sample) -> Option<Transition> {
+        if self.detector.detects(&self.cfg, s) {
+            Some(self.begin_episode(s))
+        } else {
+            None
+        }
+    }
+
+    /// Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0). Chooses the slide sign (downhill, the
+    /// tie-break, or the hit memory's flip), sets the episode's v̄_d and speed reference, and
+    /// clears the integral, the normal-rate estimator, the last contact and the stall watch.
+    fn begin_episode(&mut self, s: &Sample) -> Transition {
+        let cfg = &self.cfg;
+        let (mut sign, mut tie) = downhill_slide_sign(cfg, s.grad, self.surface.eta);
+        if let CycleBreak::FlipOnce { tol, .. } = cfg.cycles {
+            match self.cycles.hits.visit(s.t, s.x, s.phi, sign, tol) {
+                Visit::Keep => {}
+                Visit::Flip(flipped) => {
+                    sign = flipped;
+                    tie = false;
+                }
+                Visit::Cycling(c) => self.cycles.declare(c),
+            }
+        }
+        let (v_d, speed_ref) = nominal_slide_speed(cfg, s.speed);
+        self.episode = Some(Episode {
+            t_hit: s.t,
+            x_hit: s.x,
+            speed_hit: s.speed,
+            phi_hit: s.phi,
+            slide_sign: sign,
+            tie_break: tie,
+            v_d,
+            speed_ref,
+            lost_time: 0.0,
+        });
+        self.integral = ForceIntegral::default();
+        self.surface.normal_rate.clear();
+        self.reference.last_contact = None;
+        self.stall.start(s.x, s.t);
+        self.mode = Mode::Contact;
+        Transition::Hit
+    }
+
+    /// The switch in contact mode: the time without force, the stall watch and back-out
+    /// ([`CycleBreak::FlipOnce`]), the exit guard's terms (33b) into `s.guards`, and on an exit
+    /// (the guard, or the robust recovery's timeout) the reset map c → nc.
+    fn contact_mode(&mut self, s: &mut Sample) -> Option<Transition> {
+        let ep = self
+            .episode
+            .as_mut()
+            .expect("contact mode always has an episode");
+        if s.sensing {
+            ep.lost_time = 0.0;
+        } else {
+            ep.lost_time += self.cfg.period;
+        }
+        if let CycleBreak::FlipOnce {
+            tol, stall_time, ..
+        } = self.cfg.cycles
+        {
+            self.stall.watch(s, (tol, stall_time), ep, &mut self.cycles);
+            self.stall.back_out(s.x, tol, self.surface.eta, ep);
+        }
+        let ep = *ep;
+        self.exit_terms(&ep, s);
+        let lost = match self.cfg.contact_recovery {
+            ContactRecovery::Robust { lost_timeout, .. } => {
+                ep.lost_time >= lost_timeout - TIME_SLACK
+            }
+            ContactRecovery::None => false,
+        };
+        let cause = if s.guards.exit_holds() {
+            Some(ExitCause::Guard)
+        } else if lost {
+            Some(ExitCause::ContactLost)
+        } else {
+            None
+        };
+        cause.map(|cause| self.end_episode(s, cause))
+    }
+
+    /// The exit guard's terms (33b): φ decreased since the hit, −∇φ points out of the
+    /// obstacle (with the corner memory's remembered normals), and the speed test.
+    fn exit_terms(&self, ep: &Episode, s: &mut Sample) {
+        let eta = self.surface.eta;
+        let corner_memory = self.cfg.cycles.corner_memory();
+        s.guards.g_phi = s.phi - ep.phi_hit;
+        s.guards.g_dir = if corner_memory > 0.0 {
+            let tau = ep.slide_sign * rot90(eta);
+            self.surface
+                .corners
+                .direction_term(s.t, corner_memory, eta, tau, -s.grad)
+        } else {
+            -s.grad.dot(&eta)
+        };
+        s.guards.g_speed = self.speed_margin(ep, s.speed, s.phi);
+    }
+
+    /// The speed test's margin of (33b) (negative when it holds) under the configured test.
+    fn speed_margin(&self, ep: &Episode, speed: f64, phi: f64) -> f64 {
+        match self.cfg.speed_test {
+            SpeedTest::Simplified => speed - ep.speed_ref,
+            SpeedTest::Strict => speed - self.cfg.strict_bound() * ep.speed_hit,
+            SpeedTest::Lyapunov => {
+                (0.5 * speed * speed + phi) - (0.5 * ep.speed_hit * ep.speed_hit + ep.phi_hit)
+            }
+        }
+    }
+
+    /// Reset map c → nc: x₁ = x₃ = 0. Ends the episode and the back-out, remembers the exit
+    /// for the re-arm policy, and re-arms at once under [`ReArm::Immediate`] or after a
+    /// `contact_lost` exit.
+    fn end_episode(&mut self, s: &Sample, cause: ExitCause) -> Transition {
+        self.mode = Mode::Free;
+        self.episode = None;
+        self.integral = ForceIntegral::default();
+        self.detector.t_free = s.t;
+        self.detector.f_exit = s.fnorm;
+        self.stall.retrace = None;
+        // A contact_lost exit happens because no force was sensed for lost_timeout: the
+        // release has been seen, so the detector re-arms at once (otherwise a re-touch at the
+        // exit sample would never be detected).
+        self.detector.armed =
+            matches!(self.cfg.re_arm, ReArm::Immediate) || cause == ExitCause::ContactLost;
+        Transition::Exit(cause)
+    }
+
+    /// The contact-mode input u_s: the slide direction τ = s·R(90°)η, the surface's normal
+    /// rate ([`feel_surface`](Self::feel_surface)), the back-out, the slide speed
+    /// ([`slide_speed_now`](Self::slide_speed_now)), the re-acquisition
+    /// ([`reacquire`](Self::reacquire)), law (10) with its additions
+    /// ([`law`](Self::law)), then the integrator ([`integrate`](Self::integrate)). Returns
+    /// (u_s, τ, a_c).
+    fn contact_input(
+        &mut self,
+        s: &Sample,
+        ep: &Episode,
+        hit_now: bool,
+        slide_before: f64,
+    ) -> (Vec2, Vec2, f64) {
+        let tau = ep.slide_sign * rot90(self.surface.eta);
+        // The curvature feed-forward first: it feeds this sample's force to the normal-rate
+        // estimator that the adaptive slide speed reads.
+        let (feed_forward, window) = self.feel_surface(s);
+        let retrace = self.stall.back_out_velocity(s.x, ep);
+        let v_d = self.slide_speed_now(s, ep, tau, window, (retrace, hit_now, slide_before));
+        self.reference.slide = v_d;
+        let reference = self.reacquire(s, ep, retrace);
+        let delta_f = self.cfg.f_d - s.fnorm;
+        let extras = LawExtras {
+            reference,
+            retrace,
+            feed_forward,
+        };
+        let (u, curvature_accel) = self.law(s, v_d, tau, delta_f, &extras);
+        self.integrate(s, delta_f);
+        (u, tau, curvature_accel)
+    }
+
+    /// The curvature feed-forward a_c (which feeds this sample's force to the normal-rate
+    /// estimator), and the estimator's window: the feed-forward's, or the adaptive slide
+    /// speed's (the estimator then fed here), or 0 when neither reads it.
+    fn feel_surface(&mut self, s: &Sample) -> (Option<f64>, f64) {
+        let cfg = &self.cfg;
+        let ff = cfg.curvature.feed_forward(
+            &mut self.surface.normal_rate,
+            cfg.period,
+            s.t,
+            s.f,
+            s.fnorm,
+            s.sensing,
+            s.v,
+            self.surface.eta,
+        );
+        let window = match (cfg.curvature, cfg.slide_speed) {
+            (CurvatureCompensation::Measured { window, .. }, _) => window,
+            (CurvatureCompensation::None, SlideSpeed::Adaptive { window, .. }) => {
+                // As the feed-forward does: drop the samples that left the window before
+                // pushing, so that `rate` walks no stale samples.
+                self.surface.normal_rate.evict(s.t - window);
+                if s.sensing && s.fnorm > 0.0 {
+                    self.surface.normal_rate.push(s.t, s.f);
+                }
+                window
+            }
+            (CurvatureCompensation::None, SlideSpeed::Constant) => 0.0,
+        };
+        (ff, window)
+    }
+
+    /// v_d(t): 0 while backing out; the episode's v̄_d at the hit sample (V_c's entry value,
+    /// paper-notes §2.11f) and under [`SlideSpeed::Constant`]; the adaptive slide speed
+    /// otherwise, its increase slew-limited from the last sample's.
+    fn slide_speed_now(
+        &self,
+        s: &Sample,
+        ep: &Episode,
+        tau: Vec2,
+        window: f64,
+        (retrace, hit_now, slide_before): (Option<Vec2>, bool, f64),
+    ) -> f64 {
+        let cfg = &self.cfg;
+        match cfg.slide_speed {
+            _ if retrace.is_some() => Some(0.0),
+            _ if hit_now => None,
+            SlideSpeed::Constant => None,
+            SlideSpeed::Adaptive { max_accel, .. } => slide_speed::adaptive_slide_speed(
+                &cfg.slide_speed,
+                &self.surface.normal_rate,
+                s.t,
+                cfg.period,
+                window,
+                (ep.v_d, cfg.v_min, cfg.f_d),
+                (s.fnorm, s.sensing),
+                s.v,
+                tau,
+            )
+            // Speeding up is slew-limited (slowing down is not): a speed that follows the
+            // force at once makes a limit cycle with the normal loop.
+            .map(|target| target.min(slide_before + max_accel * cfg.period)),
+        }
+        .unwrap_or(ep.v_d)
+    }
+
+    /// The velocity reference while the force is lost: the back-out's when backing out, else
+    /// the re-acquisition of the last contact (capped at max(v̄_d, approach speed) under the
+    /// robust recovery); None while the force is sensed (which updates the last contact).
+    fn reacquire(&mut self, s: &Sample, ep: &Episode, retrace: Option<Vec2>) -> Option<Vec2> {
+        if s.sensing {
+            self.reference.last_contact = Some(s.x);
+        }
+        if s.sensing {
+            None
+        } else if retrace.is_some() {
+            retrace
+        } else {
+            let cfg = &self.cfg;
+            let cap = match cfg.contact_recovery {
+                ContactRecovery::Robust { approach_speed, .. } => ep.v_d.max(approach_speed),
+                ContactRecovery::None => ep.v_d,
+            };
+            slide_speed::reacquire_velocity(
+                &cfg.reacquire,
+                self.reference.last_contact,
+                s.x,
+                self.surface.eta,
+                cap,
+            )
+        }
+    }
+
+    /// Law (10) with slide speed `v_d`, tangent `tau` and force error `delta_f` = f_d − ‖f‖,
+    /// plus the robust recovery's re-approach, K_D times the velocity reference of the
+    /// re-acquisition or back-out, and the curvature feed-forward a_c η. Returns (u_s, a_c).
+    fn law(
+        &self,
+        s: &Sample,
+        v_d: f64,
+        tau: Vec2,
+        delta_f: f64,
+        extras: &LawExtras,
+    ) -> (Vec2, f64) {
+        let cfg = &self.cfg;
+        let approach = match cfg.contact_recovery {
+            ContactRecovery::Robust { approach_speed, .. } => {
+                if s.sensing || extras.reference.is_some() {
+                    0.0
+                } else {
+                    approach_speed
+                }
+            }
+            ContactRecovery::None => 0.0,
+        };
+        let terms = ContactTerms {
+            k_d: cfg.k_d_contact,
+            k_f: cfg.k_f,
+            k_i: cfg.k_i,
+            v_d,
+            eta: self.surface.eta,
+            tau,
+            delta_f,
+            integral: self.integral.value,
+            approach,
+        };
+        let mut u = contact_law(s.v, &terms);
+        if let Some(r) = extras.reference.or(extras.retrace) {
+            u += cfg.k_d_contact * r;
+        }
+        let mut curvature_accel = 0.0;
+        if let Some(a) = extras.feed_forward {
+            curvature_accel = a;
+            u += curvature_accel * self.surface.eta;
+        }
+        (u, curvature_accel)
+    }
+
+    /// x₃ integrated at the control rate (forward Euler), after its use by the law: not while
+    /// the robust recovery has lost the force; Δf ≥ −f_d only under the adaptive slide speed;
+    /// then the robust recovery's anti-windup clamp −w K_F f_d ≤ K_I ∫Δf ≤ limit.
+    fn integrate(&mut self, s: &Sample, delta_f: f64) {
+        let cfg = &self.cfg;
+        let robust = match cfg.contact_recovery {
+            ContactRecovery::Robust {
+                integral_limit,
+                windup_floor,
+                ..
+            } => Some((integral_limit, windup_floor)),
+            ContactRecovery::None => None,
+        };
+        let integral = &mut self.integral.value;
+        let robust_lost = robust.is_some() && !s.sensing;
+        if !robust_lost {
+            if let SlideSpeed::Adaptive { .. } = cfg.slide_speed {
+                // The impact's force spike (tens of N against f_d = 0.1 N) would wind ∫Δf
+                // down to its floor in a few samples, and the slide would then start with the
+                // force well below f_d: integrate Δf ≥ −f_d only.
+                *integral += delta_f.max(-cfg.f_d) * cfg.period;
+            } else {
+                *integral += delta_f * cfg.period;
+            }
+        }
+        if let Some((lim, windup_floor)) = robust {
+            if cfg.k_i > 0.0 {
+                let lo = -windup_floor * cfg.k_f * cfg.f_d / cfg.k_i;
+                let hi = lim / cfg.k_i;
+                *integral = integral.clamp(lo, hi);
+            }
+        }
+    }
+}
