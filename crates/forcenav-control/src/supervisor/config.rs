@@ -10,7 +10,8 @@
 //!
 //! What it is not: it runs nothing (the automaton is [`crate::supervisor::Supervisor`]), and it
 //! does not know the robot: the inertia bounds come from the robot model
-//! ([`crate::robot::Robot::inertia_bounds`]).
+//! ([`crate::robot::Robot::inertia_bounds`]); nor does it know the scenario file: a refusal
+//! names the parameter as a [`Param`], which the scenario layer maps to its own key.
 
 use std::fmt;
 
@@ -205,50 +206,51 @@ impl SupervisorConfig {
     /// compiler's order, and returns the first that fails:
     ///
     /// - positive and finite: `k_d_free`, `k_d_contact`, `k_f`, `f_d`, `v_d_ratio`, the
-    ///   robust recovery's `lost_timeout` and `integral_limit`, `model_stiffness` (K), the
-    ///   curvature feed-forward's `curvature_window` and `curvature_max_accel`, the adaptive
-    ///   slide speed's `slide_max_normal_accel`, `slide_window` and `slide_accel`, `reacquire_gain`,
-    ///   `cycle_tol`, `cycle_stall_time`, and the control `period`;
-    /// - finite and ≥ 0: `k_i`, `v_min`, the re-arm `dwell_time`, the recovery's
-    ///   `approach_speed`, `reacquire_depth`, `tie_tol` and `sensor.f_on`;
+    ///   robust recovery's `lost_timeout` and `integral_limit`, `stiffness` (K), the curvature
+    ///   feed-forward's `window` and `max_accel`, the adaptive slide speed's
+    ///   `max_normal_accel`, `window` and `max_accel`, the re-acquisition's `gain`, the cycle
+    ///   detection's `tol` and `stall_time`, and the control `period`;
+    /// - finite and ≥ 0: `k_i`, `v_min`, the dwell of [`ReArm::Dwell`], the recovery's
+    ///   `approach_speed`, the adaptive slide speed's `min_nominal`, the re-acquisition's
+    ///   `depth`, `tie_tol`, the cycle detection's `corner_memory` and `f_on`;
     /// - ranges: `v_d_ratio` < 1, `windup_floor` in [0, 1), `default_slide_sign` ±1,
-    ///   `sensor.detect_samples` ≥ 1, and 0 ≤ λ_min ≤ λ_max for `inertia_bounds` (λ_max may be
-    ///   ∞: the arm's bounds are (0, ∞) when no configuration is sampled).
+    ///   `detect_samples` ≥ 1, and 0 ≤ λ_min ≤ λ_max for `inertia_bounds` (λ_max may be ∞:
+    ///   the arm's bounds are (0, ∞) when no configuration is sampled).
     ///
     /// A value that only one variant of an option holds (`dwell_time` of
     /// [`ReArm::Dwell`], the fields of [`ContactRecovery::Robust`],
     /// [`CurvatureCompensation::Measured`], [`SlideSpeed::Adaptive`],
-    /// [`Reacquire::LastContact`] and [`CycleBreak::FlipOnce`]) is checked when that variant is selected. The
-    /// [`ConfigError`] names the parameter by its scenario key.
+    /// [`Reacquire::LastContact`] and [`CycleBreak::FlipOnce`]) is checked when that variant is
+    /// selected. The [`ConfigError`] names the parameter as a [`Param`].
     ///
     /// ```
-    /// use forcenav_control::supervisor::{ConfigError, SupervisorConfig};
+    /// use forcenav_control::supervisor::{Param, SupervisorConfig};
     /// let mut c = SupervisorConfig::default();
     /// c.k_f = 0.0;
     /// let e = c.validate().unwrap_err();
+    /// assert_eq!(e.param(), Param::KF);
     /// assert_eq!(e.to_string(), "`k_f`: expected a positive number, found 0");
-    /// assert_eq!(e.path(), "controller.k_f");
     /// ```
     pub fn validate(&self) -> Result<(), ConfigError> {
         use Requirement::*;
-        let check = |field: &'static str, value: f64, req: Requirement| match req.fails(value) {
+        let check = |param: Param, value: f64, req: Requirement| match req.fails(value) {
             Some(reason) => Err(ConfigError::Invalid {
-                field,
+                param,
                 value,
                 reason,
             }),
             None => Ok(()),
         };
-        check("k_d_free", self.k_d_free, Positive)?;
-        check("k_d_contact", self.k_d_contact, Positive)?;
-        check("k_f", self.k_f, Positive)?;
-        check("f_d", self.f_d, Positive)?;
-        check("k_i", self.k_i, NonNegative)?;
-        check("v_d_ratio", self.v_d_ratio, Positive)?;
-        check("v_d_ratio", self.v_d_ratio, RatioBelowOne)?;
-        check("v_min", self.v_min, NonNegative)?;
+        check(Param::KDFree, self.k_d_free, Positive)?;
+        check(Param::KDContact, self.k_d_contact, Positive)?;
+        check(Param::KF, self.k_f, Positive)?;
+        check(Param::FD, self.f_d, Positive)?;
+        check(Param::KI, self.k_i, NonNegative)?;
+        check(Param::VDRatio, self.v_d_ratio, Positive)?;
+        check(Param::VDRatio, self.v_d_ratio, RatioBelowOne)?;
+        check(Param::VMin, self.v_min, NonNegative)?;
         if let ReArm::Dwell(d) = self.re_arm {
-            check("dwell_time", d, NonNegative)?;
+            check(Param::Dwell, d, NonNegative)?;
         }
         if let ContactRecovery::Robust {
             approach_speed,
@@ -257,17 +259,17 @@ impl SupervisorConfig {
             windup_floor,
         } = self.contact_recovery
         {
-            check("approach_speed", approach_speed, NonNegative)?;
-            check("lost_timeout", lost_timeout, Positive)?;
-            check("integral_limit", integral_limit, Positive)?;
-            check("windup_floor", windup_floor, Fraction)?;
+            check(Param::ApproachSpeed, approach_speed, NonNegative)?;
+            check(Param::LostTimeout, lost_timeout, Positive)?;
+            check(Param::IntegralLimit, integral_limit, Positive)?;
+            check(Param::WindupFloor, windup_floor, Fraction)?;
         }
-        check("tie_tol", self.tie_tol, NonNegative)?;
-        check("default_slide_sign", self.default_slide_sign, Sign)?;
-        check("model_stiffness", self.stiffness, Positive)?;
+        check(Param::TieTol, self.tie_tol, NonNegative)?;
+        check(Param::DefaultSlideSign, self.default_slide_sign, Sign)?;
+        check(Param::Stiffness, self.stiffness, Positive)?;
         if let CurvatureCompensation::Measured { window, max_accel } = self.curvature {
-            check("curvature_window", window, Positive)?;
-            check("curvature_max_accel", max_accel, Positive)?;
+            check(Param::CurvatureWindow, window, Positive)?;
+            check(Param::CurvatureMaxAccel, max_accel, Positive)?;
         }
         if let SlideSpeed::Adaptive {
             max_normal_accel,
@@ -276,14 +278,14 @@ impl SupervisorConfig {
             min_nominal,
         } = self.slide_speed
         {
-            check("slide_max_normal_accel", max_normal_accel, Positive)?;
-            check("slide_window", window, Positive)?;
-            check("slide_accel", max_accel, Positive)?;
-            check("slide_nominal_min", min_nominal, NonNegative)?;
+            check(Param::SlideMaxNormalAccel, max_normal_accel, Positive)?;
+            check(Param::SlideWindow, window, Positive)?;
+            check(Param::SlideMaxAccel, max_accel, Positive)?;
+            check(Param::SlideMinNominal, min_nominal, NonNegative)?;
         }
         if let Reacquire::LastContact { gain, depth } = self.reacquire {
-            check("reacquire_gain", gain, Positive)?;
-            check("reacquire_depth", depth, NonNegative)?;
+            check(Param::ReacquireGain, gain, Positive)?;
+            check(Param::ReacquireDepth, depth, NonNegative)?;
         }
         if let CycleBreak::FlipOnce {
             tol,
@@ -291,23 +293,19 @@ impl SupervisorConfig {
             corner_memory,
         } = self.cycles
         {
-            check("cycle_tol", tol, Positive)?;
-            check("cycle_stall_time", stall_time, Positive)?;
-            check("cycle_corner_memory", corner_memory, NonNegative)?;
+            check(Param::CycleTol, tol, Positive)?;
+            check(Param::CycleStallTime, stall_time, Positive)?;
+            check(Param::CycleCornerMemory, corner_memory, NonNegative)?;
         }
-        check("sensor.f_on", self.f_on, NonNegative)?;
-        check(
-            "sensor.detect_samples",
-            self.detect_samples as f64,
-            AtLeastOne,
-        )?;
-        check("period", self.period, Positive)?;
+        check(Param::FOn, self.f_on, NonNegative)?;
+        check(Param::DetectSamples, self.detect_samples as f64, AtLeastOne)?;
+        check(Param::Period, self.period, Positive)?;
         let (lo, hi) = self.inertia_bounds;
-        check("inertia_bounds", lo, NonNegativeOrInfinite)?;
-        check("inertia_bounds", hi, NonNegativeOrInfinite)?;
+        check(Param::InertiaBounds, lo, NonNegativeOrInfinite)?;
+        check(Param::InertiaBounds, hi, NonNegativeOrInfinite)?;
         if lo > hi {
             return Err(ConfigError::Invalid {
-                field: "inertia_bounds",
+                param: Param::InertiaBounds,
                 value: lo,
                 reason: Reason::AboveUpperBound(hi),
             });
@@ -402,27 +400,168 @@ pub enum Reason {
     NotAFraction,
     /// `default_slide_sign` neither 1 nor −1.
     NotASign,
-    /// `sensor.detect_samples` = 0.
+    /// `detect_samples` = 0.
     Zero,
     /// The lower inertia bound exceeds the upper one (given here).
     AboveUpperBound(f64),
 }
 
+/// A parameter of [`SupervisorConfig`], as [`ConfigError`] names it: a field, or the field of
+/// the one variant of an option that holds it (the dwell time of [`ReArm::Dwell`], the fields
+/// of [`ContactRecovery::Robust`], [`CurvatureCompensation::Measured`],
+/// [`SlideSpeed::Adaptive`], [`Reacquire::LastContact`] and [`CycleBreak::FlipOnce`]).
+///
+/// This crate knows no scenario file: the scenario layer maps a parameter to its key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Param {
+    /// [`SupervisorConfig::k_d_free`]: K_D of the free law (6).
+    KDFree,
+    /// [`SupervisorConfig::k_d_contact`]: K_D of the contact law (10).
+    KDContact,
+    /// [`SupervisorConfig::k_f`]: K_F of (10).
+    KF,
+    /// [`SupervisorConfig::f_d`]: the desired force f_d.
+    FD,
+    /// [`SupervisorConfig::k_i`]: K_I of (10).
+    KI,
+    /// [`SupervisorConfig::v_d_ratio`]: v_d's ratio to the hit speed.
+    VDRatio,
+    /// [`SupervisorConfig::v_min`]: v_d's floor.
+    VMin,
+    /// The dwell of [`ReArm::Dwell`] in [`SupervisorConfig::re_arm`].
+    Dwell,
+    /// `approach_speed` of [`ContactRecovery::Robust`].
+    ApproachSpeed,
+    /// `lost_timeout` of [`ContactRecovery::Robust`].
+    LostTimeout,
+    /// `integral_limit` of [`ContactRecovery::Robust`].
+    IntegralLimit,
+    /// `windup_floor` of [`ContactRecovery::Robust`].
+    WindupFloor,
+    /// [`SupervisorConfig::tie_tol`]: the slide-direction tie's tolerance.
+    TieTol,
+    /// [`SupervisorConfig::default_slide_sign`]: the slide sign on a tie.
+    DefaultSlideSign,
+    /// [`SupervisorConfig::stiffness`]: the stiffness K of (23) and the strict bound.
+    Stiffness,
+    /// `window` of [`CurvatureCompensation::Measured`].
+    CurvatureWindow,
+    /// `max_accel` of [`CurvatureCompensation::Measured`].
+    CurvatureMaxAccel,
+    /// `max_normal_accel` of [`SlideSpeed::Adaptive`].
+    SlideMaxNormalAccel,
+    /// `window` of [`SlideSpeed::Adaptive`].
+    SlideWindow,
+    /// `max_accel` of [`SlideSpeed::Adaptive`].
+    SlideMaxAccel,
+    /// `min_nominal` of [`SlideSpeed::Adaptive`].
+    SlideMinNominal,
+    /// `gain` of [`Reacquire::LastContact`].
+    ReacquireGain,
+    /// `depth` of [`Reacquire::LastContact`].
+    ReacquireDepth,
+    /// `tol` of [`CycleBreak::FlipOnce`].
+    CycleTol,
+    /// `stall_time` of [`CycleBreak::FlipOnce`].
+    CycleStallTime,
+    /// `corner_memory` of [`CycleBreak::FlipOnce`].
+    CycleCornerMemory,
+    /// [`SupervisorConfig::f_on`]: G_nc's threshold (33a).
+    FOn,
+    /// [`SupervisorConfig::detect_samples`]: G_nc's debounce.
+    DetectSamples,
+    /// [`SupervisorConfig::period`]: the control period T.
+    Period,
+    /// [`SupervisorConfig::inertia_bounds`]: the bounds of the task-space inertia M.
+    InertiaBounds,
+}
+
+impl Param {
+    /// Every parameter, in [`SupervisorConfig::validate`]'s order.
+    pub const ALL: [Param; 30] = [
+        Param::KDFree,
+        Param::KDContact,
+        Param::KF,
+        Param::FD,
+        Param::KI,
+        Param::VDRatio,
+        Param::VMin,
+        Param::Dwell,
+        Param::ApproachSpeed,
+        Param::LostTimeout,
+        Param::IntegralLimit,
+        Param::WindupFloor,
+        Param::TieTol,
+        Param::DefaultSlideSign,
+        Param::Stiffness,
+        Param::CurvatureWindow,
+        Param::CurvatureMaxAccel,
+        Param::SlideMaxNormalAccel,
+        Param::SlideWindow,
+        Param::SlideMaxAccel,
+        Param::SlideMinNominal,
+        Param::ReacquireGain,
+        Param::ReacquireDepth,
+        Param::CycleTol,
+        Param::CycleStallTime,
+        Param::CycleCornerMemory,
+        Param::FOn,
+        Param::DetectSamples,
+        Param::Period,
+        Param::InertiaBounds,
+    ];
+
+    /// The parameter's Rust name in [`SupervisorConfig`]: the field (`k_f`, `stiffness`,
+    /// `period`), or the option's field and its variant's (`contact_recovery.lost_timeout`,
+    /// `slide_speed.max_accel`; `re_arm.Dwell` for the dwell time).
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::KDFree => "k_d_free",
+            Param::KDContact => "k_d_contact",
+            Param::KF => "k_f",
+            Param::FD => "f_d",
+            Param::KI => "k_i",
+            Param::VDRatio => "v_d_ratio",
+            Param::VMin => "v_min",
+            Param::Dwell => "re_arm.Dwell",
+            Param::ApproachSpeed => "contact_recovery.approach_speed",
+            Param::LostTimeout => "contact_recovery.lost_timeout",
+            Param::IntegralLimit => "contact_recovery.integral_limit",
+            Param::WindupFloor => "contact_recovery.windup_floor",
+            Param::TieTol => "tie_tol",
+            Param::DefaultSlideSign => "default_slide_sign",
+            Param::Stiffness => "stiffness",
+            Param::CurvatureWindow => "curvature.window",
+            Param::CurvatureMaxAccel => "curvature.max_accel",
+            Param::SlideMaxNormalAccel => "slide_speed.max_normal_accel",
+            Param::SlideWindow => "slide_speed.window",
+            Param::SlideMaxAccel => "slide_speed.max_accel",
+            Param::SlideMinNominal => "slide_speed.min_nominal",
+            Param::ReacquireGain => "reacquire.gain",
+            Param::ReacquireDepth => "reacquire.depth",
+            Param::CycleTol => "cycles.tol",
+            Param::CycleStallTime => "cycles.stall_time",
+            Param::CycleCornerMemory => "cycles.corner_memory",
+            Param::FOn => "f_on",
+            Param::DetectSamples => "detect_samples",
+            Param::Period => "period",
+            Param::InertiaBounds => "inertia_bounds",
+        }
+    }
+}
+
 /// A parameter of [`SupervisorConfig`] out of its range ([`SupervisorConfig::validate`]).
 ///
-/// The message after the key is the scenario compiler's, word for word ([`ConfigError::message`]).
+/// The message after the parameter's name is the scenario compiler's, word for word
+/// ([`ConfigError::message`]); the scenario layer names the parameter by its own key.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
     /// A parameter out of its range.
-    #[error("`{field}`: {}", describe(.value, .reason))]
+    #[error("`{}`: {}", .param.name(), describe(.value, .reason))]
     Invalid {
-        /// The parameter, by its scenario key: a `[controller]` key bare (`k_f`,
-        /// `model_stiffness` for [`SupervisorConfig::stiffness`], `dwell_time`,
-        /// `curvature_window`, …), a `[sensor]` key with its table (`sensor.f_on`,
-        /// `sensor.detect_samples`), and `period` / `inertia_bounds` for the two that no key
-        /// sets directly (1/`sim.control_rate`, and the robot model's).
-        field: &'static str,
-        /// Its value (`detect_samples` as a number).
+        /// The parameter.
+        param: Param,
+        /// Its value (`detect_samples` as a number, the lower bound for `inertia_bounds`).
         value: f64,
         /// What is wrong with it.
         reason: Reason,
@@ -430,22 +569,10 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
-    /// The parameter's key (see [`ConfigError::Invalid`]).
-    pub fn field(&self) -> &'static str {
+    /// The parameter refused.
+    pub fn param(&self) -> Param {
         match self {
-            ConfigError::Invalid { field, .. } => field,
-        }
-    }
-
-    /// The parameter's dotted path in a scenario file: `controller.<key>` for the bare
-    /// `[controller]` keys, the `[sensor]` keys as they are, `sim.control_rate` for the
-    /// period and `robot.model_mass` for the inertia bounds.
-    pub fn path(&self) -> String {
-        match self.field() {
-            "period" => "sim.control_rate".to_string(),
-            "inertia_bounds" => "robot.model_mass".to_string(),
-            f if f.contains('.') => f.to_string(),
-            f => format!("controller.{f}"),
+            ConfigError::Invalid { param, .. } => *param,
         }
     }
 
@@ -596,57 +723,6 @@ pub fn strict_speed_bound(k_d: f64, k_f: f64, k: f64, (lmin, lmax): (f64, f64)) 
 mod tests {
     use super::*;
 
-    /// forcenav-sim's `gain_warnings` as it was written (scenario.rs) before this function,
-    /// with the derived numbers to 4 significant digits.
-    fn old_gain_warnings(c: &SupervisorConfig) -> Vec<String> {
-        let k = c.stiffness;
-        let mut w = Vec::new();
-        if c.k_d_contact <= 3.0 {
-            w.push(format!(
-                "(23) K_D > 3 fails: k_d_contact = {}",
-                c.k_d_contact
-            ));
-        }
-        if c.k_f <= c.k_i + c.k_d_contact / k {
-            w.push(format!(
-                "(23) K_F > K_I + K_D/K fails: {} ≤ {} + {}/{} = {}",
-                c.k_f,
-                c.k_i,
-                c.k_d_contact,
-                k,
-                sig4(c.k_i + c.k_d_contact / k)
-            ));
-        }
-        if c.k_f <= 2.0 / k {
-            w.push(format!(
-                "(23) K_F > 2/K fails: {} ≤ {}",
-                c.k_f,
-                sig4(2.0 / k)
-            ));
-        }
-        w
-    }
-
-    /// forcenav-sim's check.rs conditions as they were written, with the derived numbers to 4
-    /// significant digits.
-    fn old_check(c: &SupervisorConfig, k: f64) -> Vec<(String, bool)> {
-        let (kd, kf, ki) = (c.k_d_contact, c.k_f, c.k_i);
-        vec![
-            (format!("(23) K_D > 3: K_D = {kd}"), kd > 3.0),
-            (
-                format!(
-                    "(23) K_F > K_I + K_D/K: {kf} > {ki} + {kd}/{k} = {}",
-                    sig4(ki + kd / k)
-                ),
-                kf > ki + kd / k,
-            ),
-            (
-                format!("(23) K_F > 2/K: {kf} > {}", sig4(2.0 / k)),
-                kf > 2.0 / k,
-            ),
-        ]
-    }
-
     #[test]
     fn gain_messages_print_derived_numbers_to_4_significant_digits() {
         let c = SupervisorConfig {
@@ -676,58 +752,6 @@ mod tests {
     }
 
     #[test]
-    fn gain_conditions_reproduce_both_old_texts() {
-        let values = [
-            0.0,
-            1e-4,
-            0.01,
-            0.04,
-            0.05,
-            2.0,
-            3.0,
-            3.0000000000000004,
-            30.0,
-            1e3,
-            1e4,
-            1e6,
-            f64::INFINITY,
-            f64::NAN,
-        ];
-        let mut n = 0;
-        for &k_d in &values {
-            for &k_f in &values {
-                for &k_i in &values[..6] {
-                    for &k in &values[5..] {
-                        let c = SupervisorConfig {
-                            k_d_contact: k_d,
-                            k_f,
-                            k_i,
-                            stiffness: k,
-                            ..SupervisorConfig::default()
-                        };
-                        let got: Vec<String> = c
-                            .gain_conditions()
-                            .iter()
-                            .filter(|g| g.violated())
-                            .map(GainCondition::message)
-                            .collect();
-                        assert_eq!(got, old_gain_warnings(&c));
-                        let k_true = 2.5 * k;
-                        let got: Vec<(String, bool)> = c
-                            .gain_conditions_for(k_true)
-                            .iter()
-                            .map(|g| (g.statement(), g.holds))
-                            .collect();
-                        assert_eq!(got, old_check(&c, k_true));
-                        n += 1;
-                    }
-                }
-            }
-        }
-        assert!(n > 5000);
-    }
-
-    #[test]
     fn gain_conditions_name_their_inequality() {
         let g = SupervisorConfig::default().gain_conditions();
         let names: Vec<_> = g.iter().map(GainCondition::name).collect();
@@ -738,26 +762,177 @@ mod tests {
     }
 
     #[test]
-    fn default_is_the_example_and_valid() {
-        assert_eq!(SupervisorConfig::default(), SupervisorConfig::example());
-        assert_eq!(SupervisorConfig::default().validate(), Ok(()));
-    }
-
-    fn refused(c: SupervisorConfig) -> (String, String) {
-        let e = c.validate().unwrap_err();
-        (e.path(), e.message())
+    fn gain_conditions_are_strict_inequalities() {
+        // (23) asks for strict inequalities: on the boundary each fails, just above it holds.
+        let c = SupervisorConfig::default();
+        let k = c.stiffness;
+        let on_boundary = [
+            SupervisorConfig {
+                k_d_contact: 3.0,
+                ..c.clone()
+            },
+            SupervisorConfig {
+                k_f: c.k_i + c.k_d_contact / k,
+                ..c.clone()
+            },
+            SupervisorConfig {
+                k_f: 2.0 / k,
+                k_i: 0.0,
+                k_d_contact: 3.5,
+                ..c.clone()
+            },
+        ];
+        for (i, b) in on_boundary.iter().enumerate() {
+            let g = b.gain_conditions();
+            assert!(!g[i].holds && g[i].violated(), "{}", g[i]);
+            let above = SupervisorConfig {
+                k_d_contact: if i == 0 {
+                    3.0f64.next_up()
+                } else {
+                    b.k_d_contact
+                },
+                k_f: if i == 0 { b.k_f } else { b.k_f.next_up() },
+                ..b.clone()
+            };
+            let g = above.gain_conditions();
+            assert!(g[i].holds && !g[i].violated(), "{}", g[i]);
+        }
+        // NaN gains neither hold nor warn (the validation refuses them).
+        let g = SupervisorConfig {
+            k_f: f64::NAN,
+            ..c.clone()
+        }
+        .gain_conditions();
+        assert!(!g[1].holds && !g[1].violated());
+        // The design stiffness is the default of gain_conditions_for.
+        assert_eq!(c.gain_conditions(), c.gain_conditions_for(k));
     }
 
     #[test]
-    fn validation_refuses_what_the_scenario_compiler_refuses() {
+    fn strict_bound_is_its_closed_form() {
+        // K_D + K_F K = 1: a = 0 and the bound is √(3λ/K).
+        let b = strict_speed_bound(0.5, 0.5e-4, 1e4, (2.0, 5.0));
+        assert!((b - (3.0 * 2.0 / 1e4f64).sqrt()).abs() < 1e-15, "{b}");
+        // a = (K_D + K_F K − 1)λ̄/K = (30 + 500 − 1)·1/1e4 for the defaults.
+        let a: f64 = (30.0 + 0.05 * 1e4 - 1.0) / 1e4;
+        let want = (3.0f64 / 1e4).sqrt() / (1.0 + a.sqrt());
+        assert!((SupervisorConfig::default().strict_bound() - want).abs() < 1e-15);
+        // More damping or a heavier upper bound only lowers it.
+        let lower = strict_speed_bound(60.0, 0.05, 1e4, (1.0, 1.0));
+        assert!(lower < SupervisorConfig::default().strict_bound());
+        assert!(strict_speed_bound(30.0, 0.05, 1e4, (1.0, 4.0)) < want);
+    }
+
+    /// The default configuration with `param` given a value its rule refuses (the variant that
+    /// holds it selected).
+    fn with_bad(param: Param) -> SupervisorConfig {
+        let mut c = SupervisorConfig::default();
+        let robust = |c: &mut SupervisorConfig, k: usize| {
+            let mut v = [5e-3, 2.0, 1.0, 0.5];
+            v[k] = -1.0;
+            c.contact_recovery = ContactRecovery::Robust {
+                approach_speed: v[0],
+                lost_timeout: v[1],
+                integral_limit: v[2],
+                windup_floor: v[3],
+            };
+        };
+        match param {
+            Param::KDFree => c.k_d_free = 0.0,
+            Param::KDContact => c.k_d_contact = -1.0,
+            Param::KF => c.k_f = 0.0,
+            Param::FD => c.f_d = f64::NAN,
+            Param::KI => c.k_i = -1.0,
+            Param::VDRatio => c.v_d_ratio = 1.5,
+            Param::VMin => c.v_min = f64::INFINITY,
+            Param::Dwell => c.re_arm = ReArm::Dwell(-1.0),
+            Param::ApproachSpeed => robust(&mut c, 0),
+            Param::LostTimeout => robust(&mut c, 1),
+            Param::IntegralLimit => robust(&mut c, 2),
+            Param::WindupFloor => robust(&mut c, 3),
+            Param::TieTol => c.tie_tol = -1.0,
+            Param::DefaultSlideSign => c.default_slide_sign = 0.0,
+            Param::Stiffness => c.stiffness = 0.0,
+            Param::CurvatureWindow | Param::CurvatureMaxAccel => {
+                let bad = param == Param::CurvatureWindow;
+                c.curvature = CurvatureCompensation::Measured {
+                    window: if bad { 0.0 } else { 0.1 },
+                    max_accel: if bad { 0.1 } else { 0.0 },
+                };
+            }
+            Param::SlideMaxNormalAccel
+            | Param::SlideWindow
+            | Param::SlideMaxAccel
+            | Param::SlideMinNominal => {
+                let v = |p| if p == param { -1.0 } else { 0.05 };
+                c.slide_speed = SlideSpeed::Adaptive {
+                    max_normal_accel: v(Param::SlideMaxNormalAccel),
+                    window: v(Param::SlideWindow),
+                    max_accel: v(Param::SlideMaxAccel),
+                    min_nominal: v(Param::SlideMinNominal),
+                };
+            }
+            Param::ReacquireGain | Param::ReacquireDepth => {
+                let v = |p| if p == param { -1.0 } else { 1e-3 };
+                c.reacquire = Reacquire::LastContact {
+                    gain: v(Param::ReacquireGain),
+                    depth: v(Param::ReacquireDepth),
+                };
+            }
+            Param::CycleTol | Param::CycleStallTime | Param::CycleCornerMemory => {
+                let v = |p| if p == param { -1.0 } else { 1.0 };
+                c.cycles = CycleBreak::FlipOnce {
+                    tol: v(Param::CycleTol),
+                    stall_time: v(Param::CycleStallTime),
+                    corner_memory: v(Param::CycleCornerMemory),
+                };
+            }
+            Param::FOn => c.f_on = -1.0,
+            Param::DetectSamples => c.detect_samples = 0,
+            Param::Period => c.period = 0.0,
+            Param::InertiaBounds => c.inertia_bounds = (1.0, -1.0),
+        }
+        c
+    }
+
+    #[test]
+    fn every_parameter_is_checked_and_named() {
+        assert_eq!(SupervisorConfig::default().validate(), Ok(()));
+        for p in Param::ALL {
+            let e = with_bad(p).validate().unwrap_err();
+            assert_eq!(e.param(), p, "{e}");
+            assert!(
+                e.to_string().starts_with(&format!("`{}`: ", p.name())),
+                "{e}"
+            );
+        }
+        let mut names: Vec<_> = Param::ALL.iter().map(|p| p.name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), Param::ALL.len(), "names are distinct");
+        // A parameter of a variant that is not selected is not checked.
+        let c = SupervisorConfig {
+            re_arm: ReArm::AfterRelease,
+            ..with_bad(Param::Dwell)
+        };
+        assert_eq!(c.validate(), Ok(()));
+    }
+
+    fn refused(c: SupervisorConfig) -> (Param, String) {
+        let e = c.validate().unwrap_err();
+        (e.param(), e.message())
+    }
+
+    #[test]
+    fn validation_refuses_each_rule_in_the_compilers_words() {
         let d = SupervisorConfig::default;
-        let cases: Vec<(SupervisorConfig, &str, &str)> = vec![
+        let cases: Vec<(SupervisorConfig, Param, &str)> = vec![
             (
                 SupervisorConfig {
                     k_d_free: 0.0,
                     ..d()
                 },
-                "controller.k_d_free",
+                Param::KDFree,
                 "expected a positive number, found 0",
             ),
             (
@@ -765,17 +940,17 @@ mod tests {
                     k_d_contact: f64::INFINITY,
                     ..d()
                 },
-                "controller.k_d_contact",
+                Param::KDContact,
                 "expected a finite number, found inf",
             ),
             (
                 SupervisorConfig { f_d: -1.0, ..d() },
-                "controller.f_d",
+                Param::FD,
                 "expected a positive number, found -1",
             ),
             (
                 SupervisorConfig { k_i: -0.5, ..d() },
-                "controller.k_i",
+                Param::KI,
                 "expected a number ≥ 0, found -0.5",
             ),
             (
@@ -783,7 +958,7 @@ mod tests {
                     v_d_ratio: 1.0,
                     ..d()
                 },
-                "controller.v_d_ratio",
+                Param::VDRatio,
                 "expected a ratio in (0, 1), found 1",
             ),
             (
@@ -791,7 +966,7 @@ mod tests {
                     v_d_ratio: 0.0,
                     ..d()
                 },
-                "controller.v_d_ratio",
+                Param::VDRatio,
                 "expected a positive number, found 0",
             ),
             (
@@ -799,7 +974,7 @@ mod tests {
                     v_min: f64::NAN,
                     ..d()
                 },
-                "controller.v_min",
+                Param::VMin,
                 "expected a finite number, found NaN",
             ),
             (
@@ -807,7 +982,7 @@ mod tests {
                     re_arm: ReArm::Dwell(-0.1),
                     ..d()
                 },
-                "controller.dwell_time",
+                Param::Dwell,
                 "expected a number ≥ 0, found -0.1",
             ),
             (
@@ -820,7 +995,7 @@ mod tests {
                     },
                     ..d()
                 },
-                "controller.lost_timeout",
+                Param::LostTimeout,
                 "expected a positive number, found 0",
             ),
             (
@@ -833,7 +1008,7 @@ mod tests {
                     },
                     ..d()
                 },
-                "controller.windup_floor",
+                Param::WindupFloor,
                 "expected a fraction in [0, 1), found 1",
             ),
             (
@@ -841,7 +1016,7 @@ mod tests {
                     tie_tol: -1e-9,
                     ..d()
                 },
-                "controller.tie_tol",
+                Param::TieTol,
                 "expected a number ≥ 0, found -0.000000001",
             ),
             (
@@ -849,7 +1024,7 @@ mod tests {
                     default_slide_sign: 0.5,
                     ..d()
                 },
-                "controller.default_slide_sign",
+                Param::DefaultSlideSign,
                 "expected 1 or -1, found 0.5",
             ),
             (
@@ -857,7 +1032,7 @@ mod tests {
                     stiffness: 0.0,
                     ..d()
                 },
-                "controller.model_stiffness",
+                Param::Stiffness,
                 "expected a positive number, found 0",
             ),
             (
@@ -868,12 +1043,12 @@ mod tests {
                     },
                     ..d()
                 },
-                "controller.curvature_max_accel",
+                Param::CurvatureMaxAccel,
                 "expected a positive number, found -1",
             ),
             (
                 SupervisorConfig { f_on: -0.1, ..d() },
-                "sensor.f_on",
+                Param::FOn,
                 "expected a number ≥ 0, found -0.1",
             ),
             (
@@ -881,12 +1056,12 @@ mod tests {
                     detect_samples: 0,
                     ..d()
                 },
-                "sensor.detect_samples",
+                Param::DetectSamples,
                 "expected at least 1 sample",
             ),
             (
                 SupervisorConfig { period: 0.0, ..d() },
-                "sim.control_rate",
+                Param::Period,
                 "expected a positive number, found 0",
             ),
             (
@@ -894,7 +1069,7 @@ mod tests {
                     inertia_bounds: (2.0, 1.0),
                     ..d()
                 },
-                "robot.model_mass",
+                Param::InertiaBounds,
                 "expected λ_min ≤ λ_max, found (2, 1)",
             ),
             (
@@ -902,12 +1077,12 @@ mod tests {
                     inertia_bounds: (f64::NAN, 1.0),
                     ..d()
                 },
-                "robot.model_mass",
+                Param::InertiaBounds,
                 "expected a number ≥ 0, found NaN",
             ),
         ];
-        for (c, path, message) in cases {
-            assert_eq!(refused(c), (path.to_string(), message.to_string()));
+        for (c, param, message) in cases {
+            assert_eq!(refused(c), (param, message.to_string()));
         }
         // The first failure in the compiler's order is reported.
         let c = SupervisorConfig {
@@ -915,7 +1090,7 @@ mod tests {
             f_on: -1.0,
             ..d()
         };
-        assert_eq!(c.validate().unwrap_err().field(), "k_f");
+        assert_eq!(c.validate().unwrap_err().param(), Param::KF);
         // Accepted edge values: the arm's unsampled bounds, zero thresholds, the literal laws.
         let ok = SupervisorConfig {
             inertia_bounds: (0.0, f64::INFINITY),

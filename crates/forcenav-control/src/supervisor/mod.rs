@@ -15,6 +15,22 @@
 //! What it is not: it does not integrate the plant, detect Zeno behaviour or decide that a
 //! run is over (the simulator does that); it allocates nothing per step.
 //!
+//! One sample, [`Supervisor::step`], is a sequence of stages (as MuJoCo's `mj_step` is), each
+//! a function of the private `step` module, each writing the state named beside it (the
+//! private `state` module); they run in this order:
+//!
+//! | stage | function | state it writes |
+//! |---|---|---|
+//! | sense: φ, ∇φ, ‖f‖, G_nc's witness; η, the path, the sensed normals | `sense` | `SurfaceMemory` (η, corner memory), `StallMemory` (breadcrumbs) |
+//! | free mode — G_nc (33a): re-arm policy, debounce | `free_mode`, `Detector::detects` | `Detector` |
+//! | free mode — reset map nc → c: slide sign, hit memory, v̄_d | `begin_episode` | [`Episode`], `CycleMemory`, and the reset of the others |
+//! | contact mode — time without force, stall watch, back-out | `contact_mode`, `StallMemory::watch`, `StallMemory::back_out` | [`Episode`] (lost time, slide sign), `StallMemory`, `CycleMemory` |
+//! | contact mode — G_c (33b): its terms, the exit | `exit_terms`, `contact_mode` | the sample's [`GuardTerms`] |
+//! | contact mode — reset map c → nc | `end_episode` | `Detector`, [`Episode`] (ended), `ForceIntegral` |
+//! | reference: normal rate and a_c, back-out velocity, slide speed v_d(t), re-acquisition | `feel_surface`, `StallMemory::back_out_velocity`, `slide_speed_now`, `reacquire` | `SurfaceMemory` (normal rate), `Reference` |
+//! | law (10) with its additions, or (6) | `law`, [`crate::laws`] | — |
+//! | integrator: ∫Δf, anti-windup | `integrate` | `ForceIntegral` |
+//!
 //! Submodules (all re-exported here):
 //! - [`config`]: [`SupervisorConfig`], its defaults, validation and the gain conditions (23) —
 //!   parameters only, no state;
@@ -25,7 +41,9 @@
 //! - [`slide_speed`]: the slide speed that adapts to the surface felt and the re-acquisition
 //!   of a lost surface (paper-notes §2.11f) — the contact law's reference, not a mode decision;
 //! - [`cycles`]: the memory of hit points across episodes and the cycle it detects
-//!   (paper-notes §2.11g).
+//!   (paper-notes §2.11g);
+//! - `step` and `state` (private): the stages of [`Supervisor::step`] and the state each
+//!   owns.
 
 pub mod config;
 pub mod curvature;
@@ -33,11 +51,12 @@ pub mod cycles;
 pub mod guards;
 pub mod sampled;
 pub mod slide_speed;
+mod state;
 mod step;
 
 pub use config::{
-    strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, ReArm, Reason,
-    SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
+    strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, Param, ReArm,
+    Reason, SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
 };
 pub use curvature::{
     CurvatureCompensation, NormalRate, RateEstimate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
@@ -141,13 +160,13 @@ pub struct StepInfo {
 pub struct Supervisor {
     cfg: SupervisorConfig,
     mode: Mode,
-    detector: step::Detector,
-    surface: step::SurfaceMemory,
+    detector: state::Detector,
+    surface: state::SurfaceMemory,
     episode: Option<Episode>,
-    reference: step::Reference,
-    integral: step::ForceIntegral,
-    cycles: step::CycleMemory,
-    stall: step::StallMemory,
+    reference: state::Reference,
+    integral: state::ForceIntegral,
+    cycles: state::CycleMemory,
+    stall: state::StallMemory,
     last: Option<StepInfo>,
 }
 
@@ -167,13 +186,13 @@ impl Supervisor {
         Supervisor {
             cfg,
             mode: Mode::Free,
-            detector: step::Detector::default(),
-            surface: step::SurfaceMemory::default(),
+            detector: state::Detector::default(),
+            surface: state::SurfaceMemory::default(),
             episode: None,
-            reference: step::Reference::default(),
-            integral: step::ForceIntegral::default(),
-            cycles: step::CycleMemory::default(),
-            stall: step::StallMemory::default(),
+            reference: state::Reference::default(),
+            integral: state::ForceIntegral::default(),
+            cycles: state::CycleMemory::default(),
+            stall: state::StallMemory::default(),
             last: None,
         }
     }

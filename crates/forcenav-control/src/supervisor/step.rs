@@ -1,40 +1,30 @@
-//! [`Supervisor::step`] as a sequence of named stages, and the state each stage owns.
+//! [`Supervisor::step`] as a sequence of named stages.
 //!
 //! What it is for: one control sample of the automaton, read top to bottom — sense, decide
 //! the switch (the hit detector in free mode, the stall watch and the exit guard in contact
 //! mode, each with its reset map), then the contact law's reference (slide direction and
 //! speed, back-out, re-acquisition), the law, and the force integrator. Each stage is a
-//! function; each piece of state is a struct named by the stage that writes it (the table in
-//! the [module doc of the supervisor](super)).
+//! function (the table in the [module doc of the supervisor](super)).
 //!
-//! What it is not: the guards' witness table ([`super::guards`]), the estimators and memories
-//! the stages call ([`super::curvature`], [`super::cycles`], [`super::slide_speed`]) and the
-//! laws themselves ([`crate::laws`]) live elsewhere; this file only sequences them. The
-//! order of the stages and of every floating-point operation inside them is part of the
-//! contract: the same inputs give the same bits.
+//! What it is not: the state the stages write, grouped by owner, is in `state`; the guards'
+//! witness table ([`super::guards`]), the estimators and memories the stages call
+//! ([`super::curvature`], [`super::cycles`], [`super::slide_speed`]) and the laws themselves
+//! ([`crate::laws`]) live elsewhere; this file only sequences them. The order of the stages
+//! and of every floating-point operation inside them is part of the contract: the same
+//! inputs give the same bits.
 
+use super::state::ForceIntegral;
 use super::{
-    slide_speed, Breadcrumbs, ContactRecovery, CornerMemory, CurvatureCompensation, Cycle,
-    CycleBreak, Episode, ExitCause, GuardTerms, HitMemory, Mode, NormalRate, ReArm, SlideSpeed,
-    SpeedTest, StepInfo, Supervisor, SupervisorConfig, Transition, Visit, BREADCRUMB_SPACING,
-    RETRACE_GAIN, TIME_SLACK,
+    slide_speed, ContactRecovery, CurvatureCompensation, CycleBreak, Episode, ExitCause,
+    GuardTerms, Mode, ReArm, SlideSpeed, SpeedTest, StepInfo, Supervisor, SupervisorConfig,
+    Transition, Visit, TIME_SLACK,
 };
 use crate::field::NavigationField;
 use crate::laws::{contact_law, free_law, ContactTerms};
 use crate::math::{rot90, Vec2};
 
-/// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
-/// while still pressed: a new, harder contact rather than the residual press of the exit.
-const REARM_FORCE_FACTOR: f64 = 2.0;
-
-/// A breadcrumb counts as reached within this fraction of [`BREADCRUMB_SPACING`].
-const CRUMB_REACHED: f64 = 0.5;
-
-/// The back-out after a stall ends this many `cycle_tol` from the stall point.
-const BACK_OUT_TOLS: f64 = 2.0;
-
 /// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
-/// terms (G_nc's at [`Supervisor::sense`], the exit guard's filled by the contact-mode stage).
+/// terms (G_nc's from `sense`, the exit guard's filled by `contact_mode`).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Sample {
     /// Time (s).
@@ -57,242 +47,6 @@ pub(super) struct Sample {
     sensing: bool,
     /// Guard terms, evaluated before the switch.
     guards: GuardTerms,
-}
-
-/// The contact detector G_nc (33a) and its re-arm policy; written by the free-mode stage
-/// ([`Detector::detects`]) and by the exit's reset map ([`Supervisor::end_episode`]).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Detector {
-    /// Whether G_nc may fire.
-    pub(super) armed: bool,
-    /// Consecutive armed samples with ‖f‖ > f_on.
-    above: u32,
-    /// Time of the last exit (s).
-    t_free: f64,
-    /// ‖f‖ at the last exit (N).
-    f_exit: f64,
-}
-
-impl Default for Detector {
-    /// Armed, nothing counted (Init of Sec. 5.4).
-    fn default() -> Self {
-        Detector {
-            armed: true,
-            above: 0,
-            t_free: 0.0,
-            f_exit: 0.0,
-        }
-    }
-}
-
-impl Detector {
-    /// One free-mode sample of G_nc: re-arms by the policy, counts the samples above f_on, and
-    /// returns true when `detect_samples` consecutive armed ones have been seen (the count
-    /// restarts).
-    fn detects(&mut self, cfg: &SupervisorConfig, s: &Sample) -> bool {
-        if !self.armed {
-            self.armed = match cfg.re_arm {
-                ReArm::Immediate => true,
-                // Re-arm on release — or when the force *rises* above twice the larger of its
-                // value at the exit and f_d: that is a new contact, not the residual press of
-                // a grazing exit (an exit decided on a noise-dominated η must not let the free
-                // law plow on undetected).
-                ReArm::AfterRelease => {
-                    !s.sensing || s.fnorm > REARM_FORCE_FACTOR * self.f_exit.max(cfg.f_d) + cfg.f_on
-                }
-                ReArm::Dwell(d) => s.t - self.t_free >= d - TIME_SLACK,
-            };
-        }
-        self.above = if self.armed && s.sensing {
-            self.above.saturating_add(1)
-        } else {
-            0
-        };
-        if self.above >= cfg.detect_samples.max(1) {
-            self.above = 0;
-            true
-        } else {
-            false
-        }
-    }
-}
-
-/// What the force sensor has said about the surface: the constraint-frame normal η held
-/// while ‖f‖ = 0, the recent normals the exit guard's direction term remembers, and the
-/// normal-rate estimator of the curvature feed-forward and the adaptive slide speed.
-#[derive(Clone, Debug)]
-pub(super) struct SurfaceMemory {
-    /// η (unit; NaN before the first force).
-    pub(super) eta: Vec2,
-    /// Sensed normals across a concave turn ([`CornerMemory`]).
-    corners: CornerMemory,
-    /// The rotation rate of the sensed normal ([`NormalRate`]).
-    normal_rate: NormalRate,
-}
-
-impl Default for SurfaceMemory {
-    /// No normal sensed yet.
-    fn default() -> Self {
-        SurfaceMemory {
-            eta: Vec2::new(f64::NAN, f64::NAN),
-            corners: CornerMemory::default(),
-            normal_rate: NormalRate::default(),
-        }
-    }
-}
-
-/// The contact law's reference between samples: the slide speed last used and the last
-/// position at which the force was sensed (the re-acquisition's target).
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Reference {
-    /// v_d(t) of the last sample (m/s); 0 in free mode.
-    pub(super) slide: f64,
-    /// Where the force was last sensed in this episode.
-    last_contact: Option<Vec2>,
-}
-
-/// The force-error integral ∫Δf of (10) (x₃ of (17) times K), N·s; 0 in free mode.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct ForceIntegral {
-    /// ∫Δf (N·s).
-    value: f64,
-}
-
-/// The memory of hit points across episodes and the cycle it found ([`CycleBreak::FlipOnce`]).
-#[derive(Clone, Debug, Default)]
-pub(super) struct CycleMemory {
-    /// Every remembered hit.
-    pub(super) hits: HitMemory,
-    /// The cycle that ends the run, once found.
-    pub(super) cycle: Option<Cycle>,
-}
-
-impl CycleMemory {
-    /// Records the cycle `c` unless one is already recorded (the first one ends the run).
-    fn declare(&mut self, c: Cycle) {
-        if self.cycle.is_none() {
-            self.cycle = Some(c);
-        }
-    }
-}
-
-/// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
-/// of the breadcrumb it is heading for, and the stall point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Retrace {
-    k: usize,
-    anchor: Vec2,
-}
-
-/// The stall watch of a contact episode and its back-out ([`CycleBreak::FlipOnce`]): the
-/// point the episode has stayed near and since when, whether it has stalled once, the
-/// robot's recent path, and the back-out in progress.
-#[derive(Clone, Debug)]
-pub(super) struct StallMemory {
-    /// The point within `cycle_tol` of which the episode has stayed, and since when (s).
-    anchor: (Vec2, f64),
-    /// The episode has stalled once (a second stall is a cycle).
-    flipped: bool,
-    /// The robot's recent path (recorded while not backing out).
-    crumbs: Breadcrumbs,
-    /// The back-out in progress, if any.
-    retrace: Option<Retrace>,
-}
-
-impl Default for StallMemory {
-    /// No stall, no path.
-    fn default() -> Self {
-        StallMemory {
-            anchor: (Vec2::zeros(), 0.0),
-            flipped: false,
-            crumbs: Breadcrumbs::default(),
-            retrace: None,
-        }
-    }
-}
-
-impl StallMemory {
-    /// A new episode: the watch starts at the hit, no stall, no back-out (the path is kept).
-    fn start(&mut self, x: Vec2, t: f64) {
-        self.anchor = (x, t);
-        self.flipped = false;
-        self.retrace = None;
-    }
-
-    /// No progress: within `tol` of one point for `stall_time`. The first stall reverses the
-    /// slide and starts the back-out along the path that led here (the reversal is the
-    /// fallback when no path is held); the second is a [`Cycle`].
-    fn watch(
-        &mut self,
-        s: &Sample,
-        (tol, stall_time): (f64, f64),
-        ep: &mut Episode,
-        cycles: &mut CycleMemory,
-    ) {
-        let (x, t) = (s.x, s.t);
-        if (x - self.anchor.0).norm() > tol {
-            self.anchor = (x, t);
-        } else if t - self.anchor.1 >= stall_time - TIME_SLACK {
-            if self.flipped {
-                cycles.declare(Cycle {
-                    t,
-                    x_hit: self.anchor.0,
-                    phi: (ep.phi_hit, s.phi),
-                    hits: cycles.hits.visits(),
-                });
-            } else {
-                ep.slide_sign = -ep.slide_sign;
-                self.flipped = true;
-                if !self.crumbs.is_empty() {
-                    self.retrace = Some(Retrace {
-                        k: 0,
-                        anchor: self.anchor.0,
-                    });
-                }
-            }
-            self.anchor = (x, t);
-        }
-    }
-
-    /// Advances the back-out to the next breadcrumb once the robot is at the current one,
-    /// and ends it 2·`tol` from the stall point (or at the oldest breadcrumb): the slide
-    /// resumes along the surface, away from the stall point.
-    fn back_out(&mut self, x: Vec2, tol: f64, eta: Vec2, ep: &mut Episode) {
-        let Some(rt) = self.retrace.as_mut() else {
-            return;
-        };
-        let near = |k: usize| {
-            self.crumbs
-                .back(k)
-                .is_some_and(|p| (x - p).norm() < CRUMB_REACHED * BREADCRUMB_SPACING)
-        };
-        while near(rt.k) && rt.k + 1 < self.crumbs.len() {
-            rt.k += 1;
-        }
-        let away = x - rt.anchor;
-        if away.norm() >= BACK_OUT_TOLS * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k)) {
-            // Out: slide on along the surface, away from where it stalled.
-            let along = rot90(eta).dot(&away);
-            if along != 0.0 && along.is_finite() {
-                ep.slide_sign = along.signum();
-            }
-            self.retrace = None;
-        }
-    }
-
-    /// The back-out's velocity reference RETRACE_GAIN·(p − x) toward the breadcrumb p it is
-    /// heading for, its norm capped at the episode's v̄_d; None when not backing out.
-    fn back_out_velocity(&self, x: Vec2, ep: &Episode) -> Option<Vec2> {
-        self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
-            let r = RETRACE_GAIN * (p - x);
-            let n = r.norm();
-            if n > ep.v_d && n > 0.0 {
-                r * (ep.v_d / n)
-            } else {
-                r
-            }
-        })
-    }
 }
 
 /// What the contact law adds to (10) at one sample, besides its own terms.
@@ -336,12 +90,11 @@ impl Supervisor {
     /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
     /// including u_s.
     ///
-    /// The stages, in order: [`sense`](Self::sense); the switch — in free mode
-    /// [`free_mode`](Self::free_mode) (G_nc, then the reset map nc → c), in contact mode
-    /// [`contact_mode`](Self::contact_mode) (stall watch and back-out, G_c, then the reset map
-    /// c → nc); then the input u_s of the mode the sample ends in —
-    /// [`contact_input`](Self::contact_input) (reference, law (10), integrator) or the free
-    /// law (6).
+    /// The stages, in order (the [module doc](crate::supervisor) lists them with the state each writes):
+    /// sense; the switch — in free mode G_nc (33a), then the reset map nc → c, in contact mode
+    /// the stall watch and back-out, G_c (33b), then the reset map c → nc; then the input u_s
+    /// of the mode the sample ends in — the reference, law (10) and the integrator, or the
+    /// free law (6).
     pub fn step<F: NavigationField + ?Sized>(
         &mut self,
         t: f64,
@@ -434,7 +187,7 @@ impl Supervisor {
     /// The switch in free mode: G_nc (with its re-arm policy and debounce), then on a hit the
     /// reset map nc → c.
     fn free_mode(&mut self, s: &Sample) -> Option<Transition> {
-        if self.detector.detects(&self.cfg, s) {
+        if self.detector.detects(&self.cfg, s.t, s.fnorm, s.sensing) {
             Some(self.begin_episode(s))
         } else {
             None
@@ -494,7 +247,8 @@ impl Supervisor {
             tol, stall_time, ..
         } = self.cfg.cycles
         {
-            self.stall.watch(s, (tol, stall_time), ep, &mut self.cycles);
+            self.stall
+                .watch((s.x, s.t, s.phi), (tol, stall_time), ep, &mut self.cycles);
             self.stall.back_out(s.x, tol, self.surface.eta, ep);
         }
         let ep = *ep;

@@ -439,7 +439,7 @@ impl Spec {
         every_option.cycles = flip_cycles;
         for cfg in [&supervisor, &every_option] {
             cfg.validate()
-                .map_err(|e| ScenarioError::invalid(&e.path(), e.message()))?;
+                .map_err(|e| super::config_keys::scenario_error(&e))?;
         }
         let mut kappa_tuning = None;
         if kappa_auto.is_some() && kind != FieldKind::Quadratic {

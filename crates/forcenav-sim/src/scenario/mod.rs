@@ -28,6 +28,7 @@ pub mod arm_spec;
 pub mod builtin;
 pub mod choices;
 pub mod compile;
+pub mod config_keys;
 pub mod controller_spec;
 pub mod diagnostics;
 pub mod keypath;

@@ -1,0 +1,271 @@
+//! The state of the supervisor, grouped by the stage of [`Supervisor::step`] that owns it,
+//! with the updates that touch nothing else.
+//!
+//! What it is for: the contact detector's memory ([`Detector`]), what the force sensor has
+//! said about the surface ([`SurfaceMemory`]), the contact law's reference between samples
+//! ([`Reference`]), the force integral ([`ForceIntegral`]), the hit memory across episodes
+//! ([`CycleMemory`]) and the stall watch with its back-out ([`StallMemory`]). The contact
+//! episode itself is the public [`Episode`].
+//!
+//! What it is not: the stages that read several of these at once, and their order, are in
+//! `step`; the memories' own rings and estimators are in [`super::cycles`] and
+//! [`super::curvature`].
+//!
+//! [`Supervisor::step`]: super::Supervisor::step
+
+use super::{
+    Breadcrumbs, CornerMemory, Cycle, Episode, HitMemory, NormalRate, ReArm, SupervisorConfig,
+    BREADCRUMB_SPACING, RETRACE_GAIN, TIME_SLACK,
+};
+use crate::math::{rot90, Vec2};
+
+/// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
+/// while still pressed: a new, harder contact rather than the residual press of the exit.
+const REARM_FORCE_FACTOR: f64 = 2.0;
+
+/// A breadcrumb counts as reached within this fraction of [`BREADCRUMB_SPACING`].
+const CRUMB_REACHED: f64 = 0.5;
+
+/// The back-out after a stall ends this many `cycle_tol` from the stall point.
+const BACK_OUT_TOLS: f64 = 2.0;
+
+/// The contact detector G_nc (33a) and its re-arm policy; written by the free-mode stage
+/// (`free_mode`) and by the exit's reset map (`end_episode`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Detector {
+    /// Whether G_nc may fire.
+    pub(super) armed: bool,
+    /// Consecutive armed samples with ‖f‖ > f_on.
+    pub(super) above: u32,
+    /// Time of the last exit (s).
+    pub(super) t_free: f64,
+    /// ‖f‖ at the last exit (N).
+    pub(super) f_exit: f64,
+}
+
+impl Default for Detector {
+    /// Armed, nothing counted (Init of Sec. 5.4).
+    fn default() -> Self {
+        Detector {
+            armed: true,
+            above: 0,
+            t_free: 0.0,
+            f_exit: 0.0,
+        }
+    }
+}
+
+impl Detector {
+    /// One free-mode sample of G_nc: re-arms by the policy, counts the samples above f_on, and
+    /// returns true when `detect_samples` consecutive armed ones have been seen (the count
+    /// restarts).
+    pub(super) fn detects(
+        &mut self,
+        cfg: &SupervisorConfig,
+        t: f64,
+        fnorm: f64,
+        sensing: bool,
+    ) -> bool {
+        if !self.armed {
+            self.armed = match cfg.re_arm {
+                ReArm::Immediate => true,
+                // Re-arm on release — or when the force *rises* above twice the larger of its
+                // value at the exit and f_d: that is a new contact, not the residual press of
+                // a grazing exit (an exit decided on a noise-dominated η must not let the free
+                // law plow on undetected).
+                ReArm::AfterRelease => {
+                    !sensing || fnorm > REARM_FORCE_FACTOR * self.f_exit.max(cfg.f_d) + cfg.f_on
+                }
+                ReArm::Dwell(d) => t - self.t_free >= d - TIME_SLACK,
+            };
+        }
+        self.above = if self.armed && sensing {
+            self.above.saturating_add(1)
+        } else {
+            0
+        };
+        if self.above >= cfg.detect_samples.max(1) {
+            self.above = 0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// What the force sensor has said about the surface: the constraint-frame normal η held
+/// while ‖f‖ = 0, the recent normals the exit guard's direction term remembers, and the
+/// normal-rate estimator of the curvature feed-forward and the adaptive slide speed.
+#[derive(Clone, Debug)]
+pub(super) struct SurfaceMemory {
+    /// η (unit; NaN before the first force).
+    pub(super) eta: Vec2,
+    /// Sensed normals across a concave turn ([`CornerMemory`]).
+    pub(super) corners: CornerMemory,
+    /// The rotation rate of the sensed normal ([`NormalRate`]).
+    pub(super) normal_rate: NormalRate,
+}
+
+impl Default for SurfaceMemory {
+    /// No normal sensed yet.
+    fn default() -> Self {
+        SurfaceMemory {
+            eta: Vec2::new(f64::NAN, f64::NAN),
+            corners: CornerMemory::default(),
+            normal_rate: NormalRate::default(),
+        }
+    }
+}
+
+/// The contact law's reference between samples: the slide speed last used and the last
+/// position at which the force was sensed (the re-acquisition's target).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Reference {
+    /// v_d(t) of the last sample (m/s); 0 in free mode.
+    pub(super) slide: f64,
+    /// Where the force was last sensed in this episode.
+    pub(super) last_contact: Option<Vec2>,
+}
+
+/// The force-error integral ∫Δf of (10) (x₃ of (17) times K), N·s; 0 in free mode.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct ForceIntegral {
+    /// ∫Δf (N·s).
+    pub(super) value: f64,
+}
+
+/// The memory of hit points across episodes and the cycle it found ([`CycleBreak::FlipOnce`]).
+#[derive(Clone, Debug, Default)]
+pub(super) struct CycleMemory {
+    /// Every remembered hit.
+    pub(super) hits: HitMemory,
+    /// The cycle that ends the run, once found.
+    pub(super) cycle: Option<Cycle>,
+}
+
+impl CycleMemory {
+    /// Records the cycle `c` unless one is already recorded (the first one ends the run).
+    pub(super) fn declare(&mut self, c: Cycle) {
+        if self.cycle.is_none() {
+            self.cycle = Some(c);
+        }
+    }
+}
+
+/// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
+/// of the breadcrumb it is heading for, and the stall point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Retrace {
+    pub(super) k: usize,
+    pub(super) anchor: Vec2,
+}
+
+/// The stall watch of a contact episode and its back-out ([`CycleBreak::FlipOnce`]): the
+/// point the episode has stayed near and since when, whether it has stalled once, the
+/// robot's recent path, and the back-out in progress.
+#[derive(Clone, Debug)]
+pub(super) struct StallMemory {
+    /// The point within `cycle_tol` of which the episode has stayed, and since when (s).
+    pub(super) anchor: (Vec2, f64),
+    /// The episode has stalled once (a second stall is a cycle).
+    pub(super) flipped: bool,
+    /// The robot's recent path (recorded while not backing out).
+    pub(super) crumbs: Breadcrumbs,
+    /// The back-out in progress, if any.
+    pub(super) retrace: Option<Retrace>,
+}
+
+impl Default for StallMemory {
+    /// No stall, no path.
+    fn default() -> Self {
+        StallMemory {
+            anchor: (Vec2::zeros(), 0.0),
+            flipped: false,
+            crumbs: Breadcrumbs::default(),
+            retrace: None,
+        }
+    }
+}
+
+impl StallMemory {
+    /// A new episode: the watch starts at the hit, no stall, no back-out (the path is kept).
+    pub(super) fn start(&mut self, x: Vec2, t: f64) {
+        self.anchor = (x, t);
+        self.flipped = false;
+        self.retrace = None;
+    }
+
+    /// No progress: within `tol` of one point for `stall_time`. The first stall reverses the
+    /// slide and starts the back-out along the path that led here (the reversal is the
+    /// fallback when no path is held); the second is a [`Cycle`].
+    pub(super) fn watch(
+        &mut self,
+        (x, t, phi): (Vec2, f64, f64),
+        (tol, stall_time): (f64, f64),
+        ep: &mut Episode,
+        cycles: &mut CycleMemory,
+    ) {
+        if (x - self.anchor.0).norm() > tol {
+            self.anchor = (x, t);
+        } else if t - self.anchor.1 >= stall_time - TIME_SLACK {
+            if self.flipped {
+                cycles.declare(Cycle {
+                    t,
+                    x_hit: self.anchor.0,
+                    phi: (ep.phi_hit, phi),
+                    hits: cycles.hits.visits(),
+                });
+            } else {
+                ep.slide_sign = -ep.slide_sign;
+                self.flipped = true;
+                if !self.crumbs.is_empty() {
+                    self.retrace = Some(Retrace {
+                        k: 0,
+                        anchor: self.anchor.0,
+                    });
+                }
+            }
+            self.anchor = (x, t);
+        }
+    }
+
+    /// Advances the back-out to the next breadcrumb once the robot is at the current one,
+    /// and ends it 2·`tol` from the stall point (or at the oldest breadcrumb): the slide
+    /// resumes along the surface, away from the stall point.
+    pub(super) fn back_out(&mut self, x: Vec2, tol: f64, eta: Vec2, ep: &mut Episode) {
+        let Some(rt) = self.retrace.as_mut() else {
+            return;
+        };
+        let near = |k: usize| {
+            self.crumbs
+                .back(k)
+                .is_some_and(|p| (x - p).norm() < CRUMB_REACHED * BREADCRUMB_SPACING)
+        };
+        while near(rt.k) && rt.k + 1 < self.crumbs.len() {
+            rt.k += 1;
+        }
+        let away = x - rt.anchor;
+        if away.norm() >= BACK_OUT_TOLS * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k)) {
+            // Out: slide on along the surface, away from where it stalled.
+            let along = rot90(eta).dot(&away);
+            if along != 0.0 && along.is_finite() {
+                ep.slide_sign = along.signum();
+            }
+            self.retrace = None;
+        }
+    }
+
+    /// The back-out's velocity reference RETRACE_GAIN·(p − x) toward the breadcrumb p it is
+    /// heading for, its norm capped at the episode's v̄_d; None when not backing out.
+    pub(super) fn back_out_velocity(&self, x: Vec2, ep: &Episode) -> Option<Vec2> {
+        self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
+            let r = RETRACE_GAIN * (p - x);
+            let n = r.norm();
+            if n > ep.v_d && n > 0.0 {
+                r * (ep.v_d / n)
+            } else {
+                r
+            }
+        })
+    }
+}
