@@ -26,7 +26,7 @@ use crate::math::{rot90, Vec2};
 /// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
 /// terms (G_nc's from `sense`, the exit guard's filled by `contact_mode`).
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Sample {
+struct Sample {
     /// Time (s).
     t: f64,
     /// Task position x.
@@ -90,11 +90,11 @@ impl Supervisor {
     /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
     /// including u_s.
     ///
-    /// The stages, in order (the [module doc](crate::supervisor) lists them with the state each writes):
-    /// sense; the switch — in free mode G_nc (33a), then the reset map nc → c, in contact mode
-    /// the stall watch and back-out, G_c (33b), then the reset map c → nc; then the input u_s
-    /// of the mode the sample ends in — the reference, law (10) and the integrator, or the
-    /// free law (6).
+    /// The stages, in order (the [module doc](crate::supervisor) lists them with the state
+    /// each writes): sense; the switch — in free mode G_nc (33a), then the reset map nc → c,
+    /// in contact mode the stall watch and back-out, G_c (33b), then the reset map c → nc;
+    /// then the input u_s of the mode the sample ends in — the reference, law (10) and the
+    /// integrator, or the free law (6).
     pub fn step<F: NavigationField + ?Sized>(
         &mut self,
         t: f64,
@@ -104,10 +104,14 @@ impl Supervisor {
         field: &F,
     ) -> StepInfo {
         let mut s = self.sense(t, x, v, f, field);
+        // The switch, from the mode the sample starts in.
         let transition = match self.mode {
             Mode::Free => self.free_mode(&s),
             Mode::Contact => self.contact_mode(&mut s),
         };
+        // The input, from the mode it ends in: a hit runs the contact law at once. The integral
+        // is logged as the law uses it (before this sample's integration); v_d(t) is 0 unless
+        // the contact law sets it.
         let integral_used = self.integral.value;
         let hit_now = transition == Some(Transition::Hit);
         let slide_before = self.reference.slide;
