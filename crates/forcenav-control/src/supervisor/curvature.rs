@@ -281,7 +281,7 @@ impl NormalRate {
             k += 1;
         }
         let n = s.n;
-        if n < min_samples.max(3) || s.w <= 0.0 {
+        if n < min_samples.max(MIN_FIT_SAMPLES) || s.w <= 0.0 {
             return None;
         }
         let (tm, am) = (s.t / s.w, s.a / s.w);
@@ -319,6 +319,20 @@ pub struct RateEstimate {
 /// turns by a few degrees, noise directions scatter over the circle.
 pub const MIN_NORMAL_COHERENCE: f64 = 0.9;
 
+/// Fewest samples a rate estimate is fitted from: a line fit with a standard error needs
+/// n − 2 ≥ 1 degrees of freedom.
+pub const MIN_FIT_SAMPLES: usize = 3;
+
+/// The soft threshold on an estimated rate ω, in standard errors: |ω| is shrunk by this many
+/// before use, so that a rate the data do not support gives nothing.
+pub const SOFT_THRESHOLD_STD_ERRS: f64 = 2.0;
+
+/// Fraction of the feed-forward's window that must hold samples before it acts.
+const FEED_FORWARD_MIN_FILL: f64 = 0.5;
+
+/// Fewest samples the feed-forward's window must hold, whatever its length.
+const FEED_FORWARD_MIN_SAMPLES: usize = 2;
+
 impl CurvatureCompensation {
     /// One contact-mode sample of the feed-forward: records the sensed force `f` (norm
     /// `fnorm`, sensed when `sensing`, i.e. G_nc's witness holds) in `rate`, and returns
@@ -348,7 +362,8 @@ impl CurvatureCompensation {
             rate.evict(t - window);
             rate.push(t, f);
         }
-        let min = ((0.5 * window / period).round() as usize).max(2);
+        let min = ((FEED_FORWARD_MIN_FILL * window / period).round() as usize)
+            .max(FEED_FORWARD_MIN_SAMPLES);
         if !sensing {
             return None;
         }
@@ -358,7 +373,7 @@ impl CurvatureCompensation {
             .filter(|e| e.coherence >= MIN_NORMAL_COHERENCE)?;
         // Soft threshold at two standard errors: a rate the data do not support (a
         // noise-dominated direction) gives no push.
-        let w = e.omega.signum() * (e.omega.abs() - 2.0 * e.std_err).max(0.0);
+        let w = e.omega.signum() * (e.omega.abs() - SOFT_THRESHOLD_STD_ERRS * e.std_err).max(0.0);
         Some((-w * v.dot(&rot90(eta))).clamp(-max_accel, max_accel))
     }
 }

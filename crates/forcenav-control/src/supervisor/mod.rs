@@ -59,7 +59,8 @@ pub use config::{
     Reason, SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
 };
 pub use curvature::{
-    CurvatureCompensation, NormalRate, RateEstimate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
+    CurvatureCompensation, NormalRate, RateEstimate, MIN_FIT_SAMPLES, MIN_NORMAL_COHERENCE,
+    NORMAL_RATE_CAPACITY, SOFT_THRESHOLD_STD_ERRS,
 };
 pub use cycles::{
     Breadcrumbs, CornerMemory, Cycle, CycleBreak, HitMemory, Visit, BREADCRUMBS,

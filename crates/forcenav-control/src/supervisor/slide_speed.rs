@@ -20,7 +20,14 @@
 
 use crate::math::Vec2;
 
-use super::curvature::{NormalRate, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY};
+use super::curvature::{
+    NormalRate, MIN_FIT_SAMPLES, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
+    SOFT_THRESHOLD_STD_ERRS,
+};
+
+/// Fraction of the adaptive slide speed's window that must hold samples before its radius
+/// estimate is used.
+const SLIDE_MIN_FILL: f64 = 0.25;
 
 /// How the slide speed of the contact law (10) is chosen along an episode (docs/paper-notes.md
 /// §2.11f).
@@ -96,12 +103,12 @@ pub fn adaptive_slide_speed(
     }
     let mut v_d = v_bar * (fnorm / f_d).min(1.0);
     let window = window.min(NORMAL_RATE_CAPACITY as f64 * period);
-    let min = ((0.25 * window / period).round() as usize).max(3);
+    let min = ((SLIDE_MIN_FILL * window / period).round() as usize).max(MIN_FIT_SAMPLES);
     if let Some(e) = rate
         .rate(t, window, min)
         .filter(|e| e.coherence >= MIN_NORMAL_COHERENCE)
     {
-        let w = (e.omega.abs() - 2.0 * e.std_err).max(0.0);
+        let w = (e.omega.abs() - SOFT_THRESHOLD_STD_ERRS * e.std_err).max(0.0);
         if w > 0.0 {
             // ρ̂ = |ẋ·τ|/|ω|; at least v_min of slide speed in the estimate (a robot that has
             // just stopped must not conclude ρ̂ = 0).

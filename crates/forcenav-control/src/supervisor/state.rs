@@ -36,7 +36,7 @@ pub(super) struct Detector {
     /// Whether G_nc may fire.
     pub(super) armed: bool,
     /// Consecutive armed samples with ‖f‖ > f_on.
-    pub(super) above: u32,
+    above: u32,
     /// Time of the last exit (s).
     pub(super) t_free: f64,
     /// ‖f‖ at the last exit (N).
@@ -267,5 +267,60 @@ impl StallMemory {
                 r
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_detector_debounces_and_re_arms_on_release_or_a_harder_press() {
+        let cfg = SupervisorConfig {
+            detect_samples: 2,
+            f_on: 0.0,
+            f_d: 0.1,
+            re_arm: ReArm::AfterRelease,
+            ..SupervisorConfig::default()
+        };
+        let mut d = Detector::default();
+        assert!(!d.detects(&cfg, 0.0, 1.0, true), "one sample is not enough");
+        assert!(
+            d.detects(&cfg, 0.001, 1.0, true),
+            "two consecutive ones are"
+        );
+        assert!(!d.detects(&cfg, 0.002, 1.0, true), "the count restarts");
+        assert!(!d.detects(&cfg, 0.003, 0.0, false));
+        assert!(!d.detects(&cfg, 0.004, 1.0, true), "a gap restarts it too");
+        // An exit at ‖f‖ = 0.5 N: still pressed, the detector re-arms only above
+        // 2·max(0.5, f_d) + f_on = 1 N.
+        d.armed = false;
+        d.f_exit = 0.5;
+        assert!(!d.detects(&cfg, 0.005, 0.9, true));
+        assert!(!d.armed);
+        assert!(!d.detects(&cfg, 0.006, 1.1, true));
+        assert!(d.armed, "a harder press is a new contact");
+        assert!(d.detects(&cfg, 0.007, 1.1, true));
+        // Or once the force is released.
+        d.armed = false;
+        assert!(!d.detects(&cfg, 0.008, 0.0, false));
+        assert!(d.armed);
+    }
+
+    #[test]
+    fn the_dwell_re_arms_after_its_time_in_free_mode() {
+        let cfg = SupervisorConfig {
+            re_arm: ReArm::Dwell(0.05),
+            ..SupervisorConfig::default()
+        };
+        let mut d = Detector {
+            armed: false,
+            t_free: 0.1,
+            ..Detector::default()
+        };
+        assert!(!d.detects(&cfg, 0.149, 1.0, true));
+        assert!(!d.armed);
+        // 0.15 − 0.1 is 0.04999999999999999 in f64: the slack counts the dwell as elapsed.
+        assert!(d.detects(&cfg, 0.15, 1.0, true));
     }
 }
