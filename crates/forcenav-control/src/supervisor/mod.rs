@@ -31,7 +31,7 @@
 //! | law (10) with its additions, or (6) | `law`, [`crate::laws`] | — |
 //! | integrator: ∫Δf, anti-windup | `integrate` | `ForceIntegral` |
 //!
-//! Submodules (all re-exported here):
+//! Submodules (the public ones re-exported here):
 //! - [`config`]: [`SupervisorConfig`], its defaults, validation and the gain conditions (23) —
 //!   parameters only, no state;
 //! - [`guards`]: the witness table of G_nc/G_c, [`Transition`] and [`ExitCause`] — the guard
