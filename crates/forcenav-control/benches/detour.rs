@@ -11,36 +11,34 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use forcenav_control::arm::{paper_3r, paper_3r_start};
-use forcenav_control::arm_control::{Detour, DetourCommand, DetourConfig, TouchMemory};
+use forcenav_control::arm_control::{
+    Detour, DetourCommand, DetourConfig, DetourContext, TouchMemory,
+};
 use forcenav_control::math::{vec2, Vec2};
 
 fn search(d: &mut Detour, touched: &TouchMemory) -> DetourCommand {
     let kin = paper_3r();
     let q = paper_3r_start();
     let tip = kin.tip_position(&q);
-    let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
     d.reset();
-    let z = Vec2::zeros();
     for t in [0.0, 2.0] {
-        let c = d.update(
+        let c = d.update(&DetourContext {
             t,
-            &q,
+            q: &q,
             tip,
-            1.0,
-            false,
-            z,
-            0.0,
-            0.0,
-            false,
-            &kin,
+            phi: 1.0,
+            contact: false,
+            eta: Vec2::zeros(),
+            force: 0.0,
+            link_force: 0.0,
+            new_contact: false,
+            kin: &kin,
             touched,
-            &[],
-            &[],
-            &mut qd,
-            &mut v,
-        );
+            links: &[],
+            known: &[],
+        });
         if t > 0.0 {
-            return c;
+            return c.command;
         }
     }
     unreachable!()
@@ -59,7 +57,7 @@ fn bench(c: &mut Criterion) {
     }
     let mut d = Detour::new(&paper_3r(), DetourConfig::example(goal));
     // The grid is allocated at the first plan: outside the measurement.
-    assert_eq!(search(&mut d, &wall), DetourCommand::Joints);
+    assert!(matches!(search(&mut d, &wall), DetourCommand::Joints(_)));
     assert_eq!(search(&mut d, &ring), DetourCommand::Paper);
     assert!(d.verdict().is_some());
     let mut g = c.benchmark_group("detour_search");

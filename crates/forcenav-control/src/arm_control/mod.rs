@@ -59,7 +59,9 @@
 //!   them — the gradient h, not its projection (13), and the bounded form's gain
 //!   (paper-notes §2.16c);
 //! - `config`: [`ArmParams`] and [`ArmControlConfig`];
-//! - `inertia`: [`task_inertia_eigenvalues`] and the sampled Λ bounds.
+//! - `inertia`: [`task_inertia_eigenvalues`] and the sampled Λ bounds;
+//! - `joint_state`: [`JointState`] and [`Torques`];
+//! - `command`: the stages of [`Robot::command`], each a function, in the order above.
 //!
 //! Besides (12)–(16), [`ArmRobot`] keeps θ̇_d within `rate_command_limit` (the drives' rate
 //! limit) and reports the task-space command Λ̂u_s + f ([`ArmStepInfo::u_task`]). With
@@ -70,9 +72,11 @@
 //!
 //! [`Controller::new`]: crate::controller::Controller::new
 
+mod command;
 mod config;
 pub mod detour;
 mod inertia;
+mod joint_state;
 pub mod link_guard;
 pub mod null_space;
 pub mod observer;
@@ -84,8 +88,10 @@ use inertia::sampled_inertia_bounds;
 pub use inertia::task_inertia_eigenvalues;
 
 pub use detour::{
-    Detour, DetourCommand, DetourConfig, DetourEvent, DetourEventKind, DetourPhase, NoPath,
+    Detour, DetourCommand, DetourConfig, DetourContext, DetourEvent, DetourEventKind, DetourPhase,
+    DetourStep, NoPath,
 };
+pub use joint_state::{JointState, Torques};
 pub use link_guard::LinkGuard;
 pub use null_space::{control_points, NullSpaceGradient};
 pub use observer::{MomentumObserver, ObserverConfig, Sensing};
@@ -94,74 +100,13 @@ pub use touch_memory::TouchMemory;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::arm::{damped_pinv, rnea, ArmData, ArmModel, MAX_LINKS};
+use crate::arm::{ArmData, ArmModel};
 use crate::field::KnownObstacle;
 use crate::math::Vec2;
 use crate::robot::{Robot, TaskState};
-use crate::supervisor::{Mode, StepInfo, SupervisorConfig};
+use crate::supervisor::{StepInfo, SupervisorConfig};
+use command::SampleReport;
 use null_space::NullSpaceTerm;
-
-/// Joint encoders of an n-link arm (n ≤ [`MAX_LINKS`]); entries ≥ n are ignored.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointState {
-    /// Number of joints n.
-    pub n: usize,
-    /// Relative joint angles θ (rad), see [`crate::arm`].
-    pub q: [f64; MAX_LINKS],
-    /// Joint rates θ̇ (rad/s).
-    pub qd: [f64; MAX_LINKS],
-}
-
-impl JointState {
-    /// A state from slices of equal length n ≤ [`MAX_LINKS`] (the rest zero).
-    ///
-    /// # Panics
-    /// If the lengths differ or exceed [`MAX_LINKS`].
-    ///
-    /// ```
-    /// use forcenav_control::arm_control::JointState;
-    /// let s = JointState::new(&[0.1, 0.2, 0.3], &[0.0; 3]);
-    /// assert_eq!(s.q(), &[0.1, 0.2, 0.3]);
-    /// ```
-    pub fn new(q: &[f64], qd: &[f64]) -> Self {
-        assert_eq!(q.len(), qd.len(), "q and qd must have the same length");
-        assert!(q.len() <= MAX_LINKS, "at most {MAX_LINKS} joints");
-        let mut s = JointState {
-            n: q.len(),
-            q: [0.0; MAX_LINKS],
-            qd: [0.0; MAX_LINKS],
-        };
-        s.q[..q.len()].copy_from_slice(q);
-        s.qd[..q.len()].copy_from_slice(qd);
-        s
-    }
-
-    /// θ, the first n entries.
-    pub fn q(&self) -> &[f64] {
-        &self.q[..self.n]
-    }
-
-    /// θ̇, the first n entries.
-    pub fn qd(&self) -> &[f64] {
-        &self.qd[..self.n]
-    }
-}
-
-/// Joint torques 𝒯 of (16) (N·m); entries ≥ n are zero.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Torques {
-    /// Number of joints n.
-    pub n: usize,
-    /// The torques, base joint first.
-    pub tau: [f64; MAX_LINKS],
-}
-
-impl Torques {
-    /// The first n torques.
-    pub fn as_slice(&self) -> &[f64] {
-        &self.tau[..self.n]
-    }
-}
 
 /// The redundant manipulator as a [`Robot`]: the realisation (12)–(16) of the supervisor's
 /// task-space input u_s for the tip (module doc).
@@ -436,87 +381,6 @@ impl ArmRobot {
         self.curvature = curvature;
         beta
     }
-
-    /// u = Λ̂ u_s + f with Λ̂ = (J M̂⁻¹ Jᵀ)⁻¹ (N), J in `self.jac`; M̂ by CRBA of the dynamics
-    /// model, M̂⁻¹Jᵀ by an in-place Cholesky solve (no allocation). NaN when M̂ or J M̂⁻¹ Jᵀ
-    /// is singular.
-    // A Cholesky solve reads best with its indices.
-    #[allow(clippy::needless_range_loop)]
-    fn task_force(&mut self, q: &[f64], u_s: Vec2, f: Vec2) -> Vec2 {
-        let n = self.n;
-        let m = crate::arm::crba(&self.dynm, &mut self.data, q);
-        let nan = Vec2::new(f64::NAN, f64::NAN);
-        // M̂ X = Jᵀ by Cholesky, the factor L in a stack array (n ≤ MAX_LINKS, O(n³)).
-        let mut l = [[0.0f64; MAX_LINKS]; MAX_LINKS];
-        for i in 0..n {
-            for j in 0..=i {
-                let mut sum = m[(i, j)];
-                for k in 0..j {
-                    sum -= l[i][k] * l[j][k];
-                }
-                if i == j {
-                    if sum <= 0.0 {
-                        return nan;
-                    }
-                    l[i][i] = sum.sqrt();
-                } else {
-                    l[i][j] = sum / l[j][j];
-                }
-            }
-        }
-        for c in 0..2 {
-            // Forward: L y = Jᵀ[:, c]; backward: Lᵀ x = y.
-            for i in 0..n {
-                let mut sum = self.jac[(c, i)];
-                for k in 0..i {
-                    sum -= l[i][k] * self.minv_jt[(k, c)];
-                }
-                self.minv_jt[(i, c)] = sum / l[i][i];
-            }
-            for i in (0..n).rev() {
-                let mut sum = self.minv_jt[(i, c)];
-                for k in i + 1..n {
-                    sum -= l[k][i] * self.minv_jt[(k, c)];
-                }
-                self.minv_jt[(i, c)] = sum / l[i][i];
-            }
-        }
-        let (mut a00, mut a01, mut a11) = (0.0, 0.0, 0.0);
-        for k in 0..n {
-            a00 += self.jac[(0, k)] * self.minv_jt[(k, 0)];
-            a01 += self.jac[(0, k)] * self.minv_jt[(k, 1)];
-            a11 += self.jac[(1, k)] * self.minv_jt[(k, 1)];
-        }
-        let det = a00 * a11 - a01 * a01;
-        if !(det.is_finite() && det > 0.0) {
-            return nan;
-        }
-        // Λ̂ u_s = A⁻¹ u_s for the 2×2 A = J M̂⁻¹ Jᵀ.
-        Vec2::new(
-            (a11 * u_s.x - a01 * u_s.y) / det,
-            (a00 * u_s.y - a01 * u_s.x) / det,
-        ) + f
-    }
-}
-
-/// θ̇_d of (13): J†ẋ_d + (I − J†J)h, computed as h + J†(ẋ_d − J h), into `out`.
-fn resolve(
-    jac: &DMatrix<f64>,
-    pinv: &DMatrix<f64>,
-    xd: Vec2,
-    h: &DVector<f64>,
-    out: &mut DVector<f64>,
-) {
-    let n = jac.ncols();
-    let (mut jh0, mut jh1) = (0.0, 0.0);
-    for k in 0..n {
-        jh0 += jac[(0, k)] * h[k];
-        jh1 += jac[(1, k)] * h[k];
-    }
-    let (r0, r1) = (xd.x - jh0, xd.y - jh1);
-    for k in 0..n {
-        out[k] = h[k] + pinv[(k, 0)] * r0 + pinv[(k, 1)] * r1;
-    }
 }
 
 impl Robot for ArmRobot {
@@ -552,196 +416,24 @@ impl Robot for ArmRobot {
         let n = self.n;
         assert_eq!(state.n, n, "a {}-joint state for a {n}-link arm", state.n);
         let (q, qd) = (state.q(), state.qd());
-        let cfg = &self.cfg;
-
-        // Tip Jacobian, measured tip velocity.
-        self.kin.tip_jacobian_into(q, &mut self.jac);
-        let mut v = Vec2::zeros();
-        for (k, w) in qd.iter().enumerate() {
-            v.x += self.jac[(0, k)] * w;
-            v.y += self.jac[(1, k)] * w;
-        }
-
-        // (12): ẋ_d restarts from the measured ẋ at the first sample and at every switch
-        // (bumpless transfer); the value at t_k is used at t_k, then integrated forward:
-        // ẋ_d(t_{k+1}) = ẋ_d(t_k) + u_s(t_k)·T. ẍ_d = u_s.
-        if !self.started || info.transition.is_some() {
-            self.xd_dot = v;
-            self.started = true;
-        }
-        let xd = self.xd_dot;
-        let xdd = info.u_s;
-        self.xd_dot += xdd * cfg.period;
-        let e = self.xd_dot - v;
-        let en = e.norm();
-        let bounded = match cfg.anti_windup {
-            AntiWindup::Symmetric => true,
-            AntiWindup::LeadOnly => self.xd_dot.norm() > v.norm(),
-        };
-        if bounded && en > cfg.xd_error_limit {
-            self.xd_dot = v + e * (cfg.xd_error_limit / en);
-        }
-
-        // Touched points: the tip, while a force is sensed in contact mode.
+        let v = self.tip_velocity(q, qd);
+        let (xd, xdd) = self.reference_velocity(v, info);
         let fnorm = f.norm();
-        if info.mode == Mode::Contact && fnorm > cfg.f_on && fnorm > 0.0 {
-            let tip = self.kin.tip_position(q);
-            self.touch.insert(tip);
-        }
-        // Link contacts estimated from the joint torques (`Sensing::TipTorque`).
-        let mut new_contact = false;
-        let mut link_force = 0.0;
-        if let Some(c) = self.observer.as_mut().and_then(|o| o.update(q, qd, f)) {
-            link_force = c.force.norm().max(f64::MIN_POSITIVE);
-            new_contact = if self.detour.is_some() {
-                store_link_contact(&self.kin, q, &c, &mut self.link_touch)
-            } else {
-                self.touch.insert(c.obstacle_point)
-            };
-            self.link_guard.report(&c, t);
-        }
-
-        // The damped pseudoinverse of (13), and N = I − J†J for the bounded form's L̂.
-        let pinfo = damped_pinv(
-            &self.jac,
-            self.cfg.pinv_lambda,
-            self.cfg.pinv_eps,
-            &mut self.pinv,
-        );
-        for i in 0..n {
-            for k in 0..n {
-                let pj =
-                    self.pinv[(i, 0)] * self.jac[(0, k)] + self.pinv[(i, 1)] * self.jac[(1, k)];
-                self.nproj[(i, k)] = f64::from(u8::from(i == k)) - pj;
-            }
-        }
-
-        // (14): h = K_o ∂β/∂θ (kept in dbeta, scaled in place).
-        // Bounded form: K_o scaled so that K_o·s·L̂·T ≤ c (paper-notes §2.16c).
-        let beta = self.beta_gradient(q);
-        let gain = match self.cfg.null_space {
-            NullSpaceGradient::Bounded => {
-                null_space::curvature_gain(self.cfg.k_o, self.cfg.period, self.curvature)
-            }
-            _ => 1.0,
-        };
-        let k_o = self.cfg.k_o * gain;
-        self.dbeta.iter_mut().for_each(|g| *g *= k_o);
-        let h_norm = self.dbeta.norm();
-
-        // A joint-space detour (after a deadlock) replaces (13) while it is followed.
-        let mut detoured = false;
-        if let Some(d) = self.detour.as_mut() {
-            let contact = info.mode == Mode::Contact;
-            let tip = self.kin.tip_position(q);
-            let mut tip_v = Vec2::zeros();
-            let cmd = d.update(
-                t,
-                q,
-                tip,
-                info.phi,
-                contact,
-                info.eta,
-                fnorm,
-                link_force,
-                new_contact,
-                &self.kin,
-                &self.touch,
-                self.link_touch.points(),
-                &self.cfg.known,
-                self.qd_des.as_mut_slice(),
-                &mut tip_v,
-            );
-            detoured = cmd != DetourCommand::Paper;
-            if cmd == DetourCommand::Tip {
-                // A retreat: θ̇_d = J† ẋ_retreat, no null-space motion.
-                for k in 0..n {
-                    self.qd_des[k] = self.pinv[(k, 0)] * tip_v.x + self.pinv[(k, 1)] * tip_v.y;
-                }
-            }
-            if d.take_restart() {
-                self.started = false;
-            }
-            // A detour given up because the arm is held: the torques locate what holds it.
-            if d.take_stuck() {
-                if let Some(c) = self.observer.as_mut().and_then(|o| o.locate_held(q)) {
-                    store_link_contact(&self.kin, q, &c, &mut self.link_touch);
-                    d.request_replan();
-                }
-            }
-        }
-
-        // (13).
-        if !detoured {
-            resolve(&self.jac, &self.pinv, xd, &self.dbeta, &mut self.qd_des);
-        }
-        // A link contact the observer reported: θ̇_d must not push that link further in.
-        // With detours the observer's contacts feed the detour's search instead.
-        if self.observer.is_some() && self.detour.is_none() {
-            self.link_guard
-                .enforce(t, &self.joints, &self.nproj, &mut self.qd_des);
-        }
-        // The drives' rate limit: θ̇_d scaled as a whole.
-        let mut rate_scale = 1.0f64;
-        for (w, l) in self.qd_des.iter().zip(&self.cfg.rate_command_limit) {
-            if w.abs() > *l {
-                rate_scale = rate_scale.min(l / w.abs());
-            }
-        }
-        if rate_scale < 1.0 {
-            self.qd_des.iter_mut().for_each(|w| *w *= rate_scale);
-        }
-
-        // (15): θ̈_d = J†(ẍ_d − J̇θ̇_d), J̇θ̇_d the tip's J̇ evaluated with velocity θ̇_d.
-        // A detour's θ̇_d is piecewise constant between waypoints: θ̈_d = 0.
-        if detoured {
-            self.qdd_des.fill(0.0);
-        } else {
-            let jdot = self.kin.tip_jdot_qd(q, self.qd_des.as_slice());
-            let r = xdd - jdot;
-            for k in 0..n {
-                self.qdd_des[k] = self.pinv[(k, 0)] * r.x + self.pinv[(k, 1)] * r.y;
-            }
-        }
-
-        // (16): 𝒯 = M(θ̈_d + K_vj(θ̇_d − θ̇)) + Cθ̇ + G + Jᵀf, the first three by RNEA of the
-        // dynamics model (= M a + C(θ, θ̇)θ̇ + G in one O(n) pass).
-        let k_vj = self.cfg.k_vj;
-        for (k, w) in qd.iter().enumerate() {
-            self.acc[k] = self.qdd_des[k] + k_vj * (self.qd_des[k] - w);
-        }
-        let tau_v = rnea(&self.dynm, &mut self.data, q, qd, self.acc.as_slice());
-        let mut out = Torques {
-            n,
-            tau: [0.0; MAX_LINKS],
-        };
-        // The compensated force: f, or f scaled to `force_compensation_limit` beyond it.
-        let f_c = if fnorm > self.cfg.force_compensation_limit {
-            f * (self.cfg.force_compensation_limit / fnorm)
-        } else {
-            f
-        };
-        for k in 0..n {
-            out.tau[k] = tau_v[k] + self.jac[(0, k)] * f_c.x + self.jac[(1, k)] * f_c.y;
-        }
-
+        let link = self.sense_contacts(t, (q, qd), f, fnorm, info);
+        let sigma_min = self.pseudoinverse();
+        let null_space = self.null_space_term(q);
+        let detoured = self.detour_rates(t, q, info, fnorm, link);
+        let rate_scale = self.joint_rates(t, xd, detoured);
+        self.joint_acceleration(q, xdd, detoured);
+        let (out, f_c) = self.torques((q, qd), f, fnorm);
         let u_task = self.task_force(q, xdd, f_c);
-
-        let mut last = ArmStepInfo::initial();
-        last.xd_dot = xd;
-        last.null_space_gain = gain;
-        last.rate_scale = rate_scale;
-        last.u_task = u_task;
-        last.qd_des[..n].copy_from_slice(self.qd_des.as_slice());
-        last.qdd_des[..n].copy_from_slice(self.qdd_des.as_slice());
-        last.h_norm = h_norm;
-        last.beta = beta;
-        last.sigma_min = pinfo.sigma_min;
-        last.touched = self.touch.len();
-        if detoured {
-            last.detour = DetourPhase::Following;
-        }
-        self.last = last;
+        let sample = SampleReport {
+            sigma_min,
+            detoured,
+            rate_scale,
+            u_task,
+        };
+        self.last = self.report(xd, null_space, sample);
         if let Some(o) = self.observer.as_mut() {
             o.applied(out.as_slice());
         }
@@ -766,44 +458,22 @@ impl Robot for ArmRobot {
     }
 }
 
-/// Stores a link contact of the observer for the detour's search (its soft blockers): the
-/// located obstacle point; for a contact the torques do not locate along the link (always on
-/// the base link), points along the whole link on the force's side, at a quarter, half,
-/// three quarters and the end — a mid-link guess alone was measured up to 0.33 m off any
-/// surface, and the side is what the search needs to turn the link away. Whether a new point
-/// was stored.
-fn store_link_contact(
-    kin: &ArmModel,
-    q: &[f64],
-    c: &observer::LinkContact,
-    memory: &mut TouchMemory,
-) -> bool {
-    if c.located {
-        return memory.insert(c.obstacle_point);
-    }
-    let mut o = [Vec2::zeros(); MAX_LINKS + 1];
-    kin.joint_positions_into(q, &mut o[..=kin.n_links()]);
-    let offset = c.obstacle_point - c.point;
-    let (a, b) = (o[c.link], o[c.link + 1]);
-    let mut new = false;
-    for s in [0.25, 0.5, 0.75, 1.0] {
-        new |= memory.insert(a + (b - a) * s + offset);
-    }
-    new
-}
-
 #[cfg(test)]
 mod test_util;
 
 #[cfg(test)]
 mod tests {
+    use super::command::{resolve, store_link_contact};
     use super::*;
-    use crate::arm::{crba, forward_dynamics, nonlinear_effects, paper_3r, paper_3r_start};
+    use crate::arm::{
+        crba, damped_pinv, forward_dynamics, nonlinear_effects, paper_3r, paper_3r_start,
+    };
     use crate::arm_control::test_util::*;
     use crate::controller::Controller;
     use crate::field::Field;
     use crate::math::vec2;
-    use crate::supervisor::{SupervisorConfig, Transition};
+    use crate::supervisor::{Mode, SupervisorConfig, Transition};
+    use nalgebra::{DMatrix, DVector};
 
     #[test]
     fn resolved_rates_track_the_reference_and_the_null_space_is_invisible() {

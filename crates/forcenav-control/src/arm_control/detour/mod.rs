@@ -1,11 +1,11 @@
 //! Joint-space detours round what the arm has touched: the answer to the link deadlock
-//! (issue 16; paper-notes §2.16f).
+//! (paper-notes §2.16f).
 //!
 //! What it is for: the tip's navigation function φ (4) knows nothing of the links. A link can
 //! come to rest on an obstacle short of the goal while −∇φ keeps pulling the tip into a
 //! configuration the links cannot take; the single degree of redundancy of (13)–(14) frees it
-//! only sometimes (measured on the arm mix: 91 of 300 worlds `stalled`, most with a link on an
-//! obstacle). When the tip has made no progress in φ for [`DetourConfig::after`] seconds in
+//! only sometimes (on the generated arm worlds most `stalled` runs end with a link on an
+//! obstacle: paper-notes §2.16f). When the tip has made no progress in φ for [`DetourConfig::after`] seconds in
 //! free mode, [`Detour`] searches a grid over the joint torus for a path from the present
 //! configuration to one whose tip lies within a tolerance of x_D, keeping every link
 //! [`DetourConfig::clearance`] away from every point the arm *knows* to be an obstacle: the
@@ -22,12 +22,19 @@
 //! trail of them), and a contact on the base link — whose position along it the torques
 //! cannot tell — is stored as points along the whole link on the force's side. So the
 //! "no path" verdict rests on the tip's touched points and the map alone. A retreat or
-//! detour begun in contact is dropped when the tip force rises 2 N above its value at the
-//! start (not at 2 N, which a contact being left already exceeds); a retreat dropped so is
-//! not tried again at the next detour. A link contact the observer reports for 1 s in free
-//! mode starts a search too (the free law may press a link deeper while φ still falls), and a
-//! path is dropped when the observer's link force passes [`LINK_FORCE_ABORT`].
-//! [`Detour::events`] logs what each detour did (summary.json's `detours`).
+//! detour begun in contact is dropped when the tip force rises [`FORCE_ABORT`] above its
+//! value at the start (not at [`FORCE_ABORT`], which a contact being left already exceeds); a
+//! retreat dropped so is not tried again at the next detour. A link contact the observer
+//! reports for [`LINK_HOLD_TIME`] in free mode starts a search too (the free law may press a
+//! link deeper while φ still falls), and a path is dropped when the observer's link force
+//! passes [`LINK_FORCE_ABORT`]. [`Detour::events`] logs what each detour did (summary.json's
+//! `detours`).
+//!
+//! The parts, as a rigid-body library splits a model from its data: `grid.rs` is the fixed
+//! description (the parameters and the joint grid's geometry), `search.rs` the A*'s scratch
+//! workspace, `monitor.rs` the changing state (deadlock monitor, retreat, path follower, log)
+//! and the stages of [`Detour::update`]. Each sample takes a [`DetourContext`] and returns a
+//! [`DetourStep`] that the caller acts on.
 //!
 //! This is the free-space assumption of planning in unknown terrain (Stentz's D*; Koenig &
 //! Likhachev's D* Lite): space not yet felt is free, and each contact refines the map. The
@@ -44,8 +51,8 @@
 //! `clearance ≥ step / 2`, the motion between two free neighbours keeps every link at least
 //! `clearance − step/2 ≥ 0` off every known point. The search is weighted A* (heuristic: the
 //! tip's distance to the goal tolerance in steps, admissible since a step moves the tip at most
-//! `step`; weight 2), then the path is shortcut greedily with segments checked at least every
-//! `clearance` of point motion.
+//! `step`; weight [`HEURISTIC_WEIGHT`]), then the path is shortcut greedily with segments
+//! checked at least every `clearance` of point motion.
 //!
 //! What it is not: not a planner over the true world, not a proof of unreachability in the
 //! world itself, and not part of the paper's law (`robot.arm.detour = "off"` is the paper's
@@ -56,30 +63,138 @@ use crate::arm::{ArmModel, MAX_LINKS};
 use crate::field::KnownObstacle;
 use crate::math::Vec2;
 
+mod grid;
+mod monitor;
 mod search;
 use super::TouchMemory;
-use search::Blocker;
-
-/// Sensed tip force (N) above which a detour or retreat is dropped for the paper's contact
-/// law (fig12's contacts peak at 3 N; the limit of issue 16 is 30 N).
-const FORCE_ABORT: f64 = 2.0;
-
-/// Estimated link-contact force (N) above which a detour being followed is dropped (or 2 N
-/// above the force its chain of paths began with, if that was higher): the path runs a link
-/// into something the search took for free or only for a cost (a link pressed 5 mm into a
-/// wall carries ~50 N at the generated worlds' stiffness of 10⁴ N/m).
-pub const LINK_FORCE_ABORT: f64 = 10.0;
+use grid::JointGrid;
+use monitor::DetourState;
+use search::SearchWorkspace;
 
 /// The most links a detour plans for (the grid has one dimension per joint).
 pub const DETOUR_MAX_LINKS: usize = 3;
+
+/// Sensed tip force (N) above which a detour or retreat is dropped for the paper's contact
+/// law, or the rise above the force it began with when that exceeded
+/// [`CONTACT_START_FORCE`]: 2 N, below fig12's contact peaks of 3 N and far below the 30 N
+/// safety limit.
+pub const FORCE_ABORT: f64 = 2.0;
+
+/// Tip force (N) above which a retreat or detour counts as begun in contact (its abort limit
+/// is then [`FORCE_ABORT`] above that force): 0.5 N, well above the sensor's noise and below
+/// the contact law's desired force.
+pub const CONTACT_START_FORCE: f64 = 0.5;
+
+/// Estimated link-contact force (N) above which a detour being followed is dropped (or
+/// [`LINK_FORCE_MARGIN`] above the force its chain of paths began with, if that was higher):
+/// the path runs a link into something the search took for free or only for a cost (a link
+/// pressed 5 mm into a wall carries ~50 N at the generated worlds' stiffness of 10⁴ N/m).
+pub const LINK_FORCE_ABORT: f64 = 10.0;
+
+/// Rise of the observer's link force (N) above its value when a chain of paths began that
+/// drops the path when that value already exceeded [`LINK_FORCE_ABORT`]: the same 2 N as
+/// [`FORCE_ABORT`].
+pub const LINK_FORCE_MARGIN: f64 = 2.0;
+
+/// How far a retreat backs the tip off (in grid steps): 2 steps (3 cm at the default step), as
+/// much as a link's radius and clearance with room to spare.
+pub const RETREAT_STEPS: f64 = 2.0;
+
+/// The longest a retreat lasts (s): 2 s, time for [`RETREAT_STEPS`] steps at the default
+/// detour speed.
+pub const RETREAT_TIMEOUT: f64 = 2.0;
+
+/// Largest gap between two of the observer's link-contact reports (s) that still counts as
+/// one run of reports: 50 ms, the observer's lag at its default gain.
+pub const LINK_REPORT_GAP: f64 = 0.05;
+
+/// How long the observer must keep reporting a link contact in free mode (s) before a search
+/// starts round it: 1 s, longer than a graze (link 3's on fig12's Π) lasts.
+pub const LINK_HOLD_TIME: f64 = 1.0;
+
+/// How old a path must be (s) before a new link contact drops it for a replan: 0.25 s, so
+/// that the contact the path was planned round, still being reported, does not replan it at
+/// once.
+pub const REPLAN_MIN_AGE: f64 = 0.25;
+
+/// Relative fall of φ that counts as progress for the deadlock monitor: 1 %.
+pub const PROGRESS_FRACTION: f64 = 0.01;
+
+/// The goal tolerance of a search is at most this fraction of the tip's present distance to
+/// x_D: a half, so that a detour always ends nearer the goal than it began.
+pub const GOAL_TOL_FRACTION: f64 = 0.5;
+
+/// The goal tolerance of a search is at least `step` divided by this: a third of a step, as
+/// fine as the grid's tip positions are dense (three joints for two coordinates).
+pub const GOAL_TOL_MIN_DIVISOR: f64 = 3.0;
+
+/// The smallest clearance in grid steps (a half: the motion between two free neighbours then
+/// keeps every link off every known point), and the clearance of the second search tier.
+pub const CLEARANCE_MIN_STEPS: f64 = 0.5;
+
+/// Distance to a waypoint (in grid steps of point motion) at which it counts as reached: 0.3,
+/// well inside one cell.
+pub const WAYPOINT_TOL_STEPS: f64 = 0.3;
+
+/// Shrink of the distance to the waypoint (in grid steps) that counts as progress of the
+/// follower: a fifth of a step.
+pub const HELD_PROGRESS_STEPS: f64 = 0.2;
+
+/// Time without progress toward a waypoint (s) after which the arm counts as held: 1.5 s, the
+/// default time the monitor waits before a detour.
+pub const HELD_TIME: f64 = 1.5;
+
+/// Time constant (s) of the approach to the last waypoint (no overshoot): 0.3 s, under the
+/// time a waypoint step takes at the detour speed.
+pub const LAST_WAYPOINT_TIME_CONSTANT: f64 = 0.3;
+
+/// Distance to the nearest touched point (m) below which the retreat's direction away from it
+/// is undefined (the sensed normal is used instead): 1 µm.
+pub const RETREAT_MIN_DISTANCE: f64 = 1e-6;
+
+/// Norm below which a direction (the sensed normal, a retreat's direction) counts as absent
+/// rather than a unit vector: a half.
+pub const UNIT_NORM_MIN: f64 = 0.5;
+
+/// The fewest cells a joint's circle is cut into, however short the links outboard of it.
+pub const MIN_CELLS_PER_JOINT: usize = 4;
+
+/// Grid steps from a violating start within which the search may pass through cells no worse
+/// than the start (the escape from a contact the arm rests on).
+pub const ESCAPE_STEPS: f64 = 6.0;
+
+/// How much worse than the start (m of violation) a cell within [`ESCAPE_STEPS`] of it may be:
+/// 1 mm, a rounding margin far below the grid step, so that the escape approaches a contact by
+/// no more than that.
+pub const ESCAPE_SLACK: f64 = 1e-3;
+
+/// How much nearer the soft blockers (m of violation) a shortcut segment may come than the
+/// stretch of path it replaces: 1 mm, the same margin as [`ESCAPE_SLACK`].
+pub const SOFT_SLACK: f64 = 1e-3;
+
+/// Cost of a cell step into a configuration whose links lie fully on a soft blocker (an
+/// observer's link contact), in steps, per `link_radius + clearance` of violation: large
+/// enough that a path passes a soft blocker only when no path round it exists.
+pub const SOFT_COST: f32 = 1000.0;
+
+/// Weight of the heuristic of the weighted A*: 2 trades optimality (paths at most twice the
+/// shortest) for far fewer expanded cells.
+pub const HEURISTIC_WEIGHT: f32 = 2.0;
+
+/// Points of the arm move at most this many clearances between two checks of a shortcut
+/// segment: half a clearance, so that no blocker slips between two checked samples.
+pub const SEGMENT_CHECK_CLEARANCES: f64 = 0.5;
+
+/// Waypoints ahead of a kept one that the shortcut tries to reach in one straight segment.
+pub const SHORTCUT_LOOKAHEAD: usize = 64;
 
 /// Parameters of the joint-space detour (`robot.arm.detour_*` of a scenario).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetourConfig {
     /// The navigation function's goal x_D (m): where the search ends (the field's goal).
     pub goal: Vec2,
-    /// Time without progress in free mode before a detour is planned (s): φ not 1 % below its
-    /// value at the last progress.
+    /// Time without progress in free mode before a detour is planned (s): φ not
+    /// [`PROGRESS_FRACTION`] below its value at the last progress.
     pub after: f64,
     /// Grid resolution (m): the most any point of the arm moves in one cell step of a joint.
     pub step: f64,
@@ -99,13 +214,14 @@ pub struct DetourConfig {
     pub max_detours: u32,
 }
 
-impl DetourConfig {
-    /// The defaults for an arm of the paper's size (0.8 m reach): replan after 1.5 s without
-    /// progress, 15 mm grid, 10 mm clearance round 10 mm links, 5 cm/s, 3 cm goal tolerance,
-    /// at most 24 detours.
-    pub fn example(goal: Vec2) -> Self {
+/// The defaults for an arm of the paper's size (0.8 m reach), and of a scenario's
+/// `robot.arm.detour_*` keys: replan after 1.5 s without progress, 15 mm grid, 10 mm clearance
+/// round 10 mm links, 5 cm/s, 3 cm goal tolerance, at most 24 detours. The goal is the origin:
+/// set it to the field's ([`DetourConfig::example`]).
+impl Default for DetourConfig {
+    fn default() -> Self {
         DetourConfig {
-            goal,
+            goal: Vec2::zeros(),
             after: 1.5,
             step: 0.015,
             clearance: 0.01,
@@ -113,6 +229,16 @@ impl DetourConfig {
             speed: 0.05,
             goal_tol: 0.03,
             max_detours: 24,
+        }
+    }
+}
+
+impl DetourConfig {
+    /// The defaults ([`DetourConfig::default`]) with the goal `goal`.
+    pub fn example(goal: Vec2) -> Self {
+        DetourConfig {
+            goal,
+            ..DetourConfig::default()
         }
     }
 }
@@ -144,15 +270,72 @@ pub enum DetourPhase {
     Following,
 }
 
-/// What θ̇_d is at a control sample ([`Detour::update`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What θ̇_d is at a control sample ([`DetourStep::command`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DetourCommand {
     /// The paper's law: θ̇_d of (13).
     Paper,
-    /// A detour's joint rates (written into `qd_des`).
-    Joints,
-    /// A retreat of the tip at the velocity written into `tip_v` (θ̇_d = J† ẋ, no null space).
-    Tip,
+    /// A detour's joint rates θ̇_d (rad/s; the first n entries).
+    Joints([f64; MAX_LINKS]),
+    /// A retreat of the tip at this velocity (m/s): θ̇_d = J† ẋ, no null space.
+    Tip(Vec2),
+}
+
+/// What one sample of [`Detour::update`] asks of the arm's controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetourStep {
+    /// What θ̇_d is.
+    pub command: DetourCommand,
+    /// A detour just ended or was dropped: ẋ_d of (12) must restart from the measured tip
+    /// velocity.
+    pub restart: bool,
+    /// The detour was given up because the arm was held (no progress toward a waypoint): the
+    /// controller may locate the contact that holds it and answer with
+    /// [`Detour::request_replan`].
+    pub held: bool,
+}
+
+impl DetourStep {
+    /// `command`, nothing else asked.
+    fn command(command: DetourCommand) -> Self {
+        DetourStep {
+            command,
+            restart: false,
+            held: false,
+        }
+    }
+}
+
+/// What the detour reads at a control sample ([`Detour::update`]).
+#[derive(Clone, Copy, Debug)]
+pub struct DetourContext<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// Joint angles θ (the arm's n).
+    pub q: &'a [f64],
+    /// The tip's position (m), from the controller's kinematics.
+    pub tip: Vec2,
+    /// φ(tip) of (4).
+    pub phi: f64,
+    /// Whether the supervisor is in contact mode.
+    pub contact: bool,
+    /// The supervisor's sensed normal η.
+    pub eta: Vec2,
+    /// ‖f‖ of the tip sensor (N).
+    pub force: f64,
+    /// The magnitude of the link-contact force the observer reported this sample (N; 0 for
+    /// none).
+    pub link_force: f64,
+    /// That report stored a new point (in `links`).
+    pub new_contact: bool,
+    /// The controller's kinematics.
+    pub kin: &'a ArmModel,
+    /// The tip's touched points.
+    pub touched: &'a TouchMemory,
+    /// The link contacts the observer located.
+    pub links: &'a [Vec2],
+    /// The known map.
+    pub known: &'a [KnownObstacle],
 }
 
 /// What happened to a detour at one instant: an entry of [`Detour::events`] (summary.json's
@@ -192,12 +375,12 @@ pub enum DetourEventKind {
     NoPath,
     /// The path's end was reached.
     Reached,
-    /// The arm made no progress toward a waypoint for 1.5 s: held by something.
+    /// The arm made no progress toward a waypoint for [`HELD_TIME`]: held by something.
     Held,
     /// A tip contact after the arm had been free: the paper's contact law takes over.
     Contact,
-    /// The tip force exceeded the abort force: 2 N, or 2 N above the force the retreat or
-    /// path began with.
+    /// The tip force exceeded the abort force: [`FORCE_ABORT`], or that much above the force
+    /// the retreat or path began with.
     Force,
     /// The observer located a new link contact: the path is planned again.
     LinkContact,
@@ -205,93 +388,16 @@ pub enum DetourEventKind {
     LinkForce,
 }
 
-/// A retreat of the tip before a search.
-#[derive(Clone, Copy, Debug)]
-struct Retreat {
-    dir: Vec2,
-    from: Vec2,
-    t0: f64,
-    /// The tip force when it began (N).
-    f0: f64,
-}
-
-/// The nearest point of `touched` within `r` of `p`: (distance, point); (∞, p) when there is
-/// none. The memory's own grid query: O(1) per sample, whatever the number of points.
-fn nearest(p: Vec2, touched: &TouchMemory, r: f64) -> (f64, Vec2) {
-    let mut best = (f64::INFINITY, p);
-    touched.for_each_within(p, r, |x| {
-        let d = (x - p).norm();
-        if d < best.0 {
-            best = (d, x);
-        }
-    });
-    best
-}
-
-/// A planned path being followed.
-#[derive(Clone, Debug)]
-struct Following {
-    waypoints: Vec<[f64; MAX_LINKS]>,
-    k: usize,
-    t_advance: f64,
-    /// When the path was planned (s).
-    t_plan: f64,
-    /// Smallest distance to the current waypoint so far.
-    best: f64,
-    /// Whether the arm has been in free mode since the detour began.
-    left_contact: bool,
-    /// The tip force when it began (N).
-    f0: f64,
-    /// The observer's link-contact force when it began (N; 0 for none).
-    lf0: f64,
-}
-
-/// The joint-space detour: deadlock monitor, planner and path follower (module doc).
+/// The joint-space detour: deadlock monitor, planner and path follower (module doc), as its
+/// fixed grid, the search's workspace and the changing state.
 #[derive(Clone, Debug)]
 pub struct Detour {
-    cfg: DetourConfig,
-    n: usize,
-    lever: [f64; MAX_LINKS],
-    dims: [usize; MAX_LINKS],
-    delta: [f64; MAX_LINKS],
-    /// Per cell: 0 unknown, 1 free, 2 blocked, | 4 closed (A*).
-    cells: Vec<u8>,
-    /// Per cell: its violation ([`Detour::pen`]) of the hard blockers, NaN until computed.
-    pens: Vec<f32>,
-    /// Per cell: its violation of the soft blockers (the observer's link contacts).
-    softs: Vec<f32>,
-    /// Largest blocker threshold of the present search (m).
-    rmax: f64,
-    /// The violation at the start of the present search (m).
-    start_pen: f64,
-    /// The start of the present search.
-    q0: [f64; MAX_LINKS],
-    g: Vec<f32>,
-    /// Per cell: the neighbour direction it was reached by (2·joint + sign), 255 = start.
-    parent: Vec<u8>,
-    touched_cells: Vec<u32>,
-    blockers: Vec<Blocker>,
-    following: Option<Following>,
-    retreat: Option<Retreat>,
-    t_ref: f64,
-    phi_ref: f64,
-    x_ref: Vec2,
-    /// When a located link contact last started a search (s).
-    t_contact_plan: f64,
-    /// Start of the present run of link-contact reports, and the last report (s).
-    t_held: f64,
-    t_seen: f64,
-    detours: u32,
-    verdict: Option<NoPath>,
-    /// Set when a detour ended or was dropped: the robot restarts ẋ_d from the measured ẋ.
-    restart: bool,
-    stuck: bool,
-    replan: bool,
-    events: Vec<DetourEvent>,
-    /// The last retreat was dropped for the force it raised: plan without one next time.
-    skip_retreat: bool,
-    /// The link force a path dropped for a new link contact began with, for its replan.
-    carry_lf0: Option<f64>,
+    /// The parameters and the grid's geometry (fixed).
+    grid: JointGrid,
+    /// The A*'s buffers (allocated at the first plan).
+    work: SearchWorkspace,
+    /// Monitor, retreat, follower and log.
+    state: DetourState,
 }
 
 impl Detour {
@@ -302,485 +408,141 @@ impl Detour {
     /// If the arm has more than [`DETOUR_MAX_LINKS`] links, or a parameter is not positive
     /// and finite, or `clearance < step / 2`.
     pub fn new(kinematics: &ArmModel, cfg: DetourConfig) -> Self {
-        let n = kinematics.n_links();
-        assert!(n <= DETOUR_MAX_LINKS, "a detour plans for at most 3 links");
-        for (name, v) in [
-            ("after", cfg.after),
-            ("step", cfg.step),
-            ("clearance", cfg.clearance),
-            ("link_radius", cfg.link_radius),
-            ("speed", cfg.speed),
-            ("goal_tol", cfg.goal_tol),
-        ] {
-            assert!(v.is_finite() && v > 0.0, "{name} = {v} must be positive");
-        }
-        assert!(cfg.clearance >= 0.5 * cfg.step, "clearance < step / 2");
-        let mut lever = [0.0; MAX_LINKS];
-        let mut dims = [1usize; MAX_LINKS];
-        let mut delta = [0.0; MAX_LINKS];
-        for j in 0..n {
-            lever[j] = kinematics.links()[j..n].iter().map(|l| l.length).sum();
-            dims[j] = ((std::f64::consts::TAU * lever[j] / cfg.step).ceil() as usize).max(4);
-            delta[j] = std::f64::consts::TAU / dims[j] as f64;
-        }
         Detour {
-            cfg,
-            n,
-            lever,
-            dims,
-            delta,
-            cells: Vec::new(),
-            pens: Vec::new(),
-            softs: Vec::new(),
-            rmax: 0.0,
-            start_pen: 0.0,
-            q0: [0.0; MAX_LINKS],
-            g: Vec::new(),
-            parent: Vec::new(),
-            touched_cells: Vec::new(),
-            blockers: Vec::new(),
-            following: None,
-            retreat: None,
-            t_ref: 0.0,
-            phi_ref: f64::INFINITY,
-            x_ref: Vec2::zeros(),
-            t_contact_plan: f64::NEG_INFINITY,
-            t_held: f64::NAN,
-            t_seen: f64::NEG_INFINITY,
-            detours: 0,
-            verdict: None,
-            restart: false,
-            stuck: false,
-            replan: false,
-            events: Vec::new(),
-            skip_retreat: false,
-            carry_lf0: None,
+            grid: JointGrid::new(kinematics, cfg),
+            work: SearchWorkspace::default(),
+            state: DetourState::new(Vec::new()),
         }
     }
 
     /// The parameters.
     pub fn config(&self) -> &DetourConfig {
-        &self.cfg
+        &self.grid.cfg
     }
 
     /// Cells per joint of the search grid.
     pub fn dims(&self) -> &[usize] {
-        &self.dims[..self.n]
+        &self.grid.dims[..self.grid.n]
     }
 
     /// Detours planned so far.
     pub fn detours(&self) -> u32 {
-        self.detours
+        self.state.detours
     }
 
     /// What the detours did, in time order.
     pub fn events(&self) -> &[DetourEvent] {
-        &self.events
-    }
-
-    fn log(&mut self, t: f64, tip: Vec2, kind: DetourEventKind) {
-        self.events.push(DetourEvent { t, tip, kind });
+        &self.state.events
     }
 
     /// The search that found no path, once one has: the run ends `unreachable`.
     pub fn verdict(&self) -> Option<&NoPath> {
-        self.verdict.as_ref()
+        self.state.verdict.as_ref()
     }
 
     /// What the detour is doing.
     pub fn phase(&self) -> DetourPhase {
-        if self.following.is_some() || self.retreat.is_some() {
+        if self.state.following.is_some() || self.state.retreat.is_some() {
             DetourPhase::Following
         } else {
             DetourPhase::Idle
         }
     }
 
-    /// Whether ẋ_d must restart from the measured velocity (a detour just ended), clearing
-    /// the flag.
-    pub fn take_restart(&mut self) -> bool {
-        std::mem::take(&mut self.restart)
-    }
-
-    /// Back to the state of a new run.
+    /// Back to the state of a new run (the grid and the search's buffers kept).
     pub fn reset(&mut self) {
-        self.following = None;
-        self.retreat = None;
-        self.t_ref = 0.0;
-        self.phi_ref = f64::INFINITY;
-        self.t_contact_plan = f64::NEG_INFINITY;
-        self.t_held = f64::NAN;
-        self.t_seen = f64::NEG_INFINITY;
-        self.detours = 0;
-        self.verdict = None;
-        self.restart = false;
-        self.stuck = false;
-        self.replan = false;
-        self.events.clear();
-        self.skip_retreat = false;
-        self.carry_lf0 = None;
+        let events = std::mem::take(&mut self.state.events);
+        self.state = DetourState::new(events);
     }
 
-    /// One control sample. `contact`: the supervisor is in contact mode; `eta`: its sensed
-    /// normal; `force`: ‖f‖ of the tip sensor; `link_force`: the magnitude of the link contact
-    /// force the observer reported this sample (N; 0 for none); `new_contact`: that report
-    /// stored a new point (in `links`). Returns what θ̇_d is: the paper's law, a
-    /// detour's joint rates (written into `qd_des`), or a retreat's tip velocity (written
-    /// into `tip_v`).
-    #[allow(clippy::too_many_arguments)]
-    pub fn update(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        tip: Vec2,
-        phi: f64,
-        contact: bool,
-        eta: Vec2,
-        force: f64,
-        link_force: f64,
-        new_contact: bool,
-        kin: &ArmModel,
-        touched: &TouchMemory,
-        links: &[Vec2],
-        known: &[KnownObstacle],
-        qd_des: &mut [f64],
-        tip_v: &mut Vec2,
-    ) -> DetourCommand {
-        // A detour presses the tip on something (its path runs along or into a surface the
-        // touched points only sample): the paper's contact law takes over.
-        // A retreat or detour begun in contact starts with the contact's force (the contact
-        // law regulates it near f_d): only a rise of FORCE_ABORT above that counts.
-        let f0 = self
-            .retreat
-            .map(|r| r.f0)
-            .or(self.following.as_ref().map(|f| f.f0));
-        let limit = |f0: f64| {
-            if f0 > 0.5 {
-                f0 + FORCE_ABORT
-            } else {
-                FORCE_ABORT
-            }
-        };
-        if f0.is_some_and(|f0| force > limit(f0)) {
-            self.log(t, tip, DetourEventKind::Force);
-            // A retreat pressed the tip harder (a corner, or a link held): the next detour
-            // plans without one.
-            self.skip_retreat = self.retreat.is_some();
-            self.following = None;
-            self.retreat = None;
-            self.restart = true;
-            self.reset_progress(t, tip, phi);
-            return DetourCommand::Paper;
+    /// One control sample: what θ̇_d is — the paper's law, a detour's joint rates or a
+    /// retreat's tip velocity — and whether ẋ_d restarts or the arm was found held.
+    ///
+    /// Stages: the tip-force abort; a retreat under way; the observer's link contacts; the
+    /// path being followed; the deadlock monitor, which may begin a detour.
+    pub fn update(&mut self, c: &DetourContext) -> DetourStep {
+        if let Some(step) = self.abort_on_force(c) {
+            return step;
         }
-        let base = self.cfg.link_radius + self.cfg.clearance;
-        if let Some(r) = self.retreat {
-            let done = (tip - r.from).norm() >= 2.0 * self.cfg.step
-                || t - r.t0 > 2.0
-                || nearest(tip, touched, base).0 >= base;
-            if !done {
-                *tip_v = r.dir * self.cfg.speed;
-                return DetourCommand::Tip;
-            }
-            self.retreat = None;
-            return self.plan_and_follow(
-                t, q, tip, contact, force, link_force, kin, touched, links, known, qd_des,
-            );
+        if let Some(r) = self.state.retreat {
+            return self.continue_retreat(r, c);
         }
-        let mut replan = std::mem::take(&mut self.replan);
-        let link_contact = link_force > 0.0;
-        // A link contact the observer keeps reporting for 1 s while the paper's law runs in
-        // free mode: the law cannot see it (a link pressing on it, short of a deadlock, can
-        // only press deeper — measured: links pressed 5 mm into a wall near the base while
-        // the tip still made progress, the run ending `unsafe`); search round it, at most once
-        // per `after` s. (A graze, as link 3's on fig12's Π, is reported for less.)
-        if link_contact && !contact {
-            if !self.t_held.is_finite() || t - self.t_seen > 0.05 {
-                self.t_held = t;
-            }
-            self.t_seen = t;
-        }
-        if link_contact
-            && !contact
-            && self.following.is_none()
-            && t - self.t_held >= 1.0
-            && t - self.t_contact_plan >= self.cfg.after
-        {
-            self.t_contact_plan = t;
-            replan = true;
-        }
-        if let Some(f) = self.following.as_mut() {
-            // A detour planned in contact mode runs on while that contact is being left; a
-            // contact after the arm was free again ends it.
-            if !contact {
-                f.left_contact = true;
-            }
-            if contact && f.left_contact {
-                self.following = None;
-                self.log(t, tip, DetourEventKind::Contact);
-                self.restart = true;
-                self.reset_progress(t, tip, phi);
-                return DetourCommand::Paper;
-            }
-            if link_force > LINK_FORCE_ABORT.max(f.lf0 + 2.0) {
-                // Pressing a link on something: stop; the next detour starts from the monitor
-                // (no progress) or from the link contact held for 1 s, not at once.
-                self.following = None;
-                self.log(t, tip, DetourEventKind::LinkForce);
-                self.restart = true;
-                self.reset_progress(t, tip, phi);
-                return DetourCommand::Paper;
-            }
-            if new_contact && t - f.t_plan >= 0.25 {
-                // The replan keeps the link force this chain of paths began with.
-                self.carry_lf0 = Some(f.lf0);
-                self.following = None;
-                self.log(t, tip, DetourEventKind::LinkContact);
-                replan = true;
-            } else if self.follow(t, q, kin, qd_des) {
-                return DetourCommand::Joints;
-            } else {
-                let kind = if self.stuck {
-                    DetourEventKind::Held
-                } else {
-                    DetourEventKind::Reached
-                };
-                self.log(t, tip, kind);
-                // Done or stuck: the paper's law again.
-                self.restart = true;
-                self.reset_progress(t, tip, phi);
-                return DetourCommand::Paper;
+        let mut replan = std::mem::take(&mut self.state.replan);
+        replan |= self.watch_link_contact(c);
+        if self.state.following.is_some() {
+            match self.continue_following(c) {
+                Some(step) => return step,
+                None => replan = true,
             }
         }
-        // Progress: φ 1 % below its reference, or the tip out of a ball of radius `step`
-        // round where it was then.
-        if !self.phi_ref.is_finite()
-            || phi < self.phi_ref - 0.01 * self.phi_ref.abs()
-            || (tip - self.x_ref).norm() > self.cfg.step
-        {
-            self.reset_progress(t, tip, phi);
-        }
-        if self.verdict.is_some()
-            || self.detours >= self.cfg.max_detours
-            || (!replan && t - self.t_ref < self.cfg.after)
-        {
-            if replan {
-                self.restart = true;
-            }
-            return DetourCommand::Paper;
-        }
-        self.detours += 1;
-        self.reset_progress(t, tip, phi);
-        // The tip resting on (or near) what it touched: a point obstacle has no inside, so the
-        // search could lead the tip through the surface. Retreat first, against the sensed
-        // normal (in contact) or away from the nearest touched point, until the tip is
-        // `link_radius + clearance` off every touched point (3 cm or 2 s at most).
-        let (near_d, near_p) = nearest(tip, touched, base);
-        if near_d < base && !std::mem::take(&mut self.skip_retreat) {
-            let away = if near_d > 1e-6 {
-                (tip - near_p) / near_d
-            } else {
-                -eta
-            };
-            let dir = if contact && eta.norm() > 0.5 {
-                -eta
-            } else {
-                away
-            };
-            if dir.iter().all(|x| x.is_finite()) && dir.norm() > 0.5 {
-                self.log(t, tip, DetourEventKind::Retreat);
-                self.retreat = Some(Retreat {
-                    dir: dir / dir.norm(),
-                    from: tip,
-                    t0: t,
-                    f0: force,
-                });
-                *tip_v = dir / dir.norm() * self.cfg.speed;
-                return DetourCommand::Tip;
-            }
-        }
-        self.plan_and_follow(
-            t, q, tip, contact, force, link_force, kin, touched, links, known, qd_des,
-        )
+        self.monitor(c, replan)
     }
 
-    /// Plans from `q` (retrying with half a step's clearance) and starts following, or sets
-    /// the verdict.
-    #[allow(clippy::too_many_arguments)]
-    fn plan_and_follow(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        tip: Vec2,
-        contact: bool,
-        force: f64,
-        link_force: f64,
-        kin: &ArmModel,
-        touched: &TouchMemory,
-        links: &[Vec2],
-        known: &[KnownObstacle],
-        qd_des: &mut [f64],
-    ) -> DetourCommand {
-        let dist = (tip - self.cfg.goal).norm();
-        // At least a third of a step: the tip positions of the grid's cells are far denser
-        // than its step (three joints for two coordinates), and a deadlock 1 cm short of the
-        // goal (a link on an obstacle at the edge of reach) needs a detour as much as one
-        // farther away.
-        let tol = (0.5 * dist).min(self.cfg.goal_tol).max(self.cfg.step / 3.0);
-        if dist <= tol {
-            return DetourCommand::Paper;
-        }
-        let (c, half) = (self.cfg.clearance, 0.5 * self.cfg.step);
-        let mut last = None;
-        let mut from_contact = None;
-        // Tiers: the observer's link contacts as walls, at the clearance and at half a step;
-        // then as costs (they can be misplaced along the link: search.rs), so that a verdict
-        // rests on the tip's touched points and the map alone.
-        for (soft, clearance) in [(false, c), (false, half), (true, c), (true, half)] {
-            if (clearance < c && c <= half) || (soft && links.is_empty()) {
-                continue;
-            }
-            let r = self.plan(
-                t,
-                q,
-                kin,
-                touched.points(),
-                links,
-                known,
-                clearance,
-                tol,
-                soft,
-            );
-            match r {
-                Ok((path, expanded)) => {
-                    self.log(
-                        t,
-                        tip,
-                        DetourEventKind::Planned {
-                            waypoints: path.len(),
-                            expanded,
-                            clearance,
-                        },
-                    );
-                    self.following = Some(Following {
-                        waypoints: path,
-                        k: 1,
-                        t_advance: t,
-                        best: f64::INFINITY,
-                        t_plan: t,
-                        left_contact: !contact,
-                        f0: force,
-                        lf0: self
-                            .carry_lf0
-                            .take()
-                            .map_or(link_force, |c| c.min(link_force)),
-                    });
-                    return if self.follow(t, q, kin, qd_des) {
-                        DetourCommand::Joints
-                    } else {
-                        DetourCommand::Paper
-                    };
-                }
-                // From a start lying on what it touches, "no path" may be the escape rule's:
-                // no verdict, the paper's law runs on.
-                Err(e) if self.start_pen > 0.0 => {
-                    from_contact = Some(e.expanded);
-                    last = None;
-                }
-                Err(e) => last = Some(e),
-            }
-        }
-        if last.is_some() {
-            self.log(t, tip, DetourEventKind::NoPath);
-        } else if let Some(expanded) = from_contact {
-            self.log(t, tip, DetourEventKind::NoPathFromContact { expanded });
-        }
-        self.verdict = last;
-        self.restart = true;
-        DetourCommand::Paper
-    }
-
-    fn reset_progress(&mut self, t: f64, tip: Vec2, phi: f64) {
-        self.t_ref = t;
-        self.phi_ref = phi;
-        self.x_ref = tip;
-    }
-
-    /// θ̇_d toward the next waypoint, the fastest point of the arm at `speed`; false when the
-    /// path is done, or when the distance to the waypoint has not shrunk by `step / 5` for
-    /// 1.5 s (the arm is held: [`Detour::take_stuck`]).
-    fn follow(&mut self, t: f64, q: &[f64], kin: &ArmModel, qd_des: &mut [f64]) -> bool {
-        let n = self.n;
-        let speed = self.cfg.speed;
-        let (tol, step) = (0.3 * self.cfg.step, self.cfg.step);
-        let lever = self.lever;
-        let dist =
-            |w: &[f64; MAX_LINKS]| -> f64 { (0..n).map(|j| lever[j] * (w[j] - q[j]).abs()).sum() };
-        let Some(f) = self.following.as_mut() else {
-            return false;
-        };
-        loop {
-            if dist(&f.waypoints[f.k]) > tol {
-                break;
-            }
-            f.k += 1;
-            f.best = f64::INFINITY;
-            if f.k == f.waypoints.len() {
-                self.following = None;
-                return false;
-            }
-        }
-        let w = f.waypoints[f.k];
-        let d = dist(&w);
-        // Held: over 1.5 s the distance to the waypoint shrank by less than `step / 5`.
-        if !f.best.is_finite() || f.best - d > 0.2 * step {
-            f.best = d;
-            f.t_advance = t;
-        } else if t - f.t_advance > 1.5 {
-            self.following = None;
-            self.stuck = true;
-            return false;
-        }
-        // The fastest point of the arm for the joint motion w − q: a point's velocity is
-        // affine along a link, so the fastest lies at a joint or the tip.
-        let mut o = [Vec2::zeros(); MAX_LINKS + 1];
-        kin.joint_positions_into(q, &mut o[..=n]);
-        let mut vmax = 0.0f64;
-        for k in 1..=n {
-            let mut v = Vec2::zeros();
-            for j in 0..k {
-                let r = o[k] - o[j];
-                v += Vec2::new(-r.y, r.x) * (w[j] - q[j]);
-            }
-            vmax = vmax.max(v.norm());
-        }
-        // The last waypoint is approached with a 0.3 s time constant (no overshoot).
-        let last = f.k + 1 == f.waypoints.len();
-        let s = if vmax > 0.0 { speed / vmax } else { 0.0 };
-        let s = if last { s.min(1.0 / 0.3) } else { s };
-        for j in 0..n {
-            qd_des[j] = (w[j] - q[j]) * s;
-        }
-        true
-    }
-
-    /// Whether the last detour was given up because the arm was held (no progress toward a
-    /// waypoint), clearing the flag: the robot may then locate the contact that holds it.
-    pub fn take_stuck(&mut self) -> bool {
-        std::mem::take(&mut self.stuck)
-    }
-
-    /// Asks for a new detour at the next sample (a contact that held the arm was located).
+    /// Asks for a new detour at the next sample: the answer to [`DetourStep::held`] once the
+    /// contact that held the arm was located.
     pub fn request_replan(&mut self) {
-        self.replan = true;
+        self.state.replan = true;
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::search::seg_dist;
+    use super::search::{seg_dist, Found, SearchFailure, SearchQuery};
     use super::*;
     use crate::arm::{paper_3r, paper_3r_start};
     use crate::math::vec2;
+
+    /// One search of `d` from `q` round the touched points `touched` and link contacts
+    /// `links` (soft with `soft`), no map.
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        d: &mut Detour,
+        q: &[f64],
+        kin: &ArmModel,
+        touched: &[Vec2],
+        links: &[Vec2],
+        clearance: f64,
+        tol: f64,
+        soft: bool,
+    ) -> Result<Found, SearchFailure> {
+        let query = SearchQuery {
+            t: 0.0,
+            q,
+            kin,
+            touched,
+            links,
+            known: &[],
+            clearance,
+            tol,
+            soft_links: soft,
+        };
+        d.work.plan(&d.grid, &query)
+    }
+
+    /// The context of a sample at `t` with the tip at `q`'s, in free mode, no force, no link
+    /// contact, nothing touched or known.
+    fn context<'a>(
+        t: f64,
+        q: &'a [f64],
+        kin: &'a ArmModel,
+        touched: &'a TouchMemory,
+    ) -> DetourContext<'a> {
+        DetourContext {
+            t,
+            q,
+            tip: kin.tip_position(q),
+            phi: 1.0,
+            contact: false,
+            eta: Vec2::zeros(),
+            force: 0.0,
+            link_force: 0.0,
+            new_contact: false,
+            kin,
+            touched,
+            links: &[],
+            known: &[],
+        }
+    }
 
     /// A wall of touched points between the start and the goal that the straight tip path
     /// crosses: the planned path reaches the goal tolerance and every waypoint (and every
@@ -795,9 +557,8 @@ mod tests {
         let wall: Vec<Vec2> = (0..=60)
             .map(|k| vec2(0.35 + 0.005 * k as f64, 0.45))
             .collect();
-        let (path, _) = d
-            .plan(0.0, &q0, &kin, &wall, &[], &[], 0.01, 0.03, false)
-            .expect("a path round the wall");
+        let (path, _) =
+            plan(&mut d, &q0, &kin, &wall, &[], 0.01, 0.03, false).expect("a path round the wall");
         let end = path.last().unwrap();
         assert!((kin.tip_position(&end[..3]) - goal).norm() <= 0.03);
         let mut joints = [Vec2::zeros(); 4];
@@ -827,10 +588,10 @@ mod tests {
         let goal = vec2(0.375, 0.6);
         let mut d = Detour::new(&kin, DetourConfig::example(goal));
         let ring = ring(goal);
-        let e = d
-            .plan(0.0, &q0, &kin, &ring, &[], &[], 0.0075, 0.03, false)
+        let e = plan(&mut d, &q0, &kin, &ring, &[], 0.0075, 0.03, false)
             .expect_err("the ring closes the goal");
-        assert!(e.expanded > 1000);
+        assert!(e.no_path.expanded > 1000);
+        assert!(!e.start_violates);
     }
 
     /// 200 points on a 6 cm circle round `goal`.
@@ -856,25 +617,14 @@ mod tests {
         touched: &TouchMemory,
         links: &[Vec2],
     ) -> DetourCommand {
-        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
-        let tip = kin.tip_position(q);
-        d.update(
-            t,
-            q,
-            tip,
-            1.0,
+        let c = DetourContext {
             contact,
             eta,
             force,
-            0.0,
-            false,
-            kin,
-            touched,
             links,
-            &[],
-            &mut qd,
-            &mut v,
-        )
+            ..context(t, q, kin, touched)
+        };
+        d.update(&c).command
     }
 
     /// The observer's link contacts may lie off along the link: a ring of them round the goal
@@ -894,7 +644,7 @@ mod tests {
             DetourCommand::Paper
         );
         let cmd = sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &touched, &ring);
-        assert_eq!(cmd, DetourCommand::Joints);
+        assert!(matches!(cmd, DetourCommand::Joints(_)), "{cmd:?}");
         assert!(d.verdict().is_none());
         assert!(matches!(
             d.events().last().map(|e| e.kind),
@@ -928,11 +678,16 @@ mod tests {
         let eta = vec2(0.0, 1.0);
         sample(&mut d, &kin, 0.0, &q0, true, eta, 3.0, &touched, &[]);
         let cmd = sample(&mut d, &kin, 2.0, &q0, true, eta, 3.0, &touched, &[]);
-        assert_eq!(cmd, DetourCommand::Tip, "a retreat against the normal");
+        let speed = d.config().speed;
+        assert_eq!(
+            cmd,
+            DetourCommand::Tip(-eta * speed),
+            "a retreat against the normal"
+        );
         let cmd = sample(&mut d, &kin, 2.001, &q0, true, eta, 4.5, &touched, &[]);
         assert_eq!(
             cmd,
-            DetourCommand::Tip,
+            DetourCommand::Tip(-eta * speed),
             "4.5 N is within 2 N of the 3 N it began with"
         );
         let cmd = sample(&mut d, &kin, 2.002, &q0, true, eta, 5.5, &touched, &[]);
@@ -969,8 +724,7 @@ mod tests {
         let links: Vec<Vec2> = (0..5)
             .map(|k| o[1] + (o[2] - o[1]) * (0.3 + 0.1 * k as f64) - normal * 0.011)
             .collect();
-        let (path, expanded) = d
-            .plan(0.0, &q0, &kin, &touched, &links, &[], 0.01, 0.03, true)
+        let (path, expanded) = plan(&mut d, &q0, &kin, &touched, &links, 0.01, 0.03, true)
             .expect("the start escapes its contacts");
         assert!(expanded > 1);
         assert!((kin.tip_position(&path.last().unwrap()[..3]) - goal).norm() <= 0.03);
@@ -983,32 +737,18 @@ mod tests {
     fn a_link_contact_reported_for_a_second_in_free_mode_starts_a_search() {
         let kin = paper_3r();
         let q0 = paper_3r_start();
-        let tip = kin.tip_position(&q0);
         let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
         let touched = TouchMemory::new(0.005, 1000, 0.05);
-        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
         let mut first = None;
         for k in 0..=150 {
             let t = 0.01 * k as f64;
             // φ falls 2 % per sample: progress all along.
-            let phi = 0.98f64.powi(k);
-            let cmd = d.update(
-                t,
-                &q0,
-                tip,
-                phi,
-                false,
-                Vec2::zeros(),
-                0.0,
-                5.0,
-                false,
-                &kin,
-                &touched,
-                &[],
-                &[],
-                &mut qd,
-                &mut v,
-            );
+            let c = DetourContext {
+                phi: 0.98f64.powi(k),
+                link_force: 5.0,
+                ..context(t, &q0, &kin, &touched)
+            };
+            let cmd = d.update(&c).command;
             if cmd != DetourCommand::Paper && first.is_none() {
                 first = Some(t);
             }
@@ -1018,25 +758,11 @@ mod tests {
         // Without the reports, the same samples start nothing.
         let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
         for k in 0..=150 {
-            let phi = 0.98f64.powi(k);
-            let cmd = d.update(
-                0.01 * k as f64,
-                &q0,
-                tip,
-                phi,
-                false,
-                Vec2::zeros(),
-                0.0,
-                0.0,
-                false,
-                &kin,
-                &touched,
-                &[],
-                &[],
-                &mut qd,
-                &mut v,
-            );
-            assert_eq!(cmd, DetourCommand::Paper);
+            let c = DetourContext {
+                phi: 0.98f64.powi(k),
+                ..context(0.01 * k as f64, &q0, &kin, &touched)
+            };
+            assert_eq!(d.update(&c).command, DetourCommand::Paper);
         }
     }
 
@@ -1049,39 +775,17 @@ mod tests {
         let touched = TouchMemory::new(0.005, 1000, 0.05);
         let z = Vec2::zeros();
         sample(&mut d, &kin, 0.0, &q0, false, z, 0.0, &touched, &[]);
-        assert_eq!(
-            sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &touched, &[]),
-            DetourCommand::Joints
-        );
-        let (mut qd, mut v) = ([0.0; 3], Vec2::zeros());
-        let tip = kin.tip_position(&q0);
-        let run = |d: &mut Detour, t: f64, lf: f64, qd: &mut [f64; 3], v: &mut Vec2| {
-            d.update(
-                t,
-                &q0,
-                tip,
-                1.0,
-                false,
-                z,
-                0.0,
-                lf,
-                false,
-                &kin,
-                &touched,
-                &[],
-                &[],
-                qd,
-                v,
-            )
+        let cmd = sample(&mut d, &kin, 2.0, &q0, false, z, 0.0, &touched, &[]);
+        assert!(matches!(cmd, DetourCommand::Joints(_)), "{cmd:?}");
+        let pressed = |t: f64, link_force: f64| DetourContext {
+            link_force,
+            ..context(t, &q0, &kin, &touched)
         };
-        assert_eq!(
-            run(&mut d, 2.001, 9.0, &mut qd, &mut v),
-            DetourCommand::Joints
-        );
-        assert_eq!(
-            run(&mut d, 2.002, 11.0, &mut qd, &mut v),
-            DetourCommand::Paper
-        );
+        let step = d.update(&pressed(2.001, 9.0));
+        assert!(matches!(step.command, DetourCommand::Joints(_)), "{step:?}");
+        let step = d.update(&pressed(2.002, 11.0));
+        assert_eq!(step.command, DetourCommand::Paper);
+        assert!(step.restart && !step.held);
         assert_eq!(d.events().last().unwrap().kind, DetourEventKind::LinkForce);
     }
 }
