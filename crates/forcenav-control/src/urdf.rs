@@ -41,20 +41,35 @@ const ZERO: f64 = 1e-12;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum JointProblem {
     /// Not a revolute or fixed joint.
-    #[error("type `{0}` is not supported: the chain takes revolute joints about z and ends in one fixed joint")]
-    UnsupportedType(String),
+    #[error("type `{kind}` is not supported: the chain takes revolute joints about z and ends in one fixed joint")]
+    UnsupportedType {
+        /// The joint's type, lower case.
+        kind: String,
+    },
     /// A revolute joint whose axis is not +z.
-    #[error("axis ({} {} {}) is not +z (0 0 1){}", .0[0], .0[1], .0[2], axis_hint(.0))]
-    Axis([f64; 3]),
+    #[error("axis ({} {} {}) is not +z (0 0 1){}", .xyz[0], .xyz[1], .xyz[2], axis_hint(.xyz))]
+    Axis {
+        /// The axis as written.
+        xyz: [f64; 3],
+    },
     /// A non-zero y or z offset in the joint's origin.
-    #[error("origin xyz ({} {} {}) has a non-zero y or z offset: each joint must sit at (previous link length, 0, 0)", .0[0], .0[1], .0[2])]
-    Offset([f64; 3]),
+    #[error("origin xyz ({} {} {}) has a non-zero y or z offset: each joint must sit at (previous link length, 0, 0)", .xyz[0], .xyz[1], .xyz[2])]
+    Offset {
+        /// The origin.
+        xyz: [f64; 3],
+    },
     /// A non-zero origin rotation.
-    #[error("origin rpy ({} {} {}) is not zero: the links of the chain are not rotated at q = 0", .0[0], .0[1], .0[2])]
-    Rotation([f64; 3]),
+    #[error("origin rpy ({} {} {}) is not zero: the links of the chain are not rotated at q = 0", .rpy[0], .rpy[1], .rpy[2])]
+    Rotation {
+        /// The origin's rotation.
+        rpy: [f64; 3],
+    },
     /// The first revolute joint (or a fixed joint before it) is not at the base's origin.
-    #[error("origin x = {0}, but the chain's base joint must be at the origin (0 0 0)")]
-    BaseOffset(f64),
+    #[error("origin x = {x}, but the chain's base joint must be at the origin (0 0 0)")]
+    BaseOffset {
+        /// The origin x.
+        x: f64,
+    },
     /// The joint's origin x, the length of the link before it, is not positive.
     #[error("origin x = {value} is the length of link `{link}`, which must be positive")]
     Length {
@@ -64,8 +79,11 @@ pub enum JointProblem {
         value: f64,
     },
     /// The child link of a revolute joint has no `<inertial>` (or a zero mass).
-    #[error("its child link `{0}` has no <inertial> or a non-positive mass")]
-    MissingInertial(String),
+    #[error("its child link `{link}` has no <inertial> or a non-positive mass")]
+    MissingInertial {
+        /// The child link.
+        link: String,
+    },
     /// The child link's centre of mass is off the link's x axis, or its inertial is rotated.
     #[error("the inertial origin of its child link `{link}` (xyz {} {} {}, rpy {} {} {}) must be (c 0 0) with rpy 0: the centre of mass lies on the link", .xyz[0], .xyz[1], .xyz[2], .rpy[0], .rpy[1], .rpy[2])]
     InertialOffset {
@@ -96,8 +114,11 @@ pub enum JointProblem {
         mass: f64,
     },
     /// A joint after the fixed tip joint.
-    #[error("it follows the fixed tip joint `{0}`: the chain must end there")]
-    AfterTip(String),
+    #[error("it follows the fixed tip joint `{tip}`: the chain must end there")]
+    AfterTip {
+        /// The fixed tip joint.
+        tip: String,
+    },
     /// The joint names a link that is not defined.
     #[error("its {role} link `{link}` is not defined")]
     UnknownLink {
@@ -115,11 +136,17 @@ pub enum JointProblem {
         other: String,
     },
     /// The joint is not reachable from the root link.
-    #[error("it is not connected to the chain that starts at the root link `{0}`")]
-    NotConnected(String),
+    #[error("it is not connected to the chain that starts at the root link `{root}`")]
+    NotConnected {
+        /// The root link.
+        root: String,
+    },
     /// A mimic joint (its angle is not a degree of freedom).
-    #[error("it mimics joint `{0}`: mimic joints are not supported")]
-    Mimic(String),
+    #[error("it mimics joint `{joint}`: mimic joints are not supported")]
+    Mimic {
+        /// The joint it mimics.
+        joint: String,
+    },
 }
 
 fn axis_hint(a: &[f64; 3]) -> &'static str {
@@ -208,101 +235,162 @@ fn is_zero(v: &[f64; 3]) -> bool {
 
 /// Builds the arm (zero gravity) from URDF text; `name_for_errors` (usually the file name)
 /// starts every error message.
+///
+/// Stages: the links and joints indexed (names unique, every joint's links defined, a tree
+/// with one root), the chain walked from the root joint by joint (origins, axes, inertials,
+/// the fixed tip), then every joint checked to lie on that chain.
 pub fn parse_arm(xml: &str, name_for_errors: &str) -> Result<ArmModel, UrdfError> {
-    let file = name_for_errors.to_string();
+    let errors = Errors {
+        file: name_for_errors.to_string(),
+    };
     let robot: Robot = urdf_rs::read_from_string(xml).map_err(|e| UrdfError::Parse {
-        file: file.clone(),
+        file: errors.file.clone(),
         message: e.to_string(),
     })?;
-    let tree = |message: String| UrdfError::Tree {
-        file: file.clone(),
-        message,
-    };
-    let joint_err = |joint: &str, problem: JointProblem| UrdfError::Joint {
-        file: file.clone(),
-        joint: joint.to_string(),
-        problem,
-    };
+    let tree = Tree::index(&robot, &errors)?;
+    let (params, visited) = walk_chain(&tree, &errors)?;
+    if visited < robot.joints.len() {
+        check_connected(&robot, &tree, &errors)?;
+    }
+    ArmModel::new(params, Vec2::zeros()).map_err(|source| UrdfError::Model {
+        file: errors.file,
+        source,
+    })
+}
 
-    // Index the links and the joints; check names and the tree property.
-    let mut links = HashMap::new();
-    for l in &robot.links {
-        if links.insert(l.name.as_str(), l).is_some() {
-            return Err(tree(format!("link `{}` is defined twice", l.name)));
+/// The file name every error starts with, and the errors' constructors.
+struct Errors {
+    file: String,
+}
+
+impl Errors {
+    /// A problem of the whole tree.
+    fn tree(&self, message: String) -> UrdfError {
+        UrdfError::Tree {
+            file: self.file.clone(),
+            message,
         }
     }
-    let mut joint_names = HashMap::new();
-    let mut parent_joint: HashMap<&str, &str> = HashMap::new();
-    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
-    for j in &robot.joints {
-        if joint_names.insert(j.name.as_str(), ()).is_some() {
-            return Err(tree(format!("joint `{}` is defined twice", j.name)));
+
+    /// A problem of joint `joint`.
+    fn joint(&self, joint: &str, problem: JointProblem) -> UrdfError {
+        UrdfError::Joint {
+            file: self.file.clone(),
+            joint: joint.to_string(),
+            problem,
         }
-        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
-            if !links.contains_key(link.as_str()) {
-                let problem = JointProblem::UnknownLink {
-                    role,
-                    link: link.clone(),
-                };
-                return Err(joint_err(&j.name, problem));
+    }
+}
+
+/// The robot's links by name, each link's child joints, and the root link.
+struct Tree<'a> {
+    links: HashMap<&'a str, &'a urdf_rs::Link>,
+    children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    root: &'a str,
+}
+
+impl<'a> Tree<'a> {
+    /// Indexes the links and the joints, checking names and the tree property: unique names,
+    /// every joint's links defined, no link the child of two joints, one root link.
+    fn index(robot: &'a Robot, errors: &Errors) -> Result<Self, UrdfError> {
+        let mut links = HashMap::new();
+        for l in &robot.links {
+            if links.insert(l.name.as_str(), l).is_some() {
+                return Err(errors.tree(format!("link `{}` is defined twice", l.name)));
             }
         }
-        if let Some(other) = parent_joint.insert(j.child.link.as_str(), j.name.as_str()) {
-            let problem = JointProblem::TwoParents {
-                link: j.child.link.clone(),
-                other: other.to_string(),
-            };
-            return Err(joint_err(&j.name, problem));
+        let mut joint_names = HashMap::new();
+        let mut parent_joint: HashMap<&str, &str> = HashMap::new();
+        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+        for j in &robot.joints {
+            if joint_names.insert(j.name.as_str(), ()).is_some() {
+                return Err(errors.tree(format!("joint `{}` is defined twice", j.name)));
+            }
+            for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+                if !links.contains_key(link.as_str()) {
+                    let problem = JointProblem::UnknownLink {
+                        role,
+                        link: link.clone(),
+                    };
+                    return Err(errors.joint(&j.name, problem));
+                }
+            }
+            if let Some(other) = parent_joint.insert(j.child.link.as_str(), j.name.as_str()) {
+                let problem = JointProblem::TwoParents {
+                    link: j.child.link.clone(),
+                    other: other.to_string(),
+                };
+                return Err(errors.joint(&j.name, problem));
+            }
+            children.entry(j.parent.link.as_str()).or_default().push(j);
         }
-        children.entry(j.parent.link.as_str()).or_default().push(j);
+        let root = find_root(robot, &parent_joint, errors)?;
+        Ok(Tree {
+            links,
+            children,
+            root,
+        })
     }
+
+    /// The first child joint of `link`, if any.
+    fn first_child(&self, link: &str) -> Option<&'a urdf_rs::Joint> {
+        self.children.get(link).and_then(|k| k.first()).copied()
+    }
+}
+
+/// The one link that is no joint's child (`parent_joint`: each child link's joint).
+fn find_root<'a>(
+    robot: &'a Robot,
+    parent_joint: &HashMap<&str, &str>,
+    errors: &Errors,
+) -> Result<&'a str, UrdfError> {
     let roots: Vec<&str> = robot
         .links
         .iter()
         .map(|l| l.name.as_str())
         .filter(|l| !parent_joint.contains_key(l))
         .collect();
-    let root = match roots.as_slice() {
-        [root] => *root,
-        [] if robot.links.is_empty() => return Err(tree("the robot has no links".into())),
-        [] => {
-            return Err(tree(
-                "every link is the child of a joint: the joints form a loop".into(),
-            ))
-        }
-        many => {
-            return Err(tree(format!(
-                "the robot has {} root links ({}): the links must form one chain",
-                many.len(),
-                many.iter()
-                    .map(|l| format!("`{l}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )))
-        }
-    };
-
-    // Walk the chain from the root.
-    struct Pending<'a> {
-        joint: &'a str,
-        link: &'a str,
-        mass: f64,
-        com: f64,
-        inertia: f64,
+    match roots.as_slice() {
+        [root] => Ok(*root),
+        [] if robot.links.is_empty() => Err(errors.tree("the robot has no links".into())),
+        [] => Err(errors.tree("every link is the child of a joint: the joints form a loop".into())),
+        many => Err(errors.tree(format!(
+            "the robot has {} root links ({}): the links must form one chain",
+            many.len(),
+            many.iter()
+                .map(|l| format!("`{l}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
     }
+}
+
+/// A link whose revolute joint has been read but whose length (the next joint's origin x)
+/// is not known yet.
+struct Pending<'a> {
+    joint: &'a str,
+    link: &'a str,
+    mass: f64,
+    com: f64,
+    inertia: f64,
+}
+
+/// Walks the chain from the root: the links' parameters, and the joints visited.
+fn walk_chain(tree: &Tree, errors: &Errors) -> Result<(Vec<LinkParams>, usize), UrdfError> {
     let mut params: Vec<LinkParams> = Vec::new();
     let mut pending: Option<Pending> = None;
     let mut visited = 0usize;
-    let mut cur = root;
+    let mut cur = tree.root;
     let empty = Vec::new();
     loop {
-        let kids = children.get(cur).unwrap_or(&empty);
+        let kids = tree.children.get(cur).unwrap_or(&empty);
         let Some(&j) = kids.first() else {
             // The end of the chain without a fixed tip joint.
             return Err(match pending {
-                Some(p) => joint_err(p.joint, JointProblem::NoTip),
-                None => tree(format!(
-                    "no revolute joint: the root link `{root}` starts no chain"
+                Some(p) => errors.joint(p.joint, JointProblem::NoTip),
+                None => errors.tree(format!(
+                    "no revolute joint: the root link `{}` starts no chain",
+                    tree.root
                 )),
             });
         };
@@ -311,125 +399,175 @@ pub fn parse_arm(xml: &str, name_for_errors: &str) -> Result<ArmModel, UrdfError
                 parent: cur.to_string(),
                 other: j.name.clone(),
             };
-            return Err(joint_err(&other.name, problem));
+            return Err(errors.joint(&other.name, problem));
         }
         visited += 1;
-        if let Some(m) = &j.mimic {
-            return Err(joint_err(&j.name, JointProblem::Mimic(m.joint.clone())));
-        }
-        let xyz = *j.origin.xyz;
-        if !is_zero(&j.origin.rpy) {
-            return Err(joint_err(&j.name, JointProblem::Rotation(*j.origin.rpy)));
-        }
-        if xyz[1].abs() > ZERO || xyz[2].abs() > ZERO {
-            return Err(joint_err(&j.name, JointProblem::Offset(xyz)));
-        }
-        // The origin x closes the pending link (or must be zero before the first joint).
-        let close = |pending: Option<Pending>, params: &mut Vec<LinkParams>| match pending {
-            None if xyz[0].abs() > ZERO => {
-                Err(joint_err(&j.name, JointProblem::BaseOffset(xyz[0])))
-            }
-            None => Ok(()),
-            Some(p) if xyz[0].is_nan() || xyz[0] <= 0.0 => Err(joint_err(
-                &j.name,
-                JointProblem::Length {
-                    link: p.link.to_string(),
-                    value: xyz[0],
-                },
-            )),
-            Some(p) => {
-                params.push(LinkParams {
-                    length: xyz[0],
-                    mass: p.mass,
-                    com: p.com,
-                    inertia: p.inertia,
-                });
-                Ok(())
-            }
-        };
-        let child = links[j.child.link.as_str()];
+        let x = joint_origin(j, errors)?;
+        let child = tree.links[j.child.link.as_str()];
         match j.joint_type {
             JointType::Revolute => {
-                let a = *j.axis.xyz;
-                if !(a[0].abs() <= ZERO && a[1].abs() <= ZERO && a[2] > 0.0) {
-                    return Err(joint_err(&j.name, JointProblem::Axis(a)));
-                }
-                close(pending.take(), &mut params)?;
-                let inertial = &child.inertial;
-                let mass = inertial.mass.value;
-                if mass.is_nan() || mass <= 0.0 {
-                    let problem = JointProblem::MissingInertial(child.name.clone());
-                    return Err(joint_err(&j.name, problem));
-                }
-                let (cxyz, crpy) = (*inertial.origin.xyz, *inertial.origin.rpy);
-                if cxyz[1].abs() > ZERO || cxyz[2].abs() > ZERO || !is_zero(&crpy) {
-                    let problem = JointProblem::InertialOffset {
-                        link: child.name.clone(),
-                        xyz: cxyz,
-                        rpy: crpy,
-                    };
-                    return Err(joint_err(&j.name, problem));
-                }
-                pending = Some(Pending {
-                    joint: &j.name,
-                    link: &child.name,
-                    mass,
-                    com: cxyz[0],
-                    inertia: inertial.inertia.izz,
-                });
+                check_axis(j, errors)?;
+                close_link(j, x, pending.take(), &mut params, errors)?;
+                pending = Some(link_inertial(j, child, errors)?);
             }
             JointType::Fixed if pending.is_none() && params.is_empty() => {
                 // A fixed joint before the first revolute joint re-roots the base.
-                close(None, &mut params)?;
+                close_link(j, x, None, &mut params, errors)?;
             }
             JointType::Fixed => {
-                close(pending.take(), &mut params)?;
-                let mass = child.inertial.mass.value;
-                if mass != 0.0 {
-                    let problem = JointProblem::TipMass {
-                        link: child.name.clone(),
-                        mass,
-                    };
-                    return Err(joint_err(&j.name, problem));
-                }
-                if let Some(after) = children.get(child.name.as_str()).and_then(|k| k.first()) {
-                    return Err(joint_err(
-                        &after.name,
-                        JointProblem::AfterTip(j.name.clone()),
-                    ));
-                }
+                close_link(j, x, pending.take(), &mut params, errors)?;
+                check_tip(tree, j, child, errors)?;
                 break;
             }
             ref other => {
                 let kind = format!("{other:?}").to_lowercase();
-                return Err(joint_err(&j.name, JointProblem::UnsupportedType(kind)));
+                return Err(errors.joint(&j.name, JointProblem::UnsupportedType { kind }));
             }
         }
         cur = &j.child.link;
     }
-    if visited < robot.joints.len() {
-        // Every joint is someone's child link's parent, so an unvisited one hangs off a loop.
-        let mut on_chain = HashMap::new();
-        let mut cur = root;
-        while let Some(j) = children.get(cur).and_then(|k| k.first()) {
-            on_chain.insert(j.name.as_str(), ());
-            cur = &j.child.link;
-            if on_chain.len() > robot.joints.len() {
-                break;
-            }
-        }
-        if let Some(j) = robot
-            .joints
-            .iter()
-            .find(|j| !on_chain.contains_key(j.name.as_str()))
-        {
-            return Err(joint_err(
-                &j.name,
-                JointProblem::NotConnected(root.to_string()),
-            ));
+    Ok((params, visited))
+}
+
+/// A joint's origin: no mimic, no rotation, no y or z offset. Returns its x.
+fn joint_origin(j: &urdf_rs::Joint, errors: &Errors) -> Result<f64, UrdfError> {
+    if let Some(m) = &j.mimic {
+        let problem = JointProblem::Mimic {
+            joint: m.joint.clone(),
+        };
+        return Err(errors.joint(&j.name, problem));
+    }
+    let xyz = *j.origin.xyz;
+    if !is_zero(&j.origin.rpy) {
+        let problem = JointProblem::Rotation { rpy: *j.origin.rpy };
+        return Err(errors.joint(&j.name, problem));
+    }
+    if xyz[1].abs() > ZERO || xyz[2].abs() > ZERO {
+        return Err(errors.joint(&j.name, JointProblem::Offset { xyz }));
+    }
+    Ok(xyz[0])
+}
+
+/// A revolute joint's axis: +z.
+fn check_axis(j: &urdf_rs::Joint, errors: &Errors) -> Result<(), UrdfError> {
+    let a = *j.axis.xyz;
+    if !(a[0].abs() <= ZERO && a[1].abs() <= ZERO && a[2] > 0.0) {
+        return Err(errors.joint(&j.name, JointProblem::Axis { xyz: a }));
+    }
+    Ok(())
+}
+
+/// Joint `j`'s origin x closes the pending link (its length), or must be zero before the
+/// first revolute joint.
+fn close_link(
+    j: &urdf_rs::Joint,
+    x: f64,
+    pending: Option<Pending>,
+    params: &mut Vec<LinkParams>,
+    errors: &Errors,
+) -> Result<(), UrdfError> {
+    match pending {
+        None if x.abs() > ZERO => Err(errors.joint(&j.name, JointProblem::BaseOffset { x })),
+        None => Ok(()),
+        Some(p) if x.is_nan() || x <= 0.0 => Err(errors.joint(
+            &j.name,
+            JointProblem::Length {
+                link: p.link.to_string(),
+                value: x,
+            },
+        )),
+        Some(p) => {
+            params.push(LinkParams {
+                length: x,
+                mass: p.mass,
+                com: p.com,
+                inertia: p.inertia,
+            });
+            Ok(())
         }
     }
-    ArmModel::new(params, Vec2::zeros()).map_err(|source| UrdfError::Model { file, source })
+}
+
+/// The inertial of revolute joint `j`'s child link: a positive mass, the centre of mass on
+/// the link's x axis, no rotation. The link, its length still to come.
+fn link_inertial<'a>(
+    j: &'a urdf_rs::Joint,
+    child: &'a urdf_rs::Link,
+    errors: &Errors,
+) -> Result<Pending<'a>, UrdfError> {
+    let inertial = &child.inertial;
+    let mass = inertial.mass.value;
+    if mass.is_nan() || mass <= 0.0 {
+        let problem = JointProblem::MissingInertial {
+            link: child.name.clone(),
+        };
+        return Err(errors.joint(&j.name, problem));
+    }
+    let (cxyz, crpy) = (*inertial.origin.xyz, *inertial.origin.rpy);
+    if cxyz[1].abs() > ZERO || cxyz[2].abs() > ZERO || !is_zero(&crpy) {
+        let problem = JointProblem::InertialOffset {
+            link: child.name.clone(),
+            xyz: cxyz,
+            rpy: crpy,
+        };
+        return Err(errors.joint(&j.name, problem));
+    }
+    Ok(Pending {
+        joint: &j.name,
+        link: &child.name,
+        mass,
+        com: cxyz[0],
+        inertia: inertial.inertia.izz,
+    })
+}
+
+/// The fixed tip joint `j`'s child: massless, and the end of the chain.
+fn check_tip(
+    tree: &Tree,
+    j: &urdf_rs::Joint,
+    child: &urdf_rs::Link,
+    errors: &Errors,
+) -> Result<(), UrdfError> {
+    let mass = child.inertial.mass.value;
+    if mass != 0.0 {
+        let problem = JointProblem::TipMass {
+            link: child.name.clone(),
+            mass,
+        };
+        return Err(errors.joint(&j.name, problem));
+    }
+    if let Some(after) = tree.first_child(child.name.as_str()) {
+        let problem = JointProblem::AfterTip {
+            tip: j.name.clone(),
+        };
+        return Err(errors.joint(&after.name, problem));
+    }
+    Ok(())
+}
+
+/// Some joint was not visited on the walk: every joint is someone's child link's parent, so
+/// an unvisited one hangs off a loop. The first joint off the chain from the root.
+fn check_connected(robot: &Robot, tree: &Tree, errors: &Errors) -> Result<(), UrdfError> {
+    let mut on_chain = HashMap::new();
+    let mut cur = tree.root;
+    while let Some(j) = tree.first_child(cur) {
+        on_chain.insert(j.name.as_str(), ());
+        cur = &j.child.link;
+        if on_chain.len() > robot.joints.len() {
+            break;
+        }
+    }
+    if let Some(j) = robot
+        .joints
+        .iter()
+        .find(|j| !on_chain.contains_key(j.name.as_str()))
+    {
+        let problem = JointProblem::NotConnected {
+            root: tree.root.to_string(),
+        };
+        return Err(errors.joint(&j.name, problem));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -616,7 +754,7 @@ mod tests {
         assert_same(&parse(&l, &j).unwrap(), &paper_3r());
         j.last_mut().unwrap().xyz = [0.1, 0.0, 0.0];
         expect_joint(&l, &j, "world_to_base", |p| {
-            matches!(p, JointProblem::BaseOffset(_))
+            matches!(p, JointProblem::BaseOffset { .. })
         });
     }
 
@@ -626,7 +764,7 @@ mod tests {
             let (l, mut j) = chain();
             j[1].ty = ty;
             let msg = expect_joint(&l, &j, "j2", |p| {
-                matches!(p, JointProblem::UnsupportedType(_))
+                matches!(p, JointProblem::UnsupportedType { .. })
             });
             assert!(msg.contains(ty), "{msg}");
         }
@@ -636,12 +774,12 @@ mod tests {
     fn axis_not_z() {
         let (l, mut j) = chain();
         j[2].axis = Some([0.0, 0.0, -1.0]);
-        let msg = expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis(_)));
+        let msg = expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis { .. }));
         assert!(msg.contains("-z"), "{msg}");
         j[2].axis = Some([0.0, 1.0, 0.0]);
-        expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis(_)));
+        expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis { .. }));
         j[2].axis = None;
-        let msg = expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis(_)));
+        let msg = expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Axis { .. }));
         assert!(msg.contains("default"), "{msg}");
     }
 
@@ -649,16 +787,18 @@ mod tests {
     fn offsets_and_rotations() {
         let (l, mut j) = chain();
         j[1].xyz = [0.4, 0.01, 0.0];
-        expect_joint(&l, &j, "j2", |p| matches!(p, JointProblem::Offset(_)));
+        expect_joint(&l, &j, "j2", |p| matches!(p, JointProblem::Offset { .. }));
         let (l, mut j) = chain();
         j[3].xyz = [0.1, 0.0, 0.02];
-        expect_joint(&l, &j, "jtip", |p| matches!(p, JointProblem::Offset(_)));
+        expect_joint(&l, &j, "jtip", |p| matches!(p, JointProblem::Offset { .. }));
         let (l, mut j) = chain();
         j[1].rpy = [0.0, 0.0, 0.5];
-        expect_joint(&l, &j, "j2", |p| matches!(p, JointProblem::Rotation(_)));
+        expect_joint(&l, &j, "j2", |p| matches!(p, JointProblem::Rotation { .. }));
         let (l, mut j) = chain();
         j[0].xyz = [0.05, 0.0, 0.0];
-        expect_joint(&l, &j, "j1", |p| matches!(p, JointProblem::BaseOffset(_)));
+        expect_joint(&l, &j, "j1", |p| {
+            matches!(p, JointProblem::BaseOffset { .. })
+        });
     }
 
     #[test]
@@ -677,7 +817,7 @@ mod tests {
         let (mut l, j) = chain();
         l[2].inertial = None;
         let msg = expect_joint(&l, &j, "j2", |p| {
-            matches!(p, JointProblem::MissingInertial(_))
+            matches!(p, JointProblem::MissingInertial { .. })
         });
         assert!(msg.contains("`l2`"), "{msg}");
     }
@@ -753,7 +893,7 @@ mod tests {
             axis: Some([0.0, 0.0, 1.0]),
             extra: "",
         });
-        let msg = expect_joint(&l, &j, "j5", |p| matches!(p, JointProblem::AfterTip(_)));
+        let msg = expect_joint(&l, &j, "j5", |p| matches!(p, JointProblem::AfterTip { .. }));
         assert!(msg.contains("`jtip`"), "{msg}");
     }
 
@@ -776,7 +916,7 @@ mod tests {
     fn mimic_joint() {
         let (l, mut j) = chain();
         j[2].extra = "<mimic joint=\"j2\" multiplier=\"1\"/>";
-        expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Mimic(_)));
+        expect_joint(&l, &j, "j3", |p| matches!(p, JointProblem::Mimic { .. }));
     }
 
     #[test]
@@ -801,7 +941,9 @@ mod tests {
         };
         j.push(fixed("ab", "a", "b"));
         j.push(fixed("ba", "b", "a"));
-        expect_joint(&l, &j, "ab", |p| matches!(p, JointProblem::NotConnected(_)));
+        expect_joint(&l, &j, "ab", |p| {
+            matches!(p, JointProblem::NotConnected { .. })
+        });
     }
 
     #[test]

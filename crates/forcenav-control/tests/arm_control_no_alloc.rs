@@ -1,8 +1,6 @@
 //! `ArmRobot::command` allocates nothing once the robot is built: in contact mode while the
 //! touched-point memory fills to 1000 points (and, with a small capacity, while it re-thins),
 //! and in free mode with those points near the links.
-use std::sync::atomic::Ordering;
-
 use forcenav_control::arm::{paper_3r, paper_3r_start};
 use forcenav_control::arm_control::{ArmControlConfig, ArmRobot, JointState};
 use forcenav_control::field::KnownObstacle;
@@ -11,7 +9,7 @@ use forcenav_control::robot::Robot;
 use forcenav_control::supervisor::{GuardTerms, Mode, StepInfo, Transition};
 
 mod common;
-use common::ALLOCS;
+use common::allocations;
 
 fn info(mode: Mode, u_s: Vec2, transition: Option<Transition>) -> StepInfo {
     StepInfo {
@@ -108,11 +106,9 @@ fn command_allocates_nothing() {
         },
     ];
     let mut robot = ArmRobot::new(paper_3r(), paper_3r(), cfg.clone());
-    let before = ALLOCS.load(Ordering::Relaxed);
-    let acc = drive(&mut robot, 1000);
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let (acc, allocs) = allocations(|| drive(&mut robot, 1000));
     assert!(acc.is_finite());
-    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert_eq!(allocs, 0, "{allocs} allocations");
 
     // The memory really held 1000 points (drive it again without the final reset).
     let mut robot = ArmRobot::new(paper_3r(), paper_3r(), cfg.clone());
@@ -130,23 +126,18 @@ fn command_allocates_nothing() {
     // A small memory that fills up and re-thins, repeatedly.
     cfg.touch_capacity = 64;
     let mut robot = ArmRobot::new(paper_3r(), paper_3r(), cfg);
-    let before = ALLOCS.load(Ordering::Relaxed);
-    for k in 0..1000 {
-        let s = JointState::new(&pose(k), &[0.0; 3]);
-        robot.command(
-            0.0,
-            &s,
-            &info(Mode::Contact, Vec2::zeros(), None),
-            vec2(0.1, 0.0),
-        );
-    }
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let ((), allocs) = allocations(|| {
+        for k in 0..1000 {
+            let s = JointState::new(&pose(k), &[0.0; 3]);
+            robot.command(
+                0.0,
+                &s,
+                &info(Mode::Contact, Vec2::zeros(), None),
+                vec2(0.1, 0.0),
+            );
+        }
+    });
     assert!(robot.touched().spacing() > 0.005);
     assert!(robot.touched().len() <= 64);
-    assert_eq!(
-        after - before,
-        0,
-        "re-thinning: {} allocations",
-        after - before
-    );
+    assert_eq!(allocs, 0, "re-thinning: {allocs} allocations");
 }

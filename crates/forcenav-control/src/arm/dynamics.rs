@@ -407,37 +407,65 @@ mod tests {
     use crate::arm::paper::{paper_3r, paper_3r_start};
     use crate::arm::test_util::*;
 
+    /// The inverse dynamics' parts against each other and against closed forms, on random
+    /// arms with and without gravity, long ones and angles past ±2π included: RNEA is
+    /// M(θ)θ̈ + n(θ, θ̇) with M from CRBA; n(θ, θ̇) = C(θ, θ̇)θ̇ + G(θ) with G = RNEA(θ, 0, 0)
+    /// and C θ̇ quadratic in θ̇ (C(θ, 2θ̇)2θ̇ = 4 C(θ, θ̇)θ̇); T = ½ θ̇ᵀMθ̇ and
+    /// U = −Σ m_i g·c_i over the links' centres of mass; CRBA leaves the joint positions of
+    /// the kinematics in the data.
     #[test]
-    fn dynamics_keep_every_bit_of_the_loops_they_replaced() {
+    fn inverse_dynamics_is_mass_matrix_times_acceleration_plus_the_nonlinear_effects() {
         let mut rng = Rng(10);
         for n in [1, 3, 7, 20] {
             for g in [false, true] {
                 let model = random_arm(&mut rng, n, g);
                 let mut data = ArmData::new(&model);
+                let mut pts = vec![Vec2::zeros(); n + 1];
                 for _ in 0..30 {
                     let q = rng.vec(n, -7.0, 7.0);
                     let qd = rng.vec(n, -3.0, 3.0);
                     let qdd = rng.vec(n, -5.0, 5.0);
-                    let got = rnea(&model, &mut data, &q, &qd, &qdd).clone();
-                    let want = old::rnea(&model, &q, Some(&qd), Some(&qdd), true);
-                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
-                    let got = nonlinear_effects(&model, &mut data, &q, &qd).clone();
-                    let want = old::rnea(&model, &q, Some(&qd), None, true);
-                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
-                    let got = coriolis_centrifugal(&model, &mut data, &q, &qd).clone();
-                    let want = old::rnea(&model, &q, Some(&qd), None, false);
-                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
-                    let got = gravity(&model, &mut data, &q).clone();
-                    let want = old::rnea(&model, &q, None, None, true);
-                    assert_eq!(bits(got.as_slice()), bits(want.as_slice()));
+                    let tau = rnea(&model, &mut data, &q, &qd, &qdd).clone();
+                    let nle = nonlinear_effects(&model, &mut data, &q, &qd).clone();
+                    let c = coriolis_centrifugal(&model, &mut data, &q, &qd).clone();
+                    let gr = gravity(&model, &mut data, &q).clone();
+                    let zero = vec![0.0; n];
+                    let g0 = rnea(&model, &mut data, &q, &zero, &zero).clone();
+                    let qd2: Vec<f64> = qd.iter().map(|w| 2.0 * w).collect();
+                    let c2 = coriolis_centrifugal(&model, &mut data, &q, &qd2).clone();
+                    let m = crba(&model, &mut data, &q).clone();
+                    model.joint_positions_into(&q, &mut pts);
+                    assert_eq!(data.joint_positions(), &pts[..]);
+                    let a = DVector::from_column_slice(&qdd);
+                    let scale = 1.0 + tau.norm() + nle.norm() + (&m * &a).norm();
+                    let tol = 1e-12 * scale;
+                    assert!(
+                        (&tau - (&m * &a + &nle)).norm() < tol,
+                        "n = {n}: τ ≠ Mθ̈ + n"
+                    );
+                    assert!((&nle - (&c + &gr)).norm() < tol, "n = {n}: n ≠ Cθ̇ + G");
+                    assert!((&gr - &g0).norm() < tol, "n = {n}: G ≠ RNEA(θ, 0, 0)");
+                    assert!(
+                        (&c2 - &c * 4.0).norm() < 4.0 * tol,
+                        "n = {n}: Cθ̇ not quadratic"
+                    );
+                    if !g {
+                        assert!(gr.norm() == 0.0, "n = {n}: gravity without g: {gr}");
+                    }
+                    let v = DVector::from_column_slice(&qd);
                     let t = model.kinetic_energy(&q, &qd);
-                    assert_eq!(t.to_bits(), old::kinetic_energy(&model, &q, &qd).to_bits());
+                    let t_want = 0.5 * v.dot(&(&m * &v));
+                    assert!((t - t_want).abs() <= 1e-12 * t_want.max(1.0), "n = {n}: T");
+                    let u_want: f64 = (0..n)
+                        .map(|i| {
+                            let l = model.links()[i];
+                            -l.mass * model.gravity().dot(&model.point_on_link(&q, i, l.com))
+                        })
+                        .sum();
                     let u = model.potential_energy(&q);
-                    assert_eq!(u.to_bits(), old::potential_energy(&model, &q).to_bits());
-                    crba(&model, &mut data, &q);
-                    assert_eq!(
-                        data.joint_positions(),
-                        &old::joint_positions(&model, &q)[..]
+                    assert!(
+                        (u - u_want).abs() <= 1e-12 * (1.0 + u_want.abs()),
+                        "n = {n}: U"
                     );
                 }
             }

@@ -286,8 +286,14 @@ mod tests {
     use crate::arm::test_util::*;
     use nalgebra::DVector;
 
+    /// The chain's closed forms on random arms, long ones and angles past ±2π included: each
+    /// joint lies one link length from the last along the absolute angle Σθ; a point at `s`
+    /// (also past the link's end) lies `s` along its link; J's column j is the point's offset
+    /// from joint j turned by 90° (zero outboard of the link); v = J θ̇; and J̇θ̇, the time
+    /// derivative of v, is Σ_j (ṗ − ȯ_j)⊥ θ̇_j with the velocities of the point and the joints.
     #[test]
-    fn the_forward_pass_keeps_every_bit_of_the_loops_it_replaced() {
+    fn the_forward_pass_matches_the_closed_forms_of_the_chain() {
+        let perp = |v: Vec2| Vec2::new(-v.y, v.x);
         let mut rng = Rng(9);
         for n in [1, 2, 3, 7, 20] {
             let model = random_arm(&mut rng, n, false);
@@ -298,27 +304,53 @@ mod tests {
                 let q = rng.vec(n, -7.0, 7.0);
                 let qd = rng.vec(n, -3.0, 3.0);
                 model.joint_positions_into(&q, &mut pts);
-                let want = old::joint_positions(&model, &q);
-                assert_eq!(pts, want);
-                assert_eq!(joint_positions(&model, &mut data, &q), &want[..]);
+                assert_eq!(pts[0], Vec2::zeros());
+                let mut phi = 0.0;
+                for (i, l) in model.links().iter().enumerate() {
+                    phi += q[i];
+                    let want = pts[i] + l.length * Vec2::new(phi.cos(), phi.sin());
+                    assert!((pts[i + 1] - want).norm() < 1e-12, "n = {n}, joint {i}");
+                }
+                assert_eq!(joint_positions(&model, &mut data, &q), &pts[..]);
+                // The joints' velocities: ȯ_0 = 0, ȯ_{i+1} the end of link i.
+                let mut vj = vec![Vec2::zeros(); n + 1];
+                for i in 0..n {
+                    vj[i + 1] = model.point_velocity(&q, &qd, i, model.links()[i].length);
+                }
                 for link in 0..n {
-                    for s in [0.0, rng.uniform(0.0, 1.0) * model.links()[link].length, 1.3] {
+                    let len = model.links()[link].length;
+                    for s in [0.0, rng.uniform(0.0, 1.0) * len, 1.3] {
                         let p = model.point_on_link(&q, link, s);
-                        assert_eq!(bits2(p), bits2(old::point_on_link(&model, &q, link, s)));
-                        let v = model.point_velocity(&q, &qd, link, s);
-                        let v0 = old::point_velocity(&model, &q, &qd, link, s);
-                        assert_eq!(bits2(v), bits2(v0));
-                        let a = model.point_jdot_qd(&q, &qd, link, s);
-                        let a0 = old::point_jdot_qd(&model, &q, &qd, link, s);
-                        assert_eq!(bits2(a), bits2(a0));
+                        let e = (pts[link + 1] - pts[link]) / len;
+                        assert!((p - (pts[link] + s * e)).norm() < 1e-12);
                         j.fill(f64::NAN);
                         model.point_jacobian_into(&q, link, s, &mut j);
-                        let j0 = old::point_jacobian(&model, &q, link, s);
-                        assert_eq!(bits(j.as_slice()), bits(j0.as_slice()));
+                        let mut v_want = Vec2::zeros();
+                        for k in 0..n {
+                            let col = if k <= link {
+                                perp(p - pts[k])
+                            } else {
+                                Vec2::zeros()
+                            };
+                            assert!((Vec2::new(j[(0, k)], j[(1, k)]) - col).norm() < 1e-12);
+                            v_want += col * qd[k];
+                        }
+                        let v = model.point_velocity(&q, &qd, link, s);
+                        assert!(
+                            (v - v_want).norm() < 1e-12 * (1.0 + v_want.norm()),
+                            "v: {v} vs {v_want}"
+                        );
+                        let a_want: Vec2 = (0..=link).map(|k| perp(v - vj[k]) * qd[k]).sum();
+                        let a = model.point_jdot_qd(&q, &qd, link, s);
+                        assert!(
+                            (a - a_want).norm() < 1e-11 * (1.0 + a_want.norm()),
+                            "J̇θ̇: {a} vs {a_want}"
+                        );
                     }
                 }
                 let last = model.frames(&q).last().unwrap();
-                assert_eq!(bits2(last.end), bits2(model.tip_position(&q)));
+                assert!((last.end - model.tip_position(&q)).norm() < 1e-15);
+                assert!((last.end - pts[n]).norm() < 1e-12);
             }
         }
     }

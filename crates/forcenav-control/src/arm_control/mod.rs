@@ -18,8 +18,8 @@
 //!    controller's (possibly wrong, Table 3) dynamics model.
 //!
 //! Everything is preallocated in [`ArmRobot::new`]; [`Robot::command`] allocates nothing,
-//! except when a joint-space detour is planned ([`detour`]: the search grid at the first plan,
-//! its open list and path at each).
+//! except when a joint-space detour is planned ([`detour`]: the search grid and its open list
+//! at the first plan, the open list again when a later search outgrows it, the path at each).
 //!
 //! What it is not: it is not the plant (the simulator integrates the true arm), it does not
 //! decide modes or guards (the supervisor does), it does not sense link contacts (the arm has

@@ -91,11 +91,12 @@ pub struct ObserverConfig {
     pub link_radius: f64,
 }
 
-impl ObserverConfig {
-    /// K_O = 50/s, 0.05 N·m over 10 samples, links of 1 cm radius: the values measured on the
-    /// paper's arm (threshold above the residual of a 50 % model error, see
-    /// `crates/forcenav-sim/tests/integration/arm_observer.rs`).
-    pub fn example() -> Self {
+/// K_O = 50/s, 0.05 N·m over 10 samples, κ = 0.75, links of 1 cm radius: the values for the
+/// paper's arm (threshold above the residual of a 50 % model error, see
+/// `crates/forcenav-sim/tests/integration/arm_observer.rs`), and the defaults of a scenario's
+/// `robot.arm.observer_*` keys.
+impl Default for ObserverConfig {
+    fn default() -> Self {
         ObserverConfig {
             gain: 50.0,
             threshold: 0.05,
@@ -103,6 +104,13 @@ impl ObserverConfig {
             persistence: 10,
             link_radius: 0.01,
         }
+    }
+}
+
+impl ObserverConfig {
+    /// The defaults ([`ObserverConfig::default`]).
+    pub fn example() -> Self {
+        ObserverConfig::default()
     }
 }
 

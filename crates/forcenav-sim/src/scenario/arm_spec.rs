@@ -1,9 +1,11 @@
 //! `[robot.arm]` of a scenario file as data: [`ArmSpec`], the planar redundant manipulator's
-//! keys and their defaults.
+//! keys and their defaults (the observer's and the detour's are the controller's own,
+//! [`ObserverConfig::default`] and [`DetourConfig::default`]).
 //!
 //! What it is not: the arm's compilation into models and the arm controller's parameters,
 //! which is [`super::arm`]'s; the arm's kinematics and dynamics (`forcenav_control::arm`).
 
+use forcenav_control::arm_control::{DetourConfig, ObserverConfig};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -270,37 +272,38 @@ impl ArmSpec {
     }
 }
 
-/// The defaults of the link-contact sensing keys.
+/// The defaults of the link-contact sensing and detour keys are the controller's own
+/// ([`ObserverConfig::default`], [`DetourConfig::default`]).
 impl ArmSpec {
     fn d_observer_gain() -> f64 {
-        50.0
+        ObserverConfig::default().gain
     }
     fn d_observer_threshold() -> f64 {
-        0.05
+        ObserverConfig::default().threshold
     }
     fn d_observer_model_error() -> f64 {
-        0.75
+        ObserverConfig::default().model_error
     }
     fn d_observer_persistence() -> u32 {
-        10
+        ObserverConfig::default().persistence
     }
     fn d_detour_after() -> f64 {
-        1.5
+        DetourConfig::default().after
     }
     fn d_detour_step() -> f64 {
-        0.015
+        DetourConfig::default().step
     }
     fn d_detour_clearance() -> f64 {
-        0.01
+        DetourConfig::default().clearance
     }
     fn d_detour_speed() -> f64 {
-        0.05
+        DetourConfig::default().speed
     }
     fn d_detour_goal_tol() -> f64 {
-        0.03
+        DetourConfig::default().goal_tol
     }
     fn d_detour_max() -> u32 {
-        24
+        DetourConfig::default().max_detours
     }
 }
 
@@ -344,4 +347,36 @@ pub enum DetourChoice {
     /// No detours: the paper's arm (the `paper-robust` preset).
     #[serde(rename = "off")]
     Off,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The arm's one link radius (the simulated capsules) is also what the observer and the
+    /// detour assume of the links: a default `[robot.arm]` hands the controller its default
+    /// observer and detour configurations, the link radius included.
+    #[test]
+    fn a_default_arm_spec_compiles_to_the_controllers_default_observer_and_detour() {
+        let a: ArmSpec = toml::from_str("builtin = \"paper-3r\"").unwrap();
+        let observer = ObserverConfig {
+            gain: a.observer_gain,
+            threshold: a.observer_threshold,
+            model_error: a.observer_model_error,
+            persistence: a.observer_persistence,
+            link_radius: a.link_radius,
+        };
+        assert_eq!(observer, ObserverConfig::default());
+        let detour = DetourConfig {
+            goal: DetourConfig::default().goal,
+            after: a.detour_after,
+            step: a.detour_step,
+            clearance: a.detour_clearance,
+            link_radius: a.link_radius,
+            speed: a.detour_speed,
+            goal_tol: a.detour_goal_tol,
+            max_detours: a.detour_max,
+        };
+        assert_eq!(detour, DetourConfig::default());
+    }
 }

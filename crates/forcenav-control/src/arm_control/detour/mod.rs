@@ -788,4 +788,42 @@ mod tests {
         assert!(step.restart && !step.held);
         assert_eq!(d.events().last().unwrap().kind, DetourEventKind::LinkForce);
     }
+
+    /// An arm that does not move along its path is held: after [`HELD_TIME`] without progress
+    /// toward the waypoint the step says so (and restarts ẋ_d), once; the caller's answer,
+    /// [`Detour::request_replan`], plans again at the next sample.
+    #[test]
+    fn a_held_arm_is_reported_once_and_a_requested_replan_plans_again() {
+        let kin = paper_3r();
+        let q0 = paper_3r_start();
+        let mut d = Detour::new(&kin, DetourConfig::example(vec2(0.375, 0.6)));
+        let touched = TouchMemory::new(0.005, 1000, 0.05);
+        d.update(&context(0.0, &q0, &kin, &touched));
+        let step = d.update(&context(2.0, &q0, &kin, &touched));
+        assert!(matches!(step.command, DetourCommand::Joints(_)), "{step:?}");
+        let mut held = Vec::new();
+        for k in 1..=2000 {
+            let t = 2.0 + 1e-3 * k as f64;
+            let step = d.update(&context(t, &q0, &kin, &touched));
+            if step.held {
+                assert!(step.restart);
+                assert_eq!(step.command, DetourCommand::Paper);
+                held.push(t);
+            }
+        }
+        assert_eq!(held.len(), 1, "held at {held:?}");
+        assert!(
+            (held[0] - 2.0 - HELD_TIME).abs() < 2e-3,
+            "held at {} s",
+            held[0]
+        );
+        assert_eq!(d.phase(), DetourPhase::Idle);
+        assert!(d.events().iter().any(|e| e.kind == DetourEventKind::Held));
+        assert_eq!(d.detours(), 1);
+        d.request_replan();
+        let step = d.update(&context(4.5, &q0, &kin, &touched));
+        assert!(matches!(step.command, DetourCommand::Joints(_)), "{step:?}");
+        assert_eq!(d.detours(), 2);
+        assert_eq!(d.phase(), DetourPhase::Following);
+    }
 }
