@@ -297,7 +297,7 @@ pub struct DetourStep {
 
 impl DetourStep {
     /// `command`, nothing else asked.
-    fn command(command: DetourCommand) -> Self {
+    fn of(command: DetourCommand) -> Self {
         DetourStep {
             command,
             restart: false,

@@ -182,7 +182,7 @@ impl Detour {
             || c.t - r.t0 > RETREAT_TIMEOUT
             || nearest(c.tip, c.touched, base).0 >= base;
         if !done {
-            return DetourStep::command(DetourCommand::Tip(r.dir * cfg.speed));
+            return DetourStep::of(DetourCommand::Tip(r.dir * cfg.speed));
         }
         self.state.retreat = None;
         self.plan_and_follow(c)
@@ -244,7 +244,7 @@ impl Detour {
             return None;
         }
         Some(match self.follow(c) {
-            FollowStep::Rate(w) => DetourStep::command(DetourCommand::Joints(w)),
+            FollowStep::Rate(w) => DetourStep::of(DetourCommand::Joints(w)),
             // Done or held: the paper's law again.
             FollowStep::Reached => {
                 self.state.log(c, DetourEventKind::Reached);
@@ -320,7 +320,7 @@ impl Detour {
             t0: c.t,
             f0: c.force,
         });
-        Some(DetourStep::command(DetourCommand::Tip(
+        Some(DetourStep::of(DetourCommand::Tip(
             dir / dir.norm() * cfg.speed,
         )))
     }
@@ -345,7 +345,7 @@ impl Detour {
         let dist = (c.tip - self.grid.cfg.goal).norm();
         let tol = self.goal_tolerance(dist);
         if dist <= tol {
-            return DetourStep::command(DetourCommand::Paper);
+            return DetourStep::of(DetourCommand::Paper);
         }
         let cl = self.grid.cfg.clearance;
         let half = CLEARANCE_MIN_STEPS * self.grid.cfg.step;
@@ -423,8 +423,8 @@ impl Detour {
                 .map_or(c.link_force, |l| l.min(c.link_force)),
         });
         match self.follow(c) {
-            FollowStep::Rate(w) => DetourStep::command(DetourCommand::Joints(w)),
-            FollowStep::Reached => DetourStep::command(DetourCommand::Paper),
+            FollowStep::Rate(w) => DetourStep::of(DetourCommand::Joints(w)),
+            FollowStep::Reached => DetourStep::of(DetourCommand::Paper),
             FollowStep::Held => DetourStep {
                 command: DetourCommand::Paper,
                 restart: false,
