@@ -100,12 +100,13 @@ pub const LINK_FORCE_MARGIN: f64 = 2.0;
 /// much as a link's radius and clearance with room to spare.
 pub const RETREAT_STEPS: f64 = 2.0;
 
-/// The longest a retreat lasts (s): 2 s, time for [`RETREAT_STEPS`] steps at the default
-/// detour speed.
+/// The longest a retreat lasts (s): 2 s, over three times what [`RETREAT_STEPS`] steps take
+/// at the default detour speed, so that only a retreat held back by something times out.
 pub const RETREAT_TIMEOUT: f64 = 2.0;
 
 /// Largest gap between two of the observer's link-contact reports (s) that still counts as
-/// one run of reports: 50 ms, the observer's lag at its default gain.
+/// one run of reports: 50 ms, so that a short dropout of the reports (the observer's
+/// persistence test restarting) does not restart the run.
 pub const LINK_REPORT_GAP: f64 = 0.05;
 
 /// How long the observer must keep reporting a link contact in free mode (s) before a search
@@ -144,8 +145,8 @@ pub const HELD_PROGRESS_STEPS: f64 = 0.2;
 /// default time the monitor waits before a detour.
 pub const HELD_TIME: f64 = 1.5;
 
-/// Time constant (s) of the approach to the last waypoint (no overshoot): 0.3 s, under the
-/// time a waypoint step takes at the detour speed.
+/// Time constant (s) of the approach to the last waypoint: 0.3 s, a first-order approach
+/// that does not overshoot the path's end yet does not drag out the detour's last stretch.
 pub const LAST_WAYPOINT_TIME_CONSTANT: f64 = 0.3;
 
 /// Distance to the nearest touched point (m) below which the retreat's direction away from it
