@@ -21,8 +21,10 @@
 //!   point queries — the world's obstacles and the known map's / no collision detection, not β.
 //! - [`laws`]: the free law (6) and the contact law (10) as pure functions / no state.
 //! - [`supervisor`]: the hybrid automaton — modes, reset maps, u_s / no plant, no robot model.
-//!   - [`supervisor::config`]: parameters, defaults, validation, gain conditions (23) / no
-//!     state.
+//!   Its step runs as named stages (sense → decide the switch → reference → law → integrate,
+//!   in the private `step` module) over state grouped by the stage that owns it (`state`).
+//!   - [`supervisor::config`]: parameters ([`supervisor::config::Param`] names each),
+//!     defaults, validation, gain conditions (23) / no state, no scenario-file keys.
 //!   - [`supervisor::guards`]: the witness table of G_nc (33a) and G_c (33b) / not how the
 //!     terms are computed.
 //!   - [`supervisor::curvature`]: the curvature feed-forward and its normal-rate estimator /
@@ -42,6 +44,11 @@
 //!   - [`arm_control::touch_memory`]: the touched points / not the field's map.
 //!   - [`arm_control::null_space`]: control points, β and ∂β/∂θ of (14) / not the projection
 //!     (13).
+//!   - [`arm_control::observer`]: link contacts located from the joint torques (momentum
+//!     observer) / not the tip's sensor.
+//!   - [`arm_control::detour`]: joint-space detours round what the arm has touched — the
+//!     grid's fixed description, the A* workspace and the monitor/follower state kept apart
+//!     (as a model, its data and its state) / never the world's geometry.
 //! - [`controller`]: [`Controller`], the API a control loop calls / never sees the world.
 //! - [`baselines`]: Bug2 and a Khatib potential field behind the same step interface, for
 //!   benchmarks / not the paper's controller.
