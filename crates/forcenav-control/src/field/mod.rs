@@ -291,24 +291,63 @@ mod tests {
     use crate::math::vec2;
     use proptest::prelude::*;
 
-    fn numeric_grad(f: &Field, x: Vec2) -> Vec2 {
-        let h = 1e-6;
+    /// Step of the central differences the analytic derivatives are checked against.
+    const FD_STEP: f64 = 1e-6;
+
+    /// Central differences of `g` at `x` with step `h`, one per axis.
+    fn central<T: std::ops::Sub<Output = T> + std::ops::Div<f64, Output = T>>(
+        g: &impl Fn(Vec2) -> T,
+        x: Vec2,
+        h: f64,
+    ) -> [T; 2] {
         let dx = vec2(h, 0.0);
         let dy = vec2(0.0, h);
-        vec2(
-            (f.phi(x + dx) - f.phi(x - dx)) / (2.0 * h),
-            (f.phi(x + dy) - f.phi(x - dy)) / (2.0 * h),
-        )
+        [
+            (g(x + dx) - g(x - dx)) / (2.0 * h),
+            (g(x + dy) - g(x - dy)) / (2.0 * h),
+        ]
     }
 
-    fn numeric_beta_grad(f: &Field, x: Vec2) -> Vec2 {
-        let h = 1e-6;
-        let dx = vec2(h, 0.0);
-        let dy = vec2(0.0, h);
-        vec2(
-            (f.beta(x + dx).0 - f.beta(x - dx).0) / (2.0 * h),
-            (f.beta(x + dy).0 - f.beta(x - dy).0) / (2.0 * h),
-        )
+    /// The gradient of `g` at `x` by central differences of step [`FD_STEP`], and an estimate
+    /// of their error: their distance from the differences of step 2h (the truncation error
+    /// grows as h², so that distance is about three times the error at h; rounding shows in it
+    /// too). Near an obstacle's surface φ's third derivative is large, and a fixed relative
+    /// tolerance alone blames the analytic side for the differences' own error.
+    fn numeric_grad_with_error(g: impl Fn(Vec2) -> f64, x: Vec2) -> (Vec2, f64) {
+        let [a, b] = central(&g, x, FD_STEP);
+        let [a2, b2] = central(&g, x, 2.0 * FD_STEP);
+        (vec2(a, b), vec2(a - a2, b - b2).norm())
+    }
+
+    /// The Hessian of a function with gradient `g` by central differences of the gradient,
+    /// and the error estimate of [`numeric_grad_with_error`].
+    fn numeric_hessian_with_error(g: impl Fn(Vec2) -> Vec2, x: Vec2) -> (Mat2, f64) {
+        let [cx, cy] = central(&g, x, FD_STEP);
+        let [cx2, cy2] = central(&g, x, 2.0 * FD_STEP);
+        let m = Mat2::from_columns(&[cx, cy]);
+        (m, (m - Mat2::from_columns(&[cx2, cy2])).norm())
+    }
+
+    // Regression: `analytic_gradients_match_central_differences` failed now and then. Central
+    // differences with h = 1e-6 missed the fixed 1e-6 relative tolerance on the
+    // Koditschek–Rimon field right at a disk's surface (x = (0.5671, 0.3446), |∇φ| ≈ 220,
+    // where the third derivative of φ is large): the numeric side was off by 2.3e-4, not the
+    // analytic one (the step-2h differences disagree with the step-h ones by as much). The
+    // tolerance now adds the differences' own error estimate; the failing input is kept in
+    // proptest-regressions/field/mod.txt and replayed first.
+    #[test]
+    fn gradient_at_a_disk_surface_within_the_differences_error() {
+        let f = world(FieldKind::KoditschekRimon);
+        let p = vec2(0.5670683593852035, 0.34463012016281436);
+        let (_, g) = f.eval(p);
+        let (n, err) = numeric_grad_with_error(|q| f.phi(q), p);
+        assert!(err > 1e-5, "the differences are inaccurate here: {err}");
+        assert!(
+            (g - n).norm() <= 1e-6 * n.norm().max(1.0) + err,
+            "{g:?} vs {n:?}"
+        );
+        // And a wrong gradient is still caught: 1e-3 relative is far above the estimate.
+        assert!((g * (1.0 + 1e-3) - n).norm() > 1e-6 * n.norm().max(1.0) + err);
     }
 
     fn world(kind: FieldKind) -> Field {
@@ -391,30 +430,19 @@ mod tests {
             prop_assume!(beta > 1e-3);
             prop_assume!(p.norm() < 0.95);
             let (_, g) = f.eval(p);
-            let n = numeric_grad(&f, p);
-            prop_assert!((g - n).norm() <= 1e-6 * n.norm().max(1.0), "{g:?} vs {n:?}");
+            let (n, err) = numeric_grad_with_error(|q| f.phi(q), p);
+            prop_assert!((g - n).norm() <= 1e-6 * n.norm().max(1.0) + err, "{g:?} vs {n:?}");
             let (_, gb) = f.beta(p);
-            let nb = numeric_beta_grad(&f, p);
-            prop_assert!((gb - nb).norm() <= 1e-6 * nb.norm().max(1.0), "β: {gb:?} vs {nb:?}");
+            let (nb, err) = numeric_grad_with_error(|q| f.beta(q).0, p);
+            prop_assert!(
+                (gb - nb).norm() <= 1e-6 * nb.norm().max(1.0) + err,
+                "β: {gb:?} vs {nb:?}"
+            );
         }
     }
 
     fn numeric_hessian(f: &Field, x: Vec2) -> Mat2 {
-        let h = 1e-6;
-        let dx = vec2(h, 0.0);
-        let dy = vec2(0.0, h);
-        let cx = (f.grad(x + dx) - f.grad(x - dx)) / (2.0 * h);
-        let cy = (f.grad(x + dy) - f.grad(x - dy)) / (2.0 * h);
-        Mat2::from_columns(&[cx, cy])
-    }
-
-    fn numeric_beta_hessian(f: &Field, x: Vec2) -> Mat2 {
-        let h = 1e-6;
-        let dx = vec2(h, 0.0);
-        let dy = vec2(0.0, h);
-        let cx = (f.beta(x + dx).1 - f.beta(x - dx).1) / (2.0 * h);
-        let cy = (f.beta(x + dy).1 - f.beta(x - dy).1) / (2.0 * h);
-        Mat2::from_columns(&[cx, cy])
+        numeric_hessian_with_error(|q| f.grad(q), x).0
     }
 
     #[test]
@@ -457,14 +485,17 @@ mod tests {
             prop_assume!((p - f.goal).norm() > 1e-3);
             let h = f.hessian(p);
             prop_assert!((h - h.transpose()).norm() <= 1e-12 * h.norm().max(1.0));
-            let n = numeric_hessian(&f, p);
-            prop_assert!((h - n).norm() <= 1e-6 * n.norm().max(1.0), "{h:?} vs {n:?}");
+            let (n, err) = numeric_hessian_with_error(|q| f.grad(q), p);
+            prop_assert!((h - n).norm() <= 1e-6 * n.norm().max(1.0) + err, "{h:?} vs {n:?}");
             let (b2, gb2, hb) = f.beta_hessian(p);
             let (b1, gb1) = f.beta(p);
             prop_assert_eq!(b1, b2);
             prop_assert!((gb1 - gb2).norm() <= 1e-14 * gb1.norm().max(1.0));
-            let nb = numeric_beta_hessian(&f, p);
-            prop_assert!((hb - nb).norm() <= 1e-6 * nb.norm().max(1.0), "β: {hb:?} vs {nb:?}");
+            let (nb, err) = numeric_hessian_with_error(|q| f.beta(q).1, p);
+            prop_assert!(
+                (hb - nb).norm() <= 1e-6 * nb.norm().max(1.0) + err,
+                "β: {hb:?} vs {nb:?}"
+            );
         }
     }
 }
