@@ -1,8 +1,8 @@
 //! `Controller` and `ArmController`: forcenav's controller, one control sample per call, for
-//! a plant or robot that is not forcenav's — built from a scenario exactly as the run loop
-//! builds it (`forcenav_sim::run::State::new`), and stepped exactly as its control stage
-//! steps it (`Controller::step` on the sample's state and measured force), so that fed the
-//! same samples it returns the same commands bit for bit.
+//! a plant or robot that is not forcenav's — a clone of the scenario's compiled controller
+//! (`forcenav_sim::Model::controller`), as the run loop's state starts from, and stepped
+//! exactly as its control stage steps it (`Controller::step` on the sample's state and
+//! measured force), so that fed the same samples it returns the same commands bit for bit.
 //!
 //! The clock: the first call after construction or `reset()` may be at any finite t; every
 //! later call must be at the previous t plus the control period T = 1/`sim.control_rate`,
@@ -17,8 +17,7 @@ use forcenav_control::controller::MobileController;
 use forcenav_control::field::Field;
 use forcenav_control::supervisor::{ExitCause, Mode, StepInfo, Transition};
 use forcenav_control::Controller as Ctl;
-use forcenav_sim::run::{RobotSim, State};
-use forcenav_sim::Model;
+use forcenav_sim::scenario::CompiledController;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -123,16 +122,6 @@ fn mode_str(m: Mode) -> &'static str {
     m.as_str()
 }
 
-/// The scenario's robot, built as the run loop builds it.
-fn build(
-    scenario: &Bound<'_, PyAny>,
-    set: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(Model, RobotSim)> {
-    let (_, _, model) = load(scenario, set)?;
-    let state = State::new(&model);
-    Ok((model, state.controller))
-}
-
 /// Controller(scenario, set=None)
 ///
 /// forcenav's hybrid velocity/force controller for a point-mass robot, stepped by your own
@@ -158,21 +147,21 @@ impl Controller {
     #[new]
     #[pyo3(signature = (scenario, set = None))]
     fn new(scenario: &Bound<'_, PyAny>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let (model, robot) = build(scenario, set)?;
-        match robot {
-            RobotSim::Point(ctl) => Ok(Controller {
-                ctl,
+        let (_, _, model) = load(scenario, set)?;
+        match &model.controller {
+            CompiledController::Point(ctl) => Ok(Controller {
+                ctl: ctl.clone(),
                 clock: Clock::new(model.period),
                 mem: Memory::default(),
                 start: [model.start.x, model.start.y],
                 goal: [model.goal.x, model.goal.y],
             }),
-            RobotSim::Baseline(b) => Err(PyValueError::new_err(format!(
+            CompiledController::Baseline(b) => Err(PyValueError::new_err(format!(
                 "scenario `{}` selects controller.kind = \"{}\": the Python controller is the hybrid one",
                 model.spec.name,
                 b.name()
             ))),
-            RobotSim::Arm(_) => Err(PyValueError::new_err(format!(
+            CompiledController::Arm(_) => Err(PyValueError::new_err(format!(
                 "scenario `{}` is an arm (robot.kind = \"arm\"): use forcenav.ArmController",
                 model.spec.name
             ))),
@@ -321,13 +310,13 @@ impl ArmController {
     #[new]
     #[pyo3(signature = (scenario, set = None))]
     fn new(scenario: &Bound<'_, PyAny>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let (model, robot) = build(scenario, set)?;
-        match (robot, &model.arm) {
-            (RobotSim::Arm(a), Some(setup)) => {
-                let n = a.plant.n();
+        let (_, _, model) = load(scenario, set)?;
+        match (&model.controller, &model.arm) {
+            (CompiledController::Arm(ctl), Some(setup)) => {
+                let n = setup.true_model.n_links();
                 let links = setup.true_model.links();
                 Ok(ArmController {
-                    ctl: a.controller,
+                    ctl: Ctl::clone(ctl),
                     n,
                     clock: Clock::new(model.period),
                     mem: Memory::default(),

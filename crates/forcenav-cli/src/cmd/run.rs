@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use forcenav_sim::analysis::check::sampled_data_warnings;
 use forcenav_sim::output::run_to_dir;
 use forcenav_sim::record::Summary;
-use forcenav_sim::Termination;
+use forcenav_sim::{Model, Termination};
 
 use crate::diag::Failure;
 use crate::load::load_model;
@@ -32,7 +32,7 @@ pub(crate) fn run(
         eprintln!("warning: {w}");
     }
     let (_, summary) = run_to_dir(&model, &dir, every, force).map_err(Failure::output)?;
-    print_summary(&summary, &dir);
+    print_summary(&summary, &model, &dir);
     Ok(if summary.termination == Termination::Converged {
         ExitCode::SUCCESS
     } else {
@@ -40,7 +40,7 @@ pub(crate) fn run(
     })
 }
 
-fn print_summary(s: &Summary, dir: &Path) {
+fn print_summary(s: &Summary, model: &Model, dir: &Path) {
     say_fmt!(
         "{}: {} — {} | final distance {:.3e} m | {} episodes, {} switches | peak force {:.3} N, penetration {:.3e} m | {} steps in {:.2} s",
         s.scenario,
@@ -56,7 +56,7 @@ fn print_summary(s: &Summary, dir: &Path) {
     );
     say_fmt!("{}", s.stability);
     if s.termination == Termination::Diverged {
-        if let Some(hint) = divergence_hint(&s.options, s.max_penetration) {
+        if let Some(hint) = divergence_hint(model, s.max_penetration) {
             eprintln!("hint: {hint}");
         }
     }
@@ -66,34 +66,53 @@ fn print_summary(s: &Summary, dir: &Path) {
     say_fmt!("wrote {}", dir.display());
 }
 
+/// The penetration (m) the damping hint assumes when the run logged a smaller one.
+const PENETRATION_FLOOR: f64 = 1e-3;
+
+/// RK4's stability interval on the negative real axis: h·λ ≳ −2.78.
+const RK4_REAL_STABILITY: f64 = 2.78;
+
+/// Plant steps per spring period below which RK4 resolves the contact poorly.
+const RK4_STEPS_PER_PERIOD: f64 = 20.0;
+
 /// The usual causes of a divergence: a plant step too coarse for the contact stiffness, or
 /// for the Hunt–Crossley damping (`world.damping`, whose term K c δ δ̇ acts like a viscous
 /// coefficient K c δ, stiff when c is large), given the run's peak penetration `delta`.
-fn divergence_hint(o: &serde_json::Value, delta: f64) -> Option<String> {
-    let rate = o["sim"]["control_rate"].as_f64()?;
-    let sub = o["sim"]["plant_substeps"].as_f64()?;
-    let k = o["world"]["stiffness"].as_f64()?;
-    let c = o["world"]["damping"].as_f64().unwrap_or(0.0);
-    let m = o["robot"]["mass"].as_f64().unwrap_or(1.0);
+///
+/// The plant step is the compiled model's h = 1/(control rate × substeps): its substeps are
+/// `sim.plant_rate / sim.control_rate` when the scenario gives the plant rate, which is then
+/// the key to raise.
+fn divergence_hint(model: &Model, delta: f64) -> Option<String> {
+    let rate = model.rate;
+    let substeps = model.substeps;
+    let sub = f64::from(substeps);
+    let k = model.world.stiffness;
+    let c = model.world.damping;
+    let m = model.mass;
+    let step_key = if model.spec.sim.plant_rate.is_some() {
+        "sim.plant_rate"
+    } else {
+        "sim.plant_substeps"
+    };
     let h = 1.0 / (rate * sub);
     let period = 2.0 * std::f64::consts::PI * (m / k).sqrt();
     // RK4's stability interval on the negative real axis is ≈ 2.78/h; the damping's rate at
     // the deepest penetration seen (or 1 mm if none was logged) is K c δ/m.
-    let damping_rate = k * c * delta.max(1e-3) / m;
-    Some(if c > 0.0 && h * damping_rate > 2.78 {
+    let damping_rate = k * c * delta.max(PENETRATION_FLOOR) / m;
+    Some(if c > 0.0 && h * damping_rate > RK4_REAL_STABILITY {
         format!(
-            "world.damping c = {c:e} s/m makes the contact a stiff damper: K c δ/m = {damping_rate:.3e} 1/s at δ = {:.3e} m needs a plant step h ≲ 2.78 m/(K c δ) = {:.3e} s, and h = {h:.3e} s; lower world.damping (Hunt–Crossley c is typically 0.1–10 s/m) or raise sim.plant_substeps",
-            delta.max(1e-3),
-            2.78 / damping_rate
+            "world.damping c = {c:e} s/m makes the contact a stiff damper: K c δ/m = {damping_rate:.3e} 1/s at δ = {:.3e} m needs a plant step h ≲ 2.78 m/(K c δ) = {:.3e} s, and h = {h:.3e} s (plant substeps per control period: {substeps}); lower world.damping (Hunt–Crossley c is typically 0.1–10 s/m) or raise {step_key}",
+            delta.max(PENETRATION_FLOOR),
+            RK4_REAL_STABILITY / damping_rate
         )
-    } else if h > period / 20.0 {
+    } else if h > period / RK4_STEPS_PER_PERIOD {
         format!(
-            "the plant step h = {h:.3e} s is coarse for the contact: the spring period 2π√(m/K) = {period:.3e} s spans only {:.1} steps (RK4 needs ≳ 20); raise sim.plant_substeps",
+            "the plant step h = {h:.3e} s (plant substeps per control period: {substeps}) is coarse for the contact: the spring period 2π√(m/K) = {period:.3e} s spans only {:.1} steps (RK4 needs ≳ 20); raise {step_key}",
             period / h
         )
     } else {
         format!(
-            "the plant step h = {h:.3e} s resolves the contact period {period:.3e} s ({:.0} steps); look at the gains: `forcenav check` tests (23)",
+            "the plant step h = {h:.3e} s (plant substeps per control period: {substeps}) resolves the contact period {period:.3e} s ({:.0} steps); look at the gains: `forcenav check` tests (23)",
             period / h
         )
     })

@@ -310,6 +310,30 @@ fn coarse_step_for_the_stiffness_is_diverged() {
     );
 }
 
+// What went wrong: the divergence hint computed the plant step from `sim.plant_substeps` of
+// the scenario, but a scenario that gives `sim.plant_rate` gets its substeps from the
+// compiler (plant_rate / control_rate), which never writes them back: fig05 keeps
+// `plant_substeps = 10` while `sim.plant_rate = 1000` runs one substep per 1 ms period, and
+// the hint named h = 1e-4 s and told the user to raise plant_substeps (which then
+// contradicts plant_rate).
+/// Regression: the divergence hint names the compiled plant step (one substep of 1 ms here)
+/// and the key that sets it, `sim.plant_rate`.
+#[test]
+fn divergence_hint_names_the_plant_rate_step() {
+    let d = tmp("plant-rate-hint");
+    let (o, s) = run_fig05(&d, &["world.stiffness=1e9", "sim.plant_rate=1000"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(s["termination"], "diverged", "{}", s["termination_detail"]);
+    let e = stderr(&o);
+    assert!(e.contains("hint:"), "no hint: {e}");
+    assert!(
+        e.contains("h = 1.000e-3 s (plant substeps per control period: 1)"),
+        "the hint does not name the compiled step h = 1/(1000 Hz × 1): {e}"
+    );
+    assert!(e.contains("raise sim.plant_rate"), "{e}");
+    assert!(!e.contains("raise sim.plant_substeps"), "{e}");
+}
+
 /// Regression: `world.damping = 1e308` diverged at the first touch and the hint blamed the
 /// gains ("look at the gains: `forcenav check` tests (23)") although the plant step resolves
 /// the spring; the Hunt–Crossley term K c δ δ̇ was the stiff part.

@@ -1,8 +1,8 @@
 //! Everything that changes during a run: [`State`] (plant state, the robot's controller,
 //! the sensor stream, the run's log and counters) and the manipulator's part of it.
 //!
-//! What it is not: the stepping is in [`super::step`](mod@super::step)(mod@super::step); the immutable model in
-//! [`crate::scenario::Model`].
+//! What it is not: the stepping is in [`super::step`](mod@super::step); the immutable model, which
+//! holds the compiled controller a run starts from, in [`crate::scenario::Model`].
 
 use std::collections::VecDeque;
 
@@ -12,13 +12,12 @@ use forcenav_control::controller::MobileController;
 use forcenav_control::field::Field;
 use forcenav_control::learning::FieldLearning;
 use forcenav_control::math::Vec2;
-use forcenav_control::robot::PointMass;
 use forcenav_control::supervisor::Mode;
 use forcenav_control::Controller;
 
 use super::observe::RunLog;
 use crate::record::{SwitchRecord, Termination};
-use crate::scenario::Model;
+use crate::scenario::{ArmSetup, CompiledController, Model};
 use crate::world::arm_plant::ArmPlant;
 use crate::world::contact::{ContactSample, World};
 use crate::world::sensor::ForceSensor;
@@ -100,6 +99,28 @@ impl Default for UnsensedPair {
 }
 
 impl ArmSim {
+    /// The arm `setup` at rest in its start configuration, driven by a clone of the compiled
+    /// `controller`, in a world of `obstacles` obstacles.
+    fn new(controller: &Controller<ArmRobot, Field>, setup: &ArmSetup, obstacles: usize) -> ArmSim {
+        let mut q = [0.0; MAX_LINKS];
+        q[..setup.q0.len()].copy_from_slice(&setup.q0);
+        ArmSim {
+            controller: controller.clone(),
+            plant: ArmPlant::new(
+                setup.true_model.clone(),
+                setup.link_radius,
+                setup.sample_spacing,
+            ),
+            q,
+            qd: [0.0; MAX_LINKS],
+            tau: [0.0; MAX_LINKS],
+            unsensed: vec![UnsensedPair::default(); setup.q0.len() * obstacles],
+            max_joint_rate: 0.0,
+            safety: ArmSafety::default(),
+            limits: setup.limits.clone(),
+        }
+    }
+
     /// Deepest unsensed penetration of each link over all obstacles (m), from
     /// [`ArmSim::unsensed`].
     pub fn link_max_penetration(&self) -> Vec<f64> {
@@ -210,47 +231,18 @@ pub struct State {
 }
 
 impl State {
-    /// The initial state of `model`: at rest at the start, free mode.
+    /// The initial state of `model`: at rest at the start, free mode, with a clone of the
+    /// model's compiled controller.
     pub fn new(model: &Model) -> State {
-        let controller = match &model.arm {
-            None if model.baseline.is_some() => {
-                RobotSim::Baseline(Box::new(model.baseline.clone().expect("checked")))
-            }
-            None => RobotSim::Point(Controller::new(
-                PointMass {
-                    mass: model.model_mass,
-                },
-                model.field.clone(),
-                model.supervisor.clone(),
-            )),
-            Some(a) => {
-                let robot = ArmRobot::with_supervisor(
-                    a.kinematics.clone(),
-                    a.dynamics.clone(),
-                    a.params.clone(),
-                    &model.supervisor,
-                    &model.field.obstacles,
-                );
-                let mut q = [0.0; MAX_LINKS];
-                q[..a.q0.len()].copy_from_slice(&a.q0);
-                RobotSim::Arm(Box::new(ArmSim {
-                    controller: Controller::new(
-                        robot,
-                        model.field.clone(),
-                        model.supervisor.clone(),
-                    ),
-                    plant: ArmPlant::new(a.true_model.clone(), a.link_radius, a.sample_spacing),
-                    q,
-                    qd: [0.0; MAX_LINKS],
-                    tau: [0.0; MAX_LINKS],
-                    unsensed: vec![
-                        UnsensedPair::default();
-                        a.q0.len() * model.world.obstacles.len()
-                    ],
-                    max_joint_rate: 0.0,
-                    safety: ArmSafety::default(),
-                    limits: a.limits.clone(),
-                }))
+        let controller = match &model.controller {
+            CompiledController::Point(c) => RobotSim::Point(c.clone()),
+            CompiledController::Baseline(b) => RobotSim::Baseline(b.clone()),
+            CompiledController::Arm(c) => {
+                let arm = model
+                    .arm
+                    .as_ref()
+                    .expect("an arm controller is compiled with its arm");
+                RobotSim::Arm(Box::new(ArmSim::new(c, arm, model.world.obstacles.len())))
             }
         };
         let cap = if model.zeno_rate > 0.0 {

@@ -5,9 +5,11 @@
 //! What it is not: the arm's kinematics and dynamics live in `forcenav_control::arm`; its
 //! plant in [`crate::world::arm_plant`].
 
-use forcenav_control::arm_control::ArmParams;
+use forcenav_control::arm::{paper_3r, paper_3r_start, ArmModel};
+use forcenav_control::arm_control::{AntiWindup, ArmParams, NullSpaceGradient};
 use forcenav_control::math::{vec2, Vec2};
 
+use super::arm_spec::ArmSpec;
 use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
 use super::spec::{AntiWindupChoice, NullSpaceChoice, Spec};
 
@@ -109,27 +111,59 @@ fn per_joint(key: &str, values: &[f64], n: usize) -> Result<Vec<f64>, ScenarioEr
     Ok(out)
 }
 
+/// The smallest supported sizes (m) of `[robot.arm]`: below them a step would be unbounded
+/// (found by fuzzing: 1e-300 m spacings hung the contact march and exhausted memory with
+/// control points).
+const MIN_CONTROL_POINT_SPACING: f64 = 1e-3;
+/// See [`MIN_CONTROL_POINT_SPACING`].
+const MIN_CONTACT_SAMPLE_SPACING: f64 = 1e-5;
+/// See [`MIN_CONTROL_POINT_SPACING`].
+const MIN_TOUCH_SPACING: f64 = 1e-5;
+/// See [`MIN_CONTROL_POINT_SPACING`].
+const MIN_LINK_RADIUS: f64 = 1e-5;
+
+/// The largest `robot.arm.touch_capacity` (touched points) supported.
+const MAX_TOUCH_CAPACITY: usize = 1 << 22;
+
 /// The arm of `s`; a relative `robot.arm.urdf` is resolved against `base_dir` when given.
 pub(crate) fn compile_arm(
     s: &Spec,
     base_dir: Option<&std::path::Path>,
 ) -> Result<ArmSetup, ScenarioError> {
-    use forcenav_control::arm::{paper_3r, paper_3r_start};
     let a = s.robot.arm.clone().ok_or_else(|| {
         ScenarioError::invalid(
             "robot.arm",
             "robot.kind = \"arm\" needs a [robot.arm] table",
         )
     })?;
-    let base = match (&a.builtin, &a.urdf) {
+    let base = base_model(&a, base_dir)?;
+    let models = arm_models(&a, base)?;
+    check_arm_values(&a)?;
+    let n = models.true_model.n_links();
+    let q0 = start_configuration(&a, &models.kinematics, vec2(s.start[0], s.start[1]))?;
+    let limits = compile_limits(&a, n)?;
+    let params = compile_params(&a, n, &limits, s)?;
+    Ok(ArmSetup {
+        true_model: models.true_model,
+        kinematics: models.kinematics,
+        dynamics: models.dynamics,
+        params,
+        q0,
+        link_radius: a.link_radius,
+        sample_spacing: a.contact_sample_spacing,
+        limits,
+    })
+}
+
+/// The arm `robot.arm.builtin` or `robot.arm.urdf` names (exactly one of them), as given.
+fn base_model(a: &ArmSpec, base_dir: Option<&std::path::Path>) -> Result<ArmModel, ScenarioError> {
+    match (&a.builtin, &a.urdf) {
         (Some(b), None) => match b.as_str() {
-            "paper-3r" => paper_3r(),
-            other => {
-                return Err(ScenarioError::invalid(
-                    "robot.arm.builtin",
-                    format!("expected \"paper-3r\", found \"{other}\""),
-                ))
-            }
+            "paper-3r" => Ok(paper_3r()),
+            other => Err(ScenarioError::invalid(
+                "robot.arm.builtin",
+                format!("expected \"paper-3r\", found \"{other}\""),
+            )),
         },
         (None, Some(path)) => {
             let path = std::path::Path::new(path);
@@ -138,15 +172,27 @@ pub(crate) fn compile_arm(
                 _ => path.to_path_buf(),
             };
             forcenav_control::urdf::load_arm(&path)
-                .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))?
+                .map_err(|e| ScenarioError::invalid("robot.arm.urdf", e.to_string()))
         }
-        _ => {
-            return Err(ScenarioError::invalid(
-                "robot.arm",
-                "set exactly one of robot.arm.builtin and robot.arm.urdf",
-            ))
-        }
-    };
+        _ => Err(ScenarioError::invalid(
+            "robot.arm",
+            "set exactly one of robot.arm.builtin and robot.arm.urdf",
+        )),
+    }
+}
+
+/// The three models of an arm: the true one, the controller's computed-torque model and
+/// the controller's kinematics.
+struct ArmModels {
+    true_model: ArmModel,
+    dynamics: ArmModel,
+    kinematics: ArmModel,
+}
+
+/// The true arm (`base` under `robot.arm.gravity`) and the controller's models: the
+/// dynamics scaled by the Table 3 errors, the kinematics the true arm's unless
+/// `robot.arm.model_error_in_kinematics`.
+fn arm_models(a: &ArmSpec, base: ArmModel) -> Result<ArmModels, ScenarioError> {
     finite_pair("robot.arm.gravity", &a.gravity)?;
     let g = v(a.gravity);
     let true_model = base
@@ -162,6 +208,16 @@ pub(crate) fn compile_arm(
     } else {
         true_model.clone()
     };
+    Ok(ArmModels {
+        true_model,
+        dynamics,
+        kinematics,
+    })
+}
+
+/// The arm controller's scalar values and sizes: positive, within the supported sizes
+/// ([`MIN_CONTROL_POINT_SPACING`] …, [`MAX_TOUCH_CAPACITY`]).
+fn check_arm_values(a: &ArmSpec) -> Result<(), ScenarioError> {
     for (name, x) in [
         ("robot.arm.k_vj", a.k_vj),
         ("robot.arm.control_point_spacing", a.control_point_spacing),
@@ -174,21 +230,23 @@ pub(crate) fn compile_arm(
         positive(name, x)?;
     }
     non_negative("robot.arm.k_o", a.k_o)?;
-    // Sizes that would make a step unbounded (found by fuzzing: 1e-300 m spacings hung the
-    // contact march and exhausted memory with control points).
     for (name, x, lo) in [
         (
             "robot.arm.control_point_spacing",
             a.control_point_spacing,
-            1e-3,
+            MIN_CONTROL_POINT_SPACING,
         ),
         (
             "robot.arm.contact_sample_spacing",
             a.contact_sample_spacing,
-            1e-5,
+            MIN_CONTACT_SAMPLE_SPACING,
         ),
-        ("robot.arm.touch_spacing", a.touch_spacing, 1e-5),
-        ("robot.arm.link_radius", a.link_radius, 1e-5),
+        (
+            "robot.arm.touch_spacing",
+            a.touch_spacing,
+            MIN_TOUCH_SPACING,
+        ),
+        ("robot.arm.link_radius", a.link_radius, MIN_LINK_RADIUS),
     ] {
         if x < lo {
             return Err(ScenarioError::invalid(
@@ -210,30 +268,29 @@ pub(crate) fn compile_arm(
         "robot.arm.force_compensation_limit",
         a.force_compensation_limit,
     )?;
-    // 0: no limit, (16) as printed.
-    let force_compensation_limit = if a.force_compensation_limit == 0.0 {
-        f64::INFINITY
-    } else {
-        a.force_compensation_limit
-    };
-    let anti_windup = match a.anti_windup {
-        AntiWindupChoice::LeadOnly => forcenav_control::arm_control::AntiWindup::LeadOnly,
-        AntiWindupChoice::Symmetric => forcenav_control::arm_control::AntiWindup::Symmetric,
-    };
-    let null_space = match a.null_space {
-        NullSpaceChoice::Log => forcenav_control::arm_control::NullSpaceGradient::Log,
-        NullSpaceChoice::Product => forcenav_control::arm_control::NullSpaceGradient::Product,
-        NullSpaceChoice::Bounded => forcenav_control::arm_control::NullSpaceGradient::Bounded,
-    };
     non_negative("robot.arm.pinv_lambda", a.pinv_lambda)?;
-    if a.touch_capacity == 0 || a.touch_capacity > 1 << 22 {
+    if a.touch_capacity == 0 || a.touch_capacity > MAX_TOUCH_CAPACITY {
         return Err(ScenarioError::invalid(
             "robot.arm.touch_capacity",
-            format!("expected 1 … {}, found {}", 1 << 22, a.touch_capacity),
+            format!(
+                "expected 1 … {MAX_TOUCH_CAPACITY}, found {}",
+                a.touch_capacity
+            ),
         ));
     }
-    let n = true_model.n_links();
-    let q0 = match &a.q0 {
+    Ok(())
+}
+
+/// The start configuration: `robot.arm.q0` (one finite angle per joint), else the paper's
+/// for the built-in paper-3r, else the inverse kinematics of `start` by the controller's
+/// `kinematics` (paper-notes §2.16a).
+fn start_configuration(
+    a: &ArmSpec,
+    kinematics: &ArmModel,
+    start: Vec2,
+) -> Result<Vec<f64>, ScenarioError> {
+    let n = kinematics.n_links();
+    match &a.q0 {
         Some(q) => {
             if q.len() != n {
                 return Err(ScenarioError::invalid(
@@ -244,29 +301,57 @@ pub(crate) fn compile_arm(
             for (i, x) in q.iter().enumerate() {
                 finite(&format!("robot.arm.q0[{i}]"), *x)?;
             }
-            q.clone()
+            Ok(q.clone())
         }
-        None if a.builtin.as_deref() == Some("paper-3r") => paper_3r_start().to_vec(),
-        // Any other arm: inverse kinematics of the start (paper-notes §2.16a).
-        None => ik_start(&kinematics, vec2(s.start[0], s.start[1]))?,
-    };
+        None if a.builtin.as_deref() == Some("paper-3r") => Ok(paper_3r_start().to_vec()),
+        None => ik_start(kinematics, start),
+    }
+}
+
+/// The actuator and safety limits of an `n`-joint arm.
+fn compile_limits(a: &ArmSpec, n: usize) -> Result<ArmLimits, ScenarioError> {
     positive("robot.arm.tip_force_limit", a.tip_force_limit)?;
     positive("robot.arm.link_penetration_limit", a.link_penetration_limit)?;
-    let limits = ArmLimits {
+    Ok(ArmLimits {
         enforced: a.limits,
         torque: per_joint("robot.arm.torque_limit", &a.torque_limit, n)?,
         rate: per_joint("robot.arm.rate_limit", &a.rate_limit, n)?,
         tip_force: a.tip_force_limit,
         link_penetration: a.link_penetration_limit,
+    })
+}
+
+/// The arm controller's own parameters ([`ArmParams`]) for an `n`-link arm with `limits`,
+/// in scenario `s` (its control rate and goal).
+fn compile_params(
+    a: &ArmSpec,
+    n: usize,
+    limits: &ArmLimits,
+    s: &Spec,
+) -> Result<ArmParams, ScenarioError> {
+    // 0: no limit, (16) as printed.
+    let force_compensation_limit = if a.force_compensation_limit == 0.0 {
+        f64::INFINITY
+    } else {
+        a.force_compensation_limit
+    };
+    let anti_windup = match a.anti_windup {
+        AntiWindupChoice::LeadOnly => AntiWindup::LeadOnly,
+        AntiWindupChoice::Symmetric => AntiWindup::Symmetric,
+    };
+    let null_space = match a.null_space {
+        NullSpaceChoice::Log => NullSpaceGradient::Log,
+        NullSpaceChoice::Product => NullSpaceGradient::Product,
+        NullSpaceChoice::Bounded => NullSpaceGradient::Bounded,
     };
     let rate_command_limit = if limits.enforced {
         limits.rate.iter().map(|r| r * RATE_COMMAND_SHARE).collect()
     } else {
         Vec::new()
     };
-    let sensing = compile_sensing(&a, s.sim.control_rate)?;
-    let detour = compile_detour(&a, n, vec2(s.goal[0], s.goal[1]))?;
-    let params = ArmParams {
+    let sensing = compile_sensing(a, s.sim.control_rate)?;
+    let detour = compile_detour(a, n, vec2(s.goal[0], s.goal[1]))?;
+    Ok(ArmParams {
         k_vj: a.k_vj,
         k_o: a.k_o,
         control_point_spacing: a.control_point_spacing,
@@ -282,16 +367,6 @@ pub(crate) fn compile_arm(
         detour,
         force_compensation_limit,
         anti_windup,
-    };
-    Ok(ArmSetup {
-        true_model,
-        kinematics,
-        dynamics,
-        params,
-        q0,
-        link_radius: a.link_radius,
-        sample_spacing: a.contact_sample_spacing,
-        limits,
     })
 }
 

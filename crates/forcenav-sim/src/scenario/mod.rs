@@ -11,7 +11,7 @@
 //! | [`spec`] | the serde structs of the file, defaults, obstacle shapes as data |
 //! | [`obstacles`] | obstacle shapes as data: validation, conversion into world shapes |
 //! | [`choices`] | the choice fields (`robot.kind`, `controller.speed_test`, …) as enums |
-//! | [`compile`] | validation and the [`Model`] |
+//! | [`compile`] | validation and the [`Model`], one stage per element (robot, world, field, sensor, sim, controller) |
 //! | [`arm_spec`] | `[robot.arm]` as data: the manipulator's keys and defaults |
 //! | [`arm`] | `[robot.arm]`: the manipulator models, start configuration, arm controller configuration |
 //! | [`keypath`] | key paths (`world.obstacles[1].radius`): parse, set, `--set` values |
@@ -39,7 +39,7 @@ mod toml_floats;
 
 pub use arm::ArmSetup;
 pub use builtin::{builtin, BUILTIN};
-pub use compile::{gain_warnings, Model};
+pub use compile::{gain_warnings, CompiledController, Model};
 pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, ScenarioError};
 pub use overrides::apply_overrides;
 pub use preset::Preset;
