@@ -10,7 +10,7 @@
 //! | [`runs`] | `run`: a whole run with the GIL released, its trajectory as numpy columns |
 //! | [`scenarios`] | `list_scenarios`, `show`, `validate` |
 //! | [`sweeps`] | `sweep`: a sweep file run by `forcenav_sim::sweep` with the GIL released, runs.csv and summary.json read back; [`sweeps::SweepError`] |
-//! | [`controller`] | `Controller` and `ArmController`: one control sample per call |
+//! | [`controller`] | `Controller` and `ArmController`: the compiled model's controller (cloned), one control sample per call |
 //! | [`convert`] | numpy/JSON conversions and the checks of shapes and finiteness |
 //!
 //! What it is not: no physics, control or sweep logic is written here — every number comes from

@@ -1,8 +1,8 @@
 //! Everything that changes during a run: [`State`] (plant state, the robot's controller,
 //! the sensor stream, the run's log and counters) and the manipulator's part of it.
 //!
-//! What it is not: the stepping is in [`super::step`](mod@super::step); the immutable model, which
-//! holds the compiled controller a run starts from, in [`crate::scenario::Model`].
+//! What it is not: the stepping is in [`super::step`](mod@super::step); the immutable model,
+//! which holds the compiled controller a run starts from, in [`crate::scenario::Model`].
 
 use std::collections::VecDeque;
 

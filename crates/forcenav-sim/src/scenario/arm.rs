@@ -504,22 +504,29 @@ fn segment_clearance(
     best
 }
 
-/// The checks of an arm scenario against its world (issue 16), run by the compiler once the
-/// world is built: the goal within the arm's reach (the annulus r_min ≤ ‖x_D‖ ≤ Σ l_i about
-/// the base at the origin, with r_min = max(0, 2 max l_i − Σ l_i)); no link (a capsule of
-/// `link_radius`) nor the base overlapping an obstacle at the start configuration; and, for a
+/// The checks of an arm scenario against its world, run by the compiler once the world is
+/// built: the goal within the arm's reach ([`check_goal_in_reach`]); no link nor the base
+/// overlapping an obstacle at the start configuration ([`check_start_clear`]); and, for a
 /// 3-link arm, some configuration that places the tip at the goal with every link clear of
-/// every obstacle (the tip's orientation every 1°, both elbows: 720 inverse-kinematics
-/// solutions). Lengths are the true arm's. Errors name the key: `goal`, or
-/// `world.obstacles[i]` for an overlap at the start.
+/// every obstacle ([`check_goal_placeable`]). Lengths are the true arm's. Errors name the
+/// key: `goal`, or `world.obstacles[i]` for an overlap at the start.
 pub(crate) fn check_arm_world(
     a: &ArmSetup,
     world: &crate::world::contact::World,
     goal: Vec2,
 ) -> Result<(), ScenarioError> {
-    use crate::world::shapes::PointQuery;
-    let model = &a.true_model;
-    let lengths: Vec<f64> = model.links().iter().map(|l| l.length).collect();
+    let lengths: Vec<f64> = a.true_model.links().iter().map(|l| l.length).collect();
+    check_goal_in_reach(&lengths, goal)?;
+    check_start_clear(a, world)?;
+    if lengths.len() == 3 && !world.obstacles.is_empty() {
+        check_goal_placeable(a, world, goal, [lengths[0], lengths[1], lengths[2]])?;
+    }
+    Ok(())
+}
+
+/// The goal within the annulus r_min ≤ ‖x_D‖ ≤ Σ l_i about the base at the origin that the
+/// tip of an arm of link `lengths` reaches, with r_min = max(0, 2 max l_i − Σ l_i).
+fn check_goal_in_reach(lengths: &[f64], goal: Vec2) -> Result<(), ScenarioError> {
     let reach: f64 = lengths.iter().sum();
     let longest = lengths.iter().copied().fold(0.0, f64::max);
     let inner = (2.0 * longest - reach).max(0.0);
@@ -547,6 +554,17 @@ pub(crate) fn check_arm_world(
             ),
         ));
     }
+    Ok(())
+}
+
+/// No obstacle covering the base nor overlapping a link (a capsule of `link_radius`) of the
+/// true arm at its start configuration `q0`.
+fn check_start_clear(
+    a: &ArmSetup,
+    world: &crate::world::contact::World,
+) -> Result<(), ScenarioError> {
+    use crate::world::shapes::PointQuery;
+    let model = &a.true_model;
     let r = a.link_radius;
     let n = model.n_links();
     let mut joints = vec![Vec2::zeros(); n + 1];
@@ -573,50 +591,62 @@ pub(crate) fn check_arm_world(
                         "{} overlaps link {} of the arm at the start by {:.1} mm ({s:.3} m from its joint; robot.arm.q0 = {:?})",
                         o.kind(),
                         link + 1,
-                        -c * 1e3,
+                        -c * MM_PER_M,
                         a.q0
                     ),
                 ));
             }
         }
     }
-    if n == 3 && !world.obstacles.is_empty() {
-        let (l1, l2, l3) = (lengths[0], lengths[1], lengths[2]);
-        let clear = |q: &[f64]| {
-            let mut js = [Vec2::zeros(); 4];
-            model.joint_positions_into(q, &mut js);
-            world
-                .obstacles
-                .iter()
-                .all(|o| (0..3).all(|k| segment_clearance(o, js[k], js[k + 1], r).0 >= 0.0))
-        };
-        let mut placed = false;
-        'search: for deg in 0..360 {
-            let psi = (deg as f64).to_radians();
-            let w = goal - l3 * Vec2::new(psi.cos(), psi.sin());
-            let c2 = (w.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
-            if !(-1.0..=1.0).contains(&c2) {
-                continue;
-            }
-            for sign in [1.0, -1.0] {
-                let t2 = sign * c2.acos();
-                let t1 = w.y.atan2(w.x) - (l2 * t2.sin()).atan2(l1 + l2 * t2.cos());
-                let q = [t1, t2, psi - t1 - t2];
-                if clear(&q) {
-                    placed = true;
-                    break 'search;
-                }
-            }
+    Ok(())
+}
+
+/// Millimetres per metre, for the overlap in messages.
+const MM_PER_M: f64 = 1e3;
+
+/// The tip orientations a goal placement tries: one per degree.
+const PLACEMENT_ORIENTATIONS_DEG: u32 = 360;
+
+/// Some configuration of a 3-link arm of link `lengths` (l₁, l₂, l₃) with its tip at the
+/// goal and every link clear of every obstacle: the tip's orientation every 1°
+/// ([`PLACEMENT_ORIENTATIONS_DEG`]), both elbows — 720 inverse-kinematics solutions.
+fn check_goal_placeable(
+    a: &ArmSetup,
+    world: &crate::world::contact::World,
+    goal: Vec2,
+    [l1, l2, l3]: [f64; 3],
+) -> Result<(), ScenarioError> {
+    let model = &a.true_model;
+    let r = a.link_radius;
+    let clear = |q: &[f64]| {
+        let mut js = [Vec2::zeros(); 4];
+        model.joint_positions_into(q, &mut js);
+        world
+            .obstacles
+            .iter()
+            .all(|o| (0..3).all(|k| segment_clearance(o, js[k], js[k + 1], r).0 >= 0.0))
+    };
+    for deg in 0..PLACEMENT_ORIENTATIONS_DEG {
+        let psi = (deg as f64).to_radians();
+        let w = goal - l3 * Vec2::new(psi.cos(), psi.sin());
+        let c2 = (w.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+        if !(-1.0..=1.0).contains(&c2) {
+            continue;
         }
-        if !placed {
-            return Err(ScenarioError::invalid(
-                "goal",
-                format!(
-                    "no configuration of the arm places its tip at the goal ({}, {}) with every link (radius {r} m) clear of the obstacles: checked the tip's orientation every 1° with both elbows",
-                    goal.x, goal.y
-                ),
-            ));
+        for sign in [1.0, -1.0] {
+            let t2 = sign * c2.acos();
+            let t1 = w.y.atan2(w.x) - (l2 * t2.sin()).atan2(l1 + l2 * t2.cos());
+            let q = [t1, t2, psi - t1 - t2];
+            if clear(&q) {
+                return Ok(());
+            }
         }
     }
-    Ok(())
+    Err(ScenarioError::invalid(
+        "goal",
+        format!(
+            "no configuration of the arm places its tip at the goal ({}, {}) with every link (radius {r} m) clear of the obstacles: checked the tip's orientation every 1° with both elbows",
+            goal.x, goal.y
+        ),
+    ))
 }

@@ -203,3 +203,56 @@ pub fn gain_warnings(c: &SupervisorConfig) -> Vec<String> {
         .map(|g| g.message())
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{apply_overrides, builtin};
+    use forcenav_control::robot::Robot;
+
+    fn model(name: &str, set: &[&str]) -> Result<Model, ScenarioError> {
+        let src = builtin(name).expect("a built-in scenario");
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        apply_overrides(src, &set)?.compile()
+    }
+
+    /// The compiled controller is the scenario's robot's, and an arm's supervisor
+    /// configuration carries the bounds its compiled arm controller sampled.
+    #[test]
+    fn each_robot_compiles_its_own_controller() {
+        let point = model("fig05-disk-pi", &[]).unwrap();
+        assert!(matches!(point.controller, CompiledController::Point(_)));
+        assert!(point.baseline().is_none());
+
+        let bug2 = model(
+            "fig05-disk-pi",
+            &["controller.kind=\"bug2\"", "field.kind=\"quadratic\""],
+        )
+        .unwrap();
+        assert!(matches!(bug2.controller, CompiledController::Baseline(_)));
+        assert!(bug2.baseline().is_some());
+
+        let arm = model("fig12-arm-disk-pi", &[]).unwrap();
+        let CompiledController::Arm(ctl) = &arm.controller else {
+            panic!("fig12 compiles to {:?}", arm.controller);
+        };
+        let bounds = ctl.robot().inertia_bounds();
+        assert_eq!(arm.supervisor.inertia_bounds, bounds);
+        assert_eq!(ctl.supervisor().config().inertia_bounds, bounds);
+        assert_ne!(bounds, (arm.model_mass, arm.model_mass));
+    }
+
+    /// `sim.plant_rate` sets the model's substeps (the file's `plant_substeps` is not
+    /// rewritten); a rate that is not a whole multiple of the control rate is refused.
+    #[test]
+    fn plant_rate_sets_the_substeps() {
+        // fig05: control_rate = 1000 Hz, plant_substeps = 10.
+        let m = model("fig05-disk-pi", &["sim.plant_rate=3000"]).unwrap();
+        assert_eq!(m.substeps, 3);
+        assert_eq!(m.spec.sim.plant_substeps, 10);
+        match model("fig05-disk-pi", &["sim.plant_rate=1500"]) {
+            Err(ScenarioError::Invalid { field, .. }) => assert_eq!(field, "sim.plant_rate"),
+            other => panic!("expected an invalid sim.plant_rate, found {other:?}"),
+        }
+    }
+}
