@@ -10,12 +10,16 @@
 //!
 //! ```text
 //! world/      shapes (one point-query trait), contact, sensor, point_plant, arm_plant
-//! scenario/   spec (serde), compile (→ Model), arm, overrides (--set), diagnostics, builtin
+//! scenario/   spec (serde), compile/ (→ Model, one stage per element: sim, robot, world,
+//!             field, sensor, controller; the model holds the compiled controller), arm,
+//!             overrides (--set), source (a scenario's origin and an error's location, the
+//!             CLI's and Python's one loader), config_keys, diagnostics, builtin
 //! run/        state, step (sense → control → observe → terminate → integrate),
 //!             observe (Observer, RunLog), termination, learning
 //! record.rs   Row, EventRow, SwitchRecord, Summary, StabilityReport, Termination, EpisodeEnd
 //! output.rs   trajectory.csv / events.csv / *.json writers, atomic run directories
-//! analysis/   monitor (multiple-Lyapunov, Theorem 4), check (gains: (23), spectra, bounds)
+//! analysis/   monitor (multiple-Lyapunov, Theorem 4), check (gains: (23), spectra, bounds),
+//!             run_analysed (run → monitor → summary, as every front end runs it)
 //! ```
 //!
 //! Dependencies run one way: `world` ← `scenario` ← `run` ← `analysis` ← `output`, and
