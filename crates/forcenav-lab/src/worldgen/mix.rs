@@ -1,7 +1,8 @@
 //! The families of random worlds and the mixes that weight them.
 //!
-//! The default mix is fixed (issue 12) and never changes: a later mix gets a new name. The
-//! `arm` mix (issue 16) draws worlds for the planar 3-link arm around fig12-arm-disk-pi
+//! The default mix is fixed and never changes, so that a seed of it keeps naming the same
+//! world (and a published sweep over it stays reproducible): a later mix gets a new name. The
+//! `arm` mix draws worlds for the planar 3-link arm around fig12-arm-disk-pi
 //! ([`super::arm`]); its families are the `Arm…` variants of [`Family`].
 //!
 //! What it is not: the shapes themselves (`families`, `arm::families`).
@@ -18,7 +19,7 @@ pub enum Mix {
     /// in a corner, 5 % grazing, 5 % concave corners and V's, 5 % enclosed goal.
     #[default]
     Default,
-    /// Arm worlds around fig12-arm-disk-pi (issue 16): 20 % the disk and Π moved, resized and
+    /// Arm worlds around fig12-arm-disk-pi: 20 % the disk and Π moved, resized and
     /// rotated, 20 % extra disks and capsules, 15 % goal near the edge of reach, 15 % goal
     /// near the base, 20 % an obstacle a link meets before the tip, 10 % enclosed goal.
     Arm,

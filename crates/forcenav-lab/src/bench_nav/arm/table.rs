@@ -1,7 +1,7 @@
 //! The arm benchmark's table and files: per (world group, configuration) the mobile table's
 //! row ([`TableRow`]: success with a 95 % Wilson interval, median time to goal, median and max
-//! peak tip force, the `contact_lost` share, the terminations), the count of each end the
-//! issue names (diverged, unsafe, stalled, unreachable, horizon), and from each run's safety
+//! peak tip force, the `contact_lost` share, the terminations), the count of each way an
+//! arm run can end (diverged, unsafe, stalled, unreachable, horizon), and from each run's safety
 //! record the runs that broke a limit without ending `unsafe` and the medians and maxima of
 //! the peak joint rate, torque, tip force and link penetration; written as `table.csv`,
 //! `table.md`, `runs.csv` (each run's termination sentence and safety record), `worlds.csv` and
@@ -295,8 +295,10 @@ pub fn table_md(
     s
 }
 
-/// Issue 16's must-show 1 on the generated worlds, for each configuration with the limits on,
-/// each item counted from the runs.
+/// The arm's acceptance criteria on the generated worlds, for each configuration with the
+/// limits on, each item counted from the runs: no `diverged`, no limit broken without ending
+/// `unsafe`, `unsafe` on at most 1 % of the worlds, at least 95 % of the reachable worlds
+/// converged, and every other run `stalled` or `unreachable`.
 fn must_show(rows: &[ArmTableRow], worlds: &[World], results: &[RunResult]) -> String {
     let mut s = String::from(
         "\nIssue 16, must-show 1, on the generated worlds, for each configuration with the \

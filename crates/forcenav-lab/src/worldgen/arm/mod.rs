@@ -1,4 +1,4 @@
-//! Seeded random worlds for the planar 3-link arm (the `arm` mix, issue 16 item 7):
+//! Seeded random worlds for the planar 3-link arm (the `arm` mix):
 //! fig12-arm-disk-pi's arm, start pose, gains and settings with the disk and the Π moved,
 //! resized and rotated, extra disks and capsules, goals near the edge of reach and near the
 //! base, obstacles a link meets before the tip, and an enclosed goal (`families`).
@@ -38,8 +38,8 @@ pub const ARM_GENERATOR_VERSION: u32 = 2;
 /// The horizon of a generated arm world (s), at least: fig12's 100 s is the paper's run
 /// (converged at 52 s); a generated world may need joint-space detours round obstacles the
 /// arm has to find by touch, at 5 cm/s, and a final approach after each (paper-notes
-/// §2.16f) — measured on 100 worlds, 19 runs still under way at 100 s. The mobile mix's
-/// horizon is 300 s as well.
+/// §2.16f, "Horizon", for how many runs 100 s cuts short). The mobile mix's horizon is
+/// 300 s as well.
 pub const ARM_HORIZON: f64 = 300.0;
 
 /// The arm world of seed `seed`, in the arm scenario `base`'s settings (fig12-arm-disk-pi's,

@@ -24,7 +24,7 @@
 //!   that does not reach one proves that no collision-free motion takes the tip within 5 mm of
 //!   the goal.
 //!
-//! The fill at `t = 0` with 5 mm goals (the definition) lies between the two: when they
+//! The fill at `t = 0` with 5 mm goals (the definition of reachable) lies between the two: when they
 //! agree it agrees, and the generator keeps only worlds where they agree ([`JointReach::decided`]);
 //! a world they disagree on has a passage the 1° grid cannot settle and is redrawn — the
 //! analogue of the point-mass generator's two extra clearances. Self-collision is not
