@@ -1,4 +1,4 @@
-//! The benchmark section (issue 13): `forcenav bench-nav --worlds 30 --seed 1` run into
+//! The benchmark section: `forcenav bench-nav --worlds 30 --seed 1` run into
 //! `bench-nav/` under the report (table.csv, table.md, runs.csv, worlds.csv, failures/),
 //! its figure, the table, and a paragraph per controller written from runs.csv's numbers:
 //! how many runs failed, how they ended and in which world families.

@@ -1,4 +1,4 @@
-//! The gain-map section (issue 12): the sweep `examples/sweeps/gain-map.toml` — fig05's world
+//! The gain-map section: the sweep `examples/sweeps/gain-map.toml` — fig05's world
 //! with the literal contact law (10) (`controller.contact_recovery = "none"`,
 //! `controller.curvature = "none"`) over an 8 × 8 grid of K_I × K_F spanning the boundary of
 //! (23) K_F > K_I + K_D/K — run into `sweeps/gain-map/` (its sweep.json, runs.csv and

@@ -1,4 +1,4 @@
-//! The presets page (issue 13): fig05, fig09, fig11, trap-pi and fig12 run a second time under
+//! The presets page: fig05, fig09, fig11, trap-pi and fig12 run a second time under
 //! forcenav's recommended controller, `controller={ preset = "default" }` (the whole
 //! `[controller]` table replaced by the preset's defaults, exactly as `forcenav bench-nav`'s
 //! `default` controller is defined; the arm keeps its `[robot.arm]` table, whose preset keys
@@ -438,7 +438,7 @@ mod tests {
 
     #[test]
     fn the_page_shows_each_world_under_both_presets_with_its_paths_side_by_side() {
-        // The page of issue 13: fig05, fig09, fig11, trap-pi and fig12 under the new default
+        // The whole page: fig05, fig09, fig11, trap-pi and fig12 under the new default
         // beside paper-robust. Runs stop at convergence here (the report runs full horizons).
         let dir = scratch("page");
         let models: Vec<Model> = WORLDS
