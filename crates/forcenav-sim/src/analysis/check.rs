@@ -243,9 +243,9 @@ mod tests {
 
     #[test]
     fn fig05_at_10_hz_fails_the_sampled_sliding_loop() {
-        // What went wrong: at sim.control_rate = 10 fig05 left the workspace 1.3 s after the
-        // hit (each period multiplied the sliding-velocity error by 1 − K_D T = −2) while
-        // `forcenav check` said every condition held.
+        // At sim.control_rate = 10 each period multiplies fig05's sliding-velocity error by
+        // 1 − K_D T = −2 and the run leaves the workspace (paper-notes §2.15), so `check` must
+        // not say that every condition holds.
         let m = crate::scenario::apply_overrides(
             builtin("fig05-disk-pi").unwrap(),
             &["sim.control_rate=10".into()],

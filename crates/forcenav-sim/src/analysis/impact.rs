@@ -1,5 +1,5 @@
-//! The impact prediction of `forcenav check` (issue 13, item 3): the peak contact force when
-//! the robot meets an obstacle at the speed its navigation field gives it.
+//! The impact prediction of `forcenav check`: the peak contact force when the robot meets an
+//! obstacle at the speed its navigation field gives it.
 //!
 //! Two stages, both from the scenario alone:
 //!

@@ -707,9 +707,10 @@ mod tests {
         // q̈ by the articulated-body algorithm instead of CRBA + RNEA + Cholesky changes the
         // plant by rounding only. Along 3 s of the PD sweep through fig05's world, in and out
         // of contact, each control period is integrated from the same state both ways: the
-        // results agree to 1e-14 rad and 1e-12 rad/s (measured: 2e-18 and 3e-15). (Whole
-        // trajectories drift
-        // apart further: contact switches amplify rounding differences.)
+        // results must agree to 1e-14 rad and 1e-12 rad/s, a bound on rounding, not a fit to
+        // the differences seen (the test prints them; BENCHMARKS.md, bullet "Arm plant").
+        // (Whole trajectories drift apart further: contact switches amplify rounding
+        // differences.)
         let w = crate::world::contact::tests::cluttered(0, 21);
         let mut new = ArmPlant::new(paper_3r(), 0.01, 0.002);
         let mut old = before::Old {
