@@ -162,7 +162,8 @@ impl RunData {
 
     /// Force regulation per contact episode longer than `min_len` seconds: (t_hit, t_exit,
     /// median |f − f_d| over the episode's second half), the figure forcenav's force-regulation
-    /// criterion (median < 0.01 N for episodes longer than 3 s) is stated in. f is the *measured* force.
+    /// criterion (median < 0.01 N for episodes longer than 3 s) is stated in. f is the
+    /// *measured* force.
     ///
     /// ```
     /// use forcenav_report::{force_regulation, Mode, Row};
