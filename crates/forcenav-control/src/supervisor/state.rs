@@ -12,6 +12,8 @@
 //! [`super::curvature`].
 //!
 //! [`Supervisor::step`]: super::Supervisor::step
+//!
+//! The updates are `#[inline(always)]`, as the stages of `step` that call them.
 
 use super::{
     Breadcrumbs, CornerMemory, Cycle, Episode, HitMemory, NormalRate, ReArm, SupervisorConfig,
@@ -45,6 +47,7 @@ pub(super) struct Detector {
 
 impl Default for Detector {
     /// Armed, nothing counted (Init of Sec. 5.4).
+    #[inline(always)]
     fn default() -> Self {
         Detector {
             armed: true,
@@ -59,6 +62,7 @@ impl Detector {
     /// One free-mode sample of G_nc: re-arms by the policy, counts the samples above f_on, and
     /// returns true when `detect_samples` consecutive armed ones have been seen (the count
     /// restarts).
+    #[inline(always)]
     pub(super) fn detects(
         &mut self,
         cfg: &SupervisorConfig,
@@ -108,6 +112,7 @@ pub(super) struct SurfaceMemory {
 
 impl Default for SurfaceMemory {
     /// No normal sensed yet.
+    #[inline(always)]
     fn default() -> Self {
         SurfaceMemory {
             eta: Vec2::new(f64::NAN, f64::NAN),
@@ -145,6 +150,7 @@ pub(super) struct CycleMemory {
 
 impl CycleMemory {
     /// Records the cycle `c` unless one is already recorded (the first one ends the run).
+    #[inline(always)]
     pub(super) fn declare(&mut self, c: Cycle) {
         if self.cycle.is_none() {
             self.cycle = Some(c);
@@ -177,6 +183,7 @@ pub(super) struct StallMemory {
 
 impl Default for StallMemory {
     /// No stall, no path.
+    #[inline(always)]
     fn default() -> Self {
         StallMemory {
             anchor: (Vec2::zeros(), 0.0),
@@ -189,6 +196,7 @@ impl Default for StallMemory {
 
 impl StallMemory {
     /// A new episode: the watch starts at the hit, no stall, no back-out (the path is kept).
+    #[inline(always)]
     pub(super) fn start(&mut self, x: Vec2, t: f64) {
         self.anchor = (x, t);
         self.flipped = false;
@@ -198,6 +206,7 @@ impl StallMemory {
     /// No progress: within `tol` of one point for `stall_time`. The first stall reverses the
     /// slide and starts the back-out along the path that led here (the reversal is the
     /// fallback when no path is held); the second is a [`Cycle`].
+    #[inline(always)]
     pub(super) fn watch(
         &mut self,
         (x, t, phi): (Vec2, f64, f64),
@@ -232,6 +241,7 @@ impl StallMemory {
     /// Advances the back-out to the next breadcrumb once the robot is at the current one,
     /// and ends it 2·`tol` from the stall point (or at the oldest breadcrumb): the slide
     /// resumes along the surface, away from the stall point.
+    #[inline(always)]
     pub(super) fn back_out(&mut self, x: Vec2, tol: f64, eta: Vec2, ep: &mut Episode) {
         let Some(rt) = self.retrace.as_mut() else {
             return;
@@ -257,6 +267,7 @@ impl StallMemory {
 
     /// The back-out's velocity reference RETRACE_GAIN·(p − x) toward the breadcrumb p it is
     /// heading for, its norm capped at the episode's v̄_d; None when not backing out.
+    #[inline(always)]
     pub(super) fn back_out_velocity(&self, x: Vec2, ep: &Episode) -> Option<Vec2> {
         self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
             let r = RETRACE_GAIN * (p - x);

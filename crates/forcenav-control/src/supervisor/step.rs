@@ -12,6 +12,9 @@
 //! ([`crate::laws`]) live elsewhere; this file only sequences them. The order of the stages
 //! and of every floating-point operation inside them is part of the contract: the same
 //! inputs give the same bits.
+//!
+//! Every stage is `#[inline(always)]`: each runs once per sample, and inlined the staged step
+//! runs as fast as the single function did (BENCHMARKS.md, "The supervisor in stages").
 
 use super::state::ForceIntegral;
 use super::{
@@ -61,6 +64,7 @@ struct LawExtras {
 
 /// The slide sign that points downhill, −∇φ·R(90°)η, or the default sign on a tie
 /// (|−∇φ·R(90°)η| ≤ tie_tol·‖∇φ‖); true when the tie-break decided.
+#[inline(always)]
 fn downhill_slide_sign(cfg: &SupervisorConfig, grad: Vec2, eta: Vec2) -> (f64, bool) {
     let n = rot90(eta);
     let downhill = -grad.dot(&n);
@@ -73,6 +77,7 @@ fn downhill_slide_sign(cfg: &SupervisorConfig, grad: Vec2, eta: Vec2) -> (f64, b
 
 /// The episode's nominal slide speed v̄_d = max(ratio·‖ẋ_h‖, v_min) and the simplified speed
 /// test's reference max(‖ẋ_h‖, v_min/ratio), both raised to the adaptive slide speed's floor.
+#[inline(always)]
 fn nominal_slide_speed(cfg: &SupervisorConfig, speed: f64) -> (f64, f64) {
     let mut v_d = (cfg.v_d_ratio * speed).max(cfg.v_min);
     let mut speed_ref = speed.max(cfg.v_min / cfg.v_d_ratio);
@@ -95,6 +100,7 @@ impl Supervisor {
     /// in contact mode the stall watch and back-out, G_c (33b), then the reset map c → nc;
     /// then the input u_s of the mode the sample ends in — the reference, law (10) and the
     /// integrator, or the free law (6).
+    #[inline(always)]
     pub fn step<F: NavigationField + ?Sized>(
         &mut self,
         t: f64,
@@ -145,6 +151,7 @@ impl Supervisor {
     /// Sense: φ and ∇φ of the known map, ‖f‖ and G_nc's witness; η follows a sensed force,
     /// the path is recorded for a back-out (not while backing out) and the sensed normal for
     /// the exit guard's corner memory.
+    #[inline(always)]
     fn sense<F: NavigationField + ?Sized>(
         &mut self,
         t: f64,
@@ -190,6 +197,7 @@ impl Supervisor {
 
     /// The switch in free mode: G_nc (with its re-arm policy and debounce), then on a hit the
     /// reset map nc → c.
+    #[inline(always)]
     fn free_mode(&mut self, s: &Sample) -> Option<Transition> {
         if self.detector.detects(&self.cfg, s.t, s.fnorm, s.sensing) {
             Some(self.begin_episode(s))
@@ -201,6 +209,7 @@ impl Supervisor {
     /// Reset map nc → c: (x, x₂) ↦ (x, 0, x₂, 0). Chooses the slide sign (downhill, the
     /// tie-break, or the hit memory's flip), sets the episode's v̄_d and speed reference, and
     /// clears the integral, the normal-rate estimator, the last contact and the stall watch.
+    #[inline(always)]
     fn begin_episode(&mut self, s: &Sample) -> Transition {
         let cfg = &self.cfg;
         let (mut sign, mut tie) = downhill_slide_sign(cfg, s.grad, self.surface.eta);
@@ -237,6 +246,7 @@ impl Supervisor {
     /// The switch in contact mode: the time without force, the stall watch and back-out
     /// ([`CycleBreak::FlipOnce`]), the exit guard's terms (33b) into `s.guards`, and on an exit
     /// (the guard, or the robust recovery's timeout) the reset map c → nc.
+    #[inline(always)]
     fn contact_mode(&mut self, s: &mut Sample) -> Option<Transition> {
         let ep = self
             .episode
@@ -275,6 +285,7 @@ impl Supervisor {
 
     /// The exit guard's terms (33b): φ decreased since the hit, −∇φ points out of the
     /// obstacle (with the corner memory's remembered normals), and the speed test.
+    #[inline(always)]
     fn exit_terms(&self, ep: &Episode, s: &mut Sample) {
         let eta = self.surface.eta;
         let corner_memory = self.cfg.cycles.corner_memory();
@@ -291,6 +302,7 @@ impl Supervisor {
     }
 
     /// The speed test's margin of (33b) (negative when it holds) under the configured test.
+    #[inline(always)]
     fn speed_margin(&self, ep: &Episode, speed: f64, phi: f64) -> f64 {
         match self.cfg.speed_test {
             SpeedTest::Simplified => speed - ep.speed_ref,
@@ -304,6 +316,7 @@ impl Supervisor {
     /// Reset map c → nc: x₁ = x₃ = 0. Ends the episode and the back-out, remembers the exit
     /// for the re-arm policy, and re-arms at once under [`ReArm::Immediate`] or after a
     /// `contact_lost` exit.
+    #[inline(always)]
     fn end_episode(&mut self, s: &Sample, cause: ExitCause) -> Transition {
         self.mode = Mode::Free;
         self.episode = None;
@@ -325,6 +338,7 @@ impl Supervisor {
     /// ([`reacquire`](Self::reacquire)), law (10) with its additions
     /// ([`law`](Self::law)), then the integrator ([`integrate`](Self::integrate)). Returns
     /// (u_s, τ, a_c).
+    #[inline(always)]
     fn contact_input(
         &mut self,
         s: &Sample,
@@ -354,6 +368,7 @@ impl Supervisor {
     /// The curvature feed-forward a_c (which feeds this sample's force to the normal-rate
     /// estimator), and the estimator's window: the feed-forward's, or the adaptive slide
     /// speed's (the estimator then fed here), or 0 when neither reads it.
+    #[inline(always)]
     fn feel_surface(&mut self, s: &Sample) -> (Option<f64>, f64) {
         let cfg = &self.cfg;
         let ff = cfg.curvature.feed_forward(
@@ -385,6 +400,7 @@ impl Supervisor {
     /// v_d(t): 0 while backing out; the episode's v̄_d at the hit sample (V_c's entry value,
     /// paper-notes §2.11f) and under [`SlideSpeed::Constant`]; the adaptive slide speed
     /// otherwise, its increase slew-limited from the last sample's.
+    #[inline(always)]
     fn slide_speed_now(
         &self,
         s: &Sample,
@@ -419,6 +435,7 @@ impl Supervisor {
     /// The velocity reference while the force is lost: the back-out's when backing out, else
     /// the re-acquisition of the last contact (capped at max(v̄_d, approach speed) under the
     /// robust recovery); None while the force is sensed (which updates the last contact).
+    #[inline(always)]
     fn reacquire(&mut self, s: &Sample, ep: &Episode, retrace: Option<Vec2>) -> Option<Vec2> {
         if s.sensing {
             self.reference.last_contact = Some(s.x);
@@ -446,6 +463,7 @@ impl Supervisor {
     /// Law (10) with slide speed `v_d`, tangent `tau` and force error `delta_f` = f_d − ‖f‖,
     /// plus the robust recovery's re-approach, K_D times the velocity reference of the
     /// re-acquisition or back-out, and the curvature feed-forward a_c η. Returns (u_s, a_c).
+    #[inline(always)]
     fn law(
         &self,
         s: &Sample,
@@ -491,6 +509,7 @@ impl Supervisor {
     /// x₃ integrated at the control rate (forward Euler), after its use by the law: not while
     /// the robust recovery has lost the force; Δf ≥ −f_d only under the adaptive slide speed;
     /// then the robust recovery's anti-windup clamp −w K_F f_d ≤ K_I ∫Δf ≤ limit.
+    #[inline(always)]
     fn integrate(&mut self, s: &Sample, delta_f: f64) {
         let cfg = &self.cfg;
         let robust = match cfg.contact_recovery {
