@@ -2,8 +2,8 @@
 //! thinned, are added to its navigation function's known obstacles at the episode's exit, and
 //! κ is re-tuned for the grown map ([`crate::field::analysis::tune_kappa`]).
 //!
-//! This is an experiment beyond the paper's law (`field.learn_touched` in a scenario; measured
-//! in docs/paper-notes.md): after a re-tuning, the exit guard's φ(x_e) < φ(x_h) compares
+//! This is an experiment beyond the paper's law (`field.learn_touched` in a scenario; its
+//! results are in docs/paper-notes.md §2.16b): after a re-tuning, the exit guard's φ(x_e) < φ(x_h) compares
 //! values of two different fields.
 //!
 //! What it is not: part of the control law; it runs beside it, on what the robot sensed.

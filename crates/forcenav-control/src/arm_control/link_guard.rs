@@ -3,11 +3,11 @@
 //!
 //! What it is for: the null-space push of the touched points (14) is a *gradient* — it moves
 //! the links away from an estimated obstacle point only as far as the 1-D null space of a
-//! 3R arm allows, and not at all while the tip task J†ẋ_d drives the link into it. Measured
-//! on the perturbed fig12 worlds (issue 16, `examples/arm-worlds/perturb_fig12.py`): with
-//! torque sensing and the gradient alone, 10 of 26 runs came to rest with a link lying on an
-//! obstacle the tip had not touched (`stalled`), the observer reporting the contact all the
-//! while. [`LinkGuard`] turns the last reported contact (link ℓ, point p_c on it, direction
+//! 3R arm allows, and not at all while the tip task J†ẋ_d drives the link into it. With
+//! torque sensing and the gradient alone, runs come to rest with a link lying on an obstacle
+//! the tip had not touched (`stalled`), the observer reporting the contact all the while (the
+//! perturbed fig12 worlds' counts, with and without this guard, are in docs/paper-notes.md
+//! §2.16d, "The link deadlock with the contact known"). [`LinkGuard`] turns the last reported contact (link ℓ, point p_c on it, direction
 //! u into the obstacle) into the constraint
 //!
 //! a θ̇_d ≤ −v_b,  a = uᵀ J_c(θ),  J_c the Jacobian of p_c,
@@ -36,7 +36,8 @@ use crate::math::{rot90, Vec2};
 pub const HOLD: f64 = 0.2;
 
 /// The velocity v_b (m/s) at which the constrained link point is lifted off the obstacle,
-/// 5 mm/s: the compliant surface's penetration (≤ 1 mm measured) is undone in 0.2 s.
+/// 5 mm/s: a penetration of the compliant surface of 1 mm is undone within the 0.2 s of
+/// [`HOLD`].
 pub const BACK_OFF: f64 = 0.005;
 
 /// The share of ‖a‖² that a N aᵀ must reach for the constraint to be met inside the null

@@ -732,14 +732,14 @@ mod tests {
         }
     }
 
-    // Issue 16, tip-only sensing under the new defaults (12 of 100 generated arm worlds ended
-    // `unsafe`, 9 of them by a tip force above 30 N): the side of the last link, within a
-    // link radius behind the tip's end, lies on a disk, so the tip sensor feels the contact;
-    // (16) cancels it with Jᵀf at the tip's end while the obstacle pushes about 9 mm further
-    // back. The couple left over turns the tip into the disk, the velocity loop K_vj cannot
-    // hold joint 3 against it, and the anti-windup keeps ẋ_d within 2 cm/s of the tip, so the
-    // contact law cannot win it back: on world 35 of the issue's sweep the true force
-    // climbed from 2.7 N to 30 N within 0.11 s of the hit. Capping the force that (16)
+    // Tip-only sensing, a generated arm world's `unsafe` end by a tip force above 30 N
+    // (docs/paper-notes.md §2.16e, "The compensation +Jᵀf of (16) at the wrong point"): the
+    // side of the last link, within a link radius behind the tip's end, lies on a disk, so
+    // the tip sensor feels the contact; (16) cancels it with Jᵀf at the tip's end while the
+    // obstacle pushes about 9 mm further back. The couple left over turns the tip into the
+    // disk, the velocity loop K_vj cannot hold joint 3 against it, and the anti-windup keeps
+    // ẋ_d within 2 cm/s of the tip, so the contact law cannot win it back and the true force
+    // runs away within a fraction of a second of the hit. Capping the force that (16)
     // cancels lets the contact itself brake the arm.
     /// The paper arm at its start pose (link 3 along +x) moving its tip up at 2.7 cm/s into
     /// a disk (radius 37 mm) whose surface touches link 3's capsule 9 mm behind the tip's
@@ -860,11 +860,12 @@ mod tests {
         assert!(capped_rate < 1.0, "peak |θ̇₃| {capped_rate} rad/s");
     }
 
-    // Issue 16 again (worlds 41 and 56 of the same sweep, `unsafe` by a joint rate above 3
-    // rad/s in free mode): link 1 held by an obstacle the tip never touched, the computed
-    // torque's coupling drove joint 3 on, and the tip ran away from its reference; the
-    // symmetric anti-windup then kept ẋ_d within 2 cm/s of the runaway tip, dragging the
-    // reference along, so the loop never braked harder than that. `LeadOnly` still bounds
+    // Tip-only sensing, a generated arm world's `unsafe` end by a joint rate above 3 rad/s in
+    // free mode (docs/paper-notes.md §2.16e, "The anti-windup dragging ẋ_d along"): link 1
+    // held by an obstacle the tip never touched, the computed torque's coupling drove joint 3
+    // on, and the tip ran away from its reference; the symmetric anti-windup then kept ẋ_d
+    // within 2 cm/s of the runaway tip, dragging the reference along, so the loop never
+    // braked harder than that. `LeadOnly` still bounds
     // a reference that leads a blocked tip, but lets it lag a tip that runs ahead.
     #[test]
     fn lead_only_anti_windup_brakes_a_runaway_tip_and_still_bounds_a_blocked_one() {

@@ -32,7 +32,7 @@ pub enum NullSpaceGradient {
     /// the same ascent directions, scaled per control point instead of by the whole product.
     /// Near a touched point ln β behaves as ln ‖x − x_o‖², whose curvature 2/‖x − x_o‖² has
     /// no bound: sampled at T the term oscillates and grows once K_o·L·T > 2 (paper-notes
-    /// §2.16c; measured: divergence 3–7 mm from a touched point at 1 kHz).
+    /// §2.16c, with the divergence seen on the perturbed fig12 worlds).
     Log,
     /// The log form's direction with a gain bounded at the control rate: h = s K_o ∂ln β/∂θ,
     /// s = min(1, c / (K_o L̂ T)), where L̂ bounds the joint-space curvature of ln β at θ

@@ -1,8 +1,8 @@
 //! Link contact sensed from the joint torques: a generalized-momentum observer.
 //!
 //! What it is for: the paper's arm senses force only at the tip (Sec. 2), so a link pressing
-//! on an obstacle the tip never touched is invisible to it (issue 16: whips and silent
-//! deadlocks). A real arm also knows the torques it commands and its encoders; with its own
+//! on an obstacle the tip never touched is invisible to it: the link can whip the tip into
+//! an obstacle or hold the arm in a silent deadlock. A real arm also knows the torques it commands and its encoders; with its own
 //! model (M̂, Ĝ — possibly wrong, Table 3) it can estimate the external joint torque by the
 //! generalized-momentum observer of De Luca, Albu-Schäffer, Haddadin and Hirzinger (IROS 2006):
 //!
@@ -35,9 +35,9 @@
 //! The echo of a contact that ended: once its force is gone r decays as ṙ = −K_O r, all
 //! joints together, and the joint of the contact's link falls below the threshold before the
 //! joints before it (their lever arms are longer). The rule above would then report a contact
-//! on a link before it, at a point where nothing is — measured on fig17-arm-error-50 with
-//! tip+torque: link 3's graze at 1.7 s was followed by 40 ms of "link 2" reports 0.3 m from
-//! any obstacle, whose points later drove the null space past the rate limit (`unsafe`).
+//! on a link before it, at a point where nothing is, and those phantom points can later drive
+//! the null space past the rate limit (`unsafe`; the fig17-arm-error-50 case is in
+//! docs/paper-notes.md §2.16d, "The echo of an ended contact").
 //! When a reported contact is no longer seen on its link, the residual it leaves is kept as
 //! an echo decaying by (1 − K_O T) per sample and subtracted before detection
 //! ([`MomentumObserver::echoes`] counts these samples); a contact that persists reappears as
@@ -694,7 +694,7 @@ mod tests {
         assert!(c.located && c.link == 1);
         // e₀ and e₁ rise through the same lag, so their ratio — hence ŝ — is right from the
         // first report, up to the lag of a τ_ext that changes as the arm swings (θ̇ ≈ 1
-        // rad/s, K_O = 50/s): measured 2.7 mm at worst, 1.8 mm at the end; 5 mm bound.
+        // rad/s, K_O = 50/s), a few mm: bounded by 5 mm, half a link radius.
         assert!(on.max_s_err < 5e-3, "{}", on.max_s_err);
         assert!((c.force.norm() - 2.0).abs() < 0.02, "{:?}", c.force);
         // The obstacle lies against the force: the force on the link is −2 N along e^⊥, so

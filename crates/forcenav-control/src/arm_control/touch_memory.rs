@@ -503,7 +503,8 @@ mod tests {
 
     #[test]
     fn a_grid_of_ten_thousand_points_is_served_by_the_table() {
-        // Issue 12's benchmark layout: 10⁴ points on a 1 cm grid, fig12's cell (1 cm).
+        // The arm-controller benchmark's layout (BENCHMARKS.md, the `touch_capacity = 10000` row):
+        // 10⁴ points on a 1 cm grid, fig12's cell (1 cm).
         let mut m = TouchMemory::new(0.005, 10_000, 0.01);
         for i in 0..100 {
             for j in 0..100 {

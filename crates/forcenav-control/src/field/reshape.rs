@@ -1,4 +1,5 @@
-//! The free-motion speed limit as a reshaped navigation function φ̃ = h(φ) (issue 13, item 3).
+//! The free-motion speed limit as a reshaped navigation function φ̃ = h(φ) (beyond the paper;
+//! paper-notes §2.19).
 //!
 //! What it is for: the free law (6), u_s = −K_D ẋ − ∇φ, drives the robot at the terminal speed
 //! ‖∇φ‖/K_D, and that is the speed at which it meets an obstacle it cannot see. For the

@@ -494,7 +494,7 @@ mod tests {
     fn curvature_feedforward_is_the_centripetal_acceleration_on_a_circle() {
         let (r, v) = (0.045, 0.0158);
         // Tolerance: the soft threshold subtracts 2 standard errors, which for an exact circle
-        // are rounding residue (measured ≈ 5e-9 relative).
+        // are rounding residue, far below the 1e-6 relative tolerance.
         let a = slide_on_circle(SupervisorConfig::example(), r, v, true);
         assert!((a - v * v / r).abs() < 1e-6 * v * v / r, "a_c = {a}");
         // Inside a circle the surface supplies the centripetal force: push less.

@@ -188,7 +188,7 @@ mod tests {
             let r = normal_loop_radius(t, kd, kf, ki, k, 1.0);
             assert!(r < 1.0, "{rate} Hz: ρ = {r}");
         }
-        // 10 Hz: the measured run multiplies the velocity error by −2 per period.
+        // 10 Hz: the sampled sliding loop multiplies the velocity error by −2 per period.
         assert_eq!(sliding_loop_radius(0.1, kd), 2.0);
         assert!(free_loop_radius(0.1, 10.0, 2.0) < 1.0);
     }

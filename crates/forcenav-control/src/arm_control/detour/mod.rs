@@ -664,9 +664,9 @@ mod tests {
     }
 
     /// Regression: a retreat begun in contact started with the contact's force (≈ f_d = 3 N
-    /// and more) and was dropped at the next sample by the fixed 2 N abort — in generated arm
-    /// world 0 the retreats of 11 of its 24 detours ended so, 1 ms after they began, and it ended
-    /// `stalled`. Now only a rise of 2 N above the force at the start drops it, and a retreat
+    /// and more) and was dropped at the next sample by the fixed 2 N abort, so a generated arm
+    /// world could use up its detours on retreats that ended 1 ms after they began and end
+    /// `stalled` (docs/paper-notes.md §2.16g). Now only a rise of 2 N above the force at the start drops it, and a retreat
     /// dropped so is skipped at the next detour.
     #[test]
     fn a_retreat_begun_in_contact_is_not_dropped_for_the_force_of_the_contact_it_leaves() {
@@ -706,7 +706,8 @@ mod tests {
     /// Regression: the escape rule (a start resting on a touched point may pass through cells
     /// no worse than it within 6 grid steps) counted the path's cost, which includes the soft
     /// link contacts' penalty; from a start lying on both, every neighbour cost more than 6
-    /// and the search expanded one cell (generated world 16: 24 detours in a row, `stalled`).
+    /// and the search expanded one cell, detour after detour until the run ended `stalled`
+    /// (docs/paper-notes.md §2.16g).
     #[test]
     fn the_escape_from_a_start_on_a_link_contact_counts_grid_steps_not_the_soft_penalty() {
         let kin = paper_3r();
@@ -732,8 +733,9 @@ mod tests {
     }
 
     /// A link pressed on something while the free law still makes progress (φ falling): no
-    /// deadlock, so the monitor never fires — measured, links pressed 5 mm into a wall near the
-    /// base and the run ended `unsafe`. The observer's reports for 1 s start a search.
+    /// deadlock, so the monitor never fires, and the link can be squeezed into a wall near the
+    /// base until the run ends `unsafe` (docs/paper-notes.md §2.16g). The observer's reports
+    /// for 1 s start a search.
     #[test]
     fn a_link_contact_reported_for_a_second_in_free_mode_starts_a_search() {
         let kin = paper_3r();
