@@ -36,9 +36,9 @@
 //!
 //! A property of (5)/(14) as printed, kept here: β is a *product*, so ∂β/∂θ carries the
 //! factor β itself. With a dense touched-point memory near the links (tens of points per
-//! control point, each factor < 1) β underflows toward 0 and h with it — 1000 points 1 cm
-//! apart under the arm give β ≈ 1e-117 and ‖h‖ ≈ 1e-115 for K_o = 0.02 (crates/
-//! forcenav-control/benches/arm_controller.rs). The null-space term is strongest for a few isolated obstacle points.
+//! control point, each factor < 1) β underflows toward 0 and h with it (the values for the
+//! arm-controller benchmark's layouts: BENCHMARKS.md, "β's underflow in the arm-controller
+//! benchmark"). The null-space term is strongest for a few isolated obstacle points.
 //!
 //! Construction: [`ArmRobot::with_supervisor`] takes the arm's own parameters ([`ArmParams`])
 //! and reads what the arm shares with the supervisor — the control period T of (12) and the
