@@ -160,8 +160,8 @@ pub fn stalled(
     let (t_ref, phi_ref) = state.stall_ref;
     // Motion: for a point robot the speed at this sample; for an arm the tip's distance from
     // where it was at the last progress, against stall_speed · stall_time — an arm held by a
-    // link chatters (measured: tip speed 1e-4–7e-3 m/s, the tip within 1 mm for 90 s), which
-    // the per-sample test never counts as rest.
+    // link chatters (its tip barely moves while its speed stays above stall_speed: paper-notes
+    // §2.16d, "Every end named"), which the per-sample test never counts as rest.
     let moving = if state.controller.arm().is_some() {
         let moved = (x - state.stall_x).norm();
         // NaN before the first sample: counted as motion.

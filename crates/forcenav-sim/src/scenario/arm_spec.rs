@@ -163,21 +163,21 @@ pub struct ArmSpec {
     pub torque_limit: Vec<f64>,
     /// Rate limit |θ̇_j| of each joint (rad/s), base joint first; one value applies to every
     /// joint. The controller commands at most half of it; exceeding it ends the run `unsafe`
-    /// (as a drive's velocity reflex stops a real arm). Default 3 rad/s (issue 16; the UR3's
+    /// (as a drive's velocity reflex stops a real arm). Default 3 rad/s (the UR3's
     /// base joints allow 3.14 rad/s, the Panda's 2.2–2.6 rad/s); fig12 peaks at 1.0 rad/s.
     #[serde(default = "ArmSpec::d_rate_limit")]
     #[schemars(extend("x-unit" = "rad/s"))]
     pub rate_limit: Vec<f64>,
-    /// Largest true tip contact force (N) before the run ends `unsafe` (issue 16: 30 N).
+    /// Largest true tip contact force (N) before the run ends `unsafe` (default 30 N).
     #[serde(default = "ArmSpec::d_tip_force_limit")]
     #[schemars(extend("x-unit" = "N"))]
     pub tip_force_limit: f64,
     /// Deepest penetration of a link into an obstacle (m) — a contact the tip sensor cannot
-    /// see — before the run ends `unsafe` (issue 16: 5 mm).
+    /// see — before the run ends `unsafe` (default 5 mm).
     #[serde(default = "ArmSpec::d_link_penetration_limit")]
     #[schemars(extend("x-unit" = "m"))]
     pub link_penetration_limit: f64,
-    /// Joint-space detours round what the arm has touched (issue 16, paper-notes §2.16f–g):
+    /// Joint-space detours round what the arm has touched (paper-notes §2.16f–g):
     /// `"plan"`: after `detour_after` s without progress in φ (or 1 s of a link contact
     /// reported by the torques in free mode), the controller searches a grid over the joint
     /// angles for a path to the goal that keeps the links `detour_clearance` off every point

@@ -84,32 +84,33 @@ impl std::fmt::Display for Preset {
 /// Section 6 was reproduced, the value it had then. An option added with a new default adds
 /// its old behaviour here, one line per key, grouped by the option with a comment naming it.
 pub const PAPER_ROBUST: &[(&str, &str)] = &[
-    // robot.arm.sensing (issue 16): the paper's tip-only sensing, no momentum observer.
+    // robot.arm.sensing (paper-notes §2.16d, §2.16g): the paper's tip-only sensing, no
+    // momentum observer.
     ("robot.arm.sensing", "\"tip\""),
-    // field.v_max (issue 13, item 3): no free-motion speed limit, φ as its formula gives it.
+    // field.v_max (paper-notes §2.19): no free-motion speed limit, φ as its formula gives it.
     ("field.v_max", "0.0"),
-    // controller.slide_speed, controller.reacquire, controller.cycles (issue 13, items 1–2): the
-    // paper's constant v_d, the robust recovery's re-approach along the held η, no memory of
+    // controller.slide_speed, controller.reacquire, controller.cycles (paper-notes §2.11f–g):
+    // the paper's constant v_d, the robust recovery's re-approach along the held η, no memory of
     // hit points across episodes.
     ("controller.slide_speed", "\"constant\""),
     ("controller.reacquire", "\"none\""),
     ("controller.cycles", "\"none\""),
-    // controller.slide_nominal_min (issue 13, paper-notes §2.11f): v̄_d = max(ratio‖ẋ(t_h)‖,
+    // controller.slide_nominal_min (paper-notes §2.11f): v̄_d = max(ratio‖ẋ(t_h)‖,
     // v_min) with no further floor (the key acts only under slide_speed = "adaptive").
     ("controller.slide_nominal_min", "0.0"),
-    // controller.cycle_corner_memory (issue 13, paper-notes §2.11g): the exit guard's direction
+    // controller.cycle_corner_memory (paper-notes §2.11g): the exit guard's direction
     // term is the literal −∇φᵀη (the key acts only under cycles = "flip").
     ("controller.cycle_corner_memory", "0.0"),
-    // robot.arm.null_space, robot.arm.limits, sim.stall_time (issue 16, items 1, 2, 4): the log
+    // robot.arm.null_space, robot.arm.limits, sim.stall_time (paper-notes §2.16c): the log
     // form of (14) without the sample-rate gain bound, no actuator limits or `unsafe` end, no
     // `stalled` end.
     ("robot.arm.null_space", "\"log\""),
     ("robot.arm.limits", "false"),
-    // robot.arm.detour (issue 16, paper-notes §2.16f): no joint-space detours.
+    // robot.arm.detour (paper-notes §2.16f): no joint-space detours.
     ("robot.arm.detour", "\"off\""),
     ("sim.stall_time", "0.0"),
-    // robot.arm.force_compensation_limit, robot.arm.anti_windup (issue 16, paper-notes
-    // §2.16e): (16) cancels the whole sensed force, ‖ẋ_d − ẋ‖ bounded both ways.
+    // robot.arm.force_compensation_limit, robot.arm.anti_windup (paper-notes §2.16e): (16)
+    // cancels the whole sensed force, ‖ẋ_d − ẋ‖ bounded both ways.
     ("robot.arm.force_compensation_limit", "0.0"),
     ("robot.arm.anti_windup", "\"symmetric\""),
 ];

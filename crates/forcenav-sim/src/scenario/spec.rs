@@ -408,7 +408,7 @@ pub struct SimSpec {
     #[serde(default = "SimSpec::d_max_steps")]
     pub max_steps: u64,
     /// Refuse scenarios needing more plant (RK4) steps than this in all: 1e10 is about an
-    /// hour of the point robot on one core (0.3 µs per plant step, BENCHMARKS.md).
+    /// hour of the point robot on one core (the plant step's cost: BENCHMARKS.md, the point-mass plant substep rows).
     #[serde(default = "SimSpec::d_max_plant_steps")]
     pub max_plant_steps: f64,
 }
