@@ -29,7 +29,7 @@
 //! own fixed obstacle set (paper-notes), the touched points only steer the null space.
 //!
 //! Deviations from the printed equations, all from paper-notes: (13) is used as printed,
-//! without the second v_d τ of (18)/(34) (item 8); ẋ_d restarts at every switch and (13)–(16)
+//! without the second v_d τ of (18)/(34) (§1.8); ẋ_d restarts at every switch and (13)–(16)
 //! also run in free mode with u_s of (6); the tip and the control points within
 //! `touch_d` of it are left out of β (the tip is meant to touch, and one zero factor of the
 //! product β would cancel the whole gradient).

@@ -11,7 +11,7 @@
 //! - [`FieldKind::KoditschekRimon`]: φ = γ / (γ^κ + β)^{1/κ}, the classical navigation function
 //!   the paper cites (ref. 36), with γ = ‖x − x_D‖².
 //! - [`FieldKind::PaperEq4`]: φ = γ / exp(β^{1/κ}), eq. (4) as printed. As paper-notes
-//!   item 5 explains, this is a bounded bump field, not a navigation function; it is offered
+//!   §1.5 explains, this is a bounded bump field, not a navigation function; it is offered
 //!   for the literal reading.
 //!
 //! The obstacle function β of (5) is a product of terms β_co (a known point felt within a

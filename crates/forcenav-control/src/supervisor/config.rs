@@ -192,7 +192,7 @@ impl SupervisorConfig {
     }
 
     /// The strict speed-ratio bound √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K
-    /// (paper-notes item 6, from (31)–(32)).
+    /// (paper-notes §1.6, from (31)–(32)).
     pub fn strict_bound(&self) -> f64 {
         strict_speed_bound(
             self.k_d_contact,
@@ -706,7 +706,7 @@ impl fmt::Display for GainCondition {
     }
 }
 
-/// The strict speed-ratio bound of (30)/(33b) re-derived from (31)–(32) (paper-notes item 6):
+/// The strict speed-ratio bound of (30)/(33b) re-derived from (31)–(32) (paper-notes §1.6):
 /// √(3λ(M)/K)/(1 + √a), a = (K_D + K_F K − 1)λ̄(M)/K, for contact gains K_D, K_F, stiffness K and
 /// inertia eigenvalue bounds (λ, λ̄).
 ///

@@ -7,7 +7,7 @@
 //!
 //! and checks what Theorem 4 needs — each sequence strictly decreasing over successive entries
 //! into its mode — plus, per exit, the conditions of Prop. 5 (φ and ‖x₂‖ both lower than at the
-//! hit) and the strict speed bound of paper-notes item 6, at the exit against its hit (as
+//! hit) and the strict speed bound of paper-notes §1.6, at the exit against its hit (as
 //! (33b)) and between successive hits (as Prop. 6). A violated condition is reported, never
 //! hidden; it does not stop the run.
 //!
