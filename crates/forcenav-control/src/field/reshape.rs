@@ -4,9 +4,9 @@
 //! What it is for: the free law (6), u_s = −K_D ẋ − ∇φ, drives the robot at the terminal speed
 //! ‖∇φ‖/K_D, and that is the speed at which it meets an obstacle it cannot see. For the
 //! quadratic field ‖∇φ‖ = 2c‖x − x_D‖ grows without bound with the distance to the goal, and
-//! the impact force with it (fig05: 12.5 N at 0.066 m/s for f_d = 0.1 N). Reshaping φ by a
-//! monotone h bounds the gradient, ‖∇φ̃‖ ≤ G = K_D,free·v_max, while keeping everything the
-//! hybrid scheme's analysis uses of φ (paper-notes, "Free-motion speed limit"):
+//! the impact force with it (fig05's impact, paper-notes §2.19, is over a hundred times f_d).
+//! Reshaping φ by a monotone h bounds the gradient, ‖∇φ̃‖ ≤ G = K_D,free·v_max, while keeping
+//! everything the hybrid scheme's analysis uses of φ (paper-notes, "Free-motion speed limit"):
 //!
 //! - h is C¹ and strictly increasing with h(0) = 0, so φ̃ has the minimum, the critical points
 //!   (∇φ̃ = h'(φ)∇φ with h' > 0) and the order of the sublevel sets of φ: φ(x_e) < φ(x_h) of
