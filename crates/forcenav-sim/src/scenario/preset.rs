@@ -171,7 +171,7 @@ pub fn governed_keys() -> Vec<&'static str> {
 /// each key some preset governs that `written` (the source it was made from, as written,
 /// overrides included) leaves unset: the derived file then leaves to its preset what its
 /// source left to the preset, and `--set controller.preset=…` on it still selects the
-/// preset's values. Generated worlds ([`crate::worldgen`]) are written this way.
+/// preset's values. Generated worlds (`forcenav_lab::worldgen`) are written this way.
 pub fn strip_unwritten(table: &mut toml::Table, written: &toml::Table) {
     for key in governed_keys() {
         if has_path(written, key) {
