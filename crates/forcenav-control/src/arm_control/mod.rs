@@ -29,16 +29,16 @@
 //! own fixed obstacle set (paper-notes), the touched points only steer the null space.
 //!
 //! Deviations from the printed equations, all from paper-notes: (13) is used as printed,
-//! without the second v_d τ of (18)/(34) (item 8); ẋ_d restarts at every switch and (13)–(16)
+//! without the second v_d τ of (18)/(34) (§1.8); ẋ_d restarts at every switch and (13)–(16)
 //! also run in free mode with u_s of (6); the tip and the control points within
 //! `touch_d` of it are left out of β (the tip is meant to touch, and one zero factor of the
 //! product β would cancel the whole gradient).
 //!
 //! A property of (5)/(14) as printed, kept here: β is a *product*, so ∂β/∂θ carries the
 //! factor β itself. With a dense touched-point memory near the links (tens of points per
-//! control point, each factor < 1) β underflows toward 0 and h with it — 1000 points 1 cm
-//! apart under the arm give β ≈ 1e-117 and ‖h‖ ≈ 1e-115 for K_o = 0.02 (crates/
-//! forcenav-control/benches/arm_controller.rs). The null-space term is strongest for a few isolated obstacle points.
+//! control point, each factor < 1) β underflows toward 0 and h with it (the values for the
+//! arm-controller benchmark's layouts: BENCHMARKS.md, "β's underflow in the arm-controller
+//! benchmark"). The null-space term is strongest for a few isolated obstacle points.
 //!
 //! Construction: [`ArmRobot::with_supervisor`] takes the arm's own parameters ([`ArmParams`])
 //! and reads what the arm shares with the supervisor — the control period T of (12) and the
@@ -732,14 +732,14 @@ mod tests {
         }
     }
 
-    // Issue 16, tip-only sensing under the new defaults (12 of 100 generated arm worlds ended
-    // `unsafe`, 9 of them by a tip force above 30 N): the side of the last link, within a
-    // link radius behind the tip's end, lies on a disk, so the tip sensor feels the contact;
-    // (16) cancels it with Jᵀf at the tip's end while the obstacle pushes about 9 mm further
-    // back. The couple left over turns the tip into the disk, the velocity loop K_vj cannot
-    // hold joint 3 against it, and the anti-windup keeps ẋ_d within 2 cm/s of the tip, so the
-    // contact law cannot win it back: on world 35 of the issue's sweep the true force
-    // climbed from 2.7 N to 30 N within 0.11 s of the hit. Capping the force that (16)
+    // Tip-only sensing, a generated arm world's `unsafe` end by a tip force above 30 N
+    // (docs/paper-notes.md §2.16e, "The compensation +Jᵀf of (16) at the wrong point"): the
+    // side of the last link, within a link radius behind the tip's end, lies on a disk, so
+    // the tip sensor feels the contact; (16) cancels it with Jᵀf at the tip's end while the
+    // obstacle pushes about 9 mm further back. The couple left over turns the tip into the
+    // disk, the velocity loop K_vj cannot hold joint 3 against it, and the anti-windup keeps
+    // ẋ_d within 2 cm/s of the tip, so the contact law cannot win it back and the true force
+    // runs away within a fraction of a second of the hit. Capping the force that (16)
     // cancels lets the contact itself brake the arm.
     /// The paper arm at its start pose (link 3 along +x) moving its tip up at 2.7 cm/s into
     /// a disk (radius 37 mm) whose surface touches link 3's capsule 9 mm behind the tip's
@@ -860,11 +860,12 @@ mod tests {
         assert!(capped_rate < 1.0, "peak |θ̇₃| {capped_rate} rad/s");
     }
 
-    // Issue 16 again (worlds 41 and 56 of the same sweep, `unsafe` by a joint rate above 3
-    // rad/s in free mode): link 1 held by an obstacle the tip never touched, the computed
-    // torque's coupling drove joint 3 on, and the tip ran away from its reference; the
-    // symmetric anti-windup then kept ẋ_d within 2 cm/s of the runaway tip, dragging the
-    // reference along, so the loop never braked harder than that. `LeadOnly` still bounds
+    // Tip-only sensing, a generated arm world's `unsafe` end by a joint rate above 3 rad/s in
+    // free mode (docs/paper-notes.md §2.16e, "The anti-windup dragging ẋ_d along"): link 1
+    // held by an obstacle the tip never touched, the computed torque's coupling drove joint 3
+    // on, and the tip ran away from its reference; the symmetric anti-windup then kept ẋ_d
+    // within 2 cm/s of the runaway tip, dragging the reference along, so the loop never
+    // braked harder than that. `LeadOnly` still bounds
     // a reference that leads a blocked tip, but lets it lag a tip that runs ahead.
     #[test]
     fn lead_only_anti_windup_brakes_a_runaway_tip_and_still_bounds_a_blocked_one() {
