@@ -378,7 +378,7 @@ fn compile_detour(
     goal: Vec2,
 ) -> Result<Option<forcenav_control::arm_control::DetourConfig>, ScenarioError> {
     use super::arm_spec::DetourChoice;
-    use forcenav_control::arm_control::detour::{DetourConfig, DETOUR_MAX_LINKS};
+    use forcenav_control::arm_control::detour::DETOUR_MAX_LINKS;
     if a.detour == DetourChoice::Off {
         return Ok(None);
     }
@@ -423,7 +423,15 @@ fn compile_detour(
             format!("expected 0 … 1000, found {}", a.detour_max),
         ));
     }
-    Ok(Some(DetourConfig {
+    Ok(Some(detour_config(a, goal)))
+}
+
+/// The detour's configuration from the `detour_*` keys and the link radius, towards `goal`.
+pub(crate) fn detour_config(
+    a: &super::arm_spec::ArmSpec,
+    goal: Vec2,
+) -> forcenav_control::arm_control::DetourConfig {
+    forcenav_control::arm_control::DetourConfig {
         goal,
         after: a.detour_after,
         step: a.detour_step,
@@ -432,7 +440,20 @@ fn compile_detour(
         speed: a.detour_speed,
         goal_tol: a.detour_goal_tol,
         max_detours: a.detour_max,
-    }))
+    }
+}
+
+/// The momentum observer's configuration from the `observer_*` keys and the link radius.
+pub(crate) fn observer_config(
+    a: &super::arm_spec::ArmSpec,
+) -> forcenav_control::arm_control::ObserverConfig {
+    forcenav_control::arm_control::ObserverConfig {
+        gain: a.observer_gain,
+        threshold: a.observer_threshold,
+        model_error: a.observer_model_error,
+        persistence: a.observer_persistence,
+        link_radius: a.link_radius,
+    }
 }
 
 /// `robot.arm.sensing` and the momentum observer's keys (`observer_*`).
@@ -441,7 +462,7 @@ fn compile_sensing(
     control_rate: f64,
 ) -> Result<forcenav_control::arm_control::Sensing, ScenarioError> {
     use super::arm_spec::SensingChoice;
-    use forcenav_control::arm_control::{ObserverConfig, Sensing};
+    use forcenav_control::arm_control::Sensing;
     positive("robot.arm.observer_gain", a.observer_gain)?;
     if a.sensing == SensingChoice::TipTorque && a.observer_gain >= control_rate {
         return Err(ScenarioError::invalid(
@@ -466,13 +487,7 @@ fn compile_sensing(
     }
     Ok(match a.sensing {
         SensingChoice::Tip => Sensing::Tip,
-        SensingChoice::TipTorque => Sensing::TipTorque(ObserverConfig {
-            gain: a.observer_gain,
-            threshold: a.observer_threshold,
-            model_error: a.observer_model_error,
-            persistence: a.observer_persistence,
-            link_radius: a.link_radius,
-        }),
+        SensingChoice::TipTorque => Sensing::TipTorque(observer_config(a)),
     })
 }
 

@@ -359,24 +359,9 @@ mod tests {
     #[test]
     fn a_default_arm_spec_compiles_to_the_controllers_default_observer_and_detour() {
         let a: ArmSpec = toml::from_str("builtin = \"paper-3r\"").unwrap();
-        let observer = ObserverConfig {
-            gain: a.observer_gain,
-            threshold: a.observer_threshold,
-            model_error: a.observer_model_error,
-            persistence: a.observer_persistence,
-            link_radius: a.link_radius,
-        };
-        assert_eq!(observer, ObserverConfig::default());
-        let detour = DetourConfig {
-            goal: DetourConfig::default().goal,
-            after: a.detour_after,
-            step: a.detour_step,
-            clearance: a.detour_clearance,
-            link_radius: a.link_radius,
-            speed: a.detour_speed,
-            goal_tol: a.detour_goal_tol,
-            max_detours: a.detour_max,
-        };
-        assert_eq!(detour, DetourConfig::default());
+        use crate::scenario::arm::{detour_config, observer_config};
+        assert_eq!(observer_config(&a), ObserverConfig::default());
+        let goal = DetourConfig::default().goal;
+        assert_eq!(detour_config(&a, goal), DetourConfig::default());
     }
 }
