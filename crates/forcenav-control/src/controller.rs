@@ -8,7 +8,7 @@
 //! termination; the laws, guards and robot models it composes live in their own modules.
 
 use crate::field::NavigationField;
-use crate::math::Vec2;
+use crate::math::VecN;
 use crate::robot::{PointMass, Robot, TaskState};
 use crate::supervisor::{StepInfo, Supervisor, SupervisorConfig};
 
@@ -28,13 +28,13 @@ use crate::supervisor::{StepInfo, Supervisor, SupervisorConfig};
 /// assert!(u.x < 0.0 && u.y > 0.0); // toward the goal
 /// ```
 #[derive(Clone, Debug)]
-pub struct Controller<R: Robot, F: NavigationField> {
+pub struct Controller<R: Robot<D>, F: NavigationField<D>, const D: usize = 2> {
     robot: R,
     field: F,
-    supervisor: Supervisor,
+    supervisor: Supervisor<D>,
 }
 
-impl<R: Robot, F: NavigationField> Controller<R, F> {
+impl<R: Robot<D>, F: NavigationField<D>, const D: usize> Controller<R, F, D> {
     /// Builds a controller. The supervisor's inertia bounds are the robot's:
     /// [`SupervisorConfig::inertia_bounds`] is set to [`Robot::inertia_bounds`] of `robot`
     /// (whatever `cfg` held there is not used; [`Controller::supervisor`] shows the
@@ -50,19 +50,19 @@ impl<R: Robot, F: NavigationField> Controller<R, F> {
 
     /// One control sample: own state and the force-sensor reading `f` (the force the robot
     /// exerts on the obstacle, world frame, N). Returns the actuator command.
-    pub fn step(&mut self, t: f64, state: &R::State, f: Vec2) -> R::Command {
+    pub fn step(&mut self, t: f64, state: &R::State, f: VecN<D>) -> R::Command {
         let TaskState { x, v } = self.robot.task_state(state);
         let info = self.supervisor.step(t, x, v, f, &self.field);
         self.robot.command(t, state, &info, f)
     }
 
     /// What the last step decided (mode, guard terms, φ, η, τ, u_s).
-    pub fn info(&self) -> Option<&StepInfo> {
+    pub fn info(&self) -> Option<&StepInfo<D>> {
         self.supervisor.last()
     }
 
     /// The supervisor (mode, current episode).
-    pub fn supervisor(&self) -> &Supervisor {
+    pub fn supervisor(&self) -> &Supervisor<D> {
         &self.supervisor
     }
 
@@ -96,11 +96,11 @@ impl<R: Robot, F: NavigationField> Controller<R, F> {
 }
 
 /// The mobile robot's controller.
-pub type MobileController<F> = Controller<PointMass, F>;
+pub type MobileController<F, const D: usize = 2> = Controller<PointMass, F, D>;
 
-impl<F: NavigationField> Controller<PointMass, F> {
+impl<F: NavigationField<D>, const D: usize> Controller<PointMass, F, D> {
     /// Convenience for the point mass: step with position and velocity directly.
-    pub fn step_xy(&mut self, t: f64, x: Vec2, v: Vec2, f: Vec2) -> Vec2 {
+    pub fn step_xy(&mut self, t: f64, x: VecN<D>, v: VecN<D>, f: VecN<D>) -> VecN<D> {
         self.step(t, &TaskState { x, v }, f)
     }
 }

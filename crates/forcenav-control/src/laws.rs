@@ -11,7 +11,7 @@
 //! What they are not: they decide no mode, hold no integrator and know no robot; the
 //! curvature feed-forward and the anti-windup of ∫Δf are the supervisor's additions.
 
-use crate::math::Vec2;
+use crate::math::VecN;
 
 /// Eq. (6): u_s = −K_D ẋ − ∇φ(x).
 ///
@@ -21,13 +21,13 @@ use crate::math::Vec2;
 /// assert_eq!(u, vec2(-1.0, 0.2));
 /// ```
 #[inline]
-pub fn free_law(k_d: f64, v: Vec2, grad_phi: Vec2) -> Vec2 {
+pub fn free_law<const D: usize>(k_d: f64, v: VecN<D>, grad_phi: VecN<D>) -> VecN<D> {
     -k_d * v - grad_phi
 }
 
 /// Inputs of the contact law (10) at one control sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactTerms {
+pub struct ContactTerms<const D: usize = 2> {
     /// Contact-mode damping K_D (1/s).
     pub k_d: f64,
     /// Proportional force gain K_F (m/(N·s²) for a unit mass).
@@ -37,9 +37,9 @@ pub struct ContactTerms {
     /// Reference sliding speed v_d (m/s).
     pub v_d: f64,
     /// Constraint-frame normal η (unit, points into the obstacle).
-    pub eta: Vec2,
+    pub eta: VecN<D>,
     /// Constraint-frame tangent τ (unit, the slide direction).
-    pub tau: Vec2,
+    pub tau: VecN<D>,
     /// Force error Δf = f_d − f (N), eq. (9).
     pub delta_f: f64,
     /// Force-error integral ∫Δf dσ since the hit (N·s); x₃ of (17) is this divided by K.
@@ -56,7 +56,7 @@ pub struct ContactTerms {
 /// feed-forward a_c η on top of this (paper-notes §2.11e,
 /// [`crate::supervisor::CurvatureCompensation`]).
 #[inline]
-pub fn contact_law(v: Vec2, c: &ContactTerms) -> Vec2 {
+pub fn contact_law<const D: usize>(v: VecN<D>, c: &ContactTerms<D>) -> VecN<D> {
     -c.k_d * v
         + c.k_d * c.v_d * c.tau
         + (c.k_f * c.delta_f + c.k_i * c.integral + c.k_d * c.approach) * c.eta

@@ -8,32 +8,32 @@
 //! Not here: the plant's true dynamics (the simulator integrates those) — a robot model is the
 //! controller's *belief*, and may be wrong (Table 3).
 
-use crate::math::Vec2;
+use crate::math::VecN;
 use crate::supervisor::StepInfo;
 
 /// Task-space state of a robot's task point: position x and velocity ẋ of (1).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskState {
+pub struct TaskState<const D: usize = 2> {
     /// Position (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
 }
 
 /// A robot model the hybrid controller can drive.
-pub trait Robot {
+pub trait Robot<const D: usize = 2> {
     /// What the robot's own sensors report (positions, velocities, joint encoders).
     type State;
     /// What its actuators take (a force, joint torques).
     type Command;
     /// The task point's position and velocity, from the robot's own state.
-    fn task_state(&self, state: &Self::State) -> TaskState;
+    fn task_state(&self, state: &Self::State) -> TaskState<D>;
     /// Lower and upper bounds on the eigenvalues of the task-space inertia M (kg), used by the
     /// strict speed test (30)/(33b).
     fn inertia_bounds(&self) -> (f64, f64);
     /// Realise the supervisor's decision `info` (its u_s, mode, frame) with measured force
     /// `f` at time `t`. Must not allocate.
-    fn command(&mut self, t: f64, state: &Self::State, info: &StepInfo, f: Vec2) -> Self::Command;
+    fn command(&mut self, t: f64, state: &Self::State, info: &StepInfo<D>, f: VecN<D>) -> Self::Command;
     /// Clear any internal state (integrators) for a new run.
     fn reset(&mut self) {}
 }
@@ -46,16 +46,16 @@ pub struct PointMass {
     pub mass: f64,
 }
 
-impl Robot for PointMass {
-    type State = TaskState;
-    type Command = Vec2;
-    fn task_state(&self, state: &TaskState) -> TaskState {
+impl<const D: usize> Robot<D> for PointMass {
+    type State = TaskState<D>;
+    type Command = VecN<D>;
+    fn task_state(&self, state: &TaskState<D>) -> TaskState<D> {
         *state
     }
     fn inertia_bounds(&self) -> (f64, f64) {
         (self.mass, self.mass)
     }
-    fn command(&mut self, _t: f64, _s: &TaskState, info: &StepInfo, f: Vec2) -> Vec2 {
+    fn command(&mut self, _t: f64, _s: &TaskState<D>, info: &StepInfo<D>, f: VecN<D>) -> VecN<D> {
         self.mass * info.u_s + f
     }
 }

@@ -39,18 +39,20 @@ pub use beta::{BetaProduct, BetaProductHessian, Boundary, KnownObstacle};
 pub use known::KnownShape;
 pub use reshape::{Reshape, Reshaped};
 
-use crate::math::{Mat2, Vec2};
+use crate::math::{Mat2, Vec2, VecN};
 
 /// A navigation function: a scalar field with an analytic gradient.
-pub trait NavigationField {
+///
+/// Written over the task space's dimension D (2: the plane, the default; 3: space).
+pub trait NavigationField<const D: usize = 2> {
     /// φ(x) and ∇φ(x) together (cheaper than two calls).
-    fn eval(&self, x: Vec2) -> (f64, Vec2);
+    fn eval(&self, x: VecN<D>) -> (f64, VecN<D>);
     /// φ(x).
-    fn phi(&self, x: Vec2) -> f64 {
+    fn phi(&self, x: VecN<D>) -> f64 {
         self.eval(x).0
     }
     /// ∇φ(x).
-    fn grad(&self, x: Vec2) -> Vec2 {
+    fn grad(&self, x: VecN<D>) -> VecN<D> {
         self.eval(x).1
     }
 }

@@ -10,7 +10,7 @@
 //! sensor reports), it does not decide modes, and it allocates nothing (a fixed ring buffer);
 //! its cost per control sample is O(1) (running sums of the window, [`NormalRate`]).
 
-use crate::math::{rot90, Vec2};
+use crate::math::Vec2;
 
 /// Feed-forward of the normal acceleration a curved surface needs (not in the paper; see
 /// docs/paper-notes.md §2.11e).
@@ -334,9 +334,11 @@ const FEED_FORWARD_MIN_FILL: f64 = 0.5;
 const FEED_FORWARD_MIN_SAMPLES: usize = 2;
 
 impl CurvatureCompensation {
-    /// One contact-mode sample of the feed-forward: records the sensed force `f` (norm
-    /// `fnorm`, sensed when `sensing`, i.e. G_nc's witness holds) in `rate`, and returns
-    /// a_c = −ω ẋ · R(90°)η (clamped to ±`max_accel`) when the estimate is ready and coherent,
+    /// One contact-mode sample of the feed-forward: records the sensed force `f` (in the
+    /// slide plane's coordinates, [`crate::math::in_slide_plane`]: the force itself in the
+    /// plane; norm `fnorm`, sensed when `sensing`, i.e. G_nc's witness holds) in `rate`, and
+    /// returns a_c = −ω ẋ·t₊ (`v_along` = ẋ·t₊, with t₊ = [`crate::math::slide_tangent`]:
+    /// R(90°)η in the plane; clamped to ±`max_accel`) when the estimate is ready and coherent,
     /// None otherwise (always None for [`CurvatureCompensation::None`]). ω is shrunk toward 0
     /// by two standard errors (soft threshold); the window in use is min(`window`,
     /// [`NORMAL_RATE_CAPACITY`] × `period`) and at least half of it must hold samples.
@@ -349,8 +351,7 @@ impl CurvatureCompensation {
         f: Vec2,
         fnorm: f64,
         sensing: bool,
-        v: Vec2,
-        eta: Vec2,
+        v_along: f64,
     ) -> Option<f64> {
         let CurvatureCompensation::Measured { window, max_accel } = *self else {
             return None;
@@ -374,14 +375,14 @@ impl CurvatureCompensation {
         // Soft threshold at two standard errors: a rate the data do not support (a
         // noise-dominated direction) gives no push.
         let w = e.omega.signum() * (e.omega.abs() - SOFT_THRESHOLD_STD_ERRS * e.std_err).max(0.0);
-        Some((-w * v.dot(&rot90(eta))).clamp(-max_accel, max_accel))
+        Some((-w * v_along).clamp(-max_accel, max_accel))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::vec2;
+    use crate::math::{rot90, vec2};
 
     #[test]
     fn normal_rate_weights_small_forces_less_and_forgets_old_samples() {
@@ -534,7 +535,7 @@ mod tests {
         let f = vec2(0.0, -0.1);
         let eta = vec2(0.0, -1.0);
         assert_eq!(
-            off.feed_forward(&mut r, 1e-3, 0.0, f, 0.1, true, vec2(0.02, 0.0), eta),
+            off.feed_forward(&mut r, 1e-3, 0.0, f, 0.1, true, vec2(0.02, 0.0).dot(&rot90(eta))),
             None
         );
         assert!(r.is_empty());
@@ -544,7 +545,7 @@ mod tests {
         };
         for k in 0..100 {
             let t = k as f64 * 1e-3;
-            let a = on.feed_forward(&mut r, 1e-3, t, f, 0.1, false, vec2(0.02, 0.0), eta);
+            let a = on.feed_forward(&mut r, 1e-3, t, f, 0.1, false, vec2(0.02, 0.0).dot(&rot90(eta)));
             assert_eq!(a, None);
         }
         assert!(r.is_empty());

@@ -18,7 +18,7 @@
 //! the slide signs it chose; it allocates nothing (fixed rings of [`HIT_MEMORY`] hits and
 //! [`BREADCRUMBS`] positions; the oldest is overwritten).
 
-use crate::math::Vec2;
+use crate::math::VecN;
 
 /// Cycle detection across episodes (docs/paper-notes.md §2.11g).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,11 +63,11 @@ pub const PHI_DECREASE_TOL: f64 = 1e-4;
 
 /// A cycle the supervisor could not break: the run should end (`cycling`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cycle {
+pub struct Cycle<const D: usize = 2> {
     /// Time of the hit that closed it (s).
     pub t: f64,
     /// The remembered hit point it returned to.
-    pub x_hit: Vec2,
+    pub x_hit: VecN<D>,
     /// φ there when first remembered, and now.
     pub phi: (f64, f64),
     /// Hits remembered so far.
@@ -76,18 +76,18 @@ pub struct Cycle {
 
 /// What [`HitMemory::visit`] decided for a new hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Visit {
+pub enum Visit<const D: usize = 2> {
     /// Not a cycle: slide with the proposed sign.
     Keep,
     /// A cycle: slide with this sign instead (the other one than last time here).
     Flip(f64),
     /// A second cycle at the same point, after the flip.
-    Cycling(Cycle),
+    Cycling(Cycle<D>),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Entry {
-    x: Vec2,
+struct Entry<const D: usize = 2> {
+    x: VecN<D>,
     phi: f64,
     sign: f64,
     flipped: bool,
@@ -95,18 +95,18 @@ struct Entry {
 
 /// The remembered hit points ([`CycleBreak::FlipOnce`]).
 #[derive(Clone, Debug)]
-pub struct HitMemory {
-    entries: [Entry; HIT_MEMORY],
+pub struct HitMemory<const D: usize = 2> {
+    entries: [Entry<D>; HIT_MEMORY],
     len: usize,
     next: usize,
     total: usize,
 }
 
-impl Default for HitMemory {
+impl<const D: usize> Default for HitMemory<D> {
     fn default() -> Self {
         HitMemory {
             entries: [Entry {
-                x: Vec2::zeros(),
+                x: VecN::<D>::zeros(),
                 phi: 0.0,
                 sign: 0.0,
                 flipped: false,
@@ -118,7 +118,7 @@ impl Default for HitMemory {
     }
 }
 
-impl HitMemory {
+impl<const D: usize> HitMemory<D> {
     /// Number of hit points held.
     pub fn len(&self) -> usize {
         self.len
@@ -148,7 +148,7 @@ impl HitMemory {
     /// // And back again: both ways lead here.
     /// assert!(matches!(m.visit(20.0, vec2(1.0, 0.0), 2.0, 1.0, 1e-3), Visit::Cycling(_)));
     /// ```
-    pub fn visit(&mut self, t: f64, x: Vec2, phi: f64, sign: f64, tol: f64) -> Visit {
+    pub fn visit(&mut self, t: f64, x: VecN<D>, phi: f64, sign: f64, tol: f64) -> Visit<D> {
         self.total += 1;
         let near = (0..self.len)
             .filter(|&i| (self.entries[i].x - x).norm() <= tol)
@@ -181,7 +181,7 @@ impl HitMemory {
             return Visit::Keep;
         }
         if e.flipped {
-            return Visit::Cycling(Cycle {
+            return Visit::Cycling(Cycle::<D> {
                 t,
                 x_hit: e.x,
                 phi: (e.phi, phi),
@@ -205,26 +205,26 @@ pub const BREADCRUMB_SPACING: f64 = 1e-3;
 /// of [`BREADCRUMBS`], about 6 cm of path): what a stalled episode backs out along
 /// (docs/paper-notes.md §2.11g, "Stalls"). Positions only — the robot's own odometry.
 #[derive(Clone, Debug)]
-pub struct Breadcrumbs {
-    points: [Vec2; BREADCRUMBS],
+pub struct Breadcrumbs<const D: usize = 2> {
+    points: [VecN<D>; BREADCRUMBS],
     len: usize,
     next: usize,
 }
 
-impl Default for Breadcrumbs {
+impl<const D: usize> Default for Breadcrumbs<D> {
     fn default() -> Self {
         Breadcrumbs {
-            points: [Vec2::zeros(); BREADCRUMBS],
+            points: [VecN::<D>::zeros(); BREADCRUMBS],
             len: 0,
             next: 0,
         }
     }
 }
 
-impl Breadcrumbs {
+impl<const D: usize> Breadcrumbs<D> {
     /// Remembers `x` when it is at least [`BREADCRUMB_SPACING`] from the newest position held
     /// (or nothing is held).
-    pub fn record(&mut self, x: Vec2) {
+    pub fn record(&mut self, x: VecN<D>) {
         if let Some(last) = self.back(0) {
             if (x - last).norm() < BREADCRUMB_SPACING {
                 return;
@@ -249,7 +249,7 @@ impl Breadcrumbs {
     /// assert_eq!(b.back(1), Some(vec2(0.0, 0.0)));
     /// assert_eq!(b.back(2), None);
     /// ```
-    pub fn back(&self, k: usize) -> Option<Vec2> {
+    pub fn back(&self, k: usize) -> Option<VecN<D>> {
         (k < self.len).then(|| self.points[(self.next + BREADCRUMBS - 1 - k) % BREADCRUMBS])
     }
 
@@ -277,25 +277,25 @@ pub const CONCAVE_TURN: f64 = 0.1;
 /// robot straight back into the surface it has just turned off (docs/paper-notes.md §2.11g,
 /// "Concave corners"). Only the force sensor's own readings.
 #[derive(Clone, Debug)]
-pub struct CornerMemory {
-    normals: [(f64, Vec2); CORNER_MEMORY],
+pub struct CornerMemory<const D: usize = 2> {
+    normals: [(f64, VecN<D>); CORNER_MEMORY],
     len: usize,
     next: usize,
 }
 
-impl Default for CornerMemory {
+impl<const D: usize> Default for CornerMemory<D> {
     fn default() -> Self {
         CornerMemory {
-            normals: [(0.0, Vec2::zeros()); CORNER_MEMORY],
+            normals: [(0.0, VecN::<D>::zeros()); CORNER_MEMORY],
             len: 0,
             next: 0,
         }
     }
 }
 
-impl CornerMemory {
+impl<const D: usize> CornerMemory<D> {
     /// Remembers the normal η sensed at time `t`.
-    pub fn push(&mut self, t: f64, eta: Vec2) {
+    pub fn push(&mut self, t: f64, eta: VecN<D>) {
         self.normals[self.next] = (t, eta);
         self.next = (self.next + 1) % CORNER_MEMORY;
         self.len = (self.len + 1).min(CORNER_MEMORY);
@@ -321,7 +321,7 @@ impl CornerMemory {
     /// // Once the floor's normal is older than the memory, the literal term again.
     /// assert_eq!(m.direction_term(0.2, 0.1, eta, tau, neg_grad), -0.6);
     /// ```
-    pub fn direction_term(&self, t: f64, memory: f64, eta: Vec2, tau: Vec2, neg_grad: Vec2) -> f64 {
+    pub fn direction_term(&self, t: f64, memory: f64, eta: VecN<D>, tau: VecN<D>, neg_grad: VecN<D>) -> f64 {
         let mut g = neg_grad.dot(&eta);
         for &(tj, ej) in &self.normals[..self.len] {
             if t - tj <= memory + super::TIME_SLACK && (eta - ej).dot(&tau) > CONCAVE_TURN {

@@ -69,7 +69,7 @@ pub use cycles::{
 pub use guards::{Crossing, ExitCause, Guard, GuardTerms, Transition, Witness};
 pub use slide_speed::{Reacquire, SlideSpeed};
 
-use crate::math::Vec2;
+use crate::math::{Vec3, VecN};
 
 /// Discrete state of the automaton (paper Sec. 5.4: Q = {c, nc}).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -92,17 +92,22 @@ impl Mode {
 
 /// The memory of one contact episode, set by the reset map (nc → c) at the hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Episode {
+pub struct Episode<const D: usize = 2> {
     /// Hit time t_h (s).
     pub t_hit: f64,
     /// Hit position x_h (the sampled, already penetrated position).
-    pub x_hit: Vec2,
+    pub x_hit: VecN<D>,
     /// ‖ẋ(t_h)‖ (m/s).
     pub speed_hit: f64,
     /// φ(x_h).
     pub phi_hit: f64,
-    /// Slide sign s: τ = s·R(90°)η.
+    /// Slide sign s: τ = s·R(90°)η in the plane, τ = s·normalize(n × η) in space
+    /// ([`crate::math::slide_tangent`]).
     pub slide_sign: f64,
+    /// Normal n of the slide plane fixed at the hit (paper-notes §2.20): +ẑ in the plane;
+    /// in space the plane spanned by η and −∇φ at the hit ([`crate::math::slide_plane_normal`]),
+    /// turned about η when a loop closes in it.
+    pub slide_normal: Vec3,
     /// True when s came from the tie-break.
     pub tie_break: bool,
     /// Reference sliding speed v_d (m/s).
@@ -115,7 +120,7 @@ pub struct Episode {
 
 /// What the supervisor decided at one sample: everything a log row needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepInfo {
+pub struct StepInfo<const D: usize = 2> {
     /// Mode after this sample's update (the mode whose law produced u_s).
     pub mode: Mode,
     /// Switch made at this sample, if any.
@@ -123,19 +128,19 @@ pub struct StepInfo {
     /// φ(x) as the controller evaluated it.
     pub phi: f64,
     /// ∇φ(x).
-    pub grad: Vec2,
+    pub grad: VecN<D>,
     /// Measured force norm ‖f‖ (N).
     pub force: f64,
     /// Constraint-frame normal η in use (held while ‖f‖ = 0); NaN before the first hit.
-    pub eta: Vec2,
+    pub eta: VecN<D>,
     /// Tangent τ in use (zero in free mode).
-    pub tau: Vec2,
+    pub tau: VecN<D>,
     /// Force-error integral ∫Δf (N·s); 0 in free mode (reset map).
     pub integral: f64,
     /// Guard terms at this sample (evaluated before the switch).
     pub guards: GuardTerms,
     /// Task-space input u_s (m/s²).
-    pub u_s: Vec2,
+    pub u_s: VecN<D>,
     /// Curvature feed-forward a_c included in u_s along η (m/s²); 0 when off or not ready.
     pub curvature_accel: f64,
     /// Whether the contact detector is armed.
@@ -158,17 +163,17 @@ pub struct StepInfo {
 /// assert_eq!(info.mode, Mode::Contact);
 /// ```
 #[derive(Clone, Debug)]
-pub struct Supervisor {
+pub struct Supervisor<const D: usize = 2> {
     cfg: SupervisorConfig,
     mode: Mode,
     detector: state::Detector,
-    surface: state::SurfaceMemory,
-    episode: Option<Episode>,
-    reference: state::Reference,
+    surface: state::SurfaceMemory<D>,
+    episode: Option<Episode<D>>,
+    reference: state::Reference<D>,
     integral: state::ForceIntegral,
-    cycles: state::CycleMemory,
-    stall: state::StallMemory,
-    last: Option<StepInfo>,
+    cycles: state::CycleMemory<D>,
+    stall: state::StallMemory<D>,
+    last: Option<StepInfo<D>>,
 }
 
 /// Gain of the back-out along the robot's own path after a stall (1/s): the velocity reference
@@ -181,7 +186,7 @@ pub const RETRACE_GAIN: f64 = 10.0;
 /// that is a whole number of control periods, accumulated in floating point, is met on time.
 pub const TIME_SLACK: f64 = 1e-12;
 
-impl Supervisor {
+impl<const D: usize> Supervisor<D> {
     /// A supervisor in free mode with the detector armed (Init of Sec. 5.4).
     pub fn new(cfg: SupervisorConfig) -> Self {
         Supervisor {
@@ -201,12 +206,12 @@ impl Supervisor {
     /// The cycle this supervisor could not break ([`CycleBreak::FlipOnce`]): once set, the
     /// robot has returned twice to one hit point with no decrease of φ, once with each slide
     /// sign, and the run should end (`cycling`). None otherwise.
-    pub fn cycle(&self) -> Option<&Cycle> {
+    pub fn cycle(&self) -> Option<&Cycle<D>> {
         self.cycles.cycle.as_ref()
     }
 
     /// The hit points remembered across episodes ([`CycleBreak::FlipOnce`]).
-    pub fn hit_memory(&self) -> &HitMemory {
+    pub fn hit_memory(&self) -> &HitMemory<D> {
         &self.cycles.hits
     }
 
@@ -228,12 +233,12 @@ impl Supervisor {
     }
 
     /// The current contact episode (None in free mode).
-    pub fn episode(&self) -> Option<&Episode> {
+    pub fn episode(&self) -> Option<&Episode<D>> {
         self.episode.as_ref()
     }
 
     /// What the last [`Supervisor::step`] decided.
-    pub fn last(&self) -> Option<&StepInfo> {
+    pub fn last(&self) -> Option<&StepInfo<D>> {
         self.last.as_ref()
     }
 
@@ -341,7 +346,7 @@ mod tests {
                 k as f64 * 1e-3,
                 vec2(0.5, 0.0),
                 vec2(0.0, 0.0),
-                Vec2::zeros(),
+                VecN::<D>::zeros(),
                 &field,
             );
             if let Some(Transition::Exit(c)) = i.transition {
@@ -365,7 +370,7 @@ mod tests {
         let mut flipped_at = None;
         for k in 1..=20_500 {
             let t = k as f64 * 1e-3;
-            let i = sup.step(t, vec2(0.5, 0.0), Vec2::zeros(), vec2(-0.1, 0.0), &field);
+            let i = sup.step(t, vec2(0.5, 0.0), VecN::<D>::zeros(), vec2(-0.1, 0.0), &field);
             assert_eq!(i.mode, Mode::Contact);
             if flipped_at.is_none() && i.tau.dot(&first) < 0.0 {
                 flipped_at = Some(k);
@@ -386,7 +391,7 @@ mod tests {
             let i = sup.step(
                 k as f64 * 1e-3,
                 vec2(0.5, 0.0),
-                Vec2::zeros(),
+                VecN::<D>::zeros(),
                 vec2(-0.1, 0.0),
                 &field,
             );
@@ -422,7 +427,7 @@ mod tests {
         let mut backing = None;
         for k in 1..=10_100 {
             let tk = t + k as f64 * dt;
-            let i = sup.step(tk, stuck, Vec2::zeros(), f, &field);
+            let i = sup.step(tk, stuck, VecN::<D>::zeros(), f, &field);
             if backing.is_none() && i.u_s.x < -0.1 {
                 backing = Some(tk);
             }
@@ -441,7 +446,7 @@ mod tests {
         let mut x = stuck;
         for _ in 0..2000 {
             t += dt;
-            let i = sup.step(t, x, Vec2::zeros(), f, &field);
+            let i = sup.step(t, x, VecN::<D>::zeros(), f, &field);
             x.x += i.u_s.x.clamp(-0.02, 0.02) * dt;
             if sup.slide_speed() > 0.0 {
                 break;
@@ -450,7 +455,7 @@ mod tests {
         assert!((stuck - x).norm() >= 0.01 - 1e-4, "backed out 10 mm: {x:?}");
         let ep = sup.episode().unwrap();
         assert_eq!(ep.slide_sign, -sign0, "slides on away from the stall point");
-        let i = sup.step(t + dt, x, Vec2::zeros(), f, &field);
+        let i = sup.step(t + dt, x, VecN::<D>::zeros(), f, &field);
         assert!(
             i.tau.x < 0.0,
             "τ points away from the stall point: {:?}",

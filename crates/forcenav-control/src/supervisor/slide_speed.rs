@@ -18,7 +18,7 @@
 //! velocity and what it remembers of them), decides no mode and does not change the
 //! episode's nominal v̄_d (the v_d of V_c and of the speed test: docs/paper-notes.md §2.11f).
 
-use crate::math::Vec2;
+use crate::math::VecN;
 
 use super::curvature::{
     NormalRate, MIN_FIT_SAMPLES, MIN_NORMAL_COHERENCE, NORMAL_RATE_CAPACITY,
@@ -81,7 +81,7 @@ pub enum Reacquire {
 /// normal-rate estimator (already fed this sample's force), `tau` the slide direction.
 /// Returns v_d(t) (m/s); `None` under [`SlideSpeed::Constant`].
 #[allow(clippy::too_many_arguments)]
-pub fn adaptive_slide_speed(
+pub fn adaptive_slide_speed<const D: usize>(
     mode: &SlideSpeed,
     rate: &NormalRate,
     t: f64,
@@ -89,8 +89,8 @@ pub fn adaptive_slide_speed(
     window: f64,
     (v_bar, v_min, f_d): (f64, f64, f64),
     (fnorm, sensing): (f64, bool),
-    v: Vec2,
-    tau: Vec2,
+    v: VecN<D>,
+    tau: VecN<D>,
 ) -> Option<f64> {
     let SlideSpeed::Adaptive {
         max_normal_accel, ..
@@ -122,13 +122,13 @@ pub fn adaptive_slide_speed(
 /// The re-acquisition velocity reference while the force is lost ([`Reacquire::LastContact`]):
 /// g·(p − x) with p = `last` + depth·η, capped at `cap` (m/s). `None` under [`Reacquire::None`]
 /// or before any force was sensed in the episode.
-pub fn reacquire_velocity(
+pub fn reacquire_velocity<const D: usize>(
     mode: &Reacquire,
-    last: Option<Vec2>,
-    x: Vec2,
-    eta: Vec2,
+    last: Option<VecN<D>>,
+    x: VecN<D>,
+    eta: VecN<D>,
     cap: f64,
-) -> Option<Vec2> {
+) -> Option<VecN<D>> {
     let Reacquire::LastContact { gain, depth } = *mode else {
         return None;
     };

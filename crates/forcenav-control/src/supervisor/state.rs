@@ -4,8 +4,8 @@
 //! What it is for: the contact detector's memory ([`Detector`]), what the force sensor has
 //! said about the surface ([`SurfaceMemory`]), the contact law's reference between samples
 //! ([`Reference`]), the force integral ([`ForceIntegral`]), the hit memory across episodes
-//! ([`CycleMemory`]) and the stall watch with its back-out ([`StallMemory`]). The contact
-//! episode itself is the public [`Episode`].
+//! ([`CycleMemory<D>`]) and the stall watch with its back-out ([`StallMemory`]). The contact
+//! episode itself is the public [`Episode<D>`].
 //!
 //! What it is not: the stages that read several of these at once, and their order, are in
 //! `step`; the memories' own rings and estimators are in [`super::cycles`] and
@@ -19,7 +19,7 @@ use super::{
     Breadcrumbs, CornerMemory, Cycle, Episode, HitMemory, NormalRate, ReArm, SupervisorConfig,
     BREADCRUMB_SPACING, RETRACE_GAIN, TIME_SLACK,
 };
-use crate::math::{rot90, Vec2};
+use crate::math::{slide_tangent, VecN};
 
 /// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
 /// while still pressed: a new, harder contact rather than the residual press of the exit.
@@ -101,21 +101,21 @@ impl Detector {
 /// while ‖f‖ = 0, the recent normals the exit guard's direction term remembers, and the
 /// normal-rate estimator of the curvature feed-forward and the adaptive slide speed.
 #[derive(Clone, Debug)]
-pub(super) struct SurfaceMemory {
+pub(super) struct SurfaceMemory<const D: usize = 2> {
     /// η (unit; NaN before the first force).
-    pub(super) eta: Vec2,
+    pub(super) eta: VecN<D>,
     /// Sensed normals across a concave turn ([`CornerMemory`]).
-    pub(super) corners: CornerMemory,
+    pub(super) corners: CornerMemory<D>,
     /// The rotation rate of the sensed normal ([`NormalRate`]).
     pub(super) normal_rate: NormalRate,
 }
 
-impl Default for SurfaceMemory {
+impl<const D: usize> Default for SurfaceMemory<D> {
     /// No normal sensed yet.
     #[inline(always)]
     fn default() -> Self {
         SurfaceMemory {
-            eta: Vec2::new(f64::NAN, f64::NAN),
+            eta: VecN::<D>::repeat(f64::NAN),
             corners: CornerMemory::default(),
             normal_rate: NormalRate::default(),
         }
@@ -125,11 +125,11 @@ impl Default for SurfaceMemory {
 /// The contact law's reference between samples: the slide speed last used and the last
 /// position at which the force was sensed (the re-acquisition's target).
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Reference {
+pub(super) struct Reference<const D: usize = 2> {
     /// v_d(t) of the last sample (m/s); 0 in free mode.
     pub(super) slide: f64,
     /// Where the force was last sensed in this episode.
-    pub(super) last_contact: Option<Vec2>,
+    pub(super) last_contact: Option<VecN<D>>,
 }
 
 /// The force-error integral ∫Δf of (10) (x₃ of (17) times K), N·s; 0 in free mode.
@@ -141,17 +141,17 @@ pub(super) struct ForceIntegral {
 
 /// The memory of hit points across episodes and the cycle it found ([`CycleBreak::FlipOnce`]).
 #[derive(Clone, Debug, Default)]
-pub(super) struct CycleMemory {
+pub(super) struct CycleMemory<const D: usize = 2> {
     /// Every remembered hit.
-    pub(super) hits: HitMemory,
+    pub(super) hits: HitMemory<D>,
     /// The cycle that ends the run, once found.
-    pub(super) cycle: Option<Cycle>,
+    pub(super) cycle: Option<Cycle<D>>,
 }
 
-impl CycleMemory {
+impl<const D: usize> CycleMemory<D> {
     /// Records the cycle `c` unless one is already recorded (the first one ends the run).
     #[inline(always)]
-    pub(super) fn declare(&mut self, c: Cycle) {
+    pub(super) fn declare(&mut self, c: Cycle<D>) {
         if self.cycle.is_none() {
             self.cycle = Some(c);
         }
@@ -161,32 +161,32 @@ impl CycleMemory {
 /// A stalled episode backing out along its own path ([`Breadcrumbs`]): the index (0 = newest)
 /// of the breadcrumb it is heading for, and the stall point.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Retrace {
+pub(super) struct Retrace<const D: usize = 2> {
     pub(super) k: usize,
-    pub(super) anchor: Vec2,
+    pub(super) anchor: VecN<D>,
 }
 
 /// The stall watch of a contact episode and its back-out ([`CycleBreak::FlipOnce`]): the
 /// point the episode has stayed near and since when, whether it has stalled once, the
 /// robot's recent path, and the back-out in progress.
 #[derive(Clone, Debug)]
-pub(super) struct StallMemory {
+pub(super) struct StallMemory<const D: usize = 2> {
     /// The point within `cycle_tol` of which the episode has stayed, and since when (s).
-    pub(super) anchor: (Vec2, f64),
+    pub(super) anchor: (VecN<D>, f64),
     /// The episode has stalled once (a second stall is a cycle).
     pub(super) flipped: bool,
     /// The robot's recent path (recorded while not backing out).
-    pub(super) crumbs: Breadcrumbs,
+    pub(super) crumbs: Breadcrumbs<D>,
     /// The back-out in progress, if any.
-    pub(super) retrace: Option<Retrace>,
+    pub(super) retrace: Option<Retrace<D>>,
 }
 
-impl Default for StallMemory {
+impl<const D: usize> Default for StallMemory<D> {
     /// No stall, no path.
     #[inline(always)]
     fn default() -> Self {
         StallMemory {
-            anchor: (Vec2::zeros(), 0.0),
+            anchor: (VecN::<D>::zeros(), 0.0),
             flipped: false,
             crumbs: Breadcrumbs::default(),
             retrace: None,
@@ -194,10 +194,10 @@ impl Default for StallMemory {
     }
 }
 
-impl StallMemory {
+impl<const D: usize> StallMemory<D> {
     /// A new episode: the watch starts at the hit, no stall, no back-out (the path is kept).
     #[inline(always)]
-    pub(super) fn start(&mut self, x: Vec2, t: f64) {
+    pub(super) fn start(&mut self, x: VecN<D>, t: f64) {
         self.anchor = (x, t);
         self.flipped = false;
         self.retrace = None;
@@ -209,10 +209,10 @@ impl StallMemory {
     #[inline(always)]
     pub(super) fn watch(
         &mut self,
-        (x, t, phi): (Vec2, f64, f64),
+        (x, t, phi): (VecN<D>, f64, f64),
         (tol, stall_time): (f64, f64),
-        ep: &mut Episode,
-        cycles: &mut CycleMemory,
+        ep: &mut Episode<D>,
+        cycles: &mut CycleMemory<D>,
     ) {
         if (x - self.anchor.0).norm() > tol {
             self.anchor = (x, t);
@@ -242,7 +242,7 @@ impl StallMemory {
     /// and ends it 2·`tol` from the stall point (or at the oldest breadcrumb): the slide
     /// resumes along the surface, away from the stall point.
     #[inline(always)]
-    pub(super) fn back_out(&mut self, x: Vec2, tol: f64, eta: Vec2, ep: &mut Episode) {
+    pub(super) fn back_out(&mut self, x: VecN<D>, tol: f64, eta: VecN<D>, ep: &mut Episode<D>) {
         let Some(rt) = self.retrace.as_mut() else {
             return;
         };
@@ -257,7 +257,7 @@ impl StallMemory {
         let away = x - rt.anchor;
         if away.norm() >= BACK_OUT_TOLS * tol || (rt.k + 1 >= self.crumbs.len() && near(rt.k)) {
             // Out: slide on along the surface, away from where it stalled.
-            let along = rot90(eta).dot(&away);
+            let along = slide_tangent(&ep.slide_normal, &eta).dot(&away);
             if along != 0.0 && along.is_finite() {
                 ep.slide_sign = along.signum();
             }
@@ -268,7 +268,7 @@ impl StallMemory {
     /// The back-out's velocity reference RETRACE_GAIN·(p − x) toward the breadcrumb p it is
     /// heading for, its norm capped at the episode's v̄_d; None when not backing out.
     #[inline(always)]
-    pub(super) fn back_out_velocity(&self, x: Vec2, ep: &Episode) -> Option<Vec2> {
+    pub(super) fn back_out_velocity(&self, x: VecN<D>, ep: &Episode<D>) -> Option<VecN<D>> {
         self.retrace.and_then(|rt| self.crumbs.back(rt.k)).map(|p| {
             let r = RETRACE_GAIN * (p - x);
             let n = r.norm();

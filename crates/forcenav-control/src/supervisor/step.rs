@@ -24,24 +24,24 @@ use super::{
 };
 use crate::field::NavigationField;
 use crate::laws::{contact_law, free_law, ContactTerms};
-use crate::math::{rot90, Vec2};
+use crate::math::{in_slide_plane, slide_plane_normal, slide_tangent, Vec3, VecN, Z_AXIS};
 
 /// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
 /// terms (G_nc's from `sense`, the exit guard's filled by `contact_mode`).
 #[derive(Clone, Copy, Debug)]
-struct Sample {
+struct Sample<const D: usize = 2> {
     /// Time (s).
     t: f64,
     /// Task position x.
-    x: Vec2,
+    x: VecN<D>,
     /// Task velocity ẋ.
-    v: Vec2,
+    v: VecN<D>,
     /// Measured force f (world frame).
-    f: Vec2,
+    f: VecN<D>,
     /// φ(x).
     phi: f64,
     /// ∇φ(x).
-    grad: Vec2,
+    grad: VecN<D>,
     /// ‖f‖ (N).
     fnorm: f64,
     /// ‖ẋ‖ (m/s).
@@ -53,11 +53,11 @@ struct Sample {
 }
 
 /// What the contact law adds to (10) at one sample, besides its own terms.
-struct LawExtras {
+struct LawExtras<const D: usize = 2> {
     /// Re-acquisition or back-out velocity reference (m/s), damped by K_D.
-    reference: Option<Vec2>,
+    reference: Option<VecN<D>>,
     /// The back-out's velocity reference alone.
-    retrace: Option<Vec2>,
+    retrace: Option<VecN<D>>,
     /// Curvature feed-forward a_c along η (m/s²), when ready.
     feed_forward: Option<f64>,
 }
@@ -65,13 +65,22 @@ struct LawExtras {
 /// The slide sign that points downhill, −∇φ·R(90°)η, or the default sign on a tie
 /// (|−∇φ·R(90°)η| ≤ tie_tol·‖∇φ‖); true when the tie-break decided.
 #[inline(always)]
-fn downhill_slide_sign(cfg: &SupervisorConfig, grad: Vec2, eta: Vec2) -> (f64, bool) {
-    let n = rot90(eta);
-    let downhill = -grad.dot(&n);
-    if downhill.abs() <= cfg.tie_tol * grad.norm() {
-        (cfg.default_slide_sign, true)
+fn downhill_slide_frame<const D: usize>(
+    cfg: &SupervisorConfig,
+    grad: VecN<D>,
+    eta: VecN<D>,
+) -> (Vec3, f64, bool) {
+    let n = if D == 2 {
+        Z_AXIS
     } else {
-        (downhill.signum(), false)
+        slide_plane_normal(cfg.tie_tol, &grad, &eta)
+    };
+    let t = slide_tangent(&n, &eta);
+    let downhill = -grad.dot(&t);
+    if downhill.abs() <= cfg.tie_tol * grad.norm() {
+        (n, cfg.default_slide_sign, true)
+    } else {
+        (n, downhill.signum(), false)
     }
 }
 
@@ -90,7 +99,7 @@ fn nominal_slide_speed(cfg: &SupervisorConfig, speed: f64) -> (f64, f64) {
     (v_d, speed_ref)
 }
 
-impl Supervisor {
+impl<const D: usize> Supervisor<D> {
     /// One control sample at time `t`: task position `x`, velocity `v`, measured force `f`
     /// (the force the robot exerts on the obstacle, world frame). Returns what was decided,
     /// including u_s.
@@ -101,14 +110,14 @@ impl Supervisor {
     /// then the input u_s of the mode the sample ends in — the reference, law (10) and the
     /// integrator, or the free law (6).
     #[inline(always)]
-    pub fn step<F: NavigationField + ?Sized>(
+    pub fn step<F: NavigationField<D> + ?Sized>(
         &mut self,
         t: f64,
-        x: Vec2,
-        v: Vec2,
-        f: Vec2,
+        x: VecN<D>,
+        v: VecN<D>,
+        f: VecN<D>,
         field: &F,
-    ) -> StepInfo {
+    ) -> StepInfo<D> {
         let mut s = self.sense(t, x, v, f, field);
         // The switch, from the mode the sample starts in.
         let transition = match self.mode {
@@ -124,7 +133,7 @@ impl Supervisor {
         self.reference.slide = 0.0;
         let (u_s, tau, curvature_accel) = match (self.mode, self.episode) {
             (Mode::Contact, Some(ep)) => self.contact_input(&s, &ep, hit_now, slide_before),
-            _ => (free_law(self.cfg.k_d_free, v, s.grad), Vec2::zeros(), 0.0),
+            _ => (free_law(self.cfg.k_d_free, v, s.grad), VecN::<D>::zeros(), 0.0),
         };
         let info = StepInfo {
             mode: self.mode,
@@ -152,14 +161,14 @@ impl Supervisor {
     /// the path is recorded for a back-out (not while backing out) and the sensed normal for
     /// the exit guard's corner memory.
     #[inline(always)]
-    fn sense<F: NavigationField + ?Sized>(
+    fn sense<F: NavigationField<D> + ?Sized>(
         &mut self,
         t: f64,
-        x: Vec2,
-        v: Vec2,
-        f: Vec2,
+        x: VecN<D>,
+        v: VecN<D>,
+        f: VecN<D>,
         field: &F,
-    ) -> Sample {
+    ) -> Sample<D> {
         let cfg = &self.cfg;
         let (phi, grad) = field.eval(x);
         let fnorm = f.norm();
@@ -198,7 +207,7 @@ impl Supervisor {
     /// The switch in free mode: G_nc (with its re-arm policy and debounce), then on a hit the
     /// reset map nc → c.
     #[inline(always)]
-    fn free_mode(&mut self, s: &Sample) -> Option<Transition> {
+    fn free_mode(&mut self, s: &Sample<D>) -> Option<Transition> {
         if self.detector.detects(&self.cfg, s.t, s.fnorm, s.sensing) {
             Some(self.begin_episode(s))
         } else {
@@ -210,9 +219,9 @@ impl Supervisor {
     /// tie-break, or the hit memory's flip), sets the episode's v̄_d and speed reference, and
     /// clears the integral, the normal-rate estimator, the last contact and the stall watch.
     #[inline(always)]
-    fn begin_episode(&mut self, s: &Sample) -> Transition {
+    fn begin_episode(&mut self, s: &Sample<D>) -> Transition {
         let cfg = &self.cfg;
-        let (mut sign, mut tie) = downhill_slide_sign(cfg, s.grad, self.surface.eta);
+        let (normal, mut sign, mut tie) = downhill_slide_frame(cfg, s.grad, self.surface.eta);
         if let CycleBreak::FlipOnce { tol, .. } = cfg.cycles {
             match self.cycles.hits.visit(s.t, s.x, s.phi, sign, tol) {
                 Visit::Keep => {}
@@ -230,6 +239,7 @@ impl Supervisor {
             speed_hit: s.speed,
             phi_hit: s.phi,
             slide_sign: sign,
+            slide_normal: normal,
             tie_break: tie,
             v_d,
             speed_ref,
@@ -247,7 +257,7 @@ impl Supervisor {
     /// ([`CycleBreak::FlipOnce`]), the exit guard's terms (33b) into `s.guards`, and on an exit
     /// (the guard, or the robust recovery's timeout) the reset map c → nc.
     #[inline(always)]
-    fn contact_mode(&mut self, s: &mut Sample) -> Option<Transition> {
+    fn contact_mode(&mut self, s: &mut Sample<D>) -> Option<Transition> {
         let ep = self
             .episode
             .as_mut()
@@ -286,12 +296,12 @@ impl Supervisor {
     /// The exit guard's terms (33b): φ decreased since the hit, −∇φ points out of the
     /// obstacle (with the corner memory's remembered normals), and the speed test.
     #[inline(always)]
-    fn exit_terms(&self, ep: &Episode, s: &mut Sample) {
+    fn exit_terms(&self, ep: &Episode<D>, s: &mut Sample<D>) {
         let eta = self.surface.eta;
         let corner_memory = self.cfg.cycles.corner_memory();
         s.guards.g_phi = s.phi - ep.phi_hit;
         s.guards.g_dir = if corner_memory > 0.0 {
-            let tau = ep.slide_sign * rot90(eta);
+            let tau = ep.slide_sign * slide_tangent(&ep.slide_normal, &eta);
             self.surface
                 .corners
                 .direction_term(s.t, corner_memory, eta, tau, -s.grad)
@@ -303,7 +313,7 @@ impl Supervisor {
 
     /// The speed test's margin of (33b) (negative when it holds) under the configured test.
     #[inline(always)]
-    fn speed_margin(&self, ep: &Episode, speed: f64, phi: f64) -> f64 {
+    fn speed_margin(&self, ep: &Episode<D>, speed: f64, phi: f64) -> f64 {
         match self.cfg.speed_test {
             SpeedTest::Simplified => speed - ep.speed_ref,
             SpeedTest::Strict => speed - self.cfg.strict_bound() * ep.speed_hit,
@@ -317,7 +327,7 @@ impl Supervisor {
     /// for the re-arm policy, and re-arms at once under [`ReArm::Immediate`] or after a
     /// `contact_lost` exit.
     #[inline(always)]
-    fn end_episode(&mut self, s: &Sample, cause: ExitCause) -> Transition {
+    fn end_episode(&mut self, s: &Sample<D>, cause: ExitCause) -> Transition {
         self.mode = Mode::Free;
         self.episode = None;
         self.integral = ForceIntegral::default();
@@ -341,15 +351,15 @@ impl Supervisor {
     #[inline(always)]
     fn contact_input(
         &mut self,
-        s: &Sample,
-        ep: &Episode,
+        s: &Sample<D>,
+        ep: &Episode<D>,
         hit_now: bool,
         slide_before: f64,
-    ) -> (Vec2, Vec2, f64) {
-        let tau = ep.slide_sign * rot90(self.surface.eta);
+    ) -> (VecN<D>, VecN<D>, f64) {
+        let tau = ep.slide_sign * slide_tangent(&ep.slide_normal, &self.surface.eta);
         // The curvature feed-forward first: it feeds this sample's force to the normal-rate
         // estimator that the adaptive slide speed reads.
-        let (feed_forward, window) = self.feel_surface(s);
+        let (feed_forward, window) = self.feel_surface(s, ep);
         let retrace = self.stall.back_out_velocity(s.x, ep);
         let v_d = self.slide_speed_now(s, ep, tau, window, (retrace, hit_now, slide_before));
         self.reference.slide = v_d;
@@ -369,17 +379,18 @@ impl Supervisor {
     /// estimator), and the estimator's window: the feed-forward's, or the adaptive slide
     /// speed's (the estimator then fed here), or 0 when neither reads it.
     #[inline(always)]
-    fn feel_surface(&mut self, s: &Sample) -> (Option<f64>, f64) {
+    fn feel_surface(&mut self, s: &Sample<D>, ep: &Episode<D>) -> (Option<f64>, f64) {
         let cfg = &self.cfg;
+        let n = &ep.slide_normal;
+        let f_plane = in_slide_plane(n, &s.f);
         let ff = cfg.curvature.feed_forward(
             &mut self.surface.normal_rate,
             cfg.period,
             s.t,
-            s.f,
+            f_plane,
             s.fnorm,
             s.sensing,
-            s.v,
-            self.surface.eta,
+            s.v.dot(&slide_tangent(n, &self.surface.eta)),
         );
         let window = match (cfg.curvature, cfg.slide_speed) {
             (CurvatureCompensation::Measured { window, .. }, _) => window,
@@ -388,7 +399,7 @@ impl Supervisor {
                 // pushing, so that `rate` walks no stale samples.
                 self.surface.normal_rate.evict(s.t - window);
                 if s.sensing && s.fnorm > 0.0 {
-                    self.surface.normal_rate.push(s.t, s.f);
+                    self.surface.normal_rate.push(s.t, f_plane);
                 }
                 window
             }
@@ -403,11 +414,11 @@ impl Supervisor {
     #[inline(always)]
     fn slide_speed_now(
         &self,
-        s: &Sample,
-        ep: &Episode,
-        tau: Vec2,
+        s: &Sample<D>,
+        ep: &Episode<D>,
+        tau: VecN<D>,
         window: f64,
-        (retrace, hit_now, slide_before): (Option<Vec2>, bool, f64),
+        (retrace, hit_now, slide_before): (Option<VecN<D>>, bool, f64),
     ) -> f64 {
         let cfg = &self.cfg;
         match cfg.slide_speed {
@@ -436,7 +447,7 @@ impl Supervisor {
     /// the re-acquisition of the last contact (capped at max(v̄_d, approach speed) under the
     /// robust recovery); None while the force is sensed (which updates the last contact).
     #[inline(always)]
-    fn reacquire(&mut self, s: &Sample, ep: &Episode, retrace: Option<Vec2>) -> Option<Vec2> {
+    fn reacquire(&mut self, s: &Sample<D>, ep: &Episode<D>, retrace: Option<VecN<D>>) -> Option<VecN<D>> {
         if s.sensing {
             self.reference.last_contact = Some(s.x);
         }
@@ -466,12 +477,12 @@ impl Supervisor {
     #[inline(always)]
     fn law(
         &self,
-        s: &Sample,
+        s: &Sample<D>,
         v_d: f64,
-        tau: Vec2,
+        tau: VecN<D>,
         delta_f: f64,
-        extras: &LawExtras,
-    ) -> (Vec2, f64) {
+        extras: &LawExtras<D>,
+    ) -> (VecN<D>, f64) {
         let cfg = &self.cfg;
         let approach = match cfg.contact_recovery {
             ContactRecovery::Robust { approach_speed, .. } => {
@@ -510,7 +521,7 @@ impl Supervisor {
     /// the robust recovery has lost the force; Δf ≥ −f_d only under the adaptive slide speed;
     /// then the robust recovery's anti-windup clamp −w K_F f_d ≤ K_I ∫Δf ≤ limit.
     #[inline(always)]
-    fn integrate(&mut self, s: &Sample, delta_f: f64) {
+    fn integrate(&mut self, s: &Sample<D>, delta_f: f64) {
         let cfg = &self.cfg;
         let robust = match cfg.contact_recovery {
             ContactRecovery::Robust {

@@ -15,18 +15,18 @@
 //! dead-zone of Sec. 5.3.2 is not here: it is the controller's detection threshold f_on and
 //! does not alter this signal.
 
-use forcenav_control::math::Vec2;
+use forcenav_control::math::VecN;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 /// Parameters of the sensor model; every stage is off at its default.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SensorParams {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorParams<const D: usize = 2> {
     /// σ of the white noise per component (N).
     pub noise_sigma: f64,
     /// Constant bias per component (N).
-    pub bias: Vec2,
+    pub bias: VecN<D>,
     /// Random-walk drift density σ_d (N/√s): the drift moves by σ_d√T per sample.
     pub drift_sigma: f64,
     /// Low-pass cut-off (Hz); 0 = no filter.
@@ -38,17 +38,31 @@ pub struct SensorParams {
 }
 
 /// A force/torque sensor model sampled at the control period.
+impl<const D: usize> Default for SensorParams<D> {
+    /// Every stage off: the sensor reports the true force.
+    fn default() -> Self {
+        SensorParams {
+            noise_sigma: 0.0,
+            bias: VecN::<D>::zeros(),
+            drift_sigma: 0.0,
+            lowpass_hz: 0.0,
+            saturation: 0.0,
+            quantization: 0.0,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
-pub struct ForceSensor {
-    p: SensorParams,
+pub struct ForceSensor<const D: usize = 2> {
+    p: SensorParams<D>,
     period: f64,
-    drift: Vec2,
-    filtered: Option<Vec2>,
+    drift: VecN<D>,
+    filtered: Option<VecN<D>>,
     alpha: f64,
     rng: ChaCha8Rng,
 }
 
-impl ForceSensor {
+impl<const D: usize> ForceSensor<D> {
     /// A sensor with white noise σ (N) only, whose stream is fixed by `seed`.
     pub fn new(sigma: f64, seed: u64) -> Self {
         Self::with_params(
@@ -62,7 +76,7 @@ impl ForceSensor {
     }
 
     /// A sensor with the full model, sampled every `period` seconds.
-    pub fn with_params(p: SensorParams, period: f64, seed: u64) -> Self {
+    pub fn with_params(p: SensorParams<D>, period: f64, seed: u64) -> Self {
         let alpha = if p.lowpass_hz > 0.0 {
             1.0 - (-2.0 * std::f64::consts::PI * p.lowpass_hz * period).exp()
         } else {
@@ -71,22 +85,25 @@ impl ForceSensor {
         ForceSensor {
             p,
             period,
-            drift: Vec2::zeros(),
+            drift: VecN::<D>::zeros(),
             filtered: None,
             alpha,
             rng: ChaCha8Rng::seed_from_u64(seed),
         }
     }
 
-    fn normal2(&mut self) -> Vec2 {
-        let nx: f64 = StandardNormal.sample(&mut self.rng);
-        let ny: f64 = StandardNormal.sample(&mut self.rng);
-        Vec2::new(nx, ny)
+    fn normal2(&mut self) -> VecN<D> {
+        // One draw per component, x first: in the plane the draws of the planar sensor.
+        let mut n = VecN::<D>::zeros();
+        for c in n.iter_mut() {
+            *c = StandardNormal.sample(&mut self.rng);
+        }
+        n
     }
 
     /// One reading of the exerted force `f_exerted` (N).
     #[inline]
-    pub fn measure(&mut self, f_exerted: Vec2) -> Vec2 {
+    pub fn measure(&mut self, f_exerted: VecN<D>) -> VecN<D> {
         let p = self.p;
         let mut f = f_exerted + p.bias;
         if p.drift_sigma > 0.0 {
@@ -116,6 +133,7 @@ impl ForceSensor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use forcenav_control::math::Vec2;
 
     #[test]
     fn noise_has_the_configured_sigma_and_is_seeded() {
