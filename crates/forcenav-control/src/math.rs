@@ -51,3 +51,19 @@ pub fn cross(a: Vec2, b: Vec2) -> f64 {
 pub fn is_finite(v: Vec2) -> bool {
     v.x.is_finite() && v.y.is_finite()
 }
+
+/// A point or vector in space (x, y, z): the 3-D counterpart of [`Vec2`], for the 3-D
+/// obstacles of [`crate::geometry::Shape3`] and the 3-D point robot (metres, SI, right-handed
+/// frame).
+pub type Vec3 = Vector3<f64>;
+
+/// Builds a [`Vec3`] from its three components.
+///
+/// ```
+/// let v = forcenav_control::math::vec3(2.0, 3.0, 6.0);
+/// assert_eq!(v.norm(), 7.0);
+/// ```
+#[inline]
+pub fn vec3(x: f64, y: f64, z: f64) -> Vec3 {
+    Vec3::new(x, y, z)
+}
