@@ -165,6 +165,10 @@ impl Controller {
                 "scenario `{}` is an arm (robot.kind = \"arm\"): use forcenav.ArmController",
                 model.spec.name
             ))),
+            CompiledController::Space => Err(PyValueError::new_err(format!(
+                "scenario `{}` is 3-D (start and goal with three components): forcenav.Controller drives the planar point mass only",
+                model.spec.name
+            ))),
         }
     }
 

@@ -19,8 +19,8 @@ use forcenav_control::field::Field;
 use forcenav_control::math::{vec2, Vec2};
 use forcenav_control::robot::PointMass;
 use forcenav_control::supervisor::{
-    ContactRecovery, CurvatureCompensation, CycleBreak, Mode, ReArm, Reacquire, SlideSpeed,
-    SpeedTest, SupervisorConfig,
+    ContactRecovery, CurvatureCompensation, CycleBreak, Mode, ReArm, Reacquire, SlidePlane,
+    SlideSpeed, SpeedTest, SupervisorConfig,
 };
 use forcenav_control::{Controller, MobileController};
 
@@ -56,6 +56,7 @@ fn fig05_config() -> SupervisorConfig {
         cycles: CycleBreak::None,
         tie_tol: 1e-9,
         default_slide_sign: 1.0,
+        slide_plane: SlidePlane::default(),
         stiffness: 1e4,
         inertia_bounds: (1.0, 1.0),
     }

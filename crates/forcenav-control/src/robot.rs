@@ -33,7 +33,13 @@ pub trait Robot<const D: usize = 2> {
     fn inertia_bounds(&self) -> (f64, f64);
     /// Realise the supervisor's decision `info` (its u_s, mode, frame) with measured force
     /// `f` at time `t`. Must not allocate.
-    fn command(&mut self, t: f64, state: &Self::State, info: &StepInfo<D>, f: VecN<D>) -> Self::Command;
+    fn command(
+        &mut self,
+        t: f64,
+        state: &Self::State,
+        info: &StepInfo<D>,
+        f: VecN<D>,
+    ) -> Self::Command;
     /// Clear any internal state (integrators) for a new run.
     fn reset(&mut self) {}
 }

@@ -31,6 +31,7 @@ pub mod output;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod space;
 pub mod world;
 
 pub use record::Termination;

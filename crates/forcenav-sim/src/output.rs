@@ -13,19 +13,21 @@ use std::path::{Path, PathBuf};
 
 use forcenav_control::field::analysis::FieldGrid;
 
-use crate::analysis::run_analysed;
+use crate::analysis::run_analysed_in;
 use crate::record::{
     DetourEntry, DetourEventName, DetourLog, EventRow, Row, Safety, StabilityReport, Summary,
     UnsensedContact,
 };
 use crate::run::{Observer, Outcome, Tee};
 use crate::scenario::{gain_warnings, Model};
+use crate::space::{cast, TaskSpace};
+use forcenav_control::math::{Dim, VecN};
 
 /// File that marks a directory as written by forcenav (safe to replace).
 pub const MARKER: &str = ".forcenav-run";
 
 pub use crate::record::csv::{
-    trajectory_columns, EVENTS_HEADER, TRAJECTORY_EXTRA, TRAJECTORY_HEADER,
+    trajectory_columns, trajectory_columns_in, EVENTS_HEADER, TRAJECTORY_EXTRA, TRAJECTORY_HEADER,
 };
 
 /// Streams rows to a CSV writer, keeping every `every`-th row and every switch row.
@@ -44,8 +46,14 @@ pub struct CsvObserver<W: Write> {
 impl<W: Write> CsvObserver<W> {
     /// A writer keeping every `every`-th row (≥ 1); `stiffness` converts ∫Δf to x₃; `joints`
     /// adds the arm's columns q1..qn, qd1..qdn, tau1..taun.
-    pub fn new(mut out: W, every: u64, stiffness: f64, joints: usize) -> Self {
-        let header = trajectory_columns(joints).join(",");
+    pub fn new(out: W, every: u64, stiffness: f64, joints: usize) -> Self {
+        Self::new_in(out, every, stiffness, 2, joints)
+    }
+
+    /// [`CsvObserver::new`] for a run in dimension `dim` (2 or 3: the columns of
+    /// [`crate::record::csv::trajectory_columns_in`]).
+    pub fn new_in(mut out: W, every: u64, stiffness: f64, dim: usize, joints: usize) -> Self {
+        let header = trajectory_columns_in(dim, joints).join(",");
         let error = writeln!(out, "{header}").err();
         CsvObserver {
             out,
@@ -71,10 +79,11 @@ impl<W: Write> CsvObserver<W> {
 /// Formats one trajectory row (no newline) into `s`: [`Row::numbers`] with `mode` second,
 /// each number in Rust's shortest round-trip form (what `{}` prints, by
 /// [`crate::record::csv::write_f64`]).
-pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
+pub fn format_row<const D: usize>(s: &mut String, r: &Row<D>, stiffness: f64) {
     use crate::record::csv::write_f64;
     s.clear();
-    for (i, &x) in r.numbers(stiffness).iter().enumerate() {
+    let mut i = 0;
+    r.for_each_number(stiffness, |x| {
         match i {
             0 => {}
             1 => {
@@ -85,7 +94,8 @@ pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
             _ => s.push(','),
         }
         write_f64(s, x);
-    }
+        i += 1;
+    });
     if let Some(j) = &r.joints {
         for a in [&j.q, &j.qd, &j.tau] {
             for &x in &a[..j.n] {
@@ -96,8 +106,8 @@ pub fn format_row(s: &mut String, r: &Row, stiffness: f64) {
     }
 }
 
-impl<W: Write> Observer for CsvObserver<W> {
-    fn row(&mut self, r: &Row) {
+impl<W: Write, const D: usize> Observer<D> for CsvObserver<W> {
+    fn row(&mut self, r: &Row<D>) {
         let keep = self.n.is_multiple_of(self.every) || r.switched;
         self.n += 1;
         if !keep || self.error.is_some() {
@@ -115,6 +125,59 @@ impl<W: Write> Observer for CsvObserver<W> {
 
 fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// events.csv as text, for a run in any dimension: in the plane [`events_csv`]; in space
+/// [`crate::record::csv::EVENTS_HEADER_3D`]'s columns.
+pub fn events_csv_in<const D: usize>(events: &[EventRow<D>]) -> String {
+    if D == 2 {
+        let planar: Vec<EventRow> = events
+            .iter()
+            .map(|e| EventRow {
+                episode: e.episode,
+                t_hit: e.t_hit,
+                x_hit: cast(&e.x_hit),
+                speed_hit: e.speed_hit,
+                phi_hit: e.phi_hit,
+                t_exit: e.t_exit,
+                x_exit: e.x_exit.map(|p| cast(&p)),
+                speed_exit: e.speed_exit,
+                phi_exit: e.phi_exit,
+                neg_grad_dot_eta_exit: e.neg_grad_dot_eta_exit,
+                eta_exit: e.eta_exit.map(|p| cast(&p)),
+                slide_sign: e.slide_sign,
+                tie_break: e.tie_break,
+                exit_cause: e.exit_cause,
+            })
+            .collect();
+        return events_csv(&planar);
+    }
+    let comps =
+        |p: Option<VecN<D>>| -> [String; 3] { std::array::from_fn(|k| opt(p.map(|p| p[k]))) };
+    let mut s = String::new();
+    s.push_str(crate::record::csv::EVENTS_HEADER_3D);
+    s.push('\n');
+    for e in events {
+        let [hx, hy, hz] = comps(Some(e.x_hit));
+        let [xx, xy, xz] = comps(e.x_exit);
+        let [ex, ey, ez] = comps(e.eta_exit);
+        let _ = writeln!(
+            s,
+            "{},{},{hx},{hy},{hz},{},{},{},{xx},{xy},{xz},{},{},{},{ex},{ey},{ez},{},{},{}",
+            e.episode,
+            e.t_hit,
+            e.speed_hit,
+            e.phi_hit,
+            opt(e.t_exit),
+            opt(e.speed_exit),
+            opt(e.phi_exit),
+            opt(e.neg_grad_dot_eta_exit),
+            e.slide_sign,
+            e.tie_break,
+            e.exit_cause
+        );
+    }
+    s
 }
 
 /// events.csv as text.
@@ -149,13 +212,16 @@ pub fn events_csv(events: &[EventRow]) -> String {
 }
 
 impl Summary {
-    /// Builds the summary of a finished run.
-    pub fn new(
+    /// Builds the summary of a finished run (in the plane or in space).
+    pub fn new<const D: usize>(
         model: &Model,
-        out: &Outcome,
+        out: &Outcome<D>,
         stability: &StabilityReport,
         wall_time_s: f64,
-    ) -> Summary {
+    ) -> Summary
+    where
+        Dim<D>: TaskSpace<D>,
+    {
         let s = &out.state;
         let sim_time = s.time(model);
         Summary {
@@ -163,7 +229,7 @@ impl Summary {
             termination: out.termination,
             termination_detail: out.detail.clone(),
             t_converged: s.t_converged,
-            final_distance: (s.x - model.goal).norm(),
+            final_distance: (s.x - <Dim<D> as TaskSpace<D>>::goal(model)).norm(),
             episodes: s.log.events.len(),
             mode_switches: s.log.mode_switches,
             max_penetration: s.max_penetration,
@@ -518,6 +584,23 @@ pub fn run_to_dir(
     })
 }
 
+/// [`run_to_dir`] for a model in any dimension ([`Model::dim`]: the planar run, or the run
+/// in space with three components per vector in trajectory.csv and events.csv): the summary.
+pub fn run_summary_to_dir(
+    model: &Model,
+    dir: &Path,
+    every: u64,
+    force: bool,
+) -> Result<Summary, OutputError> {
+    if model.dim() == 3 {
+        write_dir_atomically(dir, force, |tmp| {
+            write_run_files_in::<(), 3>(model, tmp, every, &mut ()).map(|(_, s)| s)
+        })
+    } else {
+        run_to_dir(model, dir, every, force).map(|(_, s)| s)
+    }
+}
+
 /// Runs `model` and writes its files into directory `tmp`: trajectory.csv (every `every`-th
 /// row and every mode-switch row), events.csv, stability.json and summary.json; `extra`
 /// observes the run too. Used inside [`write_dir_atomically`] by `forcenav run` and by sweeps
@@ -528,19 +611,34 @@ pub fn write_run_files<O: Observer>(
     every: u64,
     extra: &mut O,
 ) -> Result<(Outcome, Summary), OutputError> {
+    write_run_files_in(model, tmp, every, extra)
+}
+
+/// [`write_run_files`] in dimension D (3 for a model of a 3-D scenario, [`Model::dim`]):
+/// trajectory.csv and events.csv with D components per vector.
+pub fn write_run_files_in<O: Observer<D>, const D: usize>(
+    model: &Model,
+    tmp: &Path,
+    every: u64,
+    extra: &mut O,
+) -> Result<(Outcome<D>, Summary), OutputError>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let path = tmp.join("trajectory.csv");
     let file = fs::File::create(&path).map_err(io_err(&path))?;
     let joints = model.arm.as_ref().map_or(0, |a| a.q0.len());
-    let mut obs = CsvObserver::new(
+    let mut obs = CsvObserver::new_in(
         BufWriter::with_capacity(1 << 16, file),
         every,
         model.supervisor.stiffness,
+        D,
         joints,
     );
-    let done = run_analysed(model, &mut Tee(&mut obs, extra));
+    let done = run_analysed_in(model, &mut Tee(&mut obs, extra));
     obs.finish().map_err(io_err(&path))?;
     let ev = tmp.join("events.csv");
-    fs::write(&ev, events_csv(&done.out.state.log.events)).map_err(io_err(&ev))?;
+    fs::write(&ev, events_csv_in(&done.out.state.log.events)).map_err(io_err(&ev))?;
     let st = tmp.join("stability.json");
     let json = serde_json::to_string_pretty(&done.stability).expect("report serialises");
     fs::write(&st, json + "\n").map_err(io_err(&st))?;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use forcenav_sim::analysis::check::sampled_data_warnings;
-use forcenav_sim::output::run_to_dir;
+use forcenav_sim::output::run_summary_to_dir;
 use forcenav_sim::record::Summary;
 use forcenav_sim::{Model, Termination};
 
@@ -31,7 +31,7 @@ pub(crate) fn run(
     for w in sampled_data_warnings(&model) {
         eprintln!("warning: {w}");
     }
-    let (_, summary) = run_to_dir(&model, &dir, every, force).map_err(Failure::output)?;
+    let summary = run_summary_to_dir(&model, &dir, every, force).map_err(Failure::output)?;
     print_summary(&summary, &model, &dir);
     Ok(if summary.termination == Termination::Converged {
         ExitCode::SUCCESS

@@ -57,6 +57,41 @@ pub trait NavigationField<const D: usize = 2> {
     }
 }
 
+/// The quadratic field c‖x − x_D‖² in any dimension (no prior knowledge), with the optional
+/// free-motion speed limit φ̃ = h(φ) ([`reshape`]): the field of a 3-D point robot, whose known
+/// map is empty. In the plane [`Field::quadratic`] is the same formula, with the known map's
+/// terms besides.
+///
+/// ```
+/// use forcenav_control::field::{NavigationField, Quadratic};
+/// use forcenav_control::math::vec3;
+/// let f = Quadratic { goal: vec3(0.0, 0.0, 1.0), scale: 1.0, reshape: None };
+/// let (phi, grad) = f.eval(vec3(0.0, 0.0, 0.5));
+/// assert_eq!((phi, grad), (0.25, vec3(0.0, 0.0, -1.0)));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Quadratic<const D: usize> {
+    /// Destination x_D (m).
+    pub goal: VecN<D>,
+    /// Scale c multiplying φ (φ in m²).
+    pub scale: f64,
+    /// The free-motion speed limit φ̃ = h(φ), if set.
+    pub reshape: Option<Reshape>,
+}
+
+impl<const D: usize> NavigationField<D> for Quadratic<D> {
+    #[inline]
+    fn eval(&self, x: VecN<D>) -> (f64, VecN<D>) {
+        let r = x - self.goal;
+        let c = self.scale;
+        let (phi, grad) = (c * r.norm_squared(), c * (2.0 * r));
+        match &self.reshape {
+            None => (phi, grad),
+            Some(h) => h.apply(phi, grad),
+        }
+    }
+}
+
 /// Which formula combines γ and β into φ.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FieldKind {

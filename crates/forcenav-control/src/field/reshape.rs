@@ -41,7 +41,7 @@
 //! analysis reads.
 
 use super::{Field, FieldKind, NavigationField};
-use crate::math::{vec2, Mat2, Vec2};
+use crate::math::{vec2, Mat2, Vec2, VecN};
 
 /// The monotone reshaping h of φ: the identity up to `phi0`, a square root beyond.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,7 +82,7 @@ impl Reshape {
 
     /// (φ̃, ∇φ̃) = (h(φ), h'(φ)∇φ).
     #[inline]
-    pub fn apply(&self, phi: f64, grad: Vec2) -> (f64, Vec2) {
+    pub fn apply<const D: usize>(&self, phi: f64, grad: VecN<D>) -> (f64, VecN<D>) {
         let (v, d, _) = self.h(phi);
         (v, grad * d)
     }
@@ -113,8 +113,8 @@ pub struct Reshaped<F> {
     pub reshape: Reshape,
 }
 
-impl<F: NavigationField> NavigationField for Reshaped<F> {
-    fn eval(&self, x: Vec2) -> (f64, Vec2) {
+impl<F: NavigationField<D>, const D: usize> NavigationField<D> for Reshaped<F> {
+    fn eval(&self, x: VecN<D>) -> (f64, VecN<D>) {
         let (phi, grad) = self.inner.eval(x);
         self.reshape.apply(phi, grad)
     }

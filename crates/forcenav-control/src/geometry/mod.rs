@@ -11,9 +11,9 @@
 //! (about 10⁶ calls per scenario).
 //!
 //! In space, [`Shape3`] is a sphere, a capsule, a rounded box oriented by URDF roll–pitch–yaw
-//! or a smooth union, with the same queries ([`PointQuery3`], [`Projection3`],
-//! [`Shape3::gradient`], [`Shape3::aabb`]) and the same smooth-min blend; no world reads
-//! them yet (the 3-D point robot that will is being added).
+//! or a smooth union, with the same queries ([`PointQuery`]`<3>`, [`Projection3`],
+//! [`Shape3::gradient`], [`Shape3::aabb`]) and the same smooth-min blend; the simulator's 3-D
+//! world reads them.
 //!
 //! Who reads it: `forcenav_sim::world` builds the true world from these shapes (and
 //! re-exports them as `forcenav_sim::world::shapes`), turning a point query into a contact
@@ -31,7 +31,7 @@ mod shape3;
 
 pub use kernels::smooth_min;
 pub use shape::{PointQuery, Projection, Shape};
-pub use shape3::{PointQuery3, Projection3, Shape3};
+pub use shape3::{Projection3, Shape3};
 
 #[cfg(test)]
 mod tests;

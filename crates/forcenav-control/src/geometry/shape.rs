@@ -4,30 +4,35 @@
 //! [`super::kernels`]'s.
 
 use super::kernels::{box_q, segment_distance, sign, smooth_min, to_box_frame, X_AXIS};
-use crate::math::{vec2, Vec2};
+use crate::math::{vec2, Vec2, VecN};
 
-/// Result of a point query ([`PointQuery::project`]).
+/// Result of a point query ([`PointQuery::project`]), in the plane (D = 2, the default) or in
+/// space (D = 3, [`super::Projection3`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Projection {
+pub struct Projection<const D: usize = 2> {
     /// Signed distance from the query point to the surface (metres, `> 0` outside).
     pub signed_distance: f64,
     /// Outward unit normal: the gradient of the sdf at the query point, normalised.
-    pub normal: Vec2,
+    pub normal: VecN<D>,
     /// Closest surface point, `p − signed_distance · normal`.
     ///
     /// Exact for [`Shape::Disk`], [`Shape::Capsule`] and [`Shape::RoundedBox`]; for a
     /// [`Shape::SmoothUnion`] (whose sdf is only a bound on the Euclidean distance inside the
     /// blend region) it is a first-order estimate.
-    pub closest: Vec2,
+    pub closest: VecN<D>,
 }
 
-/// Point queries against a shape (in the spirit of parry's `PointQuery`).
-pub trait PointQuery {
+/// Point queries against a shape (in the spirit of parry's `PointQuery`): the one query trait
+/// of the world's shapes, over the dimension D ([`Shape`] in the plane, [`super::Shape3`] in
+/// space).
+pub trait PointQuery<const D: usize = 2> {
     /// Signed distance from `p` to the surface: `> 0` outside, `< 0` inside (metres).
-    fn signed_distance(&self, p: Vec2) -> f64;
+    fn signed_distance(&self, p: VecN<D>) -> f64;
     /// Signed distance, outward unit normal (gradient of the sdf, normalised) and closest surface
     /// point (`p − d·n`).
-    fn project(&self, p: Vec2) -> Projection;
+    fn project(&self, p: VecN<D>) -> Projection<D>;
+    /// A conservative axis-aligned bounding box (lower and upper corners), for culling.
+    fn bounds(&self) -> (VecN<D>, VecN<D>);
 }
 
 /// An obstacle of the simulated world.
@@ -312,5 +317,10 @@ impl PointQuery for Shape {
             normal,
             closest: p - normal * d,
         }
+    }
+
+    #[inline]
+    fn bounds(&self) -> (Vec2, Vec2) {
+        Shape::aabb(self)
     }
 }

@@ -1,4 +1,4 @@
-//! [`Shape3`], [`Projection3`] and the [`PointQuery3`] trait: the obstacles of a 3-D point
+//! [`Shape3`], [`Projection3`] and the [`PointQuery`] trait: the obstacles of a 3-D point
 //! robot as data and their point queries, the spatial counterpart of [`super::shape`].
 //!
 //! The API mirrors the planar one: a sphere, a capsule, a rounded box (oriented by URDF's
@@ -12,35 +12,14 @@
 //! shapes are plain data without serde, which the scenario layer converts into.
 
 use super::kernels::{sign, smooth_min};
+use super::shape::{PointQuery, Projection};
 use crate::math::{vec3, Matrix3, Vec3};
 
 /// Fallback normal when the gradient vanishes or is undefined.
 const X3: Vec3 = Vec3::new(1.0, 0.0, 0.0);
 
-/// Result of a point query ([`PointQuery3::project`]): the 3-D [`super::Projection`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Projection3 {
-    /// Signed distance from the query point to the surface (metres, `> 0` outside).
-    pub signed_distance: f64,
-    /// Outward unit normal: the gradient of the sdf at the query point, normalised.
-    pub normal: Vec3,
-    /// Closest surface point, `p − signed_distance · normal`.
-    ///
-    /// Exact for [`Shape3::Sphere`], [`Shape3::Capsule`] and [`Shape3::RoundedBox`]; for a
-    /// [`Shape3::SmoothUnion`] (whose sdf is only a bound on the Euclidean distance inside the
-    /// blend region) it is a first-order estimate.
-    pub closest: Vec3,
-}
-
-/// Point queries against a 3-D shape: the spatial [`super::PointQuery`], for code generic over
-/// the shapes of a 3-D world.
-pub trait PointQuery3 {
-    /// Signed distance from `p` to the surface: `> 0` outside, `< 0` inside (metres).
-    fn signed_distance(&self, p: Vec3) -> f64;
-    /// Signed distance, outward unit normal (gradient of the sdf, normalised) and closest surface
-    /// point (`p − d·n`).
-    fn project(&self, p: Vec3) -> Projection3;
-}
+/// Result of a point query in space: [`Projection`]`<3>`.
+pub type Projection3 = Projection<3>;
 
 /// An obstacle of a simulated 3-D world.
 ///
@@ -165,7 +144,7 @@ impl Shape3 {
     /// For spheres, capsules and boxes the gradient is a unit vector, the outward normal (they
     /// are exact distance fields); for a smooth union it is propagated exactly through the
     /// smooth-min fold and its norm is `≤ 1` (it can vanish, e.g. midway between two blended
-    /// spheres) — [`PointQuery3::project`] normalises it. Where the sdf is not differentiable
+    /// spheres) — [`PointQuery::project`] normalises it. Where the sdf is not differentiable
     /// a valid one-sided choice is returned (sphere centre: `+x`; point on a capsule's
     /// segment: a fixed unit vector perpendicular to `b − a` (its cross product with the axis of
     /// `b − a`'s smallest component), `+x` if `a == b`; box medial surface: the face
@@ -392,7 +371,7 @@ impl Shape3 {
     }
 }
 
-impl PointQuery3 for Shape3 {
+impl PointQuery<3> for Shape3 {
     #[inline]
     fn signed_distance(&self, p: Vec3) -> f64 {
         Shape3::signed_distance(self, p)
@@ -401,6 +380,11 @@ impl PointQuery3 for Shape3 {
     #[inline]
     fn project(&self, p: Vec3) -> Projection3 {
         Shape3::project(self, p)
+    }
+
+    #[inline]
+    fn bounds(&self) -> (Vec3, Vec3) {
+        Shape3::aabb(self)
     }
 }
 

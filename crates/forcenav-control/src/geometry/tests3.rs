@@ -418,7 +418,7 @@ fn member_cull_is_bit_exact_on_an_axis_aligned_frame() {
 
 #[test]
 fn point_query3_trait_is_the_inherent_query() {
-    fn via_trait<Q: PointQuery3>(q: &Q, p: Vec3) -> (f64, Projection3) {
+    fn via_trait<Q: PointQuery<3>>(q: &Q, p: Vec3) -> (f64, Projection3) {
         (q.signed_distance(p), q.project(p))
     }
     let b = Shape3::rounded_box(

@@ -64,6 +64,39 @@ pub enum ContactRecovery {
     },
 }
 
+/// How the slide direction is chosen in space, where the tangent plane of the surface holds a
+/// circle of directions (paper-notes §2.20). In the plane there is one slide line and this is
+/// not read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SlidePlane {
+    /// The default: the plane spanned by η and −∇φ at the hit, fixed for the episode; the
+    /// slide follows the surface's intersection with it, τ = s·normalize(n × η). A loop closed
+    /// in the plane (back within `loop_tol` of where the plane was set, after ≥ 4·`loop_tol`
+    /// of reach and ≥ 10·`loop_tol` of path) turns it about η by π/`planes`; once loops have
+    /// closed in `planes` planes the supervisor reports that no exit was found
+    /// ([`super::Supervisor::exploration`]). `loop_tol` = 0 never turns it.
+    Hit {
+        /// Planes to explore before answering (≥ 1).
+        planes: u32,
+        /// Loop-closure tolerance (m).
+        loop_tol: f64,
+    },
+    /// The plane re-chosen at every sample from the current η and −∇φ: the tangent projection
+    /// of −∇φ, which stops at the minimum of φ on the surface (the pitfall of §2.20, kept to be
+    /// measured beside the default).
+    Follow,
+}
+
+impl Default for SlidePlane {
+    /// [`SlidePlane::Hit`] with 4 planes and a 2 mm loop tolerance (`sim.loop_tol`'s default).
+    fn default() -> Self {
+        SlidePlane::Hit {
+            planes: 4,
+            loop_tol: 2e-3,
+        }
+    }
+}
+
 /// Every parameter of the supervisor and its laws. Gains act on a unit task-space mass (the
 /// robot model multiplies u_s by M, eq. 3).
 #[derive(Clone, Debug, PartialEq)]
@@ -107,6 +140,8 @@ pub struct SupervisorConfig {
     pub tie_tol: f64,
     /// Slide sign s used on a tie (+1 or −1).
     pub default_slide_sign: f64,
+    /// How the slide plane is kept in space (paper-notes §2.20); not read in the plane.
+    pub slide_plane: SlidePlane,
     /// Obstacle stiffness K the gains were designed for (N/m): enters the strict bound.
     pub stiffness: f64,
     /// Lower and upper bounds on the eigenvalues of the task-space inertia M (kg), used only
@@ -174,6 +209,7 @@ impl Default for SupervisorConfig {
             },
             tie_tol: 1e-9,
             default_slide_sign: 1.0,
+            slide_plane: SlidePlane::default(),
             stiffness: 1e4,
             inertia_bounds: (1.0, 1.0),
         }

@@ -535,7 +535,15 @@ mod tests {
         let f = vec2(0.0, -0.1);
         let eta = vec2(0.0, -1.0);
         assert_eq!(
-            off.feed_forward(&mut r, 1e-3, 0.0, f, 0.1, true, vec2(0.02, 0.0).dot(&rot90(eta))),
+            off.feed_forward(
+                &mut r,
+                1e-3,
+                0.0,
+                f,
+                0.1,
+                true,
+                vec2(0.02, 0.0).dot(&rot90(eta))
+            ),
             None
         );
         assert!(r.is_empty());
@@ -545,7 +553,15 @@ mod tests {
         };
         for k in 0..100 {
             let t = k as f64 * 1e-3;
-            let a = on.feed_forward(&mut r, 1e-3, t, f, 0.1, false, vec2(0.02, 0.0).dot(&rot90(eta)));
+            let a = on.feed_forward(
+                &mut r,
+                1e-3,
+                t,
+                f,
+                0.1,
+                false,
+                vec2(0.02, 0.0).dot(&rot90(eta)),
+            );
             assert_eq!(a, None);
         }
         assert!(r.is_empty());

@@ -321,7 +321,14 @@ impl<const D: usize> CornerMemory<D> {
     /// // Once the floor's normal is older than the memory, the literal term again.
     /// assert_eq!(m.direction_term(0.2, 0.1, eta, tau, neg_grad), -0.6);
     /// ```
-    pub fn direction_term(&self, t: f64, memory: f64, eta: VecN<D>, tau: VecN<D>, neg_grad: VecN<D>) -> f64 {
+    pub fn direction_term(
+        &self,
+        t: f64,
+        memory: f64,
+        eta: VecN<D>,
+        tau: VecN<D>,
+        neg_grad: VecN<D>,
+    ) -> f64 {
         let mut g = neg_grad.dot(&eta);
         for &(tj, ej) in &self.normals[..self.len] {
             if t - tj <= memory + super::TIME_SLACK && (eta - ej).dot(&tau) > CONCAVE_TURN {

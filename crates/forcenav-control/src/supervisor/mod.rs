@@ -56,7 +56,7 @@ mod step;
 
 pub use config::{
     strict_speed_bound, ConfigError, ContactRecovery, GainCondition, GainInequality, Param, ReArm,
-    Reason, SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
+    Reason, SlidePlane, SpeedTest, SupervisorConfig, DEFAULT_DWELL_TIME,
 };
 pub use curvature::{
     CurvatureCompensation, NormalRate, RateEstimate, MIN_FIT_SAMPLES, MIN_NORMAL_COHERENCE,
@@ -88,6 +88,15 @@ impl Mode {
             Mode::Contact => "contact",
         }
     }
+}
+
+/// What the robot has explored in space ([`Supervisor::exploration`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Exploration {
+    /// Slide planes of the current episode in which a loop has closed.
+    pub planes_closed: u32,
+    /// Loops have closed in every plane [`SlidePlane::Hit`] explores: no exit was found.
+    pub exhausted: bool,
 }
 
 /// The memory of one contact episode, set by the reset map (nc → c) at the hit.
@@ -173,6 +182,7 @@ pub struct Supervisor<const D: usize = 2> {
     integral: state::ForceIntegral,
     cycles: state::CycleMemory<D>,
     stall: state::StallMemory<D>,
+    explore: state::Exploration<D>,
     last: Option<StepInfo<D>>,
 }
 
@@ -199,6 +209,7 @@ impl<const D: usize> Supervisor<D> {
             integral: state::ForceIntegral::default(),
             cycles: state::CycleMemory::default(),
             stall: state::StallMemory::default(),
+            explore: state::Exploration::default(),
             last: None,
         }
     }
@@ -208,6 +219,18 @@ impl<const D: usize> Supervisor<D> {
     /// sign, and the run should end (`cycling`). None otherwise.
     pub fn cycle(&self) -> Option<&Cycle<D>> {
         self.cycles.cycle.as_ref()
+    }
+
+    /// What the robot has explored of the surface in space ([`SlidePlane::Hit`]): the slide
+    /// planes in which a loop has closed in the current episode, and whether that was all of
+    /// them — then no exit was found, and the run should end `no_exit_found` (paper-notes
+    /// §2.20). Always zero and `false` in the plane, where the simulator's loop closure
+    /// answers.
+    pub fn exploration(&self) -> Exploration {
+        Exploration {
+            planes_closed: self.explore.closed,
+            exhausted: self.explore.exhausted,
+        }
     }
 
     /// The hit points remembered across episodes ([`CycleBreak::FlipOnce`]).
@@ -252,7 +275,7 @@ impl<const D: usize> Supervisor<D> {
 mod tests {
     use super::*;
     use crate::field::Field;
-    use crate::math::vec2;
+    use crate::math::{vec2, Vec2};
 
     fn hit(sup: &mut Supervisor, field: &Field) -> StepInfo {
         sup.step(0.0, vec2(0.5, 0.0), vec2(-0.1, 0.0), vec2(-1.0, 0.0), field)
@@ -346,7 +369,7 @@ mod tests {
                 k as f64 * 1e-3,
                 vec2(0.5, 0.0),
                 vec2(0.0, 0.0),
-                VecN::<D>::zeros(),
+                Vec2::zeros(),
                 &field,
             );
             if let Some(Transition::Exit(c)) = i.transition {
@@ -370,7 +393,7 @@ mod tests {
         let mut flipped_at = None;
         for k in 1..=20_500 {
             let t = k as f64 * 1e-3;
-            let i = sup.step(t, vec2(0.5, 0.0), VecN::<D>::zeros(), vec2(-0.1, 0.0), &field);
+            let i = sup.step(t, vec2(0.5, 0.0), Vec2::zeros(), vec2(-0.1, 0.0), &field);
             assert_eq!(i.mode, Mode::Contact);
             if flipped_at.is_none() && i.tau.dot(&first) < 0.0 {
                 flipped_at = Some(k);
@@ -391,7 +414,7 @@ mod tests {
             let i = sup.step(
                 k as f64 * 1e-3,
                 vec2(0.5, 0.0),
-                VecN::<D>::zeros(),
+                Vec2::zeros(),
                 vec2(-0.1, 0.0),
                 &field,
             );
@@ -427,7 +450,7 @@ mod tests {
         let mut backing = None;
         for k in 1..=10_100 {
             let tk = t + k as f64 * dt;
-            let i = sup.step(tk, stuck, VecN::<D>::zeros(), f, &field);
+            let i = sup.step(tk, stuck, Vec2::zeros(), f, &field);
             if backing.is_none() && i.u_s.x < -0.1 {
                 backing = Some(tk);
             }
@@ -446,7 +469,7 @@ mod tests {
         let mut x = stuck;
         for _ in 0..2000 {
             t += dt;
-            let i = sup.step(t, x, VecN::<D>::zeros(), f, &field);
+            let i = sup.step(t, x, Vec2::zeros(), f, &field);
             x.x += i.u_s.x.clamp(-0.02, 0.02) * dt;
             if sup.slide_speed() > 0.0 {
                 break;
@@ -455,7 +478,7 @@ mod tests {
         assert!((stuck - x).norm() >= 0.01 - 1e-4, "backed out 10 mm: {x:?}");
         let ep = sup.episode().unwrap();
         assert_eq!(ep.slide_sign, -sign0, "slides on away from the stall point");
-        let i = sup.step(t + dt, x, VecN::<D>::zeros(), f, &field);
+        let i = sup.step(t + dt, x, Vec2::zeros(), f, &field);
         assert!(
             i.tau.x < 0.0,
             "τ points away from the stall point: {:?}",

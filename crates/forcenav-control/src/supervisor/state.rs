@@ -19,7 +19,7 @@ use super::{
     Breadcrumbs, CornerMemory, Cycle, Episode, HitMemory, NormalRate, ReArm, SupervisorConfig,
     BREADCRUMB_SPACING, RETRACE_GAIN, TIME_SLACK,
 };
-use crate::math::{slide_tangent, VecN};
+use crate::math::{slide_tangent, to_space, Vec3, VecN};
 
 /// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
 /// while still pressed: a new, harder contact rather than the residual press of the exit.
@@ -278,6 +278,66 @@ impl<const D: usize> StallMemory<D> {
                 r
             }
         })
+    }
+}
+
+/// The slide planes explored in space (paper-notes §2.20): where the current plane was set,
+/// how far the robot has got from there and slid since, the planes in which a loop has
+/// closed and the hit normal they turn about.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Exploration<const D: usize = 2> {
+    pub(super) origin: VecN<D>,
+    pub(super) last: VecN<D>,
+    pub(super) reach: f64,
+    pub(super) path: f64,
+    pub(super) axis: Vec3,
+    pub(super) closed: u32,
+    pub(super) exhausted: bool,
+}
+
+impl<const D: usize> Default for Exploration<D> {
+    #[inline(always)]
+    fn default() -> Self {
+        Exploration {
+            origin: VecN::<D>::zeros(),
+            last: VecN::<D>::zeros(),
+            reach: 0.0,
+            path: 0.0,
+            axis: Vec3::zeros(),
+            closed: 0,
+            exhausted: false,
+        }
+    }
+}
+
+impl<const D: usize> Exploration<D> {
+    /// A new episode: the first plane is set at the hit point `x`, about the hit normal.
+    #[inline(always)]
+    pub(super) fn start(&mut self, x: VecN<D>, eta: &VecN<D>) {
+        *self = Exploration {
+            origin: x,
+            last: x,
+            axis: to_space(eta),
+            ..Exploration::default()
+        };
+    }
+
+    /// One contact sample at `x`: true when a loop has just closed in the current plane
+    /// (then the next plane starts at `x`).
+    #[inline(always)]
+    pub(super) fn loop_closed(&mut self, x: VecN<D>, loop_tol: f64) -> bool {
+        self.path += (x - self.last).norm();
+        self.last = x;
+        let d = (x - self.origin).norm();
+        self.reach = self.reach.max(d);
+        let closed = self.reach > 4.0 * loop_tol && self.path > 10.0 * loop_tol && d < loop_tol;
+        if closed {
+            self.closed += 1;
+            self.origin = x;
+            self.reach = 0.0;
+            self.path = 0.0;
+        }
+        closed
     }
 }
 

@@ -19,15 +19,22 @@
 use super::state::ForceIntegral;
 use super::{
     slide_speed, ContactRecovery, CurvatureCompensation, CycleBreak, Episode, ExitCause,
-    GuardTerms, Mode, ReArm, SlideSpeed, SpeedTest, StepInfo, Supervisor, SupervisorConfig,
-    Transition, Visit, TIME_SLACK,
+    GuardTerms, Mode, ReArm, SlidePlane, SlideSpeed, SpeedTest, StepInfo, Supervisor,
+    SupervisorConfig, Transition, Visit, TIME_SLACK,
 };
 use crate::field::NavigationField;
 use crate::laws::{contact_law, free_law, ContactTerms};
-use crate::math::{in_slide_plane, slide_plane_normal, slide_tangent, Vec3, VecN, Z_AXIS};
+use crate::math::{
+    in_slide_plane, slide_plane_normal, slide_tangent, to_space, turn_about, Vec3, VecN, Z_AXIS,
+};
 
 /// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
 /// terms (G_nc's from `sense`, the exit guard's filled by `contact_mode`).
+/// |n × η| below which the slide plane of space is re-chosen (about 3°: η has turned to
+/// within 3° of the plane's normal, where the plane's section of the surface stops being a
+/// usable slide line).
+const REPLANE_SINE: f64 = 0.05;
+
 #[derive(Clone, Copy, Debug)]
 struct Sample<const D: usize = 2> {
     /// Time (s).
@@ -133,7 +140,11 @@ impl<const D: usize> Supervisor<D> {
         self.reference.slide = 0.0;
         let (u_s, tau, curvature_accel) = match (self.mode, self.episode) {
             (Mode::Contact, Some(ep)) => self.contact_input(&s, &ep, hit_now, slide_before),
-            _ => (free_law(self.cfg.k_d_free, v, s.grad), VecN::<D>::zeros(), 0.0),
+            _ => (
+                free_law(self.cfg.k_d_free, v, s.grad),
+                VecN::<D>::zeros(),
+                0.0,
+            ),
         };
         let info = StepInfo {
             mode: self.mode,
@@ -249,6 +260,7 @@ impl<const D: usize> Supervisor<D> {
         self.surface.normal_rate.clear();
         self.reference.last_contact = None;
         self.stall.start(s.x, s.t);
+        self.explore.start(s.x, &self.surface.eta);
         self.mode = Mode::Contact;
         Transition::Hit
     }
@@ -275,7 +287,13 @@ impl<const D: usize> Supervisor<D> {
                 .watch((s.x, s.t, s.phi), (tol, stall_time), ep, &mut self.cycles);
             self.stall.back_out(s.x, tol, self.surface.eta, ep);
         }
-        let ep = *ep;
+        if D == 3 {
+            self.keep_slide_plane(s);
+        }
+        let ep = *self
+            .episode
+            .as_ref()
+            .expect("contact mode always has an episode");
         self.exit_terms(&ep, s);
         let lost = match self.cfg.contact_recovery {
             ContactRecovery::Robust { lost_timeout, .. } => {
@@ -295,6 +313,46 @@ impl<const D: usize> Supervisor<D> {
 
     /// The exit guard's terms (33b): φ decreased since the hit, −∇φ points out of the
     /// obstacle (with the corner memory's remembered normals), and the speed test.
+    /// The slide plane in space (paper-notes §2.20): under [`SlidePlane::Follow`] re-chosen
+    /// from this sample's η and −∇φ; under [`SlidePlane::Hit`] kept, re-chosen only where η
+    /// has turned parallel to its normal (n × η vanishes), and turned about the hit normal by
+    /// π/planes when a loop closes in it — after `planes` loops, the exploration is exhausted.
+    #[inline(always)]
+    fn keep_slide_plane(&mut self, s: &Sample<D>) {
+        let cfg = &self.cfg;
+        let eta = self.surface.eta;
+        let ep = self
+            .episode
+            .as_mut()
+            .expect("contact mode always has an episode");
+        let replane = |ep: &mut Episode<D>| {
+            let (n, sign, tie) = downhill_slide_frame(cfg, s.grad, eta);
+            ep.slide_normal = n;
+            ep.slide_sign = sign;
+            ep.tie_break = tie;
+        };
+        match cfg.slide_plane {
+            SlidePlane::Follow => replane(ep),
+            SlidePlane::Hit { planes, loop_tol } => {
+                if ep.slide_normal.cross(&to_space(&eta)).norm() < REPLANE_SINE {
+                    replane(ep);
+                    self.surface.normal_rate.clear();
+                }
+                if loop_tol > 0.0 && self.explore.loop_closed(s.x, loop_tol) {
+                    if self.explore.closed >= planes.max(1) {
+                        self.explore.exhausted = true;
+                    } else {
+                        let k = f64::from(planes.max(1));
+                        let axis = self.explore.axis;
+                        ep.slide_normal =
+                            turn_about(&ep.slide_normal, &axis, std::f64::consts::PI / k);
+                        self.surface.normal_rate.clear();
+                    }
+                }
+            }
+        }
+    }
+
     #[inline(always)]
     fn exit_terms(&self, ep: &Episode<D>, s: &mut Sample<D>) {
         let eta = self.surface.eta;
@@ -447,7 +505,12 @@ impl<const D: usize> Supervisor<D> {
     /// the re-acquisition of the last contact (capped at max(v̄_d, approach speed) under the
     /// robust recovery); None while the force is sensed (which updates the last contact).
     #[inline(always)]
-    fn reacquire(&mut self, s: &Sample<D>, ep: &Episode<D>, retrace: Option<VecN<D>>) -> Option<VecN<D>> {
+    fn reacquire(
+        &mut self,
+        s: &Sample<D>,
+        ep: &Episode<D>,
+        retrace: Option<VecN<D>>,
+    ) -> Option<VecN<D>> {
         if s.sensing {
             self.reference.last_contact = Some(s.x);
         }

@@ -181,8 +181,8 @@ pub(crate) fn disk(center: Vec2, radius: f64) -> ObstacleSpec {
 pub(crate) fn capsule(a: Vec2, b: Vec2, radius: f64) -> ObstacleSpec {
     let (a, b) = (qv(a), qv(b));
     ObstacleSpec::Capsule {
-        a: [a.x, a.y],
-        b: [b.x, b.y],
+        a: vec![a.x, a.y],
+        b: vec![b.x, b.y],
         radius: q(radius),
     }
 }

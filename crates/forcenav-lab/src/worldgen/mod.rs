@@ -213,8 +213,8 @@ pub fn generate(base: &Spec, seed: u64, mix: Mix) -> Result<GeneratedWorld, Worl
         };
         let mut spec = base.clone();
         spec.name = format!("random-{}-{seed}", family.name());
-        spec.start = [c.start.x, c.start.y];
-        spec.goal = [c.goal.x, c.goal.y];
+        spec.start = vec![c.start.x, c.start.y];
+        spec.goal = vec![c.goal.x, c.goal.y];
         spec.world.obstacles = c.obstacles;
         if !inside(&spec) {
             continue;
@@ -271,15 +271,15 @@ pub fn generate(base: &Spec, seed: u64, mix: Mix) -> Result<GeneratedWorld, Worl
 
 /// Whether start, goal and every obstacle's bounding box lie inside the limits.
 fn inside(spec: &Spec) -> bool {
-    let n = |p: [f64; 2]| (p[0] * p[0] + p[1] * p[1]).sqrt();
-    if n(spec.start) > POINT_LIMIT || n(spec.goal) > POINT_LIMIT {
+    let n = |p: &[f64]| (p[0] * p[0] + p[1] * p[1]).sqrt();
+    if n(&spec.start) > POINT_LIMIT || n(&spec.goal) > POINT_LIMIT {
         return false;
     }
     spec.world.obstacles.iter().all(|o| {
         let (lo, hi) = o.to_shape().aabb();
         [lo, hi, vec2(lo.x, hi.y), vec2(hi.x, lo.y)]
             .iter()
-            .all(|c| n([c.x, c.y]) <= OBSTACLE_LIMIT)
+            .all(|c| n(&[c.x, c.y]) <= OBSTACLE_LIMIT)
     })
 }
 

@@ -8,7 +8,23 @@ use std::collections::BTreeMap;
 pub fn numbers(o: &ObstacleSpec, out: &mut Vec<f64>) {
     match o {
         ObstacleSpec::Disk { center, radius } => out.extend([center[0], center[1], *radius]),
-        ObstacleSpec::Capsule { a, b, radius } => out.extend([a[0], a[1], b[0], b[1], *radius]),
+        ObstacleSpec::Sphere { center, radius } => {
+            out.extend(center);
+            out.push(*radius);
+        }
+        ObstacleSpec::Box {
+            center,
+            half_extents,
+            rounding,
+            rpy,
+        } => {
+            out.extend(center.iter().chain(half_extents).chain(rpy));
+            out.push(*rounding);
+        }
+        ObstacleSpec::Capsule { a, b, radius } => {
+            out.extend(a.iter().chain(b));
+            out.push(*radius);
+        }
         ObstacleSpec::RoundedBox {
             center,
             half_extents,

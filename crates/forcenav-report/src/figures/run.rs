@@ -215,7 +215,7 @@ pub fn fig_coordinates(run: &RunData, out: &Path, base: &str) -> Result<Vec<Path
         .push(Line::new("x", series(&run.rows, &keep, |r| r.x.x), BLUE));
     p.lines
         .push(Line::new("y", series(&run.rows, &keep, |r| r.x.y), ORANGE));
-    let g = run.spec.goal;
+    let g = &run.spec.goal;
     p.lines.push(
         Line::new(
             format!("goal x_D = {}", fmt_g(g[0])),

@@ -145,7 +145,7 @@ fn check_page(run: &RunData, html_path: &Path) -> serde_json::Value {
     let v = &data["view"];
     let (x0, x1) = (v["x0"].as_f64().unwrap(), v["x1"].as_f64().unwrap());
     let (y0, y1) = (v["y0"].as_f64().unwrap(), v["y1"].as_f64().unwrap());
-    for p in [run.spec.start, run.spec.goal] {
+    for p in [&run.spec.start, &run.spec.goal] {
         assert!(
             p[0] > x0 && p[0] < x1 && p[1] > y0 && p[1] < y1,
             "{p:?} in view"

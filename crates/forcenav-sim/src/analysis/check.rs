@@ -70,13 +70,18 @@ pub struct CheckReport {
     pub ok: bool,
 }
 
-/// Smallest radius of curvature among the obstacles' convex features (disk radii, capsule and
-/// rounded-box radii); `None` without obstacles.
+/// Smallest radius of curvature among the obstacles' convex features (disk and sphere radii,
+/// capsule radii, rounded-box radii and box roundings); `None` without obstacles.
 pub fn min_curvature_radius(obstacles: &[ObstacleSpec]) -> Option<f64> {
     fn walk(o: &ObstacleSpec, best: &mut Option<f64>) {
         let r = match o {
-            ObstacleSpec::Disk { radius, .. } | ObstacleSpec::Capsule { radius, .. } => *radius,
-            ObstacleSpec::RoundedBox { radius, .. } => {
+            ObstacleSpec::Disk { radius, .. }
+            | ObstacleSpec::Sphere { radius, .. }
+            | ObstacleSpec::Capsule { radius, .. } => *radius,
+            ObstacleSpec::RoundedBox { radius, .. }
+            | ObstacleSpec::Box {
+                rounding: radius, ..
+            } => {
                 if *radius > 0.0 {
                     *radius
                 } else {

@@ -13,7 +13,9 @@
 //!
 //! It reads only logged quantities; it is an analysis, not part of the controller.
 
-use forcenav_control::math::Vec2;
+use forcenav_control::math::{Vec2, VecN};
+
+use crate::space::cast;
 use forcenav_control::supervisor::sampled::SampledLoop;
 use forcenav_control::supervisor::{Mode, SpeedTest};
 use nalgebra::{Matrix4, Vector4};
@@ -94,6 +96,22 @@ impl MonitorParams {
         let y = Vector4::new(x1, x2.x, x2.y, x3);
         0.5 * (y.transpose() * self.p_matrix(eta) * y)[(0, 0)]
     }
+
+    /// V_c in dimension D: [`MonitorParams::v_c`] in the plane (bit for bit); in space the
+    /// same quadratic form of (21) with x₂ and η of three components,
+    /// ½(a x₁² + ‖x₂‖² + c x₃² + 2b x₁x₃ − 2(x₁ + x₃) ηᵀx₂).
+    pub fn v_c_in<const D: usize>(&self, x1: f64, x2: VecN<D>, x3: f64, eta: VecN<D>) -> f64 {
+        if D == 2 {
+            return self.v_c(x1, cast(&x2), x3, cast(&eta));
+        }
+        let (kd, kf, ki, k) = (self.k_d, self.k_f, self.k_i, self.stiffness);
+        let a = kd + kf * k - 1.0;
+        let b = ki * k + kd;
+        let c = ki * k + kf * k;
+        let ex = eta.dot(&x2);
+        0.5 * (a * x1 * x1 + x2.norm_squared() + c * x3 * x3 + 2.0 * b * x1 * x3
+            - 2.0 * (x1 + x3) * ex)
+    }
 }
 
 /// The largest eigenvalue of ∇²φ at the goal (1/s²): the stiffness of the free loop (6).
@@ -121,12 +139,12 @@ fn mark(values: Vec<(f64, f64)>) -> (Vec<Entry>, bool) {
 }
 
 /// V_nc = ½‖ẋ‖² + φ at a switch (Prop. 3, corrected).
-fn v_nc(r: &SwitchRecord) -> f64 {
+fn v_nc<const D: usize>(r: &SwitchRecord<D>) -> f64 {
     0.5 * r.v.norm_squared() + r.phi
 }
 
 /// Analyses the switch records of a run (the first record is the initial free entry).
-pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
+pub fn analyse<const D: usize>(records: &[SwitchRecord<D>], p: &MonitorParams) -> StabilityReport {
     let (v_nc_entries, v_nc_decreasing) = mark(
         records
             .iter()
@@ -134,13 +152,13 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
             .map(|r| (r.t, v_nc(r)))
             .collect(),
     );
-    let hits: Vec<&SwitchRecord> = records.iter().filter(|r| r.to == Mode::Contact).collect();
+    let hits: Vec<&SwitchRecord<D>> = records.iter().filter(|r| r.to == Mode::Contact).collect();
     let (v_c_entries, v_c_decreasing) = mark(
         hits.iter()
             .map(|r| {
                 let x1 = (p.f_d - r.f_true) / p.stiffness;
                 let x2 = r.v - r.v_d * r.tau;
-                (r.t, p.v_c(x1, x2, 0.0, r.eta))
+                (r.t, p.v_c_in(x1, x2, 0.0, r.eta))
             })
             .collect(),
     );
@@ -185,7 +203,7 @@ pub fn analyse(records: &[SwitchRecord], p: &MonitorParams) -> StabilityReport {
 /// Per exit (a contact entry followed by a free entry), Prop. 5's conditions, V_nc at
 /// the exit against the hit, and the speed ratio against the strict `bound` (as (33b)).
 /// Episodes are numbered by contact entries, from 1.
-fn exit_checks(records: &[SwitchRecord], bound: f64) -> Vec<ExitCheck> {
+fn exit_checks<const D: usize>(records: &[SwitchRecord<D>], bound: f64) -> Vec<ExitCheck> {
     let mut exits = Vec::new();
     let mut episode = 0;
     for w in records.windows(2) {
@@ -218,7 +236,7 @@ fn exit_checks(records: &[SwitchRecord], bound: f64) -> Vec<ExitCheck> {
 
 /// The speed ratio of each pair of successive hits against the strict `bound` (as
 /// Prop. 6).
-fn hit_pairs(hits: &[&SwitchRecord], bound: f64) -> Vec<HitPair> {
+fn hit_pairs<const D: usize>(hits: &[&SwitchRecord<D>], bound: f64) -> Vec<HitPair> {
     hits.windows(2)
         .enumerate()
         .map(|(i, w)| {

@@ -51,6 +51,39 @@ pub fn trajectory_columns(joints: usize) -> Vec<String> {
     v
 }
 
+/// The 3-D trajectory.csv's first columns: those of [`TRAJECTORY_HEADER`] with three
+/// components per vector.
+pub const TRAJECTORY_HEADER_3D: &str =
+    "t,mode,x,y,z,vx,vy,vz,fx,fy,fz,f,f_true,penetration,phi,grad_x,grad_y,grad_z,v_nc";
+
+/// The 3-D trajectory.csv's further columns: those of [`TRAJECTORY_EXTRA`] with three
+/// components per vector.
+pub const TRAJECTORY_EXTRA_3D: &str = "x3,force_integral,a_curv,eta_x,eta_y,eta_z,tau_x,tau_y,tau_z,ux,uy,uz,g_force,g_phi,g_dir,g_speed,armed,episode";
+
+/// Every column name of trajectory.csv in order for a run in dimension `dim` (2 or 3): in the
+/// plane [`trajectory_columns`]; in space [`TRAJECTORY_HEADER_3D`] and
+/// [`TRAJECTORY_EXTRA_3D`] (the point robot only).
+///
+/// ```
+/// let c = forcenav_sim::record::csv::trajectory_columns_in(3, 0);
+/// assert_eq!(&c[2..11], ["x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"]);
+/// ```
+pub fn trajectory_columns_in(dim: usize, joints: usize) -> Vec<String> {
+    if dim == 3 {
+        TRAJECTORY_HEADER_3D
+            .split(',')
+            .chain(TRAJECTORY_EXTRA_3D.split(','))
+            .map(str::to_string)
+            .collect()
+    } else {
+        trajectory_columns(joints)
+    }
+}
+
+/// Header of events.csv in space: [`EVENTS_HEADER`] with three components per position and
+/// normal.
+pub const EVENTS_HEADER_3D: &str = "episode,t_hit,x_hit,y_hit,z_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,z_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,eta_exit_z,slide_sign,tie_break,exit_cause";
+
 /// Header of events.csv.
 pub const EVENTS_HEADER: &str = "episode,t_hit,x_hit,y_hit,speed_hit,phi_hit,t_exit,x_exit,y_exit,speed_exit,phi_exit,neg_grad_dot_eta_exit,eta_exit_x,eta_exit_y,slide_sign,tie_break,exit_cause";
 

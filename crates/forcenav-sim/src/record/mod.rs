@@ -19,7 +19,7 @@ pub mod csv;
 pub mod json;
 
 use forcenav_control::arm::MAX_LINKS;
-use forcenav_control::math::Vec2;
+use forcenav_control::math::VecN;
 pub use forcenav_control::supervisor::Mode;
 use forcenav_control::supervisor::{ExitCause, GuardTerms};
 use serde::{Deserialize, Serialize};
@@ -55,6 +55,10 @@ pub enum Termination {
     /// a remembered hit point with no decrease of φ after sliding each way from it
     /// (paper-notes §2.11g).
     Cycling,
+    /// In space only (paper-notes §2.20): loops closed in every slide plane explored about the
+    /// hit normal without meeting G_c — no exit was found. Not a proof that the goal is
+    /// enclosed (the rest of the surface is unexplored), hence not `unreachable`.
+    NoExitFound,
 }
 
 impl Termination {
@@ -70,6 +74,7 @@ impl Termination {
             Termination::Unsafe => "unsafe",
             Termination::Stalled => "stalled",
             Termination::Cycling => "cycling",
+            Termination::NoExitFound => "no_exit_found",
         }
     }
 
@@ -87,7 +92,7 @@ impl Termination {
     /// ```
     pub fn answers(self, goal_reachable: Option<bool>) -> bool {
         match goal_reachable {
-            Some(false) => self == Termination::Unreachable,
+            Some(false) => matches!(self, Termination::Unreachable | Termination::NoExitFound),
             Some(true) | None => self == Termination::Converged,
         }
     }
@@ -104,6 +109,7 @@ impl Termination {
             Termination::Unsafe,
             Termination::Stalled,
             Termination::Cycling,
+            Termination::NoExitFound,
         ]
         .into_iter()
         .find(|t| t.as_str() == s)
@@ -184,17 +190,17 @@ pub fn parse_mode(s: &str) -> Option<Mode> {
 
 /// One logged control sample (one row of trajectory.csv).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Row {
+pub struct Row<const D: usize = 2> {
     /// Time t_k (s).
     pub t: f64,
     /// Mode after the update at t_k.
     pub mode: Mode,
     /// Position (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
     /// Measured force the robot exerts on the obstacle (N), noise included.
-    pub f: Vec2,
+    pub f: VecN<D>,
     /// True contact force norm (N).
     pub f_true: f64,
     /// True penetration (m).
@@ -202,17 +208,17 @@ pub struct Row {
     /// φ(x) as the controller evaluated it.
     pub phi: f64,
     /// ∇φ(x).
-    pub grad: Vec2,
+    pub grad: VecN<D>,
     /// ∫Δf dσ of the contact law (N·s); x₃ of (17) is this over K.
     pub force_integral: f64,
     /// Curvature feed-forward a_c along η in u_s (m/s²); 0 when off.
     pub curvature_accel: f64,
     /// η in use.
-    pub eta: Vec2,
+    pub eta: VecN<D>,
     /// τ in use (0 in free mode).
-    pub tau: Vec2,
+    pub tau: VecN<D>,
     /// Actuator command u (N).
-    pub u: Vec2,
+    pub u: VecN<D>,
     /// Guard terms.
     pub guards: GuardTerms,
     /// Contact detector armed.
@@ -225,7 +231,7 @@ pub struct Row {
     pub joints: Option<JointRow>,
 }
 
-impl Row {
+impl<const D: usize> Row<D> {
     /// V_nc = ½‖ẋ‖² + φ (Prop. 3, corrected): the `v_nc` column.
     pub fn v_nc(&self) -> f64 {
         0.5 * self.v.norm_squared() + self.phi
@@ -237,6 +243,36 @@ impl Row {
         self.force_integral / stiffness
     }
 
+    /// The numbers of one trajectory.csv record, in [`crate::record::csv::trajectory_columns_in`]'s
+    /// order for this dimension (the vectors with D components each), passed to `out` one by
+    /// one.
+    pub fn for_each_number(&self, stiffness: f64, mut out: impl FnMut(f64)) {
+        out(self.t);
+        self.x.iter().for_each(|&c| out(c));
+        self.v.iter().for_each(|&c| out(c));
+        self.f.iter().for_each(|&c| out(c));
+        out(self.f.norm());
+        out(self.f_true);
+        out(self.penetration);
+        out(self.phi);
+        self.grad.iter().for_each(|&c| out(c));
+        out(self.v_nc());
+        out(self.x3(stiffness));
+        out(self.force_integral);
+        out(self.curvature_accel);
+        self.eta.iter().for_each(|&c| out(c));
+        self.tau.iter().for_each(|&c| out(c));
+        self.u.iter().for_each(|&c| out(c));
+        out(self.guards.g_force);
+        out(self.guards.g_phi);
+        out(self.guards.g_dir);
+        out(self.guards.g_speed);
+        out(f64::from(u8::from(self.armed)));
+        out(f64::from(self.episode));
+    }
+}
+
+impl Row {
     /// The numeric columns of trajectory.csv in their order, `mode` (column 2) left out:
     /// `t`, then `x` … `episode` of [`csv::TRAJECTORY_HEADER`] and [`csv::TRAJECTORY_EXTRA`]
     /// (`armed` as 0/1, `episode` as a float; both print as the integers they are), for the
@@ -295,13 +331,13 @@ pub struct JointRow {
 
 /// One contact episode (one row of events.csv).
 #[derive(Clone, Debug, PartialEq)]
-pub struct EventRow {
+pub struct EventRow<const D: usize = 2> {
     /// 1-based episode number.
     pub episode: u32,
     /// Time of the first contact row (s).
     pub t_hit: f64,
     /// Position at the hit (m).
-    pub x_hit: Vec2,
+    pub x_hit: VecN<D>,
     /// ‖ẋ‖ at the hit (m/s).
     pub speed_hit: f64,
     /// φ(x_h).
@@ -309,7 +345,7 @@ pub struct EventRow {
     /// Time of the first free row after the episode (s).
     pub t_exit: Option<f64>,
     /// Position at the exit (m).
-    pub x_exit: Option<Vec2>,
+    pub x_exit: Option<VecN<D>>,
     /// ‖ẋ‖ at the exit.
     pub speed_exit: Option<f64>,
     /// φ(x_e).
@@ -317,7 +353,7 @@ pub struct EventRow {
     /// −∇φ(x_e)ᵀη with η held at the exit.
     pub neg_grad_dot_eta_exit: Option<f64>,
     /// η at the exit.
-    pub eta_exit: Option<Vec2>,
+    pub eta_exit: Option<VecN<D>>,
     /// Slide sign s.
     pub slide_sign: f64,
     /// s came from the tie-break.
@@ -328,23 +364,23 @@ pub struct EventRow {
 
 /// The state at one mode switch, for the multiple-Lyapunov monitor.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SwitchRecord {
+pub struct SwitchRecord<const D: usize = 2> {
     /// Time (s).
     pub t: f64,
     /// Mode entered.
     pub to: Mode,
     /// Position (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
     /// φ(x).
     pub phi: f64,
     /// True contact force norm (N).
     pub f_true: f64,
     /// η in use.
-    pub eta: Vec2,
+    pub eta: VecN<D>,
     /// τ in use (contact entries).
-    pub tau: Vec2,
+    pub tau: VecN<D>,
     /// v_d of the episode (contact entries; 0 otherwise).
     pub v_d: f64,
 }

@@ -29,21 +29,35 @@ pub use step::step;
 
 use crate::record::{EpisodeEnd, Termination};
 use crate::scenario::Model;
+use crate::space::TaskSpace;
+use forcenav_control::math::Dim;
 
 /// The result of a whole run.
 #[derive(Clone, Debug)]
-pub struct Outcome {
+pub struct Outcome<const D: usize = 2>
+where
+    Dim<D>: TaskSpace<D>,
+{
     /// Why it ended.
     pub termination: Termination,
     /// A sentence saying when and why.
     pub detail: String,
     /// The final state.
-    pub state: State,
+    pub state: State<D>,
 }
 
 /// Runs `model` to termination, feeding every row to `obs`.
 pub fn run<O: Observer + ?Sized>(model: &Model, obs: &mut O) -> Outcome {
-    let mut state = State::new(model);
+    run_in(model, obs)
+}
+
+/// [`run`] in dimension D: D = 3 for a model compiled from a scenario in space
+/// ([`Model::dim`]), D = 2 otherwise.
+pub fn run_in<O: Observer<D> + ?Sized, const D: usize>(model: &Model, obs: &mut O) -> Outcome<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let mut state = State::<D>::new_in(model);
     let termination = loop {
         if let Some(t) = step(model, &mut state, obs) {
             break t;

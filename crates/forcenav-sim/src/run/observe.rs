@@ -5,7 +5,7 @@
 //!
 //! What it is not: it decides nothing; termination is [`super::termination`]'s.
 
-use forcenav_control::math::Vec2;
+use forcenav_control::math::{to_space, VecN};
 use forcenav_control::supervisor::{Episode, Mode, StepInfo, Transition};
 
 use crate::record::{EpisodeEnd, EventRow, Row, SwitchRecord};
@@ -13,34 +13,36 @@ use crate::record::{EpisodeEnd, EventRow, Row, SwitchRecord};
 /// Receives what a run records: every row, and each mode switch and finished episode.
 ///
 /// Only [`Observer::row`] is required; the other two default to doing nothing.
-pub trait Observer {
+pub trait Observer<const D: usize = 2> {
     /// Called once per control sample, after the sample's bookkeeping.
-    fn row(&mut self, row: &Row);
+    fn row(&mut self, row: &Row<D>);
     /// Called at each mode switch (after the row of its sample).
-    fn switch(&mut self, _switch: &SwitchRecord) {}
+    fn switch(&mut self, _switch: &SwitchRecord<D>) {}
 }
 
 /// Discards rows.
-impl Observer for () {
-    fn row(&mut self, _row: &Row) {}
+impl<const D: usize> Observer<D> for () {
+    fn row(&mut self, _row: &Row<D>) {}
 }
 
 /// Collects rows.
-impl Observer for Vec<Row> {
-    fn row(&mut self, row: &Row) {
+impl<const D: usize> Observer<D> for Vec<Row<D>> {
+    fn row(&mut self, row: &Row<D>) {
         self.push(*row);
     }
 }
 
 /// Feeds two observers, the first first.
-pub struct Tee<'a, A: Observer + ?Sized, B: Observer + ?Sized>(pub &'a mut A, pub &'a mut B);
+pub struct Tee<'a, A: ?Sized, B: ?Sized>(pub &'a mut A, pub &'a mut B);
 
-impl<A: Observer + ?Sized, B: Observer + ?Sized> Observer for Tee<'_, A, B> {
-    fn row(&mut self, r: &Row) {
+impl<A: Observer<D> + ?Sized, B: Observer<D> + ?Sized, const D: usize> Observer<D>
+    for Tee<'_, A, B>
+{
+    fn row(&mut self, r: &Row<D>) {
         self.0.row(r);
         self.1.row(r);
     }
-    fn switch(&mut self, s: &SwitchRecord) {
+    fn switch(&mut self, s: &SwitchRecord<D>) {
         self.0.switch(s);
         self.1.switch(s);
     }
@@ -48,28 +50,28 @@ impl<A: Observer + ?Sized, B: Observer + ?Sized> Observer for Tee<'_, A, B> {
 
 /// What the observe stage knows of one control sample at t_k.
 #[derive(Clone, Copy, Debug)]
-pub struct Sample<'a> {
+pub struct Sample<'a, const D: usize = 2> {
     /// t_k (s).
     pub t: f64,
     /// Position at t_k (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity at t_k (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
     /// The supervisor's decision at t_k.
-    pub info: &'a StepInfo,
+    pub info: &'a StepInfo<D>,
     /// The episode open after the update (set at a hit).
-    pub episode: Option<&'a Episode>,
+    pub episode: Option<&'a Episode<D>>,
     /// True contact force norm at t_k (N).
     pub f_true: f64,
 }
 
 /// The run's log: episodes, mode switches and the counters of summary.json.
 #[derive(Clone, Debug)]
-pub struct RunLog {
+pub struct RunLog<const D: usize = 2> {
     /// Contact episodes so far.
-    pub events: Vec<EventRow>,
+    pub events: Vec<EventRow<D>>,
     /// Every mode switch (and the initial free entry at t = 0).
-    pub switches: Vec<SwitchRecord>,
+    pub switches: Vec<SwitchRecord<D>>,
     /// Mode switches so far.
     pub mode_switches: u64,
     /// Contact detections while the true force was zero.
@@ -88,12 +90,12 @@ pub struct RunLog {
     /// the tip has gone round an obstacle.
     pub episode_turn: f64,
     /// η at the last contact-mode sample (zero after a free sample).
-    pub eta_prev: Vec2,
+    pub eta_prev: VecN<D>,
 }
 
-impl RunLog {
+impl<const D: usize> RunLog<D> {
     /// An empty log whose first switch record is the initial free entry.
-    pub fn new(initial: SwitchRecord) -> Self {
+    pub fn new(initial: SwitchRecord<D>) -> Self {
         RunLog {
             events: Vec::with_capacity(64),
             switches: vec![initial],
@@ -105,7 +107,7 @@ impl RunLog {
             episode_path: 0.0,
             episode_reach: 0.0,
             episode_turn: 0.0,
-            eta_prev: Vec2::zeros(),
+            eta_prev: VecN::<D>::zeros(),
         }
     }
 
@@ -116,7 +118,7 @@ impl RunLog {
 
     /// Records one sample: opens or closes an episode at a switch, appends the switch record
     /// and updates the counters. Returns whether a switch happened at this sample.
-    pub fn record(&mut self, s: &Sample<'_>) -> bool {
+    pub fn record(&mut self, s: &Sample<'_, D>) -> bool {
         let info = s.info;
         let mut switched = false;
         match info.transition {
@@ -185,11 +187,17 @@ impl RunLog {
         if info.mode == Mode::Contact {
             let (a, e) = (self.eta_prev, info.eta);
             if a.norm() > 0.5 && e.norm() > 0.5 {
-                self.episode_turn += (a.x * e.y - a.y * e.x).atan2(a.dot(&e));
+                // The normal's turn: signed about +z in the plane, unsigned in space.
+                let cross = if D == 2 {
+                    a[0] * e[1] - a[1] * e[0]
+                } else {
+                    to_space(&a).cross(&to_space(&e)).norm()
+                };
+                self.episode_turn += cross.atan2(a.dot(&e));
             }
             self.eta_prev = e;
         } else {
-            self.eta_prev = Vec2::zeros();
+            self.eta_prev = VecN::<D>::zeros();
         }
         // Samples at which G_nc was evaluated armed with no true contact (the exit sample itself
         // does not evaluate it: one switch per sample).

@@ -11,13 +11,14 @@ use forcenav_control::arm_control::ArmRobot;
 use forcenav_control::controller::MobileController;
 use forcenav_control::field::Field;
 use forcenav_control::learning::FieldLearning;
-use forcenav_control::math::Vec2;
-use forcenav_control::supervisor::Mode;
+use forcenav_control::math::{Dim, VecN};
+use forcenav_control::supervisor::{Cycle, Episode, Exploration, Mode, StepInfo};
 use forcenav_control::Controller;
 
 use super::observe::RunLog;
 use crate::record::{SwitchRecord, Termination};
 use crate::scenario::{ArmSetup, CompiledController, Model};
+use crate::space::{cast, cast_episode, cast_info, FieldOf, ShapeOf, TaskSpace};
 use crate::world::arm_plant::ArmPlant;
 use crate::world::contact::{ContactSample, World};
 use crate::world::sensor::ForceSensor;
@@ -158,31 +159,60 @@ impl UnsensedPair {
 // The point robot's variant is the hot, common case: kept inline; the arm's is boxed.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
-pub enum RobotSim {
-    /// The point-mass mobile robot.
-    Point(MobileController<Field>),
+pub enum RobotSim<const D: usize = 2>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    /// The point-mass mobile robot (in the plane or in space).
+    Point(MobileController<FieldOf<D>, D>),
     /// A planar manipulator (boxed: it carries its workspaces).
     Arm(Box<ArmSim>),
     /// The point mass driven by a baseline controller (`controller.kind`; boxed).
     Baseline(Box<forcenav_control::baselines::Baseline>),
 }
 
-impl RobotSim {
-    /// What the supervisor decided at the last sample.
-    pub fn info(&self) -> Option<&forcenav_control::supervisor::StepInfo> {
+impl<const D: usize> RobotSim<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    /// What the supervisor decided at the last sample (None before the first).
+    pub fn info(&self) -> Option<StepInfo<D>> {
         match self {
-            RobotSim::Point(c) => c.info(),
-            RobotSim::Arm(a) => a.controller.info(),
-            RobotSim::Baseline(b) => b.info(),
+            RobotSim::Point(c) => c.info().copied(),
+            RobotSim::Arm(a) => a.controller.info().map(cast_info),
+            RobotSim::Baseline(b) => b.info().map(cast_info),
         }
     }
 
-    /// The supervisor.
-    pub fn supervisor(&self) -> &forcenav_control::Supervisor {
+    /// The supervisor's current contact episode (None in free mode).
+    pub fn episode(&self) -> Option<Episode<D>> {
         match self {
-            RobotSim::Point(c) => c.supervisor(),
-            RobotSim::Arm(a) => a.controller.supervisor(),
-            RobotSim::Baseline(b) => b.supervisor(),
+            RobotSim::Point(c) => c.supervisor().episode().copied(),
+            RobotSim::Arm(a) => a.controller.supervisor().episode().map(cast_episode),
+            RobotSim::Baseline(b) => b.supervisor().episode().map(cast_episode),
+        }
+    }
+
+    /// The cycle the supervisor could not break, as (t, hit point, (φ first, φ now), hits in
+    /// all) ([`forcenav_control::supervisor::Cycle`]).
+    pub fn cycle(&self) -> Option<(f64, VecN<D>, (f64, f64), usize)> {
+        let planar = |c: &Cycle| (c.t, cast(&c.x_hit), c.phi, c.hits);
+        match self {
+            RobotSim::Point(p) => p
+                .supervisor()
+                .cycle()
+                .map(|c| (c.t, c.x_hit, c.phi, c.hits)),
+            RobotSim::Arm(a) => a.controller.supervisor().cycle().map(planar),
+            RobotSim::Baseline(b) => b.supervisor().cycle().map(planar),
+        }
+    }
+
+    /// What the point robot has explored of the surface in space (paper-notes §2.20); nothing
+    /// in the plane.
+    pub fn exploration(&self) -> Exploration {
+        match self {
+            RobotSim::Point(p) => p.supervisor().exploration(),
+            RobotSim::Arm(_) | RobotSim::Baseline(_) => Exploration::default(),
         }
     }
 
@@ -195,22 +225,36 @@ impl RobotSim {
     }
 }
 
+impl RobotSim {
+    /// The planar supervisor (of the point robot, the arm's tip or the baseline).
+    pub fn supervisor(&self) -> &forcenav_control::Supervisor {
+        match self {
+            RobotSim::Point(c) => c.supervisor(),
+            RobotSim::Arm(a) => a.controller.supervisor(),
+            RobotSim::Baseline(b) => b.supervisor(),
+        }
+    }
+}
+
 /// Everything that changes during a run.
 #[derive(Clone, Debug)]
-pub struct State {
+pub struct State<const D: usize = 2>
+where
+    Dim<D>: TaskSpace<D>,
+{
     /// Control step index k (t = k / rate).
     pub k: u64,
     /// Position (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
     /// The robot and its controller.
-    pub controller: RobotSim,
-    pub(super) sensor: ForceSensor,
+    pub controller: RobotSim<D>,
+    pub(super) sensor: ForceSensor<D>,
     pub(super) zeno: VecDeque<f64>,
     /// The point robot's contact at (x, ẋ) when known: (x, ẋ, contact), from the last
     /// integration's end or this period's sensor read ([`State::point_contact`]).
-    pub(super) boundary: Option<(Vec2, Vec2, ContactSample)>,
+    pub(super) boundary: Option<(VecN<D>, VecN<D>, ContactSample<D>)>,
     /// Peak penetration over plant substeps (m).
     pub max_penetration: f64,
     /// Peak true contact force over plant substeps (N).
@@ -220,22 +264,38 @@ pub struct State {
     /// Termination cause and a sentence explaining it, once the run has ended.
     pub termination: Option<(Termination, String)>,
     /// The run's log: episodes, mode switches and the counters of the summary.
-    pub log: RunLog,
+    pub log: RunLog<D>,
     /// The field-learning experiment's memory (unused unless `field.learn_touched`).
     pub learning: FieldLearning,
     /// The stall detector's reference: the time and φ of the last progress (s, φ).
     pub(super) stall_ref: (f64, f64),
     /// An arm's stall reference: the tip's position at the last progress (m; NaN before the
     /// first sample).
-    pub(super) stall_x: Vec2,
+    pub(super) stall_x: VecN<D>,
 }
 
 impl State {
-    /// The initial state of `model`: at rest at the start, free mode, with a clone of the
-    /// model's compiled controller.
+    /// The initial state of a planar `model`: at rest at the start, free mode, with a clone of
+    /// the model's compiled controller.
     pub fn new(model: &Model) -> State {
+        State::new_in(model)
+    }
+}
+
+impl<const D: usize> State<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    /// [`State::new`] in dimension D: D = 3 for a model of a 3-D scenario ([`Model::dim`]).
+    pub fn new_in(model: &Model) -> Self {
+        let start = <Dim<D> as TaskSpace<D>>::start(model);
+        let point = <Dim<D> as TaskSpace<D>>::point(model);
         let controller = match &model.controller {
-            CompiledController::Point(c) => RobotSim::Point(c.clone()),
+            CompiledController::Point(_) | CompiledController::Space => RobotSim::Point(
+                point
+                    .expect("the model's point controller is compiled for its dimension")
+                    .clone(),
+            ),
             CompiledController::Baseline(b) => RobotSim::Baseline(b.clone()),
             CompiledController::Arm(c) => {
                 let arm = model
@@ -252,10 +312,14 @@ impl State {
         };
         State {
             k: 0,
-            x: model.start,
-            v: Vec2::zeros(),
+            x: start,
+            v: VecN::<D>::zeros(),
             controller,
-            sensor: ForceSensor::with_params(model.sensor, model.period, model.seed),
+            sensor: ForceSensor::with_params(
+                <Dim<D> as TaskSpace<D>>::sensor(model),
+                model.period,
+                model.seed,
+            ),
             boundary: None,
             zeno: VecDeque::with_capacity(cap.min(1 << 20)),
             max_penetration: 0.0,
@@ -265,12 +329,15 @@ impl State {
             log: RunLog::new(SwitchRecord {
                 t: 0.0,
                 to: Mode::Free,
-                x: model.start,
-                v: Vec2::zeros(),
-                phi: forcenav_control::NavigationField::phi(&model.field, model.start),
+                x: start,
+                v: VecN::<D>::zeros(),
+                phi: forcenav_control::NavigationField::phi(
+                    <Dim<D> as TaskSpace<D>>::field(model),
+                    start,
+                ),
                 f_true: 0.0,
-                eta: Vec2::zeros(),
-                tau: Vec2::zeros(),
+                eta: VecN::<D>::zeros(),
+                tau: VecN::<D>::zeros(),
                 v_d: 0.0,
             }),
             learning: FieldLearning::new(
@@ -279,7 +346,7 @@ impl State {
                 model.world.workspace_radius,
             ),
             stall_ref: (0.0, f64::INFINITY),
-            stall_x: Vec2::new(f64::NAN, f64::NAN),
+            stall_x: VecN::<D>::repeat(f64::NAN),
         }
     }
 
@@ -292,9 +359,12 @@ impl State {
     /// state (bit for bit: the end of the last integration, which the sensor then reads and the
     /// next integration starts from), else a fresh query, remembered. The contact is a pure
     /// function of (x, ẋ), so the result is the query's, bit for bit, either way.
-    pub(super) fn point_contact(&mut self, world: &World) -> ContactSample {
-        let same =
-            |a: Vec2, b: Vec2| a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits();
+    pub(super) fn point_contact(&mut self, world: &World<ShapeOf<D>, D>) -> ContactSample<D> {
+        let same = |a: VecN<D>, b: VecN<D>| {
+            a.iter()
+                .zip(b.iter())
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        };
         match self.boundary {
             Some((x, v, c)) if same(x, self.x) && same(v, self.v) => c,
             _ => {

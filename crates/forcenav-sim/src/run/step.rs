@@ -8,7 +8,7 @@
 //! `forcenav_control`'s.
 
 use forcenav_control::arm_control::JointState;
-use forcenav_control::math::Vec2;
+use forcenav_control::math::{Dim, VecN};
 use forcenav_control::supervisor::{Mode, StepInfo};
 
 use super::observe::{Observer, Sample};
@@ -16,42 +16,46 @@ use super::state::{RobotSim, State};
 use super::termination::{self as term, Ending};
 use crate::record::{JointRow, Row, Termination};
 use crate::scenario::Model;
+use crate::space::{cast, TaskSpace};
 use crate::world::point_plant::integrate_plant_from;
 
 /// What the robot's sensors read at t_k, and the true contact behind it.
 #[derive(Clone, Copy, Debug)]
-pub struct Sensed {
+pub struct Sensed<const D: usize = 2> {
     /// True contact force on the robot (the tip, for an arm) (N).
-    pub contact_force: Vec2,
+    pub contact_force: VecN<D>,
     /// True penetration (m).
     pub penetration: f64,
     /// Measured force the robot exerts on the obstacle (N), noise included.
-    pub f_meas: Vec2,
+    pub f_meas: VecN<D>,
 }
 
 /// The command held over [t_k, t_{k+1}).
 #[derive(Clone, Copy, Debug)]
-pub struct Command {
+pub struct Command<const D: usize = 2> {
     /// Actuator force u (N) for the point robot; for an arm the task-space force command
     /// Λ̂ u_s + f that the torques realise at the tip (`ArmStepInfo::u_task`), or NaN when a
     /// torque is not finite (the torques are held in the arm's state).
-    pub u: Vec2,
+    pub u: VecN<D>,
     /// The arm's joint state and torques at t_k.
     pub joints: Option<JointRow>,
 }
 
 /// Sense: the true contact at (x, ẋ) (or the arm's configuration) and the force sensor's
 /// reading of it.
-pub fn sense(model: &Model, state: &mut State) -> Sensed {
+pub fn sense<const D: usize>(model: &Model, state: &mut State<D>) -> Sensed<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let (contact_force, penetration) = match &mut state.controller {
         RobotSim::Point(_) | RobotSim::Baseline(_) => {
-            let c = state.point_contact(&model.world);
+            let c = state.point_contact(<Dim<D> as TaskSpace<D>>::world(model));
             (c.force_on_robot, c.penetration)
         }
         RobotSim::Arm(a) => {
             let n = a.plant.n();
             let c = a.plant.contact(&model.world, &a.q[..n], &a.qd[..n]);
-            (c.tip_force_on_robot, c.tip_penetration)
+            (cast(&c.tip_force_on_robot), c.tip_penetration)
         }
     };
     let f_meas = state.sensor.measure(-contact_force);
@@ -63,7 +67,10 @@ pub fn sense(model: &Model, state: &mut State) -> Sensed {
 }
 
 /// Control: one sample of the robot's controller on what it senses.
-pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
+pub fn control<const D: usize>(state: &mut State<D>, t: f64, sensed: &Sensed<D>) -> Command<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let (x, v) = (state.x, state.v);
     match &mut state.controller {
         RobotSim::Point(ctl) => Command {
@@ -71,7 +78,7 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
             joints: None,
         },
         RobotSim::Baseline(b) => Command {
-            u: b.step_xy(t, x, v, sensed.f_meas),
+            u: cast(&b.step_xy(t, cast(&x), cast(&v), cast(&sensed.f_meas))),
             joints: None,
         },
         RobotSim::Arm(a) => {
@@ -81,7 +88,7 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
                 q: a.q,
                 qd: a.qd,
             };
-            let tq = a.controller.step(t, &js, sensed.f_meas);
+            let tq = a.controller.step(t, &js, cast(&sensed.f_meas));
             a.tau = tq.tau;
             let finite = tq.tau[..n].iter().all(|x| x.is_finite());
             // The actuators: |τ_j| saturated at the torque limit (when enforced).
@@ -100,12 +107,12 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
             let u_task = a.controller.robot().last().u_task;
             let u = if finite {
                 if forcenav_control::math::is_finite(u_task) {
-                    u_task
+                    cast(&u_task)
                 } else {
-                    Vec2::zeros()
+                    VecN::<D>::zeros()
                 }
             } else {
-                Vec2::new(f64::NAN, f64::NAN)
+                VecN::<D>::repeat(f64::NAN)
             };
             Command {
                 u,
@@ -122,17 +129,20 @@ pub fn control(state: &mut State, t: f64, sensed: &Sensed) -> Command {
 
 /// Observe: the run log's bookkeeping of the sample (episodes, switches, counters), the
 /// field-learning experiment (`forcenav_control::learning`), and the sample's row.
-pub fn observe(
+pub fn observe<const D: usize>(
     model: &Model,
-    state: &mut State,
+    state: &mut State<D>,
     t: f64,
-    sensed: &Sensed,
-    cmd: &Command,
-    info: &StepInfo,
-) -> Row {
+    sensed: &Sensed<D>,
+    cmd: &Command<D>,
+    info: &StepInfo<D>,
+) -> Row<D>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let (x, v) = (state.x, state.v);
     let f_true = sensed.contact_force.norm();
-    let episode = state.controller.supervisor().episode().copied();
+    let episode = state.controller.episode();
     let switched = state.log.record(&Sample {
         t,
         x,
@@ -146,9 +156,7 @@ pub fn observe(
             RobotSim::Point(ctl) => Some(ctl.field_mut()),
             RobotSim::Arm(_) | RobotSim::Baseline(_) => None,
         };
-        state
-            .learning
-            .observe(info, x, model.supervisor.f_on, field);
+        <Dim<D> as TaskSpace<D>>::learn(&mut state.learning, info, x, model.supervisor.f_on, field);
     }
     Row {
         t,
@@ -177,13 +185,22 @@ pub fn observe(
 /// peaks and the arm's unsensed-contact records.
 /// `mode` is the mode after the update at t_k (the path length of a contact episode grows
 /// only in contact mode).
-pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: Mode) {
+pub fn integrate<const D: usize>(
+    model: &Model,
+    state: &mut State<D>,
+    t: f64,
+    cmd: &Command<D>,
+    mode: Mode,
+) where
+    Dim<D>: TaskSpace<D>,
+{
     let (x, v) = (state.x, state.v);
     let (xn, vn, fmax, pmax) = match &mut state.controller {
         RobotSim::Point(_) | RobotSim::Baseline(_) => {
-            let c0 = state.point_contact(&model.world);
+            let world = <Dim<D> as TaskSpace<D>>::world(model);
+            let c0 = state.point_contact(world);
             let s = integrate_plant_from(
-                &model.world,
+                world,
                 model.mass,
                 cmd.u,
                 x,
@@ -220,7 +237,12 @@ pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: 
             let last = n - 1;
             let tip = m.tip_position(&a.q[..n]);
             let tip_v = m.point_velocity(&a.q[..n], &a.qd[..n], last, m.links()[last].length);
-            (tip, tip_v, peaks.max_tip_force, peaks.max_tip_penetration)
+            (
+                cast(&tip),
+                cast(&tip_v),
+                peaks.max_tip_force,
+                peaks.max_tip_penetration,
+            )
         }
     };
     state.max_force = state.max_force.max(fmax);
@@ -233,25 +255,31 @@ pub fn integrate(model: &Model, state: &mut State, t: f64, cmd: &Command, mode: 
     state.k += 1;
 }
 
-fn end(state: &mut State, e: Ending) -> Option<Termination> {
+fn end<const D: usize>(state: &mut State<D>, e: Ending) -> Option<Termination>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let cause = e.0;
     state.termination = Some(e);
     Some(cause)
 }
 
 /// One control period. Returns the termination cause when the run has ended.
-pub fn step<O: Observer + ?Sized>(
+pub fn step<O: Observer<D> + ?Sized, const D: usize>(
     model: &Model,
-    state: &mut State,
+    state: &mut State<D>,
     obs: &mut O,
-) -> Option<Termination> {
+) -> Option<Termination>
+where
+    Dim<D>: TaskSpace<D>,
+{
     if let Some((t, _)) = state.termination {
         return Some(t);
     }
     let t = state.time(model);
     let sensed = sense(model, state);
     let cmd = control(state, t, &sensed);
-    let info = *state
+    let info = state
         .controller
         .info()
         .expect("the controller has just stepped");

@@ -6,8 +6,10 @@
 //! What it is not: it changes no state but the bookkeeping each check needs (the Zeno window,
 //! the convergence time, the loop-closure reach).
 
-use forcenav_control::math::{is_finite, Vec2};
+use forcenav_control::math::{all_finite, Dim, VecN};
 use forcenav_control::supervisor::{Mode, StepInfo};
+
+use crate::space::TaskSpace;
 
 use super::state::State;
 use crate::record::Termination;
@@ -16,13 +18,23 @@ use crate::scenario::Model;
 /// A cause and its sentence.
 pub type Ending = (Termination, String);
 
+/// A point as the run's sentences write it: "(x, y)" in the plane, "(x, y, z)" in space.
+pub fn point<const D: usize>(p: &VecN<D>) -> String {
+    let parts: Vec<String> = p.iter().map(|c| c.to_string()).collect();
+    format!("({})", parts.join(", "))
+}
+
 /// A non-finite command or φ: the run ends before the sample's row is written, so no output
 /// row carries a NaN or ∞ state or command.
-pub fn non_finite_command(t: f64, u: Vec2, info: &StepInfo) -> Option<Ending> {
-    if is_finite(u) && info.phi.is_finite() {
+pub fn non_finite_command<const D: usize>(
+    t: f64,
+    u: VecN<D>,
+    info: &StepInfo<D>,
+) -> Option<Ending> {
+    if all_finite(&u) && info.phi.is_finite() {
         return None;
     }
-    let what = if !is_finite(u) {
+    let what = if !all_finite(&u) {
         "the actuator command"
     } else {
         "φ(x)"
@@ -34,7 +46,15 @@ pub fn non_finite_command(t: f64, u: Vec2, info: &StepInfo) -> Option<Ending> {
 }
 
 /// More mode switches within `sim.zeno_window` than `sim.zeno_rate` allows.
-pub fn zeno(model: &Model, state: &mut State, t: f64, switched: bool) -> Option<Ending> {
+pub fn zeno<const D: usize>(
+    model: &Model,
+    state: &mut State<D>,
+    t: f64,
+    switched: bool,
+) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     if !(switched && model.zeno_rate > 0.0) {
         return None;
     }
@@ -62,15 +82,18 @@ pub fn zeno(model: &Model, state: &mut State, t: f64, switched: bool) -> Option<
 
 /// In free mode within `converge_tol` of the goal and slower than `converge_speed`: records
 /// the first such time, and ends the run when the scenario stops at convergence.
-pub fn converged(
+pub fn converged<const D: usize>(
     model: &Model,
-    state: &mut State,
+    state: &mut State<D>,
     t: f64,
-    x: Vec2,
-    v: Vec2,
+    x: VecN<D>,
+    v: VecN<D>,
     mode: Mode,
-) -> Option<Ending> {
-    let dist = (x - model.goal).norm();
+) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let dist = (x - <Dim<D> as TaskSpace<D>>::goal(model)).norm();
     if mode == Mode::Free
         && dist < model.converge_tol
         && v.norm() < model.converge_speed
@@ -89,16 +112,22 @@ pub fn converged(
 
 /// Loop closure (Bug1): in one contact episode, back within `loop_tol` of the hit point after
 /// having gone round without meeting G_c — the goal is enclosed.
-pub fn loop_closed(
+pub fn loop_closed<const D: usize>(
     model: &Model,
-    state: &mut State,
+    state: &mut State<D>,
     t: f64,
-    x: Vec2,
+    x: VecN<D>,
     mode: Mode,
     switched: bool,
-) -> Option<Ending> {
+) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     if !(mode == Mode::Contact && model.loop_tol > 0.0) {
         return None;
+    }
+    if D == 3 {
+        return no_exit_found(state, t, x);
     }
     let log = &mut state.log;
     let x_h = log.events.last().map(|e| e.x_hit).unwrap_or(x);
@@ -118,23 +147,48 @@ pub fn loop_closed(
             (
                 Termination::Unreachable,
                 format!(
-                    "loop closed at t = {t} s: back within {} m of the hit point ({}, {}) after {:.3} m of sliding without meeting G_c",
-                    model.loop_tol, x_h.x, x_h.y, log.episode_path
+                    "loop closed at t = {t} s: back within {} m of the hit point {} after {:.3} m of sliding without meeting G_c",
+                    model.loop_tol, point(&x_h), log.episode_path
                 ),
             )
         })
 }
 
+/// In space (paper-notes §2.20): loops have closed in every slide plane the supervisor
+/// explores about the hit normal, without meeting G_c — no exit was found (which is not a
+/// proof that the goal is enclosed: the verdict is `no_exit_found`, not `unreachable`).
+fn no_exit_found<const D: usize>(state: &State<D>, t: f64, x: VecN<D>) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let e = state.controller.exploration();
+    if !e.exhausted {
+        return None;
+    }
+    let x_h = state.log.events.last().map(|e| e.x_hit).unwrap_or(x);
+    Some((
+        Termination::NoExitFound,
+        format!(
+            "no exit found at t = {t} s: a loop closed in each of the {} slide planes turned about the normal at the hit point {} without meeting G_c",
+            e.planes_closed,
+            point(&x_h)
+        ),
+    ))
+}
+
 /// Cycle detection across episodes: the supervisor has found that both slide directions
 /// from a remembered hit point lead back to it with no decrease of φ
 /// ([`forcenav_control::supervisor::Cycle`]); the run ends `cycling` at that hit.
-pub fn cycling(state: &State, t: f64) -> Option<Ending> {
-    let c = state.controller.supervisor().cycle()?;
+pub fn cycling<const D: usize>(state: &State<D>, t: f64) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let (_, x_hit, phi, hits) = state.controller.cycle()?;
     Some((
         Termination::Cycling,
         format!(
-            "cycling at t = {t} s: back at the hit point ({}, {}) with φ = {:.6e} (first {:.6e}) after sliding each way from it; {} hits in all",
-            c.x_hit.x, c.x_hit.y, c.phi.1, c.phi.0, c.hits
+            "cycling at t = {t} s: back at the hit point {} with φ = {:.6e} (first {:.6e}) after sliding each way from it; {} hits in all",
+            point(&x_hit), phi.1, phi.0, hits
         ),
     ))
 }
@@ -145,14 +199,17 @@ pub fn cycling(state: &State, t: f64) -> Option<Ending> {
 /// goal (not within `converge_tol`, never converged). An arm stalled with its tip Jacobian
 /// damped (σ_min(J) < `pinv_eps`: stretched to the edge of its reach) ends `unreachable`,
 /// any other run `stalled`.
-pub fn stalled(
+pub fn stalled<const D: usize>(
     model: &Model,
-    state: &mut State,
+    state: &mut State<D>,
     t: f64,
-    x: Vec2,
-    v: Vec2,
+    x: VecN<D>,
+    v: VecN<D>,
     phi: f64,
-) -> Option<Ending> {
+) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let sim = &model.spec.sim;
     if sim.stall_time <= 0.0 {
         return None;
@@ -174,7 +231,7 @@ pub fn stalled(
         state.stall_x = x;
         return None;
     }
-    let dist = (x - model.goal).norm();
+    let dist = (x - <Dim<D> as TaskSpace<D>>::goal(model)).norm();
     if t - t_ref < sim.stall_time || state.t_converged.is_some() || dist < model.converge_tol {
         return None;
     }
@@ -226,7 +283,10 @@ pub fn stalled(
 /// no configuration with the tip at the goal is joined to the present one on the search grid
 /// without bringing a link within the clearance of a point the arm has touched — the goal is
 /// unreachable as far as the arm has sensed.
-pub fn detour_no_path(state: &State, t: f64) -> Option<Ending> {
+pub fn detour_no_path<const D: usize>(state: &State<D>, t: f64) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let a = state.controller.arm()?;
     let e = a.controller.robot().detour()?.verdict()?;
     Some((
@@ -242,7 +302,10 @@ pub fn detour_no_path(state: &State, t: f64) -> Option<Ending> {
 /// `rate_limit`, a true tip force beyond `tip_force_limit` or a link penetration beyond
 /// `link_penetration_limit` (peaks over the plant substeps) is noted in the safety record,
 /// and ends the run `unsafe` when `robot.arm.limits` is on.
-pub fn unsafe_arm(state: &mut State, t: f64) -> Option<Ending> {
+pub fn unsafe_arm<const D: usize>(state: &mut State<D>, t: f64) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let super::state::RobotSim::Arm(a) = &mut state.controller else {
         return None;
     };
@@ -282,21 +345,28 @@ pub fn unsafe_arm(state: &mut State, t: f64) -> Option<Ending> {
 }
 
 /// Outside the workspace disk.
-pub fn left_workspace(model: &Model, t: f64, x: Vec2) -> Option<Ending> {
-    (x.norm() > model.world.workspace_radius).then(|| {
+pub fn left_workspace<const D: usize>(model: &Model, t: f64, x: VecN<D>) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let radius = <Dim<D> as TaskSpace<D>>::world(model).workspace_radius;
+    (x.norm() > radius).then(|| {
         (
             Termination::LeftWorkspace,
             format!(
                 "left the workspace (‖x‖ = {} m > {} m) at t = {t} s",
                 x.norm(),
-                model.world.workspace_radius
+                radius
             ),
         )
     })
 }
 
 /// The horizon: `converged` if the convergence condition held at some time, else `horizon`.
-pub fn horizon(model: &Model, state: &State, t: f64) -> Option<Ending> {
+pub fn horizon<const D: usize>(model: &Model, state: &State<D>, t: f64) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     (state.k >= model.steps).then(|| {
         let cause = if state.t_converged.is_some() {
             Termination::Converged
@@ -309,9 +379,12 @@ pub fn horizon(model: &Model, state: &State, t: f64) -> Option<Ending> {
 
 /// After integrating from t to the current time: a speed beyond `sim.max_speed` (a numerical
 /// blow-up), or a non-finite state.
-pub fn diverged(model: &Model, state: &State, t: f64) -> Option<Ending> {
+pub fn diverged<const D: usize>(model: &Model, state: &State<D>, t: f64) -> Option<Ending>
+where
+    Dim<D>: TaskSpace<D>,
+{
     let (xn, vn) = (state.x, state.v);
-    if is_finite(vn) && vn.norm() > model.max_speed {
+    if all_finite(&vn) && vn.norm() > model.max_speed {
         return Some((
             Termination::Diverged,
             format!(
@@ -322,8 +395,8 @@ pub fn diverged(model: &Model, state: &State, t: f64) -> Option<Ending> {
             ),
         ));
     }
-    if !is_finite(xn) || !is_finite(vn) {
-        let var = if !is_finite(xn) { "x" } else { "ẋ" };
+    if !all_finite(&xn) || !all_finite(&vn) {
+        let var = if !all_finite(&xn) { "x" } else { "ẋ" };
         return Some((
             Termination::Diverged,
             format!(

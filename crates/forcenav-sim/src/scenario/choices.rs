@@ -174,3 +174,16 @@ choice!(
         PotentialField = "potential_field",
     } default Hybrid
 );
+
+choice!(
+    /// `controller.slide_plane`: how the slide direction is chosen in space (paper-notes §2.20);
+    /// not read in the plane.
+    SlidePlaneChoice {
+        /// The plane spanned by η and −∇φ at the hit, fixed for the episode and turned about
+        /// η by π/`slide_planes` when a loop closes in it.
+        Hit = "hit",
+        /// Re-chosen at every sample: the tangent projection of −∇φ (stops at the minimum of φ
+        /// on the surface; kept to be measured beside the default).
+        Follow = "follow",
+    } default Hit
+);

@@ -23,6 +23,7 @@ mod field;
 mod robot;
 mod sensor;
 mod sim;
+mod space;
 mod world;
 
 pub use controller::CompiledController;
@@ -33,7 +34,7 @@ use forcenav_control::math::Vec2;
 use forcenav_control::supervisor::SupervisorConfig;
 
 use super::arm::ArmSetup;
-use super::diagnostics::{finite_pair, v, ScenarioError};
+use super::diagnostics::ScenarioError;
 use super::spec::{KappaSpec, Spec};
 
 /// The compiled, validated scenario: everything the simulator needs, immutable during a run.
@@ -91,6 +92,11 @@ pub struct Model {
     pub max_speed: f64,
     /// Convergence speed (m/s).
     pub converge_speed: f64,
+    /// The spatial part of a 3-D scenario (start, goal, world, field, sensor, controller);
+    /// `None` in the plane, where those are the fields above. In space the planar fields
+    /// above hold the projection of start and goal on z = 0, an empty planar world, and the
+    /// quadratic planar field: read [`Model::dim`] and this.
+    pub space: Option<Box<crate::space::SpaceModel>>,
 }
 
 // A sweep shares one `&Model` across its threads: a field that is not `Send + Sync` is a
@@ -101,12 +107,23 @@ const _: fn() = || {
 };
 
 impl Model {
+    /// The task space's dimension: 3 for a scenario in space, 2 in the plane.
+    pub fn dim(&self) -> usize {
+        if self.space.is_some() {
+            3
+        } else {
+            2
+        }
+    }
+
     /// The baseline controller (`controller.kind` other than `hybrid`), if the scenario
     /// selects one.
     pub fn baseline(&self) -> Option<&Baseline> {
         match &self.controller {
             CompiledController::Baseline(b) => Some(b),
-            CompiledController::Point(_) | CompiledController::Arm(_) => None,
+            CompiledController::Point(_)
+            | CompiledController::Arm(_)
+            | CompiledController::Space => None,
         }
     }
 }
@@ -126,18 +143,34 @@ impl Spec {
         // On the spec as given, before its defaults and preset are resolved.
         sensor::check_threshold_given_once(&self.sensor)?;
         let s = self.resolved();
-        finite_pair("start", &s.start)?;
-        finite_pair("goal", &s.goal)?;
+        let dim = space::dimension(&s)?;
+        if dim == 3 {
+            space::check_space(&s)?;
+        }
         // Before the robot: the arm's observer is checked against the control rate.
         sim::check_control_rate(s.sim.control_rate)?;
         let robot = robot::compile_robot(&s, base_dir)?;
-        world::check_world(&s.world)?;
+        let planar_world = (dim == 2).then_some(&s.world);
+        if let Some(w) = planar_world {
+            world::check_world(w)?;
+        } else {
+            world::check_world_values(&s.world)?;
+        }
         let terms = field::compile_field_terms(&s)?;
-        let sensor = sensor::compile_sensor(&s.sensor)?;
+        let sensor = sensor::compile_sensor(&s.sensor, dim)?;
         let timing = sim::compile_sim(&s.sim, self.sim.plant_substeps)?;
-        let world = world::build_world(&s.world);
-        let (start, goal) = (v(s.start), v(s.goal));
-        world::check_endpoints(&world, start, goal, robot.arm.is_some())?;
+        // In space the planar world is empty (the world is the SpaceModel's).
+        let world = match planar_world {
+            Some(w) => world::build_world(w),
+            None => world::build_world(&crate::scenario::spec::WorldSpec {
+                obstacles: Vec::new(),
+                ..s.world.clone()
+            }),
+        };
+        let (start, goal) = (space::projected(&s.start), space::projected(&s.goal));
+        if dim == 2 {
+            world::check_endpoints(&world, start, goal, robot.arm.is_some())?;
+        }
         let kappa_auto = terms.kappa_auto;
         let mut field = field::build_field(&s, goal, terms.kind, terms.known);
         let mut supervisor =
@@ -160,6 +193,12 @@ impl Spec {
             (start, goal),
             robot.model_mass,
         )?;
+        let (controller, space) = if dim == 3 {
+            let m = space::build_space(&s, &field, &sensor.params, &supervisor, robot.model_mass)?;
+            (CompiledController::Space, Some(Box::new(m)))
+        } else {
+            (controller, None)
+        };
         let mut spec = s.clone();
         if kappa_auto {
             spec.field.kappa = KappaSpec::Value(field.kappa);
@@ -188,6 +227,7 @@ impl Spec {
             loop_tol: s.sim.loop_tol,
             max_speed: s.sim.max_speed,
             converge_speed: s.sim.converge_speed,
+            space,
             spec,
         })
     }

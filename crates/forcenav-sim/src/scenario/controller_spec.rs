@@ -16,7 +16,7 @@ use forcenav_control::supervisor::{
 
 use super::choices::{
     ControllerKindChoice, CurvatureChoice, CycleChoice, ReArmChoice, ReacquireChoice,
-    RecoveryChoice, SlideSpeedChoice, SpeedTestChoice,
+    RecoveryChoice, SlidePlaneChoice, SlideSpeedChoice, SpeedTestChoice,
 };
 use super::preset::Preset;
 
@@ -169,6 +169,13 @@ pub struct ControllerSpec {
     /// Slide sign on a tie: +1 (τ counter-clockwise of η) or −1.
     #[serde(default = "ControllerSpec::d_slide_sign")]
     pub default_slide_sign: f64,
+    /// In space only: how the slide plane is kept (paper-notes §2.20); `"hit"` by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slide_plane: Option<SlidePlaneChoice>,
+    /// In space only, under `slide_plane = "hit"`: the slide planes explored, π/k apart about
+    /// the hit normal, before a run may end `no_exit_found` (≥ 1; default 4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slide_planes: Option<u32>,
     /// Obstacle stiffness K the controller assumes in (3), (23) (N/m); defaults to
     /// `world.stiffness` (an exact model).
     #[serde(default, skip_serializing_if = "Option::is_none")]

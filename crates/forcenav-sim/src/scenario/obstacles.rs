@@ -12,8 +12,10 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use forcenav_control::math::{vec2, vec3, Vec2, Vec3};
+
 use super::diagnostics::{finite, finite_pair, non_negative, positive, v, ScenarioError};
-use crate::world::shapes::Shape;
+use crate::world::shapes::{Shape, Shape3};
 
 /// Declares a `kind`-tagged shape enum: the variants written at the call, then the shape
 /// kinds that `[[world.obstacles]]` and `[[field.known]]` share — `capsule`, `rounded_box`
@@ -38,12 +40,12 @@ macro_rules! with_shared_kinds {
             $($own)*
             #[doc = $capsule]
             Capsule {
-                /// End a [x, y] (m).
-                #[schemars(extend("x-unit" = "m"))]
-                a: [f64; 2],
-                /// End b [x, y] (m).
-                #[schemars(extend("x-unit" = "m"))]
-                b: [f64; 2],
+                /// End a [x, y] (m); [x, y, z] in a 3-D world.
+                #[schemars(extend("x-unit" = "m"), length(min = 2, max = 3))]
+                a: Vec<f64>,
+                /// End b [x, y] (m); [x, y, z] in a 3-D world.
+                #[schemars(extend("x-unit" = "m"), length(min = 2, max = 3))]
+                b: Vec<f64>,
                 /// Radius (m, > 0).
                 #[schemars(extend("x-unit" = "m"))]
                 radius: f64,
@@ -84,7 +86,8 @@ fn d_blend() -> f64 {
 
 with_shared_kinds! {
     /// One obstacle of the true world (`[[world.obstacles]]`): a compact set with a smooth
-    /// boundary, selected by `kind = "disk" | "capsule" | "rounded_box" | "group"`. The robot
+    /// boundary, selected by `kind = "disk" | "capsule" | "rounded_box" | "group"` in the plane,
+    /// `"sphere" | "capsule" | "box" | "group"` in space. The robot
     /// does not see it: it feels it through the contact force (7).
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
     #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -97,6 +100,34 @@ with_shared_kinds! {
             /// Radius (m, > 0).
             #[schemars(extend("x-unit" = "m"))]
             radius: f64,
+        },
+        /// A ball, in a 3-D world (start and goal with three components).
+        Sphere {
+            /// Centre [x, y, z] (m).
+            #[schemars(extend("x-unit" = "m"))]
+            center: [f64; 3],
+            /// Radius (m, > 0).
+            #[schemars(extend("x-unit" = "m"))]
+            radius: f64,
+        },
+        /// An oriented box with rounded edges, in a 3-D world: the points within `rounding` of
+        /// the inner box of half extents `half_extents`, turned by `rpy`.
+        Box {
+            /// Centre [x, y, z] (m).
+            #[schemars(extend("x-unit" = "m"))]
+            center: [f64; 3],
+            /// Half extents of the inner box along its own axes (m, each ≥ 0).
+            #[schemars(extend("x-unit" = "m"))]
+            half_extents: [f64; 3],
+            /// Edge rounding (m, ≥ 0): the box is the inner one grown by it.
+            #[serde(default)]
+            #[schemars(extend("x-unit" = "m"))]
+            rounding: f64,
+            /// Orientation: fixed-axis roll, pitch, yaw (rad), as URDF's `rpy`
+            /// (R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+            #[serde(default)]
+            #[schemars(extend("x-unit" = "rad"))]
+            rpy: [f64; 3],
         },
     }
     capsule: "A segment a–b with rounded ends: the points within `radius` of the segment.",
@@ -155,6 +186,8 @@ impl ObstacleSpec {
     pub fn kind_name(&self) -> &'static str {
         match self {
             ObstacleSpec::Disk { .. } => "disk",
+            ObstacleSpec::Sphere { .. } => "sphere",
+            ObstacleSpec::Box { .. } => "box",
             ObstacleSpec::Capsule { .. } => "capsule",
             ObstacleSpec::RoundedBox { .. } => "rounded_box",
             ObstacleSpec::Group { .. } => "group",
@@ -169,10 +202,13 @@ impl ObstacleSpec {
                 radius: *radius,
             },
             ObstacleSpec::Capsule { a, b, radius } => Shape::Capsule {
-                a: v(*a),
-                b: v(*b),
+                a: v2(a),
+                b: v2(b),
                 radius: *radius,
             },
+            ObstacleSpec::Sphere { .. } | ObstacleSpec::Box { .. } => {
+                unreachable!("a 3-D kind is refused in a planar world by validate")
+            }
             ObstacleSpec::RoundedBox {
                 center,
                 half_extents,
@@ -198,10 +234,17 @@ impl ObstacleSpec {
                 positive(&format!("{path}.radius"), *radius)
             }
             ObstacleSpec::Capsule { a, b, radius } => {
-                finite_pair(&format!("{path}.a"), a)?;
-                finite_pair(&format!("{path}.b"), b)?;
+                coords(&format!("{path}.a"), a, 2)?;
+                coords(&format!("{path}.b"), b, 2)?;
                 positive(&format!("{path}.radius"), *radius)
             }
+            ObstacleSpec::Sphere { .. } | ObstacleSpec::Box { .. } => Err(ScenarioError::invalid(
+                &format!("{path}.kind"),
+                format!(
+                    "kind = \"{}\" is a 3-D shape: give start and goal three components to make the world 3-D",
+                    self.kind_name()
+                ),
+            )),
             ObstacleSpec::RoundedBox {
                 center,
                 half_extents,
@@ -242,6 +285,130 @@ impl ObstacleSpec {
     }
 }
 
+impl ObstacleSpec {
+    /// The 3-D world's shape for this obstacle, which [`ObstacleSpec::validate3`] accepted.
+    pub fn to_shape3(&self) -> Shape3 {
+        match self {
+            ObstacleSpec::Sphere { center, radius } => Shape3::Sphere {
+                center: v3(center),
+                radius: *radius,
+            },
+            ObstacleSpec::Capsule { a, b, radius } => Shape3::Capsule {
+                a: v3(a),
+                b: v3(b),
+                radius: *radius,
+            },
+            ObstacleSpec::Box {
+                center,
+                half_extents,
+                rounding,
+                rpy,
+            } => Shape3::rounded_box(v3(center), v3(half_extents), v3(rpy), *rounding),
+            ObstacleSpec::Group { blend, members } => Shape3::SmoothUnion {
+                members: members.iter().map(|m| m.to_shape3()).collect(),
+                blend: *blend,
+            },
+            ObstacleSpec::Disk { .. } | ObstacleSpec::RoundedBox { .. } => {
+                unreachable!("a planar kind is refused in a 3-D world by validate3")
+            }
+        }
+    }
+
+    /// Validation in a 3-D world: `sphere`, `box`, `capsule` with 3-vectors and groups of
+    /// these; the planar kinds are refused, naming the 3-D kind to use.
+    pub(crate) fn validate3(&self, path: &str) -> Result<(), ScenarioError> {
+        let planar = |instead: &str| {
+            Err(ScenarioError::invalid(
+                &format!("{path}.kind"),
+                format!(
+                    "kind = \"{}\" is planar; in a 3-D world (start and goal with three components) use kind = \"{instead}\"",
+                    self.kind_name()
+                ),
+            ))
+        };
+        match self {
+            ObstacleSpec::Disk { .. } => planar("sphere"),
+            ObstacleSpec::RoundedBox { .. } => planar("box"),
+            ObstacleSpec::Sphere { center, radius } => {
+                coords(&format!("{path}.center"), center, 3)?;
+                positive(&format!("{path}.radius"), *radius)
+            }
+            ObstacleSpec::Capsule { a, b, radius } => {
+                coords(&format!("{path}.a"), a, 3)?;
+                coords(&format!("{path}.b"), b, 3)?;
+                positive(&format!("{path}.radius"), *radius)
+            }
+            ObstacleSpec::Box {
+                center,
+                half_extents,
+                rounding,
+                rpy,
+            } => {
+                coords(&format!("{path}.center"), center, 3)?;
+                coords(&format!("{path}.half_extents"), half_extents, 3)?;
+                if half_extents.iter().any(|&h| h < 0.0) {
+                    return Err(ScenarioError::invalid(
+                        &format!("{path}.half_extents"),
+                        "half extents must be ≥ 0",
+                    ));
+                }
+                coords(&format!("{path}.rpy"), rpy, 3)?;
+                non_negative(&format!("{path}.rounding"), *rounding)
+            }
+            ObstacleSpec::Group { blend, members } => {
+                non_negative(&format!("{path}.blend"), *blend)?;
+                if members.is_empty() {
+                    return Err(ScenarioError::invalid(
+                        &format!("{path}.members"),
+                        "a group needs at least one member",
+                    ));
+                }
+                for (i, m) in members.iter().enumerate() {
+                    if matches!(m, ObstacleSpec::Group { .. }) {
+                        return Err(ScenarioError::invalid(
+                            &format!("{path}.members[{i}]"),
+                            "groups do not nest",
+                        ));
+                    }
+                    m.validate3(&format!("{path}.members[{i}]"))?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// `p` has `n` finite components, or the error names `field`.
+pub(crate) fn coords(field: &str, p: &[f64], n: usize) -> Result<(), ScenarioError> {
+    if p.len() != n {
+        let world = if n == 3 { "a 3-D" } else { "a planar" };
+        return Err(ScenarioError::invalid(
+            field,
+            format!(
+                "{field} has {} components; {world} world needs {n} (the dimension is set by start and goal)",
+                p.len()
+            ),
+        ));
+    }
+    if let Some(i) = p.iter().position(|c| !c.is_finite()) {
+        return Err(ScenarioError::invalid(
+            field,
+            format!("{field}[{i}] = {} is not finite", p[i]),
+        ));
+    }
+    Ok(())
+}
+
+/// The planar point of a validated 2-component slice.
+pub(crate) fn v2(p: &[f64]) -> Vec2 {
+    vec2(p[0], p[1])
+}
+
+/// The point in space of a validated 3-component slice.
+pub(crate) fn v3(p: &[f64]) -> Vec3 {
+    vec3(p[0], p[1], p[2])
+}
+
 impl KnownSpec {
     /// The known-map copy of a world obstacle (what a benchmark gives the oracle baseline).
     /// A disk becomes a one-member group: a known `disk` is β's term, which needs its `d`.
@@ -264,6 +431,11 @@ impl KnownSpec {
                 radius,
             },
             ObstacleSpec::Group { blend, members } => KnownSpec::Group { blend, members },
+            // The known map is planar: a 3-D shape stays one, which its validation refuses.
+            o @ (ObstacleSpec::Sphere { .. } | ObstacleSpec::Box { .. }) => KnownSpec::Group {
+                blend: 0.0,
+                members: vec![o],
+            },
         }
     }
 
@@ -380,8 +552,8 @@ mod tests {
         assert_eq!(shape.signed_distance(q), (q - vec2(0.3, -0.2)).norm());
         // A capsule of the known map is checked as a world obstacle, under its own path.
         let flat = KnownSpec::Capsule {
-            a: [0.0, 0.0],
-            b: [1.0, 0.0],
+            a: vec![0.0, 0.0],
+            b: vec![1.0, 0.0],
             radius: 0.0,
         };
         let e = flat.to_shape("field.known[3]").unwrap_err();

@@ -17,7 +17,8 @@ pub use super::arm_spec::ArmSpec;
 pub use super::choices::ControllerKindChoice;
 pub use super::choices::{
     AntiWindupChoice, CurvatureChoice, CycleChoice, FieldChoice, NullSpaceChoice, ReArmChoice,
-    ReacquireChoice, RecoveryChoice, RobotKind, SlideSpeedChoice, SpeedTestChoice,
+    ReacquireChoice, RecoveryChoice, RobotKind, SlidePlaneChoice, SlideSpeedChoice,
+    SpeedTestChoice,
 };
 pub use super::controller_spec::ControllerSpec;
 use super::diagnostics::{
@@ -64,12 +65,15 @@ pub struct Spec {
     /// One line saying what the scenario shows.
     #[serde(default)]
     pub description: String,
-    /// Start position [x, y] (m); the robot starts at rest (for an arm: where its tip starts).
-    #[schemars(extend("x-unit" = "m"))]
-    pub start: [f64; 2],
-    /// Goal x_D [x, y] (m): the minimum of the navigation function φ, eq. (4).
-    #[schemars(extend("x-unit" = "m"))]
-    pub goal: [f64; 2],
+    /// Start position [x, y] (m), or [x, y, z] for a 3-D world (three components here and in
+    /// `goal` make the scenario 3-D); the robot starts at rest (for an arm: where its tip
+    /// starts).
+    #[schemars(extend("x-unit" = "m"), length(min = 2, max = 3))]
+    pub start: Vec<f64>,
+    /// Goal x_D [x, y] (m), or [x, y, z] in a 3-D world: the minimum of the navigation function
+    /// φ, eq. (4).
+    #[schemars(extend("x-unit" = "m"), length(min = 2, max = 3))]
+    pub goal: Vec<f64>,
     /// The robot: point mass (Sec. 3.2) or planar arm (Sec. 3.4).
     #[serde(default)]
     pub robot: RobotSpec,
@@ -301,10 +305,10 @@ pub struct SensorSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "f64", extend("x-default-text" = "none (f_on applies)"))]
     pub dead_zone_k: Option<f64>,
-    /// Constant bias [bx, by] added to the measured force (N).
-    #[serde(default)]
-    #[schemars(extend("x-unit" = "N"))]
-    pub bias: [f64; 2],
+    /// Constant bias [bx, by] added to the measured force (N); [bx, by, bz] in a 3-D world.
+    #[serde(default = "SensorSpec::d_bias")]
+    #[schemars(extend("x-unit" = "N"), length(min = 2, max = 3))]
+    pub bias: Vec<f64>,
     /// Random-walk drift density of the bias (N/√s); 0 = none.
     #[serde(default = "d_zero")]
     #[schemars(extend("x-unit" = "N/√s"))]
@@ -326,6 +330,9 @@ pub struct SensorSpec {
 impl SensorSpec {
     fn d_detect() -> u32 {
         SupervisorConfig::default().detect_samples
+    }
+    fn d_bias() -> Vec<f64> {
+        vec![0.0, 0.0]
     }
 }
 

@@ -8,19 +8,19 @@
 //!
 //! This is the simulator's truth: the controller never calls it.
 
-use forcenav_control::math::Vec2;
+use forcenav_control::math::{all_finite, VecN};
 
 use crate::world::broad::BroadPhase;
-use crate::world::shapes::{PointQuery, Shape};
+use crate::world::shapes::{PointQuery, Shape, Shape3};
 
 /// Speed (m/s) below which Coulomb friction is regularised linearly.
 pub const FRICTION_REGULARISATION: f64 = 1e-4;
 
 /// The true world: obstacles and contact parameters.
 #[derive(Clone, Debug)]
-pub struct World {
+pub struct World<S = Shape, const D: usize = 2> {
     /// Obstacles (a smooth-union group is one obstacle).
-    pub obstacles: Vec<Shape>,
+    pub obstacles: Vec<S>,
     /// Stiffness K (N/m).
     pub stiffness: f64,
     /// Hunt–Crossley damping c (s/m).
@@ -30,34 +30,48 @@ pub struct World {
     /// Workspace radius (m).
     pub workspace_radius: f64,
     /// Bounding box of each obstacle: a point outside it cannot touch that obstacle.
-    aabbs: Vec<(Vec2, Vec2)>,
+    aabbs: Vec<(VecN<D>, VecN<D>)>,
     /// The grid over the boxes, built here once ([`BroadPhase::MIN_OBSTACLES`] obstacles or
     /// more).
-    broad: Option<BroadPhase>,
+    broad: Option<BroadPhase<D>>,
 }
 
 /// The contact state of a point at one instant.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactSample {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSample<const D: usize = 2> {
     /// Total force the obstacles exert on the robot (N).
-    pub force_on_robot: Vec2,
+    pub force_on_robot: VecN<D>,
     /// Largest penetration over the obstacles (m), 0 when free.
     pub penetration: f64,
     /// Number of obstacles in contact.
     pub touching: u32,
 }
 
-impl World {
+impl<const D: usize> Default for ContactSample<D> {
+    /// No contact: zero force, zero penetration, nothing touched.
+    fn default() -> Self {
+        ContactSample {
+            force_on_robot: VecN::<D>::zeros(),
+            penetration: 0.0,
+            touching: 0,
+        }
+    }
+}
+
+/// The world of a 3-D point robot: [`Shape3`] obstacles in space.
+pub type World3 = World<Shape3, 3>;
+
+impl<S: PointQuery<D>, const D: usize> World<S, D> {
     /// A world of `obstacles` with contact stiffness K (N/m), Hunt–Crossley damping c (s/m),
     /// Coulomb friction μ and workspace radius (m).
     pub fn new(
-        obstacles: Vec<Shape>,
+        obstacles: Vec<S>,
         stiffness: f64,
         damping: f64,
         friction: f64,
         workspace_radius: f64,
-    ) -> World {
-        let aabbs: Vec<_> = obstacles.iter().map(|o| o.aabb()).collect();
+    ) -> Self {
+        let aabbs: Vec<_> = obstacles.iter().map(|o| o.bounds()).collect();
         let broad = BroadPhase::new(&aabbs);
         World {
             obstacles,
@@ -72,26 +86,32 @@ impl World {
 
     /// The same world without its broad phase: every query loops over every obstacle. The
     /// results are the same bit for bit; for tests and benchmarks of the broad phase.
-    pub fn without_broad_phase(mut self) -> World {
+    pub fn without_broad_phase(mut self) -> Self {
         self.broad = None;
         self
     }
 
     /// The broad phase over the obstacles' boxes, when the world has
     /// [`BroadPhase::MIN_OBSTACLES`] obstacles or more.
-    pub fn broad_phase(&self) -> Option<&BroadPhase> {
+    pub fn broad_phase(&self) -> Option<&BroadPhase<D>> {
         self.broad.as_ref()
     }
 
     /// Bounding box of obstacle `i`.
-    pub fn aabb(&self, i: usize) -> (Vec2, Vec2) {
+    pub fn aabb(&self, i: usize) -> (VecN<D>, VecN<D>) {
         self.aabbs[i]
     }
 
     /// Force obstacle `i` exerts on a ball of radius `radius` centred at `p` moving with `v`,
     /// and its penetration δ = radius − sdf(p); `None` when not touching.
     #[inline]
-    pub fn point_force(&self, i: usize, p: Vec2, v: Vec2, radius: f64) -> Option<(Vec2, f64)> {
+    pub fn point_force(
+        &self,
+        i: usize,
+        p: VecN<D>,
+        v: VecN<D>,
+        radius: f64,
+    ) -> Option<(VecN<D>, f64)> {
         let pr = self.obstacles[i].project(p);
         let delta = radius - pr.signed_distance;
         if delta <= 0.0 {
@@ -121,10 +141,10 @@ impl World {
     /// index, over the obstacles whose bounding box contains `x` (the broad phase's candidates
     /// when there is one and `x` is finite; the same obstacles in the same order, bit for bit).
     #[inline]
-    pub fn contact(&self, x: Vec2, v: Vec2) -> ContactSample {
+    pub fn contact(&self, x: VecN<D>, v: VecN<D>) -> ContactSample<D> {
         let mut out = ContactSample::default();
         match &self.broad {
-            Some(g) if x.x.is_finite() && x.y.is_finite() => {
+            Some(g) if all_finite(&x) => {
                 for &i in g.at_point(x) {
                     self.add_point_contact(i as usize, x, v, &mut out);
                 }
@@ -140,9 +160,14 @@ impl World {
 
     /// Adds obstacle `i`'s force on the point `x` to `out` when `x` is in its box.
     #[inline(always)]
-    fn add_point_contact(&self, i: usize, x: Vec2, v: Vec2, out: &mut ContactSample) {
+    fn add_point_contact(&self, i: usize, x: VecN<D>, v: VecN<D>, out: &mut ContactSample<D>) {
         let (lo, hi) = self.aabbs[i];
-        if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
+        let outside = if D == 2 {
+            x[0] < lo[0] || x[1] < lo[1] || x[0] > hi[0] || x[1] > hi[1]
+        } else {
+            (0..D).any(|k| x[k] < lo[k] || x[k] > hi[k])
+        };
+        if outside {
             return;
         }
         if let Some((f, delta)) = self.point_force(i, x, v, 0.0) {
@@ -156,7 +181,7 @@ impl World {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use forcenav_control::math::vec2;
+    use forcenav_control::math::{vec2, Vec2};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

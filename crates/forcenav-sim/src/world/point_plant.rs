@@ -4,12 +4,13 @@
 //! What it is not: the contact force is [`super::contact`]'s; the arm's plant is
 //! [`super::arm_plant`].
 
-use forcenav_control::math::Vec2;
+use forcenav_control::math::VecN;
 
 use super::contact::{ContactSample, World};
+use super::shapes::PointQuery;
 
 #[inline]
-fn accel_of(mass: f64, u: Vec2, c: &ContactSample) -> (Vec2, f64, f64) {
+fn accel_of<const D: usize>(mass: f64, u: VecN<D>, c: &ContactSample<D>) -> (VecN<D>, f64, f64) {
     (
         (u + c.force_on_robot) / mass,
         c.force_on_robot.norm(),
@@ -18,37 +19,43 @@ fn accel_of(mass: f64, u: Vec2, c: &ContactSample) -> (Vec2, f64, f64) {
 }
 
 #[inline]
-fn accel(world: &World, mass: f64, u: Vec2, x: Vec2, v: Vec2) -> (Vec2, f64, f64) {
+fn accel<S: PointQuery<D>, const D: usize>(
+    world: &World<S, D>,
+    mass: f64,
+    u: VecN<D>,
+    x: VecN<D>,
+    v: VecN<D>,
+) -> (VecN<D>, f64, f64) {
     accel_of(mass, u, &world.contact(x, v))
 }
 
 /// One control period of the point-mass plant ([`integrate_plant_from`]).
 #[derive(Clone, Copy, Debug)]
-pub struct PlantStep {
+pub struct PlantStep<const D: usize = 2> {
     /// Position at the end of the period (m).
-    pub x: Vec2,
+    pub x: VecN<D>,
     /// Velocity at the end of the period (m/s).
-    pub v: Vec2,
+    pub v: VecN<D>,
     /// Peak contact force over the substep points, the end included (N).
     pub max_force: f64,
     /// Peak penetration over the substep points, the end included (m).
     pub max_penetration: f64,
     /// The contact at (`x`, `v`): what the next period's sensor reads and its first substep
     /// starts from.
-    pub end: ContactSample,
+    pub end: ContactSample<D>,
 }
 
 /// Integrates M ẍ = u + F_contact(x, ẋ) over `dt` with `n` RK4 substeps, u held.
 /// Returns the new (x, v) and the peak contact force and penetration at the substep points.
-pub fn integrate_plant(
-    world: &World,
+pub fn integrate_plant<S: PointQuery<D>, const D: usize>(
+    world: &World<S, D>,
     mass: f64,
-    u: Vec2,
-    x0: Vec2,
-    v0: Vec2,
+    u: VecN<D>,
+    x0: VecN<D>,
+    v0: VecN<D>,
     dt: f64,
     n: u32,
-) -> (Vec2, Vec2, f64, f64) {
+) -> (VecN<D>, VecN<D>, f64, f64) {
     let s = integrate_plant_from(world, mass, u, x0, v0, &world.contact(x0, v0), dt, n);
     (s.x, s.v, s.max_force, s.max_penetration)
 }
@@ -59,16 +66,16 @@ pub fn integrate_plant(
 /// substep). The same numbers as [`integrate_plant`], bit for bit, when `c0` is
 /// `world.contact(x0, v0)`.
 #[allow(clippy::too_many_arguments)]
-pub fn integrate_plant_from(
-    world: &World,
+pub fn integrate_plant_from<S: PointQuery<D>, const D: usize>(
+    world: &World<S, D>,
     mass: f64,
-    u: Vec2,
-    x0: Vec2,
-    v0: Vec2,
-    c0: &ContactSample,
+    u: VecN<D>,
+    x0: VecN<D>,
+    v0: VecN<D>,
+    c0: &ContactSample<D>,
     dt: f64,
     n: u32,
-) -> PlantStep {
+) -> PlantStep<D> {
     let h = dt / n as f64;
     let (mut x, mut v) = (x0, v0);
     let (mut fmax, mut pmax) = (0.0f64, 0.0f64);

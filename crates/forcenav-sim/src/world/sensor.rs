@@ -37,7 +37,6 @@ pub struct SensorParams<const D: usize = 2> {
     pub quantization: f64,
 }
 
-/// A force/torque sensor model sampled at the control period.
 impl<const D: usize> Default for SensorParams<D> {
     /// Every stage off: the sensor reports the true force.
     fn default() -> Self {
@@ -52,6 +51,8 @@ impl<const D: usize> Default for SensorParams<D> {
     }
 }
 
+/// A force/torque sensor model sampled at the control period, over the task space's
+/// dimension D (2 or 3 force components).
 #[derive(Clone, Debug)]
 pub struct ForceSensor<const D: usize = 2> {
     p: SensorParams<D>,

@@ -24,4 +24,6 @@
 //! assert_eq!(pr.normal, vec2(0.0, 1.0));
 //! ```
 
-pub use forcenav_control::geometry::{smooth_min, PointQuery, Projection, Shape};
+pub use forcenav_control::geometry::{
+    smooth_min, PointQuery, Projection, Projection3, Shape, Shape3,
+};

@@ -64,7 +64,7 @@ fn bug2_converges_on_trap_pi_leaving_every_contact_on_the_m_line() {
 fn bug2_ends_unreachable_after_a_full_circuit_round_an_enclosed_goal() {
     // A ring of capsules round fig05's goal.
     let mut s = spec("fig05-disk-pi", BUG2);
-    let g = s.goal;
+    let g = s.goal.clone();
     s.world.obstacles = vec![forcenav_sim::scenario::ObstacleSpec::Group {
         blend: 0.01,
         members: (0..8)
@@ -72,8 +72,8 @@ fn bug2_ends_unreachable_after_a_full_circuit_round_an_enclosed_goal() {
                 let t0 = k as f64 * std::f64::consts::TAU / 8.0;
                 let t1 = t0 + std::f64::consts::TAU / 8.0;
                 forcenav_sim::scenario::ObstacleSpec::Capsule {
-                    a: [g[0] + 0.1 * t0.cos(), g[1] + 0.1 * t0.sin()],
-                    b: [g[0] + 0.1 * t1.cos(), g[1] + 0.1 * t1.sin()],
+                    a: vec![g[0] + 0.1 * t0.cos(), g[1] + 0.1 * t0.sin()],
+                    b: vec![g[0] + 0.1 * t1.cos(), g[1] + 0.1 * t1.sin()],
                     radius: 0.01,
                 }
             })

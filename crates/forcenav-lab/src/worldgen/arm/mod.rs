@@ -87,7 +87,7 @@ pub(crate) fn generate(base: &Spec, seed: u64) -> Result<GeneratedWorld, WorldGe
         };
         let mut spec = base.clone();
         spec.name = format!("random-{}-{seed}", family.name());
-        spec.goal = [c.goal.x, c.goal.y];
+        spec.goal = vec![c.goal.x, c.goal.y];
         spec.world.obstacles = c.obstacles;
         spec.sim.horizon = spec.sim.horizon.max(ARM_HORIZON);
         if !inside(&spec) {

@@ -13,8 +13,8 @@ use forcenav_control::field::{Field, FieldKind, KnownShape};
 use forcenav_control::math::Vec2;
 use forcenav_control::robot::{PointMass, Robot};
 use forcenav_control::supervisor::{
-    ContactRecovery, CurvatureCompensation, CycleBreak, ReArm, Reacquire, SlideSpeed, SpeedTest,
-    SupervisorConfig,
+    ContactRecovery, CurvatureCompensation, CycleBreak, ReArm, Reacquire, SlidePlane, SlideSpeed,
+    SpeedTest, SupervisorConfig,
 };
 use forcenav_control::Controller;
 
@@ -22,7 +22,8 @@ use crate::scenario::arm::{check_arm_world, ArmSetup};
 use crate::scenario::diagnostics::{positive, ScenarioError};
 use crate::scenario::spec::{
     ControllerKindChoice, ControllerSpec, CurvatureChoice, CycleChoice, ReArmChoice,
-    ReacquireChoice, RecoveryChoice, RobotKind, SlideSpeedChoice, Spec, SpeedTestChoice,
+    ReacquireChoice, RecoveryChoice, RobotKind, SlidePlaneChoice, SlideSpeedChoice, Spec,
+    SpeedTestChoice,
 };
 use crate::world::contact::World;
 
@@ -42,6 +43,9 @@ pub enum CompiledController {
     Arm(Box<Controller<ArmRobot, Field>>),
     /// A baseline controller (`controller.kind` other than `hybrid`) of the point mass.
     Baseline(Box<Baseline>),
+    /// The hybrid controller of the point mass in space: it is [`crate::space::SpaceModel`]'s
+    /// ([`crate::scenario::Model::space`]).
+    Space,
 }
 
 /// The supervisor's options with their parameters: as selected by the scenario, or every
@@ -154,6 +158,12 @@ pub(super) fn compile_supervisor(
     };
     let every = every_option(c);
     let selected = selected_options(c, &every);
+    if c.slide_planes == Some(0) {
+        return Err(ScenarioError::invalid(
+            "controller.slide_planes",
+            "controller.slide_planes must be at least 1 (the slide planes explored in space)",
+        ));
+    }
     let supervisor = SupervisorConfig {
         period,
         k_d_free: c.k_d_free,
@@ -174,6 +184,13 @@ pub(super) fn compile_supervisor(
         cycles: selected.cycles,
         tie_tol: c.tie_tol,
         default_slide_sign: c.default_slide_sign,
+        slide_plane: match c.slide_plane.unwrap_or_default() {
+            SlidePlaneChoice::Hit => SlidePlane::Hit {
+                planes: c.slide_planes.unwrap_or(4),
+                loop_tol: s.sim.loop_tol,
+            },
+            SlidePlaneChoice::Follow => SlidePlane::Follow,
+        },
         stiffness: c.model_stiffness.unwrap_or(s.world.stiffness),
         inertia_bounds: (model_mass, model_mass),
     };

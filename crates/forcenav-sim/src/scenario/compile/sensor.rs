@@ -3,7 +3,10 @@
 //!
 //! What it is not: the sensor itself ([`crate::world::sensor`]).
 
-use crate::scenario::diagnostics::{finite_pair, non_negative, v, ScenarioError};
+use forcenav_control::math::Vec2;
+
+use crate::scenario::diagnostics::{non_negative, ScenarioError};
+use crate::scenario::obstacles::{coords, v2};
 use crate::scenario::spec::SensorSpec;
 use crate::world::sensor::SensorParams;
 
@@ -37,13 +40,19 @@ pub(super) fn check_threshold_given_once(se: &SensorSpec) -> Result<(), Scenario
 }
 
 /// The `[sensor]` table of the resolved spec.
-pub(super) fn compile_sensor(se: &SensorSpec) -> Result<SensorPart, ScenarioError> {
+pub(super) fn compile_sensor(se: &SensorSpec, dim: usize) -> Result<SensorPart, ScenarioError> {
     non_negative("sensor.noise_sigma", se.noise_sigma)?;
     if let Some(k) = se.dead_zone_k {
         non_negative("sensor.dead_zone_k", k)?;
     }
     let f_on = se.f_on.unwrap_or(DEFAULT_F_ON);
-    finite_pair("sensor.bias", &se.bias)?;
+    // In space the bias is the 3-D sensor's (`compile::space`); the planar part keeps zero.
+    let bias = if dim == 2 {
+        coords("sensor.bias", &se.bias, 2)?;
+        v2(&se.bias)
+    } else {
+        Vec2::zeros()
+    };
     non_negative("sensor.drift_sigma", se.drift_sigma)?;
     non_negative("sensor.lowpass_hz", se.lowpass_hz)?;
     non_negative("sensor.saturation", se.saturation)?;
@@ -51,7 +60,7 @@ pub(super) fn compile_sensor(se: &SensorSpec) -> Result<SensorPart, ScenarioErro
     Ok(SensorPart {
         params: SensorParams {
             noise_sigma: se.noise_sigma,
-            bias: v(se.bias),
+            bias,
             drift_sigma: se.drift_sigma,
             lowpass_hz: se.lowpass_hz,
             saturation: se.saturation,

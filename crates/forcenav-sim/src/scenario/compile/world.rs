@@ -11,12 +11,18 @@ use crate::scenario::spec::WorldSpec;
 use crate::world::contact::World;
 use crate::world::shapes::PointQuery;
 
-/// The values of `[world]`: stiffness, damping, friction, workspace and every obstacle.
-pub(super) fn check_world(w: &WorldSpec) -> Result<(), ScenarioError> {
+/// The values of `[world]` but its obstacles: stiffness, damping, friction, workspace (a 3-D
+/// world's obstacles are checked by the `space` stage).
+pub(super) fn check_world_values(w: &WorldSpec) -> Result<(), ScenarioError> {
     positive("world.stiffness", w.stiffness)?;
     non_negative("world.damping", w.damping)?;
     non_negative("world.friction", w.friction)?;
-    positive("world.workspace.radius", w.workspace.radius)?;
+    positive("world.workspace.radius", w.workspace.radius)
+}
+
+/// The values of `[world]`: stiffness, damping, friction, workspace and every obstacle.
+pub(super) fn check_world(w: &WorldSpec) -> Result<(), ScenarioError> {
+    check_world_values(w)?;
     for (i, o) in w.obstacles.iter().enumerate() {
         o.validate(&format!("world.obstacles[{i}]"))?;
     }
