@@ -37,6 +37,28 @@ pub(crate) fn ensure_font() -> Result<(), ReportError> {
     }
 }
 
+/// The embedded font, parsed once.
+fn embedded_font() -> Result<ab_glyph::FontRef<'static>, ReportError> {
+    ab_glyph::FontRef::try_from_slice(FONT).map_err(|e| ReportError::Plot {
+        path: PathBuf::from("assets/DejaVuSans.ttf"),
+        message: e.to_string(),
+    })
+}
+
+/// Width and height (px) of `text` at the plotters font size `size`, as every figure lays it
+/// out ([`crate::text::measure`] with the embedded font); (0, 0) if the font does not load
+/// (then [`render`] fails anyway).
+pub(crate) fn text_size(text: &str, size: u32) -> (f64, f64) {
+    static PARSED: OnceLock<Option<ab_glyph::FontRef<'static>>> = OnceLock::new();
+    match PARSED.get_or_init(|| embedded_font().ok()) {
+        Some(f) => {
+            let (w, h) = crate::text::measure(f, text, size as f64);
+            (w as f64, h as f64)
+        }
+        None => (0.0, 0.0),
+    }
+}
+
 /// A figure that can draw itself on any backend.
 pub(crate) trait Figure {
     /// Draws on `root` (already filled white).
@@ -72,10 +94,7 @@ pub(crate) fn render(
         let path = path.to_path_buf();
         move |message: String| ReportError::Plot { path, message }
     };
-    let font = ab_glyph::FontRef::try_from_slice(FONT).map_err(|e| ReportError::Plot {
-        path: PathBuf::from("assets/DejaVuSans.ttf"),
-        message: e.to_string(),
-    })?;
+    let font = embedded_font()?;
     {
         let root =
             TextFix::new(SVGBackend::new(&svg, size), font.clone(), false).into_drawing_area();

@@ -39,30 +39,41 @@ impl<B: DrawingBackend> TextFix<B> {
         }
     }
 
-    /// The glyph scale for a plotters font size: plotters' SVG backend writes
-    /// `font-size = size / 1.24` (the em), so the em is that here too and both files match.
+    /// The glyph scale for a plotters font size (see [`scale_of`]).
     fn scale(&self, size: f64) -> PxScale {
-        let em = size / 1.24;
-        let upem = self.font.units_per_em().unwrap_or(2048.0) as f64;
-        PxScale::from((em * self.font.height_unscaled() as f64 / upem) as f32)
+        scale_of(&self.font, size)
     }
 
-    /// Width and height (pixels) of `text` at `size`: advances plus kerning, ascent −
-    /// descent.
+    /// Width and height (pixels) of `text` at `size` (see [`measure`]).
     fn measure(&self, text: &str, size: f64) -> (f32, f32) {
-        let f = self.font.as_scaled(self.scale(size));
-        let mut w = 0.0;
-        let mut prev = None;
-        for c in text.chars() {
-            let id = f.glyph_id(c);
-            if let Some(p) = prev {
-                w += f.kern(p, id);
-            }
-            w += f.h_advance(id);
-            prev = Some(id);
-        }
-        (w, f.ascent() - f.descent())
+        measure(&self.font, text, size)
     }
+}
+
+/// The glyph scale of `font` for a plotters font size: plotters' SVG backend writes
+/// `font-size = size / 1.24` (the em), so the em is that here too and both files match.
+fn scale_of(font: &FontRef<'static>, size: f64) -> PxScale {
+    let em = size / 1.24;
+    let upem = font.units_per_em().unwrap_or(2048.0) as f64;
+    PxScale::from((em * font.height_unscaled() as f64 / upem) as f32)
+}
+
+/// Width and height (pixels) of `text` in `font` at the plotters font size `size`:
+/// advances plus kerning, ascent − descent. What [`TextFix`] lays text out with, in PNGs
+/// and SVGs alike, so a figure can measure its labels before it places them.
+pub(crate) fn measure(font: &FontRef<'static>, text: &str, size: f64) -> (f32, f32) {
+    let f = font.as_scaled(scale_of(font, size));
+    let mut w = 0.0;
+    let mut prev = None;
+    for c in text.chars() {
+        let id = f.glyph_id(c);
+        if let Some(p) = prev {
+            w += f.kern(p, id);
+        }
+        w += f.h_advance(id);
+        prev = Some(id);
+    }
+    (w, f.ascent() - f.descent())
 }
 
 impl<B: DrawingBackend> DrawingBackend for TextFix<B> {

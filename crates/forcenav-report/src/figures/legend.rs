@@ -1,6 +1,8 @@
 //! Legends of the panels: the symbol of each kind of entry (line, filled area, shading,
-//! marker, arrow) as a plotters element, the size of a legend box, and a legend drawn as a
-//! column beside a chart, optionally under a colour key.
+//! marker, arrow) as a plotters element, the size of a legend box, a legend drawn as a
+//! column beside a chart, optionally under a colour key, and a legend drawn as a strip of
+//! rows over a chart (its entries measured with the figures' font, so none is cut or
+//! overlaps another).
 //!
 //! What it is not: it does not decide what is in a legend or where a corner legend goes
 //! (`panel` does); it knows nothing of runs.
@@ -11,7 +13,7 @@ use plotters::prelude::*;
 use plotters_backend::{BackendCoord, DrawingErrorKind};
 
 use super::style::{FONT, LEGEND_PX, MARGIN_TOP, TICK_PX};
-use crate::render::Pe;
+use crate::render::{text_size, Pe};
 
 /// How a set of points is marked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,4 +238,118 @@ pub(super) fn draw_column<DB: DrawingBackend>(
         y += LEGEND_PX as i32 + 8;
     }
     Ok(())
+}
+
+/// Offset (px) of a strip entry's label from its symbol's left end.
+const STRIP_LABEL_DX: f64 = 28.0;
+
+/// Gap (px) between neighbouring entries of a strip.
+const STRIP_GAP: f64 = 22.0;
+
+/// Height (px) of one row of a strip.
+const STRIP_ROW_PX: f64 = LEGEND_PX as f64 + 8.0;
+
+/// Space (px) over a strip's first row.
+const STRIP_TOP_PX: f64 = 6.0;
+
+/// Width (px) of a strip entry: its symbol, the gap, its label as drawn.
+pub(super) fn strip_entry_width(label: &str) -> f64 {
+    STRIP_LABEL_DX + text_size(label, LEGEND_PX).0
+}
+
+/// Where each entry of a strip goes (px: left end, top, relative to the strip's left end
+/// and top) when entries `widths` px wide are laid out left to right, [`STRIP_GAP`] apart,
+/// in rows no wider than `width`, each row centred: an entry that would pass the row's end
+/// starts the next row (alone, when it is wider than a row).
+pub(super) fn strip_layout(widths: &[f64], width: f64) -> Vec<(f64, f64)> {
+    let (mut x, mut row) = (0.0, 0usize);
+    let mut placed: Vec<(f64, usize)> = Vec::with_capacity(widths.len());
+    let mut row_ends: Vec<f64> = vec![0.0];
+    for &w in widths {
+        if x > 0.0 && x + w > width {
+            x = 0.0;
+            row += 1;
+            row_ends.push(0.0);
+        }
+        placed.push((x, row));
+        row_ends[row] = x + w;
+        x += w + STRIP_GAP;
+    }
+    placed
+        .into_iter()
+        .map(|(x, row)| {
+            let shift = ((width - row_ends[row]) / 2.0).max(0.0);
+            (x + shift, STRIP_TOP_PX + row as f64 * STRIP_ROW_PX)
+        })
+        .collect()
+}
+
+/// Height (px) of the strip of `entries` in rows no wider than `width` px.
+pub(super) fn strip_height(entries: &[(String, Symbol)], width: f64) -> u32 {
+    let widths: Vec<f64> = entries.iter().map(|(l, _)| strip_entry_width(l)).collect();
+    match strip_layout(&widths, width).last() {
+        Some(&(_, top)) => (top + STRIP_ROW_PX).ceil() as u32,
+        None => 0,
+    }
+}
+
+/// Draws `entries` as a strip on `area`, its rows centred between `left` px from the area's
+/// left end and `right` px short of its right end.
+pub(super) fn draw_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Symbol)],
+    (left, right): (u32, u32),
+) -> Result<(), String> {
+    let (w, _) = area.dim_in_pixel();
+    let width = w.saturating_sub(left + right) as f64;
+    let widths: Vec<f64> = entries.iter().map(|(l, _)| strip_entry_width(l)).collect();
+    let font = (FONT, LEGEND_PX).into_font().color(&BLACK);
+    for ((label, s), (x, y)) in entries.iter().zip(strip_layout(&widths, width)) {
+        let (x, y) = ((left as f64 + x).round() as i32, y.round() as i32);
+        area.draw(&Glyph::legend(*s, (x, y + LEGEND_PX as i32 / 2)))
+            .pe()?;
+        area.draw(&Text::new(
+            label.clone(),
+            (x + STRIP_LABEL_DX as i32, y),
+            font.clone(),
+        ))
+        .pe()?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strip_rows_wrap_before_the_end_and_entries_do_not_overlap() {
+        let widths = [200.0, 250.0, 300.0, 120.0, 900.0, 50.0];
+        let at = strip_layout(&widths, 600.0);
+        // 200 + 22 + 250 = 472 fits; + 22 + 300 does not: a new row; 300 + 22 + 120 fits;
+        // 900 is wider than a row: alone; then 50. Each row centred in the 600 px.
+        let rows: Vec<f64> = at.iter().map(|p| p.1).collect();
+        assert_eq!(at[0].0, 64.0);
+        assert_eq!(at[1].0, 64.0 + 222.0);
+        assert_eq!(at[2].0, 79.0);
+        assert_eq!(at[3].0, 79.0 + 322.0);
+        assert_eq!(at[4].0, 0.0);
+        assert_eq!(at[5].0, 275.0);
+        assert!(rows[0] == rows[1] && rows[1] < rows[2] && rows[2] == rows[3]);
+        assert!(rows[3] < rows[4] && rows[4] < rows[5]);
+        for (i, (a, wa)) in at.iter().zip(widths).enumerate() {
+            if wa <= 600.0 {
+                assert!(a.0 + wa <= 600.0, "entry {i} passes the end");
+            }
+            for (b, wb) in at.iter().zip(widths).skip(i + 1) {
+                assert!(a.1 != b.1 || a.0 + wa <= b.0 || b.0 + wb <= a.0);
+            }
+        }
+        let entries = vec![("x".to_string(), Symbol::Shade(RGBColor(0, 0, 0)))];
+        assert_eq!(
+            strip_height(&entries, 600.0),
+            (STRIP_TOP_PX + STRIP_ROW_PX).ceil() as u32
+        );
+        assert_eq!(strip_height(&[], 600.0), 0);
+    }
 }

@@ -8,8 +8,9 @@
 //! |---|---|
 //! | `style` | fonts, margins, colours, short number format |
 //! | `axis` | axis units, padded ranges, ticks, the plotters coordinate |
-//! | `legend` | legend symbols, corner-legend size, a legend column with a colour key |
+//! | `legend` | legend symbols, corner-legend size, a legend column with a colour key, a legend strip over a chart |
 //! | `layers` | chart layers drawn from their data alone: contact shading, polygons, point labels, polyline thinning |
+//! | `scales` | a categorical x axis (names under the ticks, wrapped to fit), the zero row of a log y axis |
 //! | `panel` | the framework: `Panel`, `Line`, `Markers`, `Fig`, `draw_panel`, `render_fig` |
 //! | `world` | obstacles from their true geometry, start and goal markers |
 //! | `run` | the figures of a run, of several runs, of a sweep |
@@ -31,6 +32,7 @@ mod layers;
 mod legend;
 mod panel;
 mod run;
+mod scales;
 mod style;
 mod world;
 

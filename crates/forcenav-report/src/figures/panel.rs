@@ -1,7 +1,9 @@
 //! The plotting framework every figure is drawn with: a [`Panel`] (one chart: lines,
 //! markers, filled polygons and cells, shaded x intervals, point labels, a legend in the
-//! emptiest corner or in a column beside it), a [`Fig`] (a title over panels stacked
-//! vertically) and [`draw_panel`], which fits the axes, ticks and legend to the data.
+//! emptiest corner, in a column beside it or in a strip over it; a numeric or categorical x
+//! axis, a linear or log y axis, the log one optionally with a row for zeros), a [`Fig`] (a
+//! title over panels stacked vertically) and [`draw_panel`], which fits the axes, ticks and
+//! legend to the data.
 //!
 //! What it is not: it knows nothing of runs, arms or fields; `run`, `arm` and `field` fill
 //! panels with their data. The layers drawn from their data alone (contact shading,
@@ -15,6 +17,7 @@ use plotters::prelude::*;
 use super::axis::{finite_range, pad_range, tick_formatter, ticks, to_axis, Axis};
 use super::layers::{draw_labels, draw_polygons, draw_shading, thin_to_pixels, Chart};
 use super::legend::{self, ColorKey, Glyph, MarkerKind, Symbol};
+use super::scales::{self, ZeroRow};
 use super::style::{
     CAPTION_PX, DESC_PX, FONT, GRID_BOLD, GRID_LIGHT, LEGEND_PX, MARGIN_BOTTOM, MARGIN_LEFT,
     MARGIN_RIGHT, MARGIN_TOP, SHADE, TICK_PX, TITLE_PX, X_LABEL_AREA, Y_LABEL_AREA,
@@ -84,7 +87,7 @@ impl Line {
 /// Points marked alike, one legend entry.
 #[derive(Clone, Debug)]
 pub(super) struct Markers {
-    /// Legend label.
+    /// Legend label (empty: not in the legend).
     pub(super) label: String,
     /// The points (data coordinates).
     pub(super) pts: Vec<(f64, f64)>,
@@ -119,6 +122,9 @@ pub(super) enum LegendAt {
         /// The colour key over the entries.
         key: Option<ColorKey>,
     },
+    /// In rows over the chart, outside the plot area, as many as the entries need, each
+    /// centred across the panel.
+    Strip,
 }
 
 /// One chart: lines, markers, shaded x intervals, a legend in the emptiest corner.
@@ -140,6 +146,13 @@ pub(super) struct Panel {
     pub(super) log_x: bool,
     /// Log y axis.
     pub(super) log_y: bool,
+    /// With `log_y`: zeros are drawn in a row of their own below the decades, labelled "0"
+    /// (see [`ZeroRow`]); otherwise a zero is not drawn on a log axis.
+    pub(super) zero_row: bool,
+    /// The names of a categorical x axis: category k (from 0) is at x = k + 1, its name
+    /// under the axis (wrapped to its width), no numbers; empty for a numeric x axis. It
+    /// fixes the x range to half a category either side.
+    pub(super) x_categories: Vec<String>,
     /// Equal scaling of x and y (path plots).
     pub(super) equal: bool,
     /// Padding of fitted ranges as a share of their span; default 0.06 with equal scaling,
@@ -183,6 +196,8 @@ impl Panel {
             y_from_zero: false,
             log_x: false,
             log_y: false,
+            zero_row: false,
+            x_categories: Vec::new(),
             equal: false,
             pad: None,
             shading: Vec::new(),
@@ -223,7 +238,7 @@ impl Panel {
             v.extend(labelled(l).map(|s| (s, l.symbol())));
         }
         for m in &self.markers {
-            if !m.pts.is_empty() {
+            if !m.pts.is_empty() && !m.label.is_empty() {
                 v.push((m.label.clone(), m.symbol()));
             }
         }
@@ -329,18 +344,80 @@ const LEGEND_OPACITY: f64 = 0.9;
 /// The corner legend's border.
 const LEGEND_BORDER: RGBColor = RGBColor(150, 150, 150);
 
-/// The legend column split off a panel: its area and the colour key over its entries.
-type LegendColumn<'k, DB> = (DrawingArea<DB, Shift>, Option<&'k ColorKey>);
+/// The legend area split off a panel.
+enum LegendArea<'k, DB: DrawingBackend> {
+    /// A column right of the chart, and the colour key over its entries.
+    Column(DrawingArea<DB, Shift>, Option<&'k ColorKey>),
+    /// A strip over the chart.
+    Strip(DrawingArea<DB, Shift>),
+}
 
-/// A panel's chart area and its legend column, if any.
-type PanelAreas<'k, DB> = (DrawingArea<DB, Shift>, Option<LegendColumn<'k, DB>>);
+/// A panel's chart area and its legend area, if any (none for a corner legend).
+type PanelAreas<'k, DB> = (DrawingArea<DB, Shift>, Option<LegendArea<'k, DB>>);
 
 /// An axis range (axis units): (low, high).
 type Range = (f64, f64);
 
-/// A data point of `p` in axis units (log10 on a log axis).
-fn axis_point(p: &Panel, q: (f64, f64)) -> (f64, f64) {
-    (to_axis(q.0, p.log_x), to_axis(q.1, p.log_y))
+/// A data point of `p` in axis units (log10 on a log axis; a zero at the zero row, if any).
+fn axis_point(p: &Panel, zero: Option<&ZeroRow>, q: (f64, f64)) -> (f64, f64) {
+    let y = match zero {
+        Some(z) => z.map(q.1),
+        None => to_axis(q.1, p.log_y),
+    };
+    (to_axis(q.0, p.log_x), y)
+}
+
+/// The x label area (px) of `p` on a plot `pw` px wide: the categories' wrapped names, and
+/// the axis label under them, when there are categories; else the fixed [`X_LABEL_AREA`].
+fn x_label_area(p: &Panel, pw: f64) -> u32 {
+    if p.x_categories.is_empty() {
+        return X_LABEL_AREA;
+    }
+    let desc = if p.x_desc.is_empty() { 0 } else { DESC_PX + 6 };
+    scales::category_label_height(&p.x_categories, pw) + desc
+}
+
+/// The bold and light ticks of the x and y axes over `xr` × `yr` (axis units) of a plot
+/// `pw` × `ph` px, and the label of a y tick.
+fn axis_ticks(
+    p: &Panel,
+    zero: Option<&ZeroRow>,
+    (xr, yr): (Range, Range),
+    (pw, ph): (f64, f64),
+) -> (Axis, Axis, Box<dyn Fn(&f64) -> String>) {
+    let n_x = ((pw / PX_PER_X_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
+    let n_y = ((ph / PX_PER_Y_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
+    let xt = if p.x_categories.is_empty() {
+        ticks(xr, n_x, p.log_x)
+    } else {
+        // No numbered ticks: the categories' own marks and names are drawn after the mesh,
+        // light lines between neighbours.
+        (
+            Vec::new(),
+            scales::category_separators(p.x_categories.len()),
+        )
+    };
+    let (yt, fy): (_, Box<dyn Fn(&f64) -> String>) = match zero {
+        Some(z) => {
+            let yt = z.ticks(yr.1, n_y);
+            let log_label = tick_formatter(&yt.0[1..], true);
+            let at = z.at;
+            let f = move |v: &f64| {
+                if (v - at).abs() < 1e-9 {
+                    "0".to_string()
+                } else {
+                    log_label(v)
+                }
+            };
+            (yt, Box::new(f))
+        }
+        None => {
+            let yt = ticks(yr, n_y, p.log_y);
+            let f = tick_formatter(&yt.0, p.log_y);
+            (yt, Box::new(f))
+        }
+    };
+    (Axis::new(xr, xt), Axis::new(yr, yt), fy)
 }
 
 /// Draws `p` on `area`: axes fitted to the data, grid, shading, cells, polygons, lines,
@@ -349,36 +426,32 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
 ) -> Result<(), String> {
-    let (area, column) = panel_areas(area, p)?;
+    let entries = p.legend_entries();
+    let (area, legend_area) = panel_areas(area, p, &entries)?;
     let (w, h) = area.dim_in_pixel();
     let pw = (w as f64 - (MARGIN_LEFT + MARGIN_RIGHT + Y_LABEL_AREA) as f64).max(MIN_PLOT_PX);
-    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + X_LABEL_AREA) as f64).max(MIN_PLOT_PX);
-    let ax = |q: (f64, f64)| axis_point(p, q);
-    let (mut xr, mut yr) = fit_ranges(p, &axis_points(p), (pw, ph))?;
-    let entries = p.legend_entries();
-    let corner = if column.is_none() {
-        legend_corner(p, &entries, &mut xr, &mut yr, (pw, ph))
-    } else {
-        SeriesLabelPosition::UpperRight
+    let x_area = x_label_area(p, pw);
+    let ph = (h as f64 - (MARGIN_TOP + MARGIN_BOTTOM + x_area) as f64).max(MIN_PLOT_PX);
+    let (mut xr, mut yr, zero) = fit_ranges(p, &axis_points(p), (pw, ph))?;
+    let ax = |q: (f64, f64)| axis_point(p, zero.as_ref(), q);
+    let corner = match legend_area {
+        None => legend_corner(p, &entries, &ax, (&mut xr, &mut yr), (pw, ph)),
+        Some(_) => SeriesLabelPosition::UpperRight,
     };
-
-    let n_x = ((pw / PX_PER_X_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
-    let n_y = ((ph / PX_PER_Y_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
-    let (xt, yt) = (ticks(xr, n_x, p.log_x), ticks(yr, n_y, p.log_y));
-    let fx = tick_formatter(&xt.0, p.log_x);
-    let fy = tick_formatter(&yt.0, p.log_y);
+    let (x_axis, y_axis, fy) = axis_ticks(p, zero.as_ref(), (xr, yr), (pw, ph));
+    let fx = tick_formatter(&x_axis.bold, p.log_x);
 
     let mut chart = ChartBuilder::on(&area)
         .margin_left(MARGIN_LEFT)
         .margin_right(MARGIN_RIGHT)
         .margin_top(MARGIN_TOP)
         .margin_bottom(MARGIN_BOTTOM)
-        .x_label_area_size(X_LABEL_AREA)
+        .x_label_area_size(x_area)
         .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(Axis::new(xr, xt), Axis::new(yr, yt))
+        .build_cartesian_2d(x_axis, y_axis)
         .pe()?;
 
-    // Shading first, then the grid over it, then the data.
+    // Shading and the zero row first, then the grid over them, then the data.
     if !p.shading.is_empty() {
         draw_shading(
             &mut chart,
@@ -390,11 +463,15 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
             pw,
         )?;
     }
+    if let Some(z) = &zero {
+        z.fill(&mut chart, xr)?;
+    }
 
-    chart
-        .configure_mesh()
-        .x_desc(p.x_desc.clone())
-        .y_desc(p.y_desc.clone())
+    let mut mesh = chart.configure_mesh();
+    if !p.x_desc.is_empty() {
+        mesh.x_desc(p.x_desc.clone());
+    }
+    mesh.y_desc(p.y_desc.clone())
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .label_style((FONT, TICK_PX))
@@ -404,11 +481,20 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
         .axis_style(BLACK)
         .draw()
         .pe()?;
+    if !p.x_categories.is_empty() {
+        scales::draw_categories(&area, &chart, &p.x_categories, yr.0)?;
+    }
+    if let Some(z) = &zero {
+        z.draw_break(&area, &chart, xr.0)?;
+    }
 
     draw_data(&mut chart, p, &ax, xr, yr)?;
 
-    match column {
-        Some((col, key)) => legend::draw_column(&col, key, &entries)?,
+    match legend_area {
+        Some(LegendArea::Column(col, key)) => legend::draw_column(&col, key, &entries)?,
+        Some(LegendArea::Strip(strip)) => {
+            legend::draw_strip(&strip, &entries, (MARGIN_LEFT, MARGIN_RIGHT))?
+        }
         None if !entries.is_empty() => chart
             .configure_series_labels()
             .position(corner)
@@ -425,10 +511,12 @@ pub(super) fn draw_panel<DB: DrawingBackend>(
 }
 
 /// The chart's area of `area` under the panel's caption, and the legend column split off
-/// its right (for [`LegendAt::Column`]).
+/// its right (for [`LegendAt::Column`]) or the strip of `entries` split off its top (for
+/// [`LegendAt::Strip`]).
 fn panel_areas<'k, DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &'k Panel,
+    entries: &[(String, Symbol)],
 ) -> Result<PanelAreas<'k, DB>, String> {
     let area = match &p.caption {
         Some(c) => area
@@ -441,15 +529,22 @@ fn panel_areas<'k, DB: DrawingBackend>(
         LegendAt::Column { width, key } => {
             let (w, _) = area.dim_in_pixel();
             let (left, right) = area.split_horizontally(w.saturating_sub(*width));
-            (left, Some((right, key.as_ref())))
+            (left, Some(LegendArea::Column(right, key.as_ref())))
+        }
+        LegendAt::Strip => {
+            let (w, _) = area.dim_in_pixel();
+            let rows = w.saturating_sub(MARGIN_LEFT + MARGIN_RIGHT) as f64;
+            let (top, rest) = area.split_vertically(legend::strip_height(entries, rows));
+            (rest, Some(LegendArea::Strip(top)))
         }
     })
 }
 
 /// Every point of `p` that must be in view, in axis units: lines, markers, polygons,
-/// cells and the extent.
+/// cells and the extent (zeros on a log axis left out: a zero row is added under the fitted
+/// decades).
 fn axis_points(p: &Panel) -> Vec<(f64, f64)> {
-    let ax = |q: (f64, f64)| axis_point(p, q);
+    let ax = |q: (f64, f64)| axis_point(p, None, q);
     let mut all: Vec<(f64, f64)> = Vec::new();
     for l in p.under.iter().chain(&p.lines) {
         all.extend(l.pts.iter().map(|&q| ax(q)));
@@ -467,14 +562,18 @@ fn axis_points(p: &Panel) -> Vec<(f64, f64)> {
     all
 }
 
-/// The axis ranges (axis units) of a plot `pw` × `ph` px: the fixed ones, else fitted to
-/// `all` and padded (y to what lies in the x range), equalized for equal scaling.
+/// The axis ranges (axis units) of a plot `pw` × `ph` px: the fixed ones (a categorical x
+/// axis's from its categories), else fitted to `all` and padded (y to what lies in the x
+/// range), equalized for equal scaling; with a zero row, the y range grows down by the row,
+/// which is returned (a panel of zeros alone gets the decades 1–10 over it).
 fn fit_ranges(
     p: &Panel,
     all: &[(f64, f64)],
     (pw, ph): (f64, f64),
-) -> Result<(Range, Range), String> {
+) -> Result<(Range, Range, Option<ZeroRow>), String> {
+    let with_zero_row = p.zero_row && p.log_y;
     let mut xr = match p.x_range {
+        _ if !p.x_categories.is_empty() => scales::category_range(p.x_categories.len()),
         Some((a, b)) => (to_axis(a, p.log_x), to_axis(b, p.log_x)),
         None => {
             let r = finite_range(all.iter().map(|q| q.0)).ok_or("no data to plot")?;
@@ -488,6 +587,10 @@ fn fit_ranges(
             .filter(|q| q.0 >= xr.0 && q.0 <= xr.1)
             .map(|q| q.1),
     );
+    let yr_data = match yr_data {
+        None if with_zero_row => Some((0.0, 1.0)),
+        r => r,
+    };
     let mut yr = match p.y_range {
         Some((a, b)) => (to_axis(a, p.log_y), to_axis(b, p.log_y)),
         None => pad_range(
@@ -497,10 +600,14 @@ fn fit_ranges(
             p.log_y,
         ),
     };
+    let zero = with_zero_row.then(|| ZeroRow::below(yr));
+    if let Some(z) = &zero {
+        yr.0 = z.lo;
+    }
     if p.equal {
         equalize(&mut xr, &mut yr, (pw, ph));
     }
-    Ok((xr, yr))
+    Ok((xr, yr, zero))
 }
 
 /// Widens the shorter of the ranges about its centre so that x and y have one scale on a
@@ -521,13 +628,13 @@ fn equalize(xr: &mut (f64, f64), yr: &mut (f64, f64), (pw, ph): (f64, f64)) {
 fn legend_corner(
     p: &Panel,
     entries: &[(String, Symbol)],
-    xr: &mut (f64, f64),
-    yr: &mut (f64, f64),
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    (xr, yr): (&mut Range, &mut Range),
     (pw, ph): (f64, f64),
 ) -> SeriesLabelPosition {
     let (lw, lh) = p.legend_box();
     let (lw, lh) = (lw / pw, lh / ph);
-    let dense = normalized_data(p, *xr, *yr);
+    let dense = normalized_data(p, ax, *xr, *yr);
     let (mut corner, count) = best_corner(&dense, (lw, lh));
     if count > 0 && !entries.is_empty() && p.y_range.is_none() {
         let frac = (lh + LEGEND_ROOM_GAP).min(LEGEND_ROOM_MAX);
@@ -553,11 +660,17 @@ fn legend_corner(
     corner
 }
 
-/// The lines, closed polygon outlines (both densified) and markers of `p` in the unit
-/// square of the ranges `xr` × `yr`: where the data meets a corner legend.
-fn normalized_data(p: &Panel, xr: (f64, f64), yr: (f64, f64)) -> Vec<(f64, f64)> {
+/// The lines, closed polygon outlines (both densified) and markers of `p` (mapped to axis
+/// units by `ax`) in the unit square of the ranges `xr` × `yr`: where the data meets a
+/// corner legend.
+fn normalized_data(
+    p: &Panel,
+    ax: &impl Fn((f64, f64)) -> (f64, f64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Vec<(f64, f64)> {
     let norm = |q: (f64, f64)| {
-        let q = axis_point(p, q);
+        let q = ax(q);
         ((q.0 - xr.0) / (xr.1 - xr.0), (q.1 - yr.0) / (yr.1 - yr.0))
     };
     let mut dense = Vec::new();
@@ -636,11 +749,14 @@ fn draw_markers<DB: DrawingBackend>(
         return Ok(());
     }
     let sym = m.symbol();
-    chart
+    let drawn = chart
         .draw_series(pts.iter().map(|&at| Glyph { symbol: sym, at }))
-        .pe()?
-        .label(m.label.clone())
-        .legend(move |at| Glyph::legend(sym, at));
+        .pe()?;
+    if !m.label.is_empty() {
+        drawn
+            .label(m.label.clone())
+            .legend(move |at| Glyph::legend(sym, at));
+    }
     Ok(())
 }
 

@@ -207,7 +207,10 @@ pub(super) fn section(p: &BenchPage) -> Section {
         tables: vec![t],
         figures: vec![(
             format!("{DIR}/bench-nav"),
-            "Success rate with 95 % Wilson intervals and peak contact force per controller".into(),
+            "Success rate with 95 % Wilson intervals and peak contact force per controller (a \
+             peak force of exactly 0, a controller that never touched anything, is drawn in \
+             the row labelled 0 under the log decades)"
+                .into(),
         )],
     }
 }
