@@ -24,6 +24,20 @@ struct SourceDiag {
     help: Option<String>,
 }
 
+/// A scenario that `forcenav export` cannot write, with its TOML source and the key's span.
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("cannot export {file}: `{field}`: {message}")]
+#[diagnostic(code(forcenav::export))]
+struct ExportDiag {
+    file: String,
+    field: String,
+    message: String,
+    #[source_code]
+    src: NamedSource<String>,
+    #[label("not supported by the export")]
+    span: Option<SourceSpan>,
+}
+
 /// A failure with its exit code.
 pub(crate) struct Failure {
     /// The process exit code: 2 invalid input or usage, 3 I/O or internal error.
@@ -104,6 +118,22 @@ pub(crate) fn scenario_failure(src: &Source, err: ScenarioError) -> Failure {
                 .map(|s| SourceSpan::new(s.start.into(), s.end - s.start)),
             label,
             help,
+        }),
+    }
+}
+
+/// A scenario part the export cannot represent (`field`, a dotted key) as a usage failure,
+/// the key's span in the scenario's source labelled when the file writes it.
+pub(crate) fn export_failure(src: &Source, field: &str, message: &str) -> Failure {
+    let span = forcenav_sim::scenario::field_span(&src.text, field);
+    Failure {
+        code: 2,
+        report: miette::Report::new(ExportDiag {
+            file: src.file.clone(),
+            field: field.to_string(),
+            message: message.to_string(),
+            src: NamedSource::new(src.file.clone(), src.text.clone()),
+            span: span.map(|s| SourceSpan::new(s.start.into(), s.end - s.start)),
         }),
     }
 }

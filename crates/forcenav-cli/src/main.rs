@@ -201,6 +201,12 @@ enum Cmd {
         #[command(subcommand)]
         cmd: cmd::world::WorldCmd,
     },
+    /// Write a scenario for another simulator: `export mjcf` writes a 2-D scenario's world and
+    /// point robot as MuJoCo MJCF XML.
+    Export {
+        #[command(subcommand)]
+        cmd: cmd::export::ExportCmd,
+    },
     /// Benchmark every controller — the paper's law literal, the `paper-robust` preset, the
     /// new default, Bug2 and a potential field given the true map (the oracle) — on the
     /// canonical mobile worlds and N seeded random worlds; writes table.csv, table.md,
@@ -272,6 +278,7 @@ fn real_main() -> Result<ExitCode, Failure> {
             out,
         } => cmd::bench_nav::bench_nav(robot, worlds, seed, threads, out),
         Cmd::World { cmd } => cmd::world::world(cmd),
+        Cmd::Export { cmd } => cmd::export::export(cmd),
         Cmd::Sweep {
             file,
             out,

@@ -20,13 +20,16 @@
 //! output.rs   trajectory.csv / events.csv / *.json writers, atomic run directories
 //! analysis/   monitor (multiple-Lyapunov, Theorem 4), check (gains: (23), spectra, bounds),
 //!             run_analysed (run → monitor → summary, as every front end runs it)
+//! export/     a scenario for other simulators: mjcf (the world and point robot as MuJoCo
+//!             MJCF XML, `forcenav export mjcf`)
 //! ```
 //!
 //! Dependencies run one way: `world` ← `scenario` ← `run` ← `analysis` ← `output`, and
-//! `record` uses only `scenario::spec`.
+//! `record` uses only `scenario::spec`; `export` uses only `scenario` (the compiled model).
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod export;
 pub mod output;
 pub mod record;
 pub mod run;

@@ -14,6 +14,7 @@
 //! | `world` | `world random` (a seeded random world as a scenario file) |
 //! | `sweep` | `sweep`, `sweep-merge` |
 //! | `bench_nav` | `bench-nav` (every controller on canonical and random worlds) |
+//! | `export` | `export mjcf` (a scenario's world and point robot as MuJoCo MJCF) |
 //!
 //! What it is not: the command line itself (`main.rs` declares it with clap), and none of
 //! the work — running (`forcenav_sim`), figures and the report (`forcenav_report`).
@@ -21,6 +22,7 @@
 pub(crate) mod bench_nav;
 pub(crate) mod check;
 pub(crate) mod dynamics;
+pub(crate) mod export;
 pub(crate) mod field;
 pub(crate) mod paper;
 pub(crate) mod run;

@@ -162,8 +162,8 @@ fn random(
 }
 
 /// Writes `bytes` to a temporary sibling of `path` and renames it into place, so `path` is
-/// either absent, its old self, or complete.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// either absent, its old self, or complete (also `forcenav export`'s writer).
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
