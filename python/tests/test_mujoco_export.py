@@ -82,12 +82,13 @@ def test_the_example_loop_on_the_exported_model_gives_the_same_episodes(exported
     runs = {}
     for name, path in (("hand-written", HAND_WRITTEN), ("exported", exported)):
         monkeypatch.setattr(ex, "MJCF", str(path))
-        _, episodes, t_conv = ex.run_mujoco()
-        runs[name] = (episodes, t_conv)
-    (ea, ta), (eb, tb) = runs["hand-written"], runs["exported"]
+        rec, episodes, t_conv = ex.run_mujoco()
+        runs[name] = (episodes, t_conv, float(rec["f"].max()))
+    (ea, ta, fa), (eb, tb, fb) = runs["hand-written"], runs["exported"]
     assert [e["obstacle"] for e in ea] == [e["obstacle"] for e in eb] == ["disk", "Π"]
+    # The same model steps the same: every event at the same control sample.
     for a, b in zip(ea, eb):
-        assert abs(a["t_hit"] - b["t_hit"]) <= 1e-3
-        assert abs(a["t_exit"] - b["t_exit"]) <= 1e-3
+        assert a["t_hit"] == b["t_hit"] and a["t_exit"] == b["t_exit"]
         assert a["exit_cause"] == b["exit_cause"] == "guard"
-    assert ta is not None and tb is not None and abs(ta - tb) <= 1e-3
+    assert ta is not None and ta == tb
+    assert abs(fa - fb) <= 1e-9 * fa

@@ -358,6 +358,9 @@ type PanelAreas<'k, DB> = (DrawingArea<DB, Shift>, Option<LegendArea<'k, DB>>);
 /// An axis range (axis units): (low, high).
 type Range = (f64, f64);
 
+/// The label of a tick (axis units).
+type TickLabel = Box<dyn Fn(&f64) -> String>;
+
 /// A data point of `p` in axis units (log10 on a log axis; a zero at the zero row, if any).
 fn axis_point(p: &Panel, zero: Option<&ZeroRow>, q: (f64, f64)) -> (f64, f64) {
     let y = match zero {
@@ -384,7 +387,7 @@ fn axis_ticks(
     zero: Option<&ZeroRow>,
     (xr, yr): (Range, Range),
     (pw, ph): (f64, f64),
-) -> (Axis, Axis, Box<dyn Fn(&f64) -> String>) {
+) -> (Axis, Axis, TickLabel) {
     let n_x = ((pw / PX_PER_X_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
     let n_y = ((ph / PX_PER_Y_TICK) as usize).clamp(TICKS_MIN, TICKS_MAX);
     let xt = if p.x_categories.is_empty() {
@@ -397,18 +400,10 @@ fn axis_ticks(
             scales::category_separators(p.x_categories.len()),
         )
     };
-    let (yt, fy): (_, Box<dyn Fn(&f64) -> String>) = match zero {
+    let (yt, fy): (_, TickLabel) = match zero {
         Some(z) => {
             let yt = z.ticks(yr.1, n_y);
-            let log_label = tick_formatter(&yt.0[1..], true);
-            let at = z.at;
-            let f = move |v: &f64| {
-                if (v - at).abs() < 1e-9 {
-                    "0".to_string()
-                } else {
-                    log_label(v)
-                }
-            };
+            let f = z.formatter(&yt.0);
             (yt, Box::new(f))
         }
         None => {

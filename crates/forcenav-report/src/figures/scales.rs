@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::axis::{ticks, to_axis};
+use super::axis::{tick_formatter, ticks, to_axis};
 use super::layers::Chart;
 use super::style::{FONT, TICK_PX};
 use crate::render::{text_size, Pe};
@@ -232,6 +232,20 @@ impl ZeroRow {
         (all, light)
     }
 
+    /// The labels of the ticks `bold` from [`ZeroRow::ticks`]: "0" at the row, the decades'
+    /// labels above it.
+    pub(super) fn formatter(&self, bold: &[f64]) -> impl Fn(&f64) -> String {
+        let log_label = tick_formatter(bold.get(1..).unwrap_or(&[]), true);
+        let at = self.at;
+        move |v: &f64| {
+            if (v - at).abs() < 1e-9 {
+                "0".to_string()
+            } else {
+                log_label(v)
+            }
+        }
+    }
+
     /// Fills the row (under the grid) across the x range `xr` of `chart`.
     pub(super) fn fill<DB: DrawingBackend>(
         &self,
@@ -351,5 +365,8 @@ mod tests {
         let (bold, _) = z.ticks(2.0, 5);
         assert_eq!(bold[0], z.at);
         assert!(bold[1..].iter().all(|&t| t >= z.edge));
+        let label = z.formatter(&bold);
+        assert_eq!(label(&z.at), "0");
+        assert_eq!(label(&1.0), "10");
     }
 }
