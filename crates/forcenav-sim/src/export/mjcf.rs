@@ -189,6 +189,9 @@ fn shape_geom(
                 num(hy)
             )
         }
+        ObstacleSpec::Sphere { .. } | ObstacleSpec::Box { .. } => {
+            unreachable!("a 3-D scenario is refused by to_mjcf")
+        }
         ObstacleSpec::Group { .. } => unreachable!("groups are written by obstacle_geoms"),
     }
     .expect("writing to a String does not fail");
@@ -306,6 +309,14 @@ fn header(model: &Model, opts: &MjcfOptions, solref: &str, timestep: f64) -> Str
 /// range, naming the key.
 pub fn to_mjcf(model: &Model, opts: &MjcfOptions) -> Result<Mjcf, ExportError> {
     let s = &model.spec;
+    if model.dim() == 3 {
+        return Err(ExportError::Unsupported {
+            field: "start".into(),
+            message: "a 3-D scenario (start and goal with three components) is not exported yet: \
+                      the MJCF export writes the planar point mass"
+                .into(),
+        });
+    }
     if s.robot.kind == RobotKind::Arm || model.arm.is_some() {
         return Err(ExportError::Unsupported {
             field: "robot.kind".into(),
