@@ -171,10 +171,12 @@ pub struct ControllerSpec {
     pub default_slide_sign: f64,
     /// In space only: how the slide plane is kept (paper-notes §2.20); `"hit"` by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "SlidePlaneChoice", extend("x-default-text" = "\"hit\""))]
     pub slide_plane: Option<SlidePlaneChoice>,
     /// In space only, under `slide_plane = "hit"`: the slide planes explored, π/k apart about
     /// the hit normal, before a run may end `no_exit_found` (≥ 1; default 4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "u32", extend("x-default-text" = "4"))]
     pub slide_planes: Option<u32>,
     /// Obstacle stiffness K the controller assumes in (3), (23) (N/m); defaults to
     /// `world.stiffness` (an exact model).

@@ -25,4 +25,5 @@ mod record_roundtrip;
 mod scenario_errors;
 mod scenarios_builtin;
 mod section61;
+mod space;
 mod undesigned_regressions;
