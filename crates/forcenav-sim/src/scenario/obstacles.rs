@@ -286,7 +286,7 @@ impl ObstacleSpec {
 }
 
 impl ObstacleSpec {
-    /// The 3-D world's shape for this obstacle, which [`ObstacleSpec::validate3`] accepted.
+    /// The 3-D world's shape for this obstacle, which the compiler has validated for a 3-D world.
     pub fn to_shape3(&self) -> Shape3 {
         match self {
             ObstacleSpec::Sphere { center, radius } => Shape3::Sphere {

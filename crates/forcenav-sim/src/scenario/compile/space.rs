@@ -143,7 +143,7 @@ pub(super) fn build_space(
     let field = Quadratic {
         goal,
         scale: planar_field.scale,
-        reshape: planar_field.reshape.clone(),
+        reshape: planar_field.reshape,
     };
     let controller = Controller::new(
         PointMass { mass: model_mass },
