@@ -12,9 +12,10 @@ use forcenav_sim::Spec;
 use crate::diag::Failure;
 use crate::load::load_model;
 
-/// `forcenav list`: each built-in's name and description.
+/// `forcenav list`: each built-in's name and description, the planar ones first, then those
+/// in space.
 pub(crate) fn list() -> Result<ExitCode, Failure> {
-    for (name, text) in scenario::BUILTIN {
+    for (name, text) in scenario::BUILTIN.iter().chain(scenario::BUILTIN_3D) {
         let desc = Spec::from_toml(text)
             .map(|s| s.description)
             .unwrap_or_else(|e| format!("(invalid: {e})"));

@@ -1,4 +1,5 @@
-//! The built-in scenarios (`scenarios/paper/*.toml`), embedded in the binary.
+//! The built-in scenarios, embedded in the binary: the planar ones (`scenarios/paper/*.toml`,
+//! [`BUILTIN`]) and those in space (`scenarios/space/*.toml`, [`BUILTIN_3D`]).
 
 macro_rules! builtin {
     ($($name:literal),* $(,)?) => {
@@ -30,7 +31,33 @@ builtin!(
     "stiffness-1e6",
 );
 
-/// The TOML source of a built-in scenario.
+/// The built-in scenarios in space (start and goal with three components): (name, TOML
+/// source), embedded in the binary. Kept apart from [`BUILTIN`], whose every entry is planar
+/// (the planar report, figures and round-trip tests run each of those).
+pub const BUILTIN_3D: &[(&str, &str)] = &[
+    (
+        "fig05-3d",
+        include_str!("../../../../scenarios/space/fig05-3d.toml"),
+    ),
+    (
+        "room-door-3d",
+        include_str!("../../../../scenarios/space/room-door-3d.toml"),
+    ),
+    (
+        "shelf-3d",
+        include_str!("../../../../scenarios/space/shelf-3d.toml"),
+    ),
+    (
+        "enclosed-3d",
+        include_str!("../../../../scenarios/space/enclosed-3d.toml"),
+    ),
+];
+
+/// The TOML source of a built-in scenario, planar or in space.
 pub fn builtin(name: &str) -> Option<&'static str> {
-    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+    BUILTIN
+        .iter()
+        .chain(BUILTIN_3D)
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
 }

@@ -40,7 +40,7 @@ pub mod spec;
 mod toml_floats;
 
 pub use arm::ArmSetup;
-pub use builtin::{builtin, BUILTIN};
+pub use builtin::{builtin, BUILTIN, BUILTIN_3D};
 pub use compile::{gain_warnings, CompiledController, Model};
 pub use diagnostics::{field_span, key_at, refine_parse_span, with_suggestion, ScenarioError};
 pub use overrides::apply_overrides;

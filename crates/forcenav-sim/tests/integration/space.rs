@@ -101,3 +101,48 @@ fn a_two_vector_in_a_3d_world_and_a_negative_half_extent_are_refused_naming_the_
         "an rpy of two angles is refused by the parser"
     );
 }
+
+/// Runs a built-in 3-D scenario in memory: its termination, detail and episode count.
+fn run_builtin_3d(name: &str) -> (Termination, String, usize) {
+    let src = forcenav_sim::scenario::builtin(name).expect("a built-in 3-D scenario");
+    let model = Spec::from_toml(src).unwrap().compile().unwrap();
+    assert_eq!(model.dim(), 3, "{name} is 3-D");
+    let done = run_analysed_in::<_, 3>(&model, &mut ());
+    (
+        done.out.termination,
+        done.out.detail,
+        done.out.state.log.events.len(),
+    )
+}
+
+#[test]
+fn every_built_in_3d_world_ends_with_its_answer() {
+    // The listed ones are exactly these four, each with the answer its world has.
+    let names: Vec<&str> = forcenav_sim::scenario::BUILTIN_3D
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
+    assert_eq!(
+        names,
+        ["fig05-3d", "room-door-3d", "shelf-3d", "enclosed-3d"]
+    );
+    for name in ["fig05-3d", "room-door-3d", "shelf-3d"] {
+        let (t, detail, _) = run_builtin_3d(name);
+        assert_eq!(t, Termination::Converged, "{name}: {detail}");
+    }
+}
+
+#[test]
+fn an_enclosed_goal_in_space_ends_no_exit_found_after_every_slide_plane() {
+    // The goal inside a closed box: the robot may answer only after a loop has closed in each
+    // of the 4 slide planes through its hit point (paper-notes §2.20) — never `horizon`, and
+    // not `unreachable`, which in space would claim more than was explored.
+    let (t, detail, episodes) = run_builtin_3d("enclosed-3d");
+    assert_eq!(t, Termination::NoExitFound, "{detail}");
+    assert!(detail.contains("each of the 4 slide planes"), "{detail}");
+    assert_eq!(
+        episodes, 1,
+        "one episode: the robot never leaves the box's surface"
+    );
+    assert!(t.answers(Some(false)) && !t.answers(Some(true)));
+}
