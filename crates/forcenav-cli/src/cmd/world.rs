@@ -110,7 +110,14 @@ fn random(
         None => seed,
     };
     let arm = m == Mix::Arm;
-    let b = if arm { arm_base() } else { base() };
+    let space = m == Mix::Space;
+    let b = if arm {
+        arm_base()
+    } else if space {
+        worldgen::space::base()
+    } else {
+        base()
+    };
     let w = worldgen::generate(&b, ws, m).map_err(Failure::io)?;
     let mut how = format!("forcenav world random --seed {seed}");
     if let Some(i) = index {
@@ -119,6 +126,11 @@ fn random(
     how += &format!(" --mix {m}");
     let mut provenance = vec![if arm {
         format!("made by `{how}`: {ARM_BASE}'s arm, start pose and settings")
+    } else if space {
+        format!(
+            "made by `{how}`: fig05-3d's settings with sim.horizon = {} s",
+            worldgen::space::HORIZON
+        )
     } else {
         format!("made by `{how}`: {BASE}'s settings with sim.horizon = {HORIZON} s")
     }];
@@ -128,11 +140,22 @@ fn random(
         ));
     }
     // The world leaves to its base's preset what the base leaves to it.
+    let base_name = if arm {
+        ARM_BASE
+    } else if space {
+        "fig05-3d"
+    } else {
+        BASE
+    };
     let mut written: toml::Table =
-        toml::from_str(builtin(if arm { ARM_BASE } else { BASE }).expect("built in"))
-            .expect("it parses");
+        toml::from_str(builtin(base_name).expect("built in")).expect("it parses");
     if !arm {
-        forcenav_sim::scenario::overrides::set_path(&mut written, "sim.horizon", HORIZON.into())
+        let horizon = if space {
+            worldgen::space::HORIZON
+        } else {
+            HORIZON
+        };
+        forcenav_sim::scenario::overrides::set_path(&mut written, "sim.horizon", horizon.into())
             .expect("sim is a table");
     }
     write_atomically(

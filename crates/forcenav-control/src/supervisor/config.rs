@@ -72,8 +72,9 @@ pub enum SlidePlane {
     /// The default: the plane spanned by η and −∇φ at the hit, fixed for the episode; the
     /// slide follows the surface's intersection with it, τ = s·normalize(n × η). A loop closed
     /// in the plane (back within `loop_tol` of where the plane was set, after ≥ 4·`loop_tol`
-    /// of reach and ≥ 10·`loop_tol` of path) turns it about η by π/`planes`; once loops have
-    /// closed in `planes` planes the supervisor reports that no exit was found
+    /// of reach and ≥ 10·`loop_tol` of path) turns it about the hit normal, to the next angle
+    /// of π·(0, ½, ¼, ¾, ⅛, …) (the van der Corput sequence); once loops have closed in
+    /// `planes` planes the supervisor reports that no exit was found
     /// ([`super::Supervisor::exploration`]). `loop_tol` = 0 never turns it.
     Hit {
         /// Planes to explore before answering (≥ 1).
@@ -88,10 +89,11 @@ pub enum SlidePlane {
 }
 
 impl Default for SlidePlane {
-    /// [`SlidePlane::Hit`] with 4 planes and a 2 mm loop tolerance (`sim.loop_tol`'s default).
+    /// [`SlidePlane::Hit`] with 16 planes (π/16 ≈ 11° apart once all are explored) and a 2 mm
+    /// loop tolerance (`sim.loop_tol`'s default).
     fn default() -> Self {
         SlidePlane::Hit {
-            planes: 4,
+            planes: 16,
             loop_tol: 2e-3,
         }
     }

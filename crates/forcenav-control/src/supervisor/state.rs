@@ -19,7 +19,7 @@ use super::{
     Breadcrumbs, CornerMemory, Cycle, Episode, HitMemory, NormalRate, ReArm, SupervisorConfig,
     BREADCRUMB_SPACING, RETRACE_GAIN, TIME_SLACK,
 };
-use crate::math::{slide_tangent, to_space, Vec3, VecN};
+use crate::math::{slide_tangent, to_space, turn_about, Vec3, VecN};
 
 /// Factor on max(‖f(t_e)‖, f_d) above which a rising force re-arms [`ReArm::AfterRelease`]
 /// while still pressed: a new, harder contact rather than the residual press of the exit.
@@ -291,6 +291,7 @@ pub(super) struct Exploration<const D: usize = 2> {
     pub(super) reach: f64,
     pub(super) path: f64,
     pub(super) axis: Vec3,
+    pub(super) base: Vec3,
     pub(super) closed: u32,
     pub(super) exhausted: bool,
 }
@@ -304,6 +305,7 @@ impl<const D: usize> Default for Exploration<D> {
             reach: 0.0,
             path: 0.0,
             axis: Vec3::zeros(),
+            base: Vec3::zeros(),
             closed: 0,
             exhausted: false,
         }
@@ -311,15 +313,27 @@ impl<const D: usize> Default for Exploration<D> {
 }
 
 impl<const D: usize> Exploration<D> {
-    /// A new episode: the first plane is set at the hit point `x`, about the hit normal.
+    /// A new episode: the first plane, of normal `normal`, is set at the hit point `x`, about
+    /// the hit normal `eta`.
     #[inline(always)]
-    pub(super) fn start(&mut self, x: VecN<D>, eta: &VecN<D>) {
+    pub(super) fn start(&mut self, x: VecN<D>, eta: &VecN<D>, normal: Vec3) {
         *self = Exploration {
             origin: x,
             last: x,
             axis: to_space(eta),
+            base: normal,
             ..Exploration::default()
         };
+    }
+
+    /// The normal of plane `j` (0 the hit's): the hit's plane turned about the hit normal by
+    /// π·v(j), v the van der Corput sequence in base 2 (0, ½, ¼, ¾, ⅛, …), so that whatever
+    /// the number of planes explored so far, their angles are spread over the half turn as
+    /// evenly as that number allows.
+    #[inline(always)]
+    pub(super) fn plane(&self, j: u32) -> Vec3 {
+        let v = f64::from(j.reverse_bits()) / 4_294_967_296.0;
+        turn_about(&self.base, &self.axis, std::f64::consts::PI * v)
     }
 
     /// One contact sample at `x`: true when a loop has just closed in the current plane

@@ -25,7 +25,7 @@ use super::{
 use crate::field::NavigationField;
 use crate::laws::{contact_law, free_law, ContactTerms};
 use crate::math::{
-    in_slide_plane, slide_plane_normal, slide_tangent, to_space, turn_about, Vec3, VecN, Z_AXIS,
+    in_slide_plane, slide_plane_normal, slide_tangent, to_space, Vec3, VecN, Z_AXIS,
 };
 
 /// What one sample gives the stages: the inputs, what the robot senses of them, and the guard
@@ -260,7 +260,7 @@ impl<const D: usize> Supervisor<D> {
         self.surface.normal_rate.clear();
         self.reference.last_contact = None;
         self.stall.start(s.x, s.t);
-        self.explore.start(s.x, &self.surface.eta);
+        self.explore.start(s.x, &self.surface.eta, normal);
         self.mode = Mode::Contact;
         Transition::Hit
     }
@@ -316,7 +316,8 @@ impl<const D: usize> Supervisor<D> {
     /// The slide plane in space (paper-notes §2.20): under [`SlidePlane::Follow`] re-chosen
     /// from this sample's η and −∇φ; under [`SlidePlane::Hit`] kept, re-chosen only where η
     /// has turned parallel to its normal (n × η vanishes), and turned about the hit normal by
-    /// π/planes when a loop closes in it — after `planes` loops, the exploration is exhausted.
+    /// the van der Corput sequence of angles when a loop closes in it (`Exploration::plane`) —
+    /// after `planes` loops, the exploration is exhausted.
     #[inline(always)]
     fn keep_slide_plane(&mut self, s: &Sample<D>) {
         let cfg = &self.cfg;
@@ -342,10 +343,7 @@ impl<const D: usize> Supervisor<D> {
                     if self.explore.closed >= planes.max(1) {
                         self.explore.exhausted = true;
                     } else {
-                        let k = f64::from(planes.max(1));
-                        let axis = self.explore.axis;
-                        ep.slide_normal =
-                            turn_about(&ep.slide_normal, &axis, std::f64::consts::PI / k);
+                        ep.slide_normal = self.explore.plane(self.explore.closed);
                         self.surface.normal_rate.clear();
                     }
                 }

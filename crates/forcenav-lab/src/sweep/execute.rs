@@ -23,18 +23,21 @@ use forcenav_control::supervisor::{ExitCause, Mode};
 use super::journal::{self, Journal, RunRecord};
 use super::plan::{value_text, Plan, Shard};
 use super::{io_err, stats, Build, Meta, SweepError};
-use forcenav_sim::analysis::run_analysed;
-use forcenav_sim::output::{write_dir_atomically, write_run_files};
+use forcenav_control::math::Dim;
+use forcenav_sim::analysis::run_analysed_in;
+use forcenav_sim::output::{write_dir_atomically, write_run_files_in};
+use forcenav_sim::record::Summary;
 use forcenav_sim::record::{EpisodeEnd, Row};
 use forcenav_sim::run::Observer;
+use forcenav_sim::space::TaskSpace;
 use forcenav_sim::Model;
 
 /// Counts control samples in contact mode.
 #[derive(Default)]
 struct ContactSamples(u64);
 
-impl Observer for ContactSamples {
-    fn row(&mut self, r: &Row) {
+impl<const D: usize> Observer<D> for ContactSamples {
+    fn row(&mut self, r: &Row<D>) {
         if r.mode == Mode::Contact {
             self.0 += 1;
         }
@@ -57,22 +60,17 @@ pub fn run_index(plan: &Plan, i: u64, keep: Option<(&Path, u64)>) -> Result<RunR
         seeded = m;
         &seeded
     };
-    let mut contact = ContactSamples::default();
-    let (out, summary) = match keep {
-        None => {
-            let done = run_analysed(model, &mut contact);
-            (done.out, done.summary)
-        }
-        Some((dir, every)) => write_dir_atomically(&dir.join(i.to_string()), false, |tmp| {
-            write_run_files(model, tmp, every, &mut contact)
-        })?,
+    let dir = keep.map(|(dir, every)| (dir.join(i.to_string()), every));
+    let ran = if model.dim() == 3 {
+        run_in::<3>(model, dir.as_ref())?
+    } else {
+        run_in::<2>(model, dir.as_ref())?
     };
-    let events = &out.state.log.events;
-    let count = |e: EpisodeEnd| events.iter().filter(|ev| ev.exit_cause == e).count() as u64;
+    let summary = ran.summary;
     // Both times from sample counts over the rate (exact for whole milliseconds at 1 kHz),
     // the same counts as summary.json's spurious_contact_time.
-    let contact_time = contact.0 as f64 / model.rate;
-    let spurious = out.state.log.spurious_contact_samples as f64 / model.rate;
+    let contact_time = ran.contact_samples as f64 / model.rate;
+    let spurious = ran.spurious_samples as f64 / model.rate;
     let world = plan.parsed.file.worlds.as_ref().map(|_| w as u64);
     Ok(RunRecord {
         index: i,
@@ -85,8 +83,8 @@ pub fn run_index(plan: &Plan, i: u64, keep: Option<(&Path, u64)>) -> Result<RunR
         t_converged: summary.t_converged,
         final_distance: summary.final_distance,
         episodes: summary.episodes as u64,
-        guard_exits: count(EpisodeEnd::Exit(ExitCause::Guard)),
-        contact_lost_exits: count(EpisodeEnd::Exit(ExitCause::ContactLost)),
+        guard_exits: ran.guard_exits,
+        contact_lost_exits: ran.contact_lost_exits,
         switches: summary.mode_switches,
         peak_force: summary.max_force,
         max_penetration: summary.max_penetration,
@@ -95,6 +93,41 @@ pub fn run_index(plan: &Plan, i: u64, keep: Option<(&Path, u64)>) -> Result<RunR
         spurious_contact_share: (contact_time > 0.0).then(|| spurious / contact_time),
         sim_time: summary.sim_time,
         wall_s: summary.wall_time_s,
+    })
+}
+
+/// What a sweep keeps of one run, whatever its dimension.
+struct Ran {
+    summary: Summary,
+    guard_exits: u64,
+    contact_lost_exits: u64,
+    contact_samples: u64,
+    spurious_samples: u64,
+}
+
+/// One run of `model` in dimension D, its directory written when `dir` is given.
+fn run_in<const D: usize>(model: &Model, dir: Option<&(PathBuf, u64)>) -> Result<Ran, SweepError>
+where
+    Dim<D>: TaskSpace<D>,
+{
+    let mut contact = ContactSamples::default();
+    let (out, summary) = match dir {
+        None => {
+            let done = run_analysed_in::<_, D>(model, &mut contact);
+            (done.out, done.summary)
+        }
+        Some((dir, every)) => write_dir_atomically(dir, false, |tmp| {
+            write_run_files_in::<_, D>(model, tmp, *every, &mut contact)
+        })?,
+    };
+    let events = &out.state.log.events;
+    let count = |e: EpisodeEnd| events.iter().filter(|ev| ev.exit_cause == e).count() as u64;
+    Ok(Ran {
+        guard_exits: count(EpisodeEnd::Exit(ExitCause::Guard)),
+        contact_lost_exits: count(EpisodeEnd::Exit(ExitCause::ContactLost)),
+        contact_samples: contact.0,
+        spurious_samples: out.state.log.spurious_contact_samples,
+        summary,
     })
 }
 

@@ -52,6 +52,8 @@ pub fn to_toml_from(
     }
     if world.family.is_arm() {
         s += &super::arm::header(world);
+    } else if world.family.is_space() {
+        s += &space_header(world);
     } else {
         s += &mobile_header(world);
     }
@@ -59,6 +61,28 @@ pub fn to_toml_from(
         Some(w) => world.spec.to_toml_leaving_presets(w),
         None => world.spec.to_toml(),
     };
+    s
+}
+
+/// The 3-D world's reachability and clearance lines.
+fn space_header(world: &GeneratedWorld) -> String {
+    let mm = |x: f64| format!("{:.1}", x * 1e3);
+    let mut s = format!(
+        "# goal reachable: {} (6-connected flood fill on a {} mm voxel grid over the points at \
+         signed distance >= {} mm from every obstacle, with the voxel centre's and the whole \
+         voxel's test agreeing)\n",
+        if world.reachable { "yes" } else { "no" },
+        mm(super::space::reach::VOXEL),
+        mm(super::space::REACH_CLEARANCE),
+    );
+    if let Some(g) = world.gap {
+        s += &format!("# designed gap: {} mm\n", mm(g));
+    }
+    s += &format!(
+        "# start and goal >= {} mm from every obstacle; drawn in {} attempt(s)\n\n",
+        mm(super::space::CLEARANCE),
+        world.attempts
+    );
     s
 }
 

@@ -23,6 +23,11 @@ pub enum Mix {
     /// rotated, 20 % extra disks and capsules, 15 % goal near the edge of reach, 15 % goal
     /// near the base, 20 % an obstacle a link meets before the tip, 10 % enclosed goal.
     Arm,
+    /// Worlds in space for the 3-D point robot (`"3d"`), on fig05-3d: 30 % clutter, 15 %
+    /// cups and 10 % U-channels opening away from the goal, 15 % rooms with one door, 10 %
+    /// slits, 10 % goals at a wall, 10 % enclosed goals ([`Family::SPACE`]).
+    #[serde(rename = "3d")]
+    Space,
 }
 
 /// One kind of world.
@@ -61,6 +66,20 @@ pub enum Family {
     /// pose, the goal in the other sector: never reachable (a ring round the goal is no
     /// enclosure for an arm, whose links would cross it).
     ArmEnclosedGoal,
+    /// In space: spheres, capsules and boxes between start and goal.
+    Clutter3d,
+    /// In space: a cup (five plates) opening toward the start, away from the goal, tilted.
+    Cup3d,
+    /// In space: a U-channel (three plates) opening toward the start, tilted.
+    Channel3d,
+    /// In space: a closed room round the goal with one door in a random wall.
+    Room3d,
+    /// In space: the only way to the goal a square slit of 2–5 cm.
+    Slit3d,
+    /// In space: the goal 1–3 cm in front of a wall.
+    GoalAtWall3d,
+    /// In space: the goal inside a closed box.
+    Enclosed3d,
 }
 
 impl Family {
@@ -86,6 +105,22 @@ impl Family {
         Family::ArmEnclosedGoal,
     ];
 
+    /// The families of the `3d` mix.
+    pub const SPACE: [Family; 7] = [
+        Family::Clutter3d,
+        Family::Cup3d,
+        Family::Channel3d,
+        Family::Room3d,
+        Family::Slit3d,
+        Family::GoalAtWall3d,
+        Family::Enclosed3d,
+    ];
+
+    /// Whether this is a family of the `3d` mix.
+    pub fn is_space(self) -> bool {
+        Family::SPACE.contains(&self)
+    }
+
     /// Whether this is an arm family ([`Family::ARM`]).
     pub fn is_arm(self) -> bool {
         Family::ARM.contains(&self)
@@ -108,6 +143,13 @@ impl Family {
             Family::ArmNearBase => "arm_near_base",
             Family::ArmLinkFirst => "arm_link_first",
             Family::ArmEnclosedGoal => "arm_enclosed_goal",
+            Family::Clutter3d => "clutter_3d",
+            Family::Cup3d => "cup_3d",
+            Family::Channel3d => "channel_3d",
+            Family::Room3d => "room_3d",
+            Family::Slit3d => "slit_3d",
+            Family::GoalAtWall3d => "goal_at_wall_3d",
+            Family::Enclosed3d => "enclosed_3d",
         }
     }
 
@@ -115,8 +157,8 @@ impl Family {
     /// unreachable and a narrow gap passable; a draw that is not is redrawn.
     pub(crate) fn allows(self, reachable: bool) -> bool {
         match self {
-            Family::EnclosedGoal | Family::ArmEnclosedGoal => !reachable,
-            Family::NarrowGap => reachable,
+            Family::EnclosedGoal | Family::ArmEnclosedGoal | Family::Enclosed3d => !reachable,
+            Family::NarrowGap | Family::Slit3d | Family::Room3d => reachable,
             _ => true,
         }
     }
@@ -130,13 +172,14 @@ impl std::fmt::Display for Family {
 
 impl Mix {
     /// Every mix.
-    pub const ALL: [Mix; 2] = [Mix::Default, Mix::Arm];
+    pub const ALL: [Mix; 3] = [Mix::Default, Mix::Arm, Mix::Space];
 
     /// The name as serialised and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Mix::Default => "default",
             Mix::Arm => "arm",
+            Mix::Space => "3d",
         }
     }
 
@@ -165,6 +208,15 @@ impl Mix {
                 (Family::ArmNearBase, 15),
                 (Family::ArmLinkFirst, 20),
                 (Family::ArmEnclosedGoal, 10),
+            ],
+            Mix::Space => &[
+                (Family::Clutter3d, 30),
+                (Family::Cup3d, 15),
+                (Family::Channel3d, 10),
+                (Family::Room3d, 15),
+                (Family::Slit3d, 10),
+                (Family::GoalAtWall3d, 10),
+                (Family::Enclosed3d, 10),
             ],
         }
     }
@@ -200,11 +252,16 @@ mod tests {
         }
         assert!(Mix::Default.weights().iter().all(|w| !w.0.is_arm()));
         assert!(Mix::Arm.weights().iter().all(|w| w.0.is_arm()));
+        assert!(Mix::Space.weights().iter().all(|w| w.0.is_space()));
         #[derive(Serialize)]
         struct W {
             f: Family,
         }
-        for f in Family::ALL.into_iter().chain(Family::ARM) {
+        for f in Family::ALL
+            .into_iter()
+            .chain(Family::ARM)
+            .chain(Family::SPACE)
+        {
             let s = toml::to_string(&W { f }).unwrap();
             assert_eq!(s.trim(), format!("f = \"{}\"", f.name()));
         }

@@ -45,6 +45,7 @@ pub mod emit;
 mod families;
 pub mod mix;
 pub mod reach;
+pub mod space;
 
 use forcenav_control::math::{vec2, Vec2};
 
@@ -184,6 +185,9 @@ pub(crate) struct Candidate {
 pub fn generate(base: &Spec, seed: u64, mix: Mix) -> Result<GeneratedWorld, WorldGenError> {
     if mix == Mix::Arm {
         return arm::generate(base, seed);
+    }
+    if mix == Mix::Space {
+        return space::generate(base, seed);
     }
     if base.robot.kind != forcenav_sim::scenario::RobotKind::PointMass {
         return Err(WorldGenError::Unsupported {

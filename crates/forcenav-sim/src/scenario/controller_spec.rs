@@ -173,10 +173,11 @@ pub struct ControllerSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "SlidePlaneChoice", extend("x-default-text" = "\"hit\""))]
     pub slide_plane: Option<SlidePlaneChoice>,
-    /// In space only, under `slide_plane = "hit"`: the slide planes explored, π/k apart about
-    /// the hit normal, before a run may end `no_exit_found` (≥ 1; default 4).
+    /// In space only, under `slide_plane = "hit"`: the slide planes explored about the hit
+    /// normal (at the angles π·(0, ½, ¼, ¾, ⅛, …)) before a run may end `no_exit_found` (≥ 1;
+    /// default 16).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(with = "u32", extend("x-default-text" = "4"))]
+    #[schemars(with = "u32", extend("x-default-text" = "16"))]
     pub slide_planes: Option<u32>,
     /// Obstacle stiffness K the controller assumes in (3), (23) (N/m); defaults to
     /// `world.stiffness` (an exact model).

@@ -186,7 +186,7 @@ pub(super) fn compile_supervisor(
         default_slide_sign: c.default_slide_sign,
         slide_plane: match c.slide_plane.unwrap_or_default() {
             SlidePlaneChoice::Hit => SlidePlane::Hit {
-                planes: c.slide_planes.unwrap_or(4),
+                planes: c.slide_planes.unwrap_or(16),
                 loop_tol: s.sim.loop_tol,
             },
             SlidePlaneChoice::Follow => SlidePlane::Follow,
