@@ -201,8 +201,8 @@ enum Cmd {
         #[command(subcommand)]
         cmd: cmd::world::WorldCmd,
     },
-    /// Write a scenario for another simulator: `export mjcf` writes a 2-D scenario's world and
-    /// point robot as MuJoCo MJCF XML.
+    /// Write a scenario for another simulator: `export mjcf` writes a scenario's world and
+    /// point robot (2-D or 3-D) as MuJoCo MJCF XML.
     Export {
         #[command(subcommand)]
         cmd: cmd::export::ExportCmd,

@@ -1,5 +1,5 @@
-//! `forcenav export mjcf SCENARIO --out FILE`: a 2-D scenario's world and point robot as a
-//! MuJoCo model (MJCF XML, [`forcenav_sim::export::mjcf`]), written atomically; an arm
+//! `forcenav export mjcf SCENARIO --out FILE`: a scenario's world and point robot, in the
+//! plane or in space, as a MuJoCo model (MJCF XML, [`forcenav_sim::export::mjcf`]), written atomically; an arm
 //! scenario, or an obstacle no larger than the robot sphere, is refused naming the key, with
 //! the scenario's source pointed at (exit 2, nothing written).
 //!
@@ -19,11 +19,11 @@ use crate::load::load_model;
 /// `forcenav export …`.
 #[derive(Subcommand)]
 pub(crate) enum ExportCmd {
-    /// Write a 2-D scenario's world and point robot as MuJoCo MJCF: a body of the robot's mass
-    /// on slide joints x, y with motors ux, uy, a small sphere for the point (every obstacle
-    /// shrunk by its radius), one geom per obstacle (a group's members one each), contact
-    /// compliance from world.stiffness/damping, timestep = the plant substep. Arm scenarios
-    /// are refused.
+    /// Write a scenario's world and point robot as MuJoCo MJCF: a body of the robot's mass on
+    /// slide joints x, y (and z in a 3-D scenario) with motors ux, uy (uz), a small sphere for
+    /// the point (every obstacle shrunk by its radius), one geom per obstacle (a group's
+    /// members one each; a 3-D box turned by its rpy as a quaternion), contact compliance
+    /// from world.stiffness/damping, timestep = the plant substep. Arm scenarios are refused.
     Mjcf {
         /// Built-in name or path to a .toml file.
         scenario: String,
@@ -81,7 +81,7 @@ fn export_mjcf(
     write_atomically(out, m.xml.as_bytes())
         .map_err(|e| Failure::io(format!("{}: {e}", out.display())))?;
     say_fmt!(
-        "wrote {}: {} as MJCF, {} geom{} for {} obstacle{}, robot sphere r = {} m, timestep {} s",
+        "wrote {}: {} as MJCF, {} geom{} for {} obstacle{}, robot sphere r = {} m on {} slide joints, timestep {} s",
         out.display(),
         model.spec.name,
         m.geoms,
@@ -89,6 +89,7 @@ fn export_mjcf(
         m.obstacles,
         if m.obstacles == 1 { "" } else { "s" },
         robot_radius,
+        m.dim,
         m.timestep
     );
     Ok(ExitCode::SUCCESS)

@@ -1,6 +1,6 @@
-//! Scenarios written for other simulators: [`mjcf`] writes a 2-D scenario's world and point
-//! robot as a MuJoCo model (MJCF XML), so that any scenario runs in MuJoCo under forcenav's
-//! controller (`examples/mujoco/`) without a hand-written model.
+//! Scenarios written for other simulators: [`mjcf`] writes a scenario's world and point robot
+//! (in the plane or in space) as a MuJoCo model (MJCF XML), so that any scenario runs in
+//! MuJoCo under forcenav's controller (`examples/mujoco/`) without a hand-written model.
 //!
 //! It reads a compiled [`Model`](crate::Model) through its public fields only (the resolved
 //! spec's obstacles, the true mass, the contact parameters, the plant's substep) and writes
