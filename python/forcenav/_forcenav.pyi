@@ -30,6 +30,13 @@ class SweepError(ValueError):
     field: Optional[str]
     message: str
 
+class VectorError(ValueError):
+    """A vector argument of the wrong shape or length, not numbers, or not finite."""
+
+    argument: str
+    expected: int
+    shape: Optional[Tuple[int, ...]]
+
 def list_scenarios() -> List[Tuple[str, str]]: ...
 def show(scenario: Scenario, set: Overrides = None) -> Dict[str, Any]: ...
 def validate(scenario: Scenario, set: Overrides = None) -> List[str]: ...
@@ -44,11 +51,17 @@ def _sweep(
 ) -> Dict[str, Any]: ...
 
 class Controller:
-    """forcenav's controller for a point-mass robot, one control sample per step()."""
+    """forcenav's controller for a point-mass robot, one control sample per step().
+
+    In a 2-D scenario x, v, f and the returned u are 2-vectors; in a 3-D one (start and goal
+    with three components) 3-vectors: ``dim`` says which.
+    """
 
     def __init__(self, scenario: Scenario, set: Overrides = None) -> None: ...
     def step(self, t: float, x: Vec, v: Vec, f: Vec) -> npt.NDArray[np.float64]: ...
     def reset(self) -> None: ...
+    @property
+    def dim(self) -> int: ...
     @property
     def mode(self) -> str: ...
     @property

@@ -21,11 +21,14 @@ class Run:
         One 1-D array per trajectory.csv column, in the file's order (``columns``): float64,
         except ``mode``, int8 codes into ``MODE_NAMES`` (0 free, 1 contact). Row k holds the
         state and the measured force at t_k and the mode after the supervisor's update at t_k;
-        arm runs add q1..qn, qd1..qdn, tau1..taun.
+        arm runs add q1..qn, qd1..qdn, tau1..taun. A 3-D scenario's run has the 3-D file's
+        columns, three components per vector (x, y, z, vx, vy, vz, fx, fy, fz, ..., grad_z,
+        eta_z, tau_z, uz).
     columns : list[str]
         The column names in trajectory.csv's order.
     events : list[dict]
-        One dict per contact episode with events.csv's columns (None where the file is empty).
+        One dict per contact episode with events.csv's columns (None where the file is empty);
+        in 3-D with z_hit, z_exit and eta_exit_z.
     summary : dict
         summary.json (the same keys and values; ``wall_time_s`` is this run's).
     stability : dict
@@ -108,6 +111,8 @@ def run(
     scenario : str, os.PathLike or dict
         A built-in name (``forcenav.list_scenarios()``, e.g. ``"fig05-disk-pi"``), a path to a
         TOML scenario file, or a dict with the file's structure (``forcenav.show`` returns one).
+        A 3-D scenario (start and goal with three components, e.g.
+        ``scenarios/space/fig05-3d.toml``) runs in space.
     set : dict or list of str, optional
         Overrides, as ``--set`` on the command line: ``{"controller.k_d_contact": 40,
         "sim.horizon": 200}`` or ``["controller.k_d_contact=40"]``. A str value is TOML as

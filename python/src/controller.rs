@@ -1,8 +1,13 @@
 //! `Controller` and `ArmController`: forcenav's controller, one control sample per call, for
 //! a plant or robot that is not forcenav's — a clone of the scenario's compiled controller
-//! (`forcenav_sim::Model::controller`), as the run loop's state starts from, and stepped
-//! exactly as its control stage steps it (`Controller::step` on the sample's state and
-//! measured force), so that fed the same samples it returns the same commands bit for bit.
+//! (`forcenav_sim::Model::controller`, or in space the `SpaceModel`'s), as the run loop's
+//! state starts from, and stepped exactly as its control stage steps it (`Controller::step`
+//! on the sample's state and measured force), so that fed the same samples it returns the
+//! same commands bit for bit.
+//!
+//! `Controller` drives the point mass in the plane (2-vectors) or in space (3-vectors, a
+//! scenario whose start and goal have three components): [`Point`] is the one code over the
+//! dimension D, [`PointCtl`] the two compiled variants.
 //!
 //! The clock: the first call after construction or `reset()` may be at any finite t; every
 //! later call must be at the previous t plus the control period T = 1/`sim.control_rate`,
@@ -14,7 +19,8 @@
 
 use forcenav_control::arm_control::{ArmRobot, JointState};
 use forcenav_control::controller::MobileController;
-use forcenav_control::field::Field;
+use forcenav_control::field::{Field, NavigationField, Quadratic};
+use forcenav_control::math::VecN;
 use forcenav_control::supervisor::{ExitCause, Mode, StepInfo, Transition};
 use forcenav_control::Controller as Ctl;
 use forcenav_sim::scenario::CompiledController;
@@ -23,7 +29,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array, array2, finite_time, finite_vec2, finite_vector};
+use crate::convert::{array, finite_time, finite_vec, finite_vector, vector};
 use crate::load::load;
 
 /// Tolerance on the spacing of control samples (s).
@@ -61,15 +67,24 @@ impl Clock {
     }
 }
 
-/// What both controllers report about the last sample.
-#[derive(Clone, Copy, Debug, Default)]
-struct Memory {
+/// What both controllers report about the last sample (D: the task space's dimension).
+#[derive(Clone, Copy, Debug)]
+struct Memory<const D: usize = 2> {
     episode: u32,
-    last: Option<StepInfo>,
+    last: Option<StepInfo<D>>,
 }
 
-impl Memory {
-    fn record(&mut self, info: Option<&StepInfo>) {
+impl<const D: usize> Default for Memory<D> {
+    fn default() -> Self {
+        Memory {
+            episode: 0,
+            last: None,
+        }
+    }
+}
+
+impl<const D: usize> Memory<D> {
+    fn record(&mut self, info: Option<&StepInfo<D>>) {
         if let Some(i) = info {
             if i.transition == Some(Transition::Hit) {
                 self.episode += 1;
@@ -87,7 +102,10 @@ fn transition_name(t: Option<Transition>) -> Option<&'static str> {
     })
 }
 
-fn guards_dict<'py>(py: Python<'py>, info: Option<&StepInfo>) -> PyResult<Bound<'py, PyDict>> {
+fn guards_dict<'py, const D: usize>(
+    py: Python<'py>,
+    info: Option<&StepInfo<D>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     if let Some(i) = info {
         for w in i.guards.witnesses() {
@@ -97,21 +115,21 @@ fn guards_dict<'py>(py: Python<'py>, info: Option<&StepInfo>) -> PyResult<Bound<
     Ok(d)
 }
 
-fn info_dict<'py>(
+fn info_dict<'py, const D: usize>(
     py: Python<'py>,
-    info: Option<&StepInfo>,
+    info: Option<&StepInfo<D>>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(i) = info else { return Ok(None) };
     let d = PyDict::new(py);
     d.set_item("mode", i.mode.as_str())?;
     d.set_item("transition", transition_name(i.transition))?;
     d.set_item("phi", i.phi)?;
-    d.set_item("grad", array2(py, i.grad))?;
+    d.set_item("grad", vector(py, i.grad))?;
     d.set_item("force", i.force)?;
-    d.set_item("eta", array2(py, i.eta))?;
-    d.set_item("tau", array2(py, i.tau))?;
+    d.set_item("eta", vector(py, i.eta))?;
+    d.set_item("tau", vector(py, i.tau))?;
     d.set_item("force_integral", i.integral)?;
-    d.set_item("u_s", array2(py, i.u_s))?;
+    d.set_item("u_s", vector(py, i.u_s))?;
     d.set_item("curvature_accel", i.curvature_accel)?;
     d.set_item("armed", i.armed)?;
     d.set_item("guards", guards_dict(py, Some(i))?)?;
@@ -120,6 +138,74 @@ fn info_dict<'py>(
 
 fn mode_str(m: Mode) -> &'static str {
     m.as_str()
+}
+
+/// forcenav's hybrid controller of the point mass in dimension D, and what it reported.
+#[derive(Clone, Debug)]
+pub struct Point<F: NavigationField<D>, const D: usize> {
+    ctl: MobileController<F, D>,
+    mem: Memory<D>,
+}
+
+impl<F: NavigationField<D>, const D: usize> Point<F, D> {
+    fn new(ctl: &MobileController<F, D>) -> Self
+    where
+        F: Clone,
+    {
+        Point {
+            ctl: ctl.clone(),
+            mem: Memory::default(),
+        }
+    }
+
+    /// The vectors checked (each of D finite entries, [`crate::convert::VectorError`]
+    /// naming it otherwise), then the clock, then one control step: the command u.
+    fn step(
+        &mut self,
+        clock: &mut Clock,
+        t: f64,
+        x: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        f: &Bound<'_, PyAny>,
+    ) -> PyResult<VecN<D>> {
+        let (x, v, f) = (
+            finite_vec::<D>(x, "x")?,
+            finite_vec::<D>(v, "v")?,
+            finite_vec::<D>(f, "f")?,
+        );
+        clock.tick(t)?;
+        let u = self.ctl.step_xy(t, x, v, f);
+        self.mem.record(self.ctl.info());
+        Ok(u)
+    }
+
+    fn reset(&mut self) {
+        self.ctl.reset();
+        self.mem = Memory::default();
+    }
+
+    fn mode(&self) -> &'static str {
+        mode_str(self.ctl.supervisor().mode())
+    }
+}
+
+/// The compiled point controller of a scenario: in the plane or in space.
+#[derive(Clone, Debug)]
+pub enum PointCtl {
+    /// A 2-D scenario's (its field as compiled: quadratic, β, learned).
+    Plane(Point<Field, 2>),
+    /// A 3-D scenario's (the quadratic field).
+    Space(Point<Quadratic<3>, 3>),
+}
+
+/// `$body` with `$p` bound to the [`Point`] of either variant of `$ctl`.
+macro_rules! each {
+    ($ctl:expr, $p:ident => $body:expr) => {
+        match $ctl {
+            PointCtl::Plane($p) => $body,
+            PointCtl::Space($p) => $body,
+        }
+    };
 }
 
 /// Controller(scenario, set=None)
@@ -131,15 +217,17 @@ fn mode_str(m: Mode) -> &'static str {
 /// `sim.control_rate` (`c.period`). The world, the plant and `[sensor]` of the scenario are
 /// not used: you supply the measurements.
 ///
+/// A 2-D scenario's controller takes and returns 2-vectors; a 3-D one's (start and goal with
+/// three components, e.g. scenarios/space/fig05-3d.toml) 3-vectors (`c.dim`).
+///
 /// Raises ScenarioError for an invalid scenario and ValueError for an arm scenario (use
-/// ArmController).
+/// ArmController) or a baseline controller.kind.
 #[pyclass(module = "forcenav", name = "Controller")]
 pub struct Controller {
-    ctl: MobileController<Field>,
+    point: PointCtl,
     clock: Clock,
-    mem: Memory,
-    start: [f64; 2],
-    goal: [f64; 2],
+    start: Vec<f64>,
+    goal: Vec<f64>,
 }
 
 #[pymethods]
@@ -148,40 +236,56 @@ impl Controller {
     #[pyo3(signature = (scenario, set = None))]
     fn new(scenario: &Bound<'_, PyAny>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let (_, _, model) = load(scenario, set)?;
-        match &model.controller {
-            CompiledController::Point(ctl) => Ok(Controller {
-                ctl: ctl.clone(),
-                clock: Clock::new(model.period),
-                mem: Memory::default(),
-                start: [model.start.x, model.start.y],
-                goal: [model.goal.x, model.goal.y],
-            }),
-            CompiledController::Baseline(b) => Err(PyValueError::new_err(format!(
-                "scenario `{}` selects controller.kind = \"{}\": the Python controller is the hybrid one",
-                model.spec.name,
-                b.name()
-            ))),
-            CompiledController::Arm(_) => Err(PyValueError::new_err(format!(
-                "scenario `{}` is an arm (robot.kind = \"arm\"): use forcenav.ArmController",
-                model.spec.name
-            ))),
-            CompiledController::Space => Err(PyValueError::new_err(format!(
-                "scenario `{}` is 3-D (start and goal with three components): forcenav.Controller drives the planar point mass only",
-                model.spec.name
-            ))),
-        }
+        let (point, start, goal) = match &model.controller {
+            CompiledController::Point(ctl) => (
+                PointCtl::Plane(Point::new(ctl)),
+                model.start.as_slice().to_vec(),
+                model.goal.as_slice().to_vec(),
+            ),
+            CompiledController::Space => {
+                let space = model
+                    .space
+                    .as_deref()
+                    .expect("a model compiled as 3-D carries its SpaceModel");
+                (
+                    PointCtl::Space(Point::new(&space.controller)),
+                    space.start.as_slice().to_vec(),
+                    space.goal.as_slice().to_vec(),
+                )
+            }
+            CompiledController::Baseline(b) => {
+                return Err(PyValueError::new_err(format!(
+                    "scenario `{}` selects controller.kind = \"{}\": the Python controller is the hybrid one",
+                    model.spec.name,
+                    b.name()
+                )))
+            }
+            CompiledController::Arm(_) => {
+                return Err(PyValueError::new_err(format!(
+                    "scenario `{}` is an arm (robot.kind = \"arm\"): use forcenav.ArmController",
+                    model.spec.name
+                )))
+            }
+        };
+        Ok(Controller {
+            point,
+            clock: Clock::new(model.period),
+            start,
+            goal,
+        })
     }
 
     /// step(t, x, v, f) -> numpy.ndarray
     ///
     /// One control sample at time t (s): x, v the robot's position (m) and velocity (m/s)
     /// and f the measured force the robot exerts on the obstacle (N; minus the contact
-    /// force on the robot), all in world axes as 2-vectors. Returns the actuator force
-    /// u = M·u_s + f of (3) (N), to be held until the next sample.
+    /// force on the robot), all in world axes as `dim`-vectors (2 in the plane, 3 in space).
+    /// Returns the actuator force u = M·u_s + f of (3) (N), a `dim`-vector, to be held until
+    /// the next sample.
     ///
     /// t must be the previous call's t plus `period` (± 1e-9 s); the first call after
-    /// construction or reset() may be at any t. ValueError on a wrong shape, a non-finite
-    /// value or a wrong t.
+    /// construction or reset() may be at any t. VectorError (a ValueError) naming the
+    /// argument on a wrong shape or length or a non-finite entry; ValueError on a wrong t.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -190,28 +294,30 @@ impl Controller {
         v: &Bound<'py, PyAny>,
         f: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, v, f) = (
-            finite_vec2(x, "x")?,
-            finite_vec2(v, "v")?,
-            finite_vec2(f, "f")?,
-        );
-        self.clock.tick(t)?;
-        let u = self.ctl.step_xy(t, x, v, f);
-        self.mem.record(self.ctl.info());
-        Ok(array2(py, u))
+        let clock = &mut self.clock;
+        Ok(each!(&mut self.point, p => vector(py, p.step(clock, t, x, v, f)?)))
     }
 
     /// Back to the state before the first step (free mode, no episode, clock cleared).
     fn reset(&mut self) {
-        self.ctl.reset();
+        each!(&mut self.point, p => p.reset());
         self.clock = Clock::new(self.clock.period);
-        self.mem = Memory::default();
+    }
+
+    /// The task space's dimension: 2 (a planar scenario) or 3 (a 3-D one), the length of
+    /// every vector step() takes and returns.
+    #[getter]
+    fn dim(&self) -> usize {
+        match self.point {
+            PointCtl::Plane(_) => 2,
+            PointCtl::Space(_) => 3,
+        }
     }
 
     /// "free" (law (6)) or "contact" (law (10)): the mode after the last step's update.
     #[getter]
     fn mode(&self) -> &'static str {
-        mode_str(self.ctl.supervisor().mode())
+        each!(&self.point, p => p.mode())
     }
 
     /// The guard terms at the last step, by name: g_force = ‖f‖ − f_on (G_nc (33a) fires when
@@ -219,21 +325,21 @@ impl Controller {
     /// are < 0; NaN in free mode). Empty before the first step.
     #[getter]
     fn guards<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        guards_dict(py, self.mem.last.as_ref())
+        each!(&self.point, p => guards_dict(py, p.mem.last.as_ref()))
     }
 
     /// Number of the current or last contact episode (0 before the first hit).
     #[getter]
     fn episode(&self) -> u32 {
-        self.mem.episode
+        each!(&self.point, p => p.mem.episode)
     }
 
     /// Everything the last step decided: mode, transition (None, "hit", "guard",
     /// "contact_lost"), phi, grad, force, eta, tau, force_integral, u_s, curvature_accel,
-    /// armed, guards. None before the first step.
+    /// armed, guards (grad, eta, tau and u_s as `dim`-vectors). None before the first step.
     #[getter]
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        info_dict(py, self.mem.last.as_ref())
+        each!(&self.point, p => info_dict(py, p.mem.last.as_ref()))
     }
 
     /// The control period T = 1/sim.control_rate (s).
@@ -242,29 +348,30 @@ impl Controller {
         self.clock.period
     }
 
-    /// The scenario's start position (m).
+    /// The scenario's start position (m), a `dim`-vector.
     #[getter]
     fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.start.to_vec())
+        array(py, self.start.clone())
     }
 
-    /// The scenario's goal (m).
+    /// The scenario's goal (m), a `dim`-vector.
     #[getter]
     fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.goal.to_vec())
+        array(py, self.goal.clone())
     }
 
     /// The supervisor's configuration in force (gains, f_d, f_on, period, inertia bounds).
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        config_dict(py, self.ctl.supervisor().config())
+        each!(&self.point, p => config_dict(py, p.ctl.supervisor().config()))
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "<forcenav.Controller mode={} episode={} period={}>",
+            "<forcenav.Controller dim={} mode={} episode={} period={}>",
+            self.dim(),
             self.mode(),
-            self.mem.episode,
+            self.episode(),
             self.clock.period
         )
     }
@@ -354,7 +461,7 @@ impl ArmController {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = finite_vector(q, "q", self.n)?;
         let qd = finite_vector(qd, "qd", self.n)?;
-        let f = finite_vec2(f_tip, "f_tip")?;
+        let f = finite_vec::<2>(f_tip, "f_tip")?;
         self.clock.tick(t)?;
         let js = JointState::new(&q, &qd);
         let tq = self.ctl.step(t, &js, f);
@@ -450,7 +557,7 @@ impl ArmController {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = finite_vector(q, "q", self.n)?;
-        Ok(array2(py, self.ctl.robot().kinematics().tip_position(&q)))
+        Ok(vector(py, self.ctl.robot().kinematics().tip_position(&q)))
     }
 
     /// Number of tip positions in the touched-point memory (the null-space term (14)).

@@ -7,7 +7,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`load`] | a scenario argument (built-in name, path or dict) and `set` overrides into a compiled model; [`load::ScenarioError`] with file, line and field |
-//! | [`runs`] | `run`: a whole run with the GIL released, its trajectory as numpy columns |
+//! | [`runs`] | `run`: a whole run (2-D or 3-D) with the GIL released, its trajectory as numpy columns |
 //! | [`scenarios`] | `list_scenarios`, `show`, `validate` |
 //! | [`sweeps`] | `sweep`: a sweep file run by `forcenav_lab::sweep` with the GIL released, runs.csv and summary.json read back; [`sweeps::SweepError`] |
 //! | [`controller`] | `Controller` and `ArmController`: the compiled model's controller (cloned), one control sample per call |
@@ -34,6 +34,7 @@ fn _forcenav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenarios::show, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::validate, m)?)?;
     m.add("SweepError", py.get_type::<sweeps::SweepError>())?;
+    m.add("VectorError", py.get_type::<convert::VectorError>())?;
     m.add_function(wrap_pyfunction!(runs::run_raw, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::sweep_raw, m)?)?;
     m.add_class::<controller::Controller>()?;

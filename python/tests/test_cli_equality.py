@@ -80,6 +80,36 @@ def test_fig05_run_equals_the_cli_bit_for_bit(forcenav_bin, tmp_path):
         assert run.stability == json.load(fh)
 
 
+def test_fig05_3d_run_equals_the_cli_bit_for_bit(forcenav_bin, tmp_path, root):
+    # A 3-D scenario: trajectory.csv's 3-D columns, events.csv's with z, summary and stability.
+    scenario = str(root / "scenarios" / "space" / "fig05-3d.toml")
+    out = tmp_path / "fig05-3d"
+    p = subprocess.run([str(forcenav_bin), "run", scenario, "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    run = forcenav.run(scenario)
+    assert run.summary["termination"] == "converged"
+    assert run.summary["t_converged"] == 50.357
+    assert run.columns[2:11] == ["x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"]
+    assert {"grad_z", "eta_z", "tau_z", "uz"} <= set(run.columns)
+    assert_trajectory_equal(run, out / "trajectory.csv")
+    assert [list(e)[2:5] for e in run.events] == [["x_hit", "y_hit", "z_hit"]] * 2
+    assert_events_equal(run, out / "events.csv")
+    assert [e["exit_cause"] for e in run.events] == ["guard", "guard"]
+    assert_summary_equal(run, out / "summary.json")
+    with open(out / "stability.json") as fh:
+        assert run.stability == json.load(fh)
+    # every and set as on the command line.
+    out = tmp_path / "fig05-3d-short"
+    p = subprocess.run([str(forcenav_bin), "run", scenario, "--out", str(out), "--every", "7",
+                        "--set", "sim.horizon=5"], capture_output=True, text=True)
+    assert p.returncode == 1, p.stderr
+    run = forcenav.run(scenario, set={"sim.horizon": 5}, every=7)
+    assert run.termination == "horizon"
+    assert_trajectory_equal(run, out / "trajectory.csv")
+    assert_events_equal(run, out / "events.csv")
+
+
 def test_arm_run_with_every_and_set_equals_the_cli(forcenav_bin, tmp_path):
     out = cli_run(forcenav_bin, tmp_path, "fig12-arm-disk-pi", "--every", "25",
                   "--set", "sim.horizon=8", "--set", "controller.k_i=0.03", code=1)

@@ -1,10 +1,14 @@
-"""Controller and ArmController: the same commands as forcenav's own loop, a hand-written plant,
-the clock and the input checks."""
+"""Controller and ArmController: the same commands as forcenav's own loop (in the plane and in
+space), hand-written plants, the clock and the input checks."""
+
+import pathlib
 
 import numpy as np
 import pytest
 
 import forcenav
+
+FIG05_3D = str(pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "space" / "fig05-3d.toml")
 
 
 def bits_equal(a, b):
@@ -39,6 +43,43 @@ def test_controller_replays_forcenavs_loop_bit_for_bit():
     for name in g:
         assert bits_equal(g[name], tr[name]), name
     assert c.episode == 2 and c.mode == "free"
+
+
+def test_3d_controller_replays_forcenavs_loop_bit_for_bit():
+    # fig05-3d: the samples of forcenav's run in space (3-vectors) give back its commands
+    # u = (ux, uy, uz), modes, episodes and guard values, bit for bit.
+    run = forcenav.run(FIG05_3D)
+    assert run.summary["termination"] == "converged"
+    tr = run.trajectory
+    c = forcenav.Controller(FIG05_3D)
+    assert c.dim == 3 and c.period == 1e-3
+    np.testing.assert_array_equal(c.start, [0.6, 0.25, 0.05])
+    np.testing.assert_array_equal(c.goal, [0.37, 0.6, 0.0])
+    n = len(run)
+    u = np.empty((n, 3))
+    mode = np.empty(n, dtype=np.int8)
+    episode = np.empty(n)
+    g = {k: np.empty(n) for k in ("g_force", "g_phi", "g_dir", "g_speed")}
+    eta = np.empty((n, 3))
+    X = np.column_stack([tr["x"], tr["y"], tr["z"]])
+    V = np.column_stack([tr["vx"], tr["vy"], tr["vz"]])
+    F = np.column_stack([tr["fx"], tr["fy"], tr["fz"]])
+    for k in range(n):
+        u[k] = c.step(tr["t"][k], X[k], V[k], F[k])
+        mode[k] = forcenav.MODE_NAMES.index(c.mode)
+        episode[k] = c.episode
+        for name, value in c.guards.items():
+            g[name][k] = value
+        eta[k] = c.info["eta"]
+    for j, axis in enumerate("xyz"):
+        assert bits_equal(u[:, j], tr[f"u{axis}"]), axis
+        assert bits_equal(eta[:, j], tr[f"eta_{axis}"]), axis
+    assert (mode == tr["mode"]).all()
+    assert bits_equal(episode, tr["episode"])
+    for name in g:
+        assert bits_equal(g[name], tr[name]), name
+    assert c.episode == 2 and c.mode == "free"
+    assert c.info["grad"].shape == c.info["u_s"].shape == c.info["tau"].shape == (3,)
 
 
 def test_arm_controller_replays_forcenavs_loop_bit_for_bit():
@@ -128,6 +169,100 @@ def test_controller_drives_a_hand_written_numpy_plant_round_the_disk():
     # Force regulated once the impact transient (~0.3 s, scenario notes) has settled: the
     # disk episode's median error in forcenav's run is 0.035 N (the slide round a 3.5 cm disk).
     assert np.median(np.abs(np.array(forces) - f_d)) < 0.05
+
+
+def sphere_plant_step(x, v, u, dt, n, center, radius, k, mass=1.0):
+    """disk_plant_step in space: a point mass pushed by a frictionless spring ball."""
+
+    def accel(x, v):
+        d = x - center
+        r = np.linalg.norm(d)
+        pen = radius - r
+        f = k * pen * d / r if pen > 0 else np.zeros(3)
+        return (u + f) / mass
+
+    h = dt / n
+    for _ in range(n):
+        a1 = accel(x, v)
+        x2, v2 = x + 0.5 * h * v, v + 0.5 * h * a1
+        a2 = accel(x2, v2)
+        x3, v3 = x + 0.5 * h * v2, v + 0.5 * h * a2
+        a3 = accel(x3, v3)
+        x4, v4 = x + h * v3, v + h * a3
+        a4 = accel(x4, v4)
+        x = x + h / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    return x, v
+
+
+def test_3d_controller_drives_a_hand_written_numpy_plant_round_the_sphere():
+    # fig05-3d's controller on a numpy point mass in space against the scenario's sphere only:
+    # it touches the sphere, regulates the force while sliding round it, and leaves by the
+    # guard at the times of forcenav's own sphere episode (the same spring model, RK4 with 10
+    # substeps, u held), with the same tolerances as the planar test.
+    ref = forcenav.run(FIG05_3D).events[0]
+    c = forcenav.Controller(FIG05_3D)
+    center, radius, k = np.array([0.535, 0.36, 0.03]), 0.035, 1e4
+    f_d = c.config["f_d"]
+    x, v = c.start.copy(), np.zeros(3)
+    hit = exit_ = None
+    forces, zs = [], []
+    for step in range(6000):
+        t = step / 1000.0
+        d = x - center
+        pen = radius - np.linalg.norm(d)
+        f = -k * pen * d / np.linalg.norm(d) if pen > 0 else np.zeros(3)
+        u = c.step(t, x, v, f)
+        assert u.shape == (3,)
+        tr = c.info["transition"]
+        if tr == "hit":
+            hit = t
+        elif tr is not None:
+            exit_ = (t, tr)
+            break
+        if c.mode == "contact" and hit is not None and t > hit + 0.5:
+            forces.append(np.linalg.norm(f))
+        zs.append(x[2])
+        x, v = sphere_plant_step(x, v, u, 1e-3, 10, center, radius, k)
+    assert hit is not None and exit_ is not None, (hit, exit_)
+    assert exit_[1] == "guard"
+    assert c.episode == 1 and c.mode == "free"
+    assert abs(hit - ref["t_hit"]) <= 2e-3, (hit, ref["t_hit"])
+    assert abs(exit_[0] - ref["t_exit"]) <= 0.01 * ref["t_exit"], (exit_[0], ref["t_exit"])
+    np.testing.assert_allclose(x, [ref["x_exit"], ref["y_exit"], ref["z_exit"]], atol=1e-3)
+    assert np.median(np.abs(np.array(forces) - f_d)) < 0.05
+    assert max(zs) - min(zs) > 0.005  # not a planar slide
+
+
+def test_vectors_of_the_wrong_length_raise_vector_error_naming_the_argument():
+    c3 = forcenav.Controller(FIG05_3D)
+    c2 = forcenav.Controller("fig05-disk-pi")
+    z2, z3 = np.zeros(2), np.zeros(3)
+    for c, good, bad in ((c3, z3, z2), (c2, z2, z3)):
+        for i, name in enumerate(("x", "v", "f")):
+            args = [good, good, good]
+            args[i] = bad
+            with pytest.raises(forcenav.VectorError, match=f"^{name} must have {good.size} entries") as e:
+                c.step(0.0, *args)
+            assert isinstance(e.value, ValueError)
+            assert (e.value.argument, e.value.expected, e.value.shape) == (name, good.size, (bad.size,))
+        with pytest.raises(forcenav.VectorError) as e:
+            c.step(0.0, good, good, np.zeros((good.size, 1)))
+        assert (e.value.argument, e.value.shape) == ("f", (good.size, 1))
+        with pytest.raises(forcenav.VectorError) as e:
+            c.step(0.0, good, [0.0] * (good.size - 1) + [np.nan], good)
+        assert e.value.argument == "v" and "not finite" in str(e.value)
+        with pytest.raises(forcenav.VectorError) as e:
+            c.step(0.0, ["a"] * good.size, good, good)
+        assert e.value.argument == "x" and e.value.shape is None
+        assert c.info is None  # a refused step changes nothing
+    a = forcenav.ArmController("fig12-arm-disk-pi")
+    with pytest.raises(forcenav.VectorError) as e:
+        a.step(0.0, a.q0, np.zeros(3), z3)
+    assert (e.value.argument, e.value.expected) == ("f_tip", 2)
+    with pytest.raises(forcenav.VectorError) as e:
+        a.step(0.0, [0.0, 0.0], np.zeros(3), z2)
+    assert (e.value.argument, e.value.expected) == ("q", 3)
 
 
 def test_the_clock_must_advance_by_one_period():

@@ -2,7 +2,9 @@
 and loaded by MuJoCo has the bodies, joints, actuators, geoms (types, placements, sizes,
 compliance), timestep and integrator of examples/mujoco/fig05_point_mass.xml, and
 examples/mujoco/mujoco_fig05.py's closed loop on it gives the same episodes as on the
-hand-written file."""
+hand-written file; fig05-3d exported and loaded by MuJoCo is a body on three slides among a
+sphere and three boxes, and a box turned by an rpy is turned as forcenav turns it (URDF's
+R = Rz(yaw)·Ry(pitch)·Rx(roll))."""
 
 import importlib.util
 import pathlib
@@ -12,8 +14,17 @@ import mujoco
 import numpy as np
 import pytest
 
-EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples" / "mujoco"
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples" / "mujoco"
 HAND_WRITTEN = EXAMPLES / "fig05_point_mass.xml"
+FIG05_3D = ROOT / "scenarios" / "space" / "fig05-3d.toml"
+
+
+def export(forcenav_bin, scenario, out, *args) -> mujoco.MjModel:
+    p = subprocess.run([str(forcenav_bin), "export", "mjcf", str(scenario), "--out", str(out), *args],
+                       capture_output=True, text=True, check=False)
+    assert p.returncode == 0, p.stderr
+    return mujoco.MjModel.from_xml_path(str(out))
 
 
 @pytest.fixture(scope="module")
@@ -92,3 +103,78 @@ def test_the_example_loop_on_the_exported_model_gives_the_same_episodes(exported
         assert a["exit_cause"] == b["exit_cause"] == "guard"
     assert ta is not None and ta == tb
     assert abs(fa - fb) <= 1e-9 * fa
+
+
+def test_exported_fig05_3d_is_a_body_on_three_slides(forcenav_bin, tmp_path):
+    m = export(forcenav_bin, FIG05_3D, tmp_path / "fig05-3d.xml")
+    assert m.opt.timestep == 1e-4
+    np.testing.assert_array_equal(m.opt.gravity, [0, 0, 0])
+    assert m.nbody == 2 and m.body_mass[1] == 1.0
+    assert m.njnt == 3 and m.nq == 3 and m.nu == 3
+    assert (m.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE).all()
+    np.testing.assert_array_equal(m.jnt_axis, np.eye(3))
+    np.testing.assert_array_equal(m.actuator_trnid[:, 0], [0, 1, 2])
+    g = geoms(m)
+    assert [x["type"] for x in g] == [mujoco.mjtGeom.mjGEOM_SPHERE] + [mujoco.mjtGeom.mjGEOM_BOX] * 3 \
+        + [mujoco.mjtGeom.mjGEOM_SPHERE]
+    np.testing.assert_allclose(g[0]["pos"], [0.535, 0.36, 0.03])
+    assert g[0]["size"][0] == pytest.approx(0.033, abs=1e-12)
+    for x, pos, size in zip(g[1:4], ([0.38, 0.55, 0], [0.38, 0.66, 0], [0.44, 0.605, 0]),
+                            ([0.063, 0.008, 0.063], [0.063, 0.008, 0.063], [0.008, 0.063, 0.063])):
+        np.testing.assert_allclose(x["pos"], pos, atol=1e-12)
+        np.testing.assert_allclose(x["size"], size, atol=1e-12)
+        np.testing.assert_allclose(x["quat"], [1, 0, 0, 0])
+        assert (x["body"], x["contype"], x["conaffinity"]) == (0, 0, 1)
+    assert g[4]["body"] == 1 and g[4]["size"][0] == 0.002
+    np.testing.assert_allclose(m.key_qpos[0], [0.6, 0.25, 0.05])
+    np.testing.assert_allclose(m.site_pos[0], [0.37, 0.6, 0.0])
+    # The robot starts at the keyframe and a motor pushes along its own axis only.
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.ctrl[:] = [0.0, 0.0, 1.0]
+    mujoco.mj_step(m, d, nstep=10)
+    assert d.qpos[0] == 0.6 and d.qpos[1] == 0.25 and d.qpos[2] > 0.05
+    assert d.qvel[2] == pytest.approx(1e-3, rel=1e-9)  # a = u/M over 1 ms
+
+
+def urdf_rotation(roll, pitch, yaw):
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll), written out here independently of forcenav."""
+    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+TURNED_BOX = """
+name = "turned-box"
+start = [-0.5, 0.0, 0.0]
+goal = [0.5, 0.0, 0.0]
+[[world.obstacles]]
+kind = "box"
+center = [0.2, 0.1, -0.1]
+half_extents = [0.09, 0.03, 0.01]
+rounding = 0.01
+rpy = [{!r}, {!r}, {!r}]
+[field]
+kind = "quadratic"
+"""
+
+
+@pytest.mark.parametrize("rpy", [(0.3, -0.5, 1.1), (-2.0, 1.2, 3.0), (0.0, 0.0, np.pi / 2)])
+def test_a_box_turned_by_rpy_is_turned_as_forcenav_turns_it(forcenav_bin, tmp_path, rpy):
+    scenario = tmp_path / "turned.toml"
+    scenario.write_text(TURNED_BOX.format(*rpy))
+    m = export(forcenav_bin, scenario, tmp_path / "turned.xml")
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")
+    np.testing.assert_allclose(d.geom_xpos[box], [0.2, 0.1, -0.1])
+    np.testing.assert_allclose(m.geom_size[box], [0.098, 0.038, 0.018], atol=1e-12)
+    np.testing.assert_allclose(d.geom_xmat[box].reshape(3, 3), urdf_rotation(*rpy), atol=1e-9)
+    # And the quaternion is MuJoCo's w x y z of that rotation (w ≥ 0).
+    q = m.geom_quat[box]
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, q)
+    np.testing.assert_allclose(mat.reshape(3, 3), urdf_rotation(*rpy), atol=1e-9)
+    assert q[0] >= 0
