@@ -189,13 +189,14 @@ impl<F: NavigationField<D>, const D: usize> Point<F, D> {
     }
 }
 
-/// The compiled point controller of a scenario: in the plane or in space.
+/// The compiled point controller of a scenario: in the plane or in space (each boxed: both
+/// are tens of kilobytes, the 3-D one the larger).
 #[derive(Clone, Debug)]
 pub enum PointCtl {
     /// A 2-D scenario's (its field as compiled: quadratic, β, learned).
-    Plane(Point<Field, 2>),
+    Plane(Box<Point<Field, 2>>),
     /// A 3-D scenario's (the quadratic field).
-    Space(Point<Quadratic<3>, 3>),
+    Space(Box<Point<Quadratic<3>, 3>>),
 }
 
 /// `$body` with `$p` bound to the [`Point`] of either variant of `$ctl`.
@@ -238,7 +239,7 @@ impl Controller {
         let (_, _, model) = load(scenario, set)?;
         let (point, start, goal) = match &model.controller {
             CompiledController::Point(ctl) => (
-                PointCtl::Plane(Point::new(ctl)),
+                PointCtl::Plane(Box::new(Point::new(ctl))),
                 model.start.as_slice().to_vec(),
                 model.goal.as_slice().to_vec(),
             ),
@@ -248,7 +249,7 @@ impl Controller {
                     .as_deref()
                     .expect("a model compiled as 3-D carries its SpaceModel");
                 (
-                    PointCtl::Space(Point::new(&space.controller)),
+                    PointCtl::Space(Box::new(Point::new(&space.controller))),
                     space.start.as_slice().to_vec(),
                     space.goal.as_slice().to_vec(),
                 )

@@ -840,7 +840,7 @@ plant_substeps = 5
         model_of(include_str!("../../../../scenarios/space/fig05-3d.toml"))
     }
 
-    fn geoms_by_name<'a>(els: &'a [El]) -> HashMap<&'a str, &'a El> {
+    fn geoms_by_name(els: &[El]) -> HashMap<&str, &El> {
         els.iter()
             .filter(|e| e.tag == "geom")
             .filter_map(|e| Some((e.attrs.get("name")?.as_str(), e)))
