@@ -23,7 +23,7 @@
 //! examples/mujoco/fig12_arm.xml, as mujoco_fig12.py's reference run does.
 use criterion::{criterion_group, criterion_main, Criterion};
 use forcenav_control::arm::MAX_LINKS;
-use forcenav_control::math::{vec2, Vec2};
+use forcenav_control::math::{vec2, vec3, Vec2, Vec3};
 use forcenav_sim::scenario::{apply_overrides, builtin};
 use forcenav_sim::world::arm_plant::ArmPlant;
 use forcenav_sim::world::point_plant::integrate_plant;
@@ -145,5 +145,58 @@ fn arm(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, point, arm);
+/// The same three phases in space, on fig05-3d (a sphere and a Π of three rounded boxes):
+/// `free` at fig05-3d's start, `pi_box` at its goal inside the Π's bounding box, and
+/// `pi_contact` 0.1 mm into the underside of the Π's bottom plate (its outer face at
+/// y = 0.54, as fig05's bar), sliding along −x with the command cancelling the contact force.
+fn point_3d(c: &mut Criterion) {
+    let m = model("fig05-3d", &[]);
+    let space = m.space.as_ref().expect("fig05-3d is 3-D");
+    let w = &space.world;
+    let (lo, hi) = w.aabb(1);
+    let in_pi_box = |p: Vec3| (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]);
+    let mut g = c.benchmark_group("plant_point_3d");
+    for (name, x, v, touching) in [
+        ("free", vec3(0.6, 0.25, 0.05), vec3(-0.03, 0.05, 0.0), false),
+        ("pi_box", vec3(0.37, 0.6, 0.0), Vec3::zeros(), false),
+        (
+            "pi_contact",
+            vec3(0.38, 0.5401, 0.0),
+            vec3(-0.007, 0.0, 0.0),
+            true,
+        ),
+    ] {
+        let c0 = w.contact(x, v);
+        let u = if touching {
+            -c0.force_on_robot
+        } else {
+            Vec3::zeros()
+        };
+        let (x1, v1, _, _) = integrate_plant(w, m.mass, u, x, v, m.period, m.substeps);
+        for (p, s) in [(x, v), (x1, v1)] {
+            let c = w.contact(p, s);
+            assert_eq!(c.touching, touching as u32, "{name} at {p:?}");
+            assert_eq!(name != "free", in_pi_box(p), "{name} at {p:?}");
+        }
+        if touching {
+            assert!((c0.penetration - DEPTH).abs() < 1e-9, "{}", c0.penetration);
+        }
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                integrate_plant(
+                    w,
+                    m.mass,
+                    black_box(u),
+                    black_box(x),
+                    black_box(v),
+                    m.period,
+                    m.substeps,
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, point, point_3d, arm);
 criterion_main!(benches);

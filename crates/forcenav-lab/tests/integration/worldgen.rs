@@ -388,3 +388,32 @@ fn every_passage_1_to_3_mm_wide_is_caught_as_ambiguous_whatever_its_angle() {
         );
     }
 }
+
+#[test]
+fn worlds_in_space_are_3d_seeded_and_answer_as_their_family_allows() {
+    // `--mix 3d`: each world a 3-D scenario on fig05-3d, the same world for the same seed, the
+    // flood fill's answer the one its family allows (an enclosed goal never reachable, a
+    // room's door and a slit always passable), and every family drawn over 60 seeds.
+    use forcenav_lab::worldgen::{generate, space, Family, Mix};
+    let base = space::base();
+    let mut families = std::collections::BTreeSet::new();
+    for seed in 0..60 {
+        let w = generate(&base, seed, Mix::Space).expect("a 3-D world is drawn");
+        assert_eq!(
+            w,
+            generate(&base, seed, Mix::Space).unwrap(),
+            "seed {seed} is deterministic"
+        );
+        assert!(w.family.is_space());
+        assert_eq!((w.spec.start.len(), w.spec.goal.len()), (3, 3));
+        let model = w.spec.compile().expect("a drawn world compiles");
+        assert_eq!(model.dim(), 3);
+        match w.family {
+            Family::Enclosed3d => assert!(!w.reachable, "seed {seed}"),
+            Family::Room3d | Family::Slit3d => assert!(w.reachable, "seed {seed}"),
+            _ => {}
+        }
+        families.insert(w.family);
+    }
+    assert_eq!(families.len(), Family::SPACE.len(), "{families:?}");
+}

@@ -135,11 +135,11 @@ fn every_built_in_3d_world_ends_with_its_answer() {
 #[test]
 fn an_enclosed_goal_in_space_ends_no_exit_found_after_every_slide_plane() {
     // The goal inside a closed box: the robot may answer only after a loop has closed in each
-    // of the 4 slide planes through its hit point (paper-notes §2.20) — never `horizon`, and
+    // of the 16 slide planes through its hit point (paper-notes §2.20) — never `horizon`, and
     // not `unreachable`, which in space would claim more than was explored.
     let (t, detail, episodes) = run_builtin_3d("enclosed-3d");
     assert_eq!(t, Termination::NoExitFound, "{detail}");
-    assert!(detail.contains("each of the 4 slide planes"), "{detail}");
+    assert!(detail.contains("each of the 16 slide planes"), "{detail}");
     assert_eq!(
         episodes, 1,
         "one episode: the robot never leaves the box's surface"
