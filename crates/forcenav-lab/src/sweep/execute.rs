@@ -1,5 +1,5 @@
 //! Running a sweep: one run index → one [`RunRecord`] (the run's
-//! [`Summary`](forcenav_sim::record::Summary) plus the contact-mode time an [`Observer`]
+//! [`Summary`] plus the contact-mode time an [`Observer`]
 //! counts), and [`execute`]: the sweep directory (fresh or
 //! resumed), the runs of a shard in parallel on a rayon pool of `threads`, each finished row
 //! appended to the journal, and when the slice is complete the index-ordered rewrite of
