@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# Plays an animation page written by forcenav_report::animate_run in headless Chromium and
-# checks it: the page comes up (data-ready, data-frames > 0), plays (#autoplay moves the
-# time shown), logs no errors (its own <pre id="errors"> capture, and Chromium's console
-# log), its title is the run's scenario name, and a screenshot is not blank (it shows the
-# mode colours, and the obstacle grey when the world has obstacles).
+# Plays an animation page written by forcenav_report::animate_run (or the 3-D viewer of
+# animate_run3) in headless Chromium and checks it: the page comes up (data-ready,
+# data-frames > 0), plays (#autoplay moves the time shown), logs no errors (its own
+# <pre id="errors"> capture, and Chromium's console log), its title is the run's scenario
+# name, and a screenshot is not blank (it shows the mode colours, and the obstacle grey when
+# the world has obstacles: for the 3-D viewer its shaded faces). On a 3-D page
+# (<body data-dim="3">) the API probe also drags the canvas, turns the wheel and pinches
+# with two touch pointers: each must move the camera (forcenavAnimate.view()) and change
+# the canvas's pixels.
 #
 # usage: .ci/browser-test.sh RUN_DIR HTML
 #
@@ -112,6 +116,39 @@ probe = """<script>
     out.high = A.seek(A.t1 + 100);
     out.readout = document.getElementById("readout").textContent;
     A.seek(A.t0);
+    if (A.dim === 3) {
+      // The 3-D viewer: a drag orbits, the wheel and a two-finger pinch zoom; each must move
+      // the camera (view()) and change the canvas's pixels.
+      var cv = document.getElementById("view");
+      var rect = cv.getBoundingClientRect();
+      var cx = rect.left + rect.width / 2, cy = rect.top + rect.height / 2;
+      var pe = function (type, x, y, id, kind, buttons) {
+        cv.dispatchEvent(new PointerEvent(type, {
+          clientX: x, clientY: y, pointerId: id, pointerType: kind, isPrimary: id === 1 || id === 11,
+          button: 0, buttons: buttons, bubbles: true, cancelable: true }));
+      };
+      var v0 = A.view(), img0 = cv.toDataURL();
+      pe("pointerdown", cx, cy, 1, "mouse", 1);
+      pe("pointermove", cx + 120, cy + 40, 1, "mouse", 1);
+      pe("pointerup", cx + 120, cy + 40, 1, "mouse", 0);
+      var v1 = A.view(), img1 = cv.toDataURL();
+      out.orbit = { az0: v0.azimuth, az1: v1.azimuth, el0: v0.elevation, el1: v1.elevation,
+                    pixels: img1 !== img0, attr: document.body.getAttribute("data-view") };
+      cv.dispatchEvent(new WheelEvent("wheel", {
+        deltaY: -400, clientX: cx, clientY: cy, bubbles: true, cancelable: true }));
+      var v2 = A.view(), img2 = cv.toDataURL();
+      out.zoom = { d0: v1.distance, d1: v2.distance, pixels: img2 !== img1 };
+      pe("pointerdown", cx - 40, cy, 11, "touch", 1);
+      pe("pointerdown", cx + 40, cy, 12, "touch", 1);
+      pe("pointermove", cx - 90, cy, 11, "touch", 1);
+      pe("pointermove", cx + 90, cy, 12, "touch", 1);
+      pe("pointerup", cx - 90, cy, 11, "touch", 0);
+      pe("pointerup", cx + 90, cy, 12, "touch", 0);
+      var v3 = A.view(), img3 = cv.toDataURL();
+      out.pinch = { d0: v2.distance, d1: v3.distance, turned: v3.azimuth - v2.azimuth,
+                    pixels: img3 !== img2 };
+      A.setView(v0.azimuth, v0.elevation, v0.distance);
+    }
     A.play();
     out.playing = A.playing();
     // Poll for the clock to move: under --virtual-time-budget on a loaded machine the first
@@ -159,6 +196,9 @@ if m and int(m.group(1)) != 0:
     problems.append(f"the page counted {m.group(1)} error(s)")
 body = re.search(r"<body([^>]*)>", dom)
 attrs = dict(re.findall(r'([\w-]+)="([^"]*)"', body.group(1))) if body else {}
+dim3 = attrs.get("data-dim") == "3"
+if dim3 and not re.fullmatch(r"-?[\d.]+ -?[\d.]+ [\d.e+-]+", attrs.get("data-view", "")):
+    problems.append(f"the 3-D page shows no view (data-view={attrs.get('data-view')!r})")
 if attrs.get("data-ready") != "true":
     problems.append(f"the page never became ready (data-ready={attrs.get('data-ready')!r})")
 try:
@@ -211,6 +251,19 @@ else:
           and all(s in api.get("readout", "") for s in ("t =", "mode:", "\u2016f\u2016", "\u03c6")))
     if not ok:
         problems.append(f"window.forcenavAnimate misbehaves: {api}")
+    if dim3:
+        orbit, zoom, pinch = api.get("orbit") or {}, api.get("zoom") or {}, api.get("pinch") or {}
+        num = lambda v: isinstance(v, (int, float))
+        if not (orbit.get("pixels") is True and num(orbit.get("az0")) and num(orbit.get("az1"))
+                and abs(orbit["az1"] - orbit["az0"]) > 1 and orbit.get("el1") != orbit.get("el0")
+                and re.fullmatch(r"\S+ \S+ \S+", orbit.get("attr") or "")):
+            problems.append(f"dragging does not orbit the 3-D view: {orbit}")
+        if not (zoom.get("pixels") is True and num(zoom.get("d0")) and num(zoom.get("d1"))
+                and zoom["d1"] < zoom["d0"]):
+            problems.append(f"the wheel does not zoom the 3-D view: {zoom}")
+        if not (pinch.get("pixels") is True and num(pinch.get("d0")) and num(pinch.get("d1"))
+                and pinch["d1"] < pinch["d0"] and pinch.get("turned") == 0):
+            problems.append(f"a pinch does not zoom the 3-D view: {pinch}")
 m = re.search(r'<pre id="errors"[^>]*>(.*?)</pre>', api_dom, re.S)
 if m and m.group(1).strip():
     problems.append("the page reported errors under the API probe:\n    " + html.unescape(m.group(1)).strip())
@@ -288,6 +341,9 @@ else:
     blue = sum(n for px, n in hist.items() if near(px, (31, 119, 180)))
     red = sum(n for px, n in hist.items() if near(px, (214, 39, 40)))
     grey = sum(n for px, n in hist.items() if near(px, (170, 170, 170), 3))
+    # The 3-D viewer's faces: shaded greys with blue 10 above red and green.
+    faces = sum(n for px, n in hist.items()
+                if 8 <= px[2] - px[0] <= 12 and abs(px[0] - px[1]) <= 2 and 100 <= px[0] <= 230)
     frac = ink / (w * h)
     print(f"screenshot: {w}x{h}, {100 * frac:.1f} % non-white, {len(colours)} colours, "
           f"{blue} free-blue, {red} contact-red, {grey} obstacle-grey pixels")
@@ -297,7 +353,11 @@ else:
         problems.append(f"screenshot has only {len(colours)} distinct colours")
     if blue + red < 50:
         problems.append(f"screenshot shows no path or robot ({blue} blue, {red} red pixels)")
-    if options.get("world", {}).get("obstacles") and grey < 50:
+    if dim3:
+        print(f"screenshot: {faces} shaded obstacle-face pixels")
+        if options.get("world", {}).get("obstacles") and faces < 1000:
+            problems.append(f"screenshot shows no obstacle faces ({faces} pixels)")
+    elif options.get("world", {}).get("obstacles") and grey < 50:
         problems.append(f"screenshot shows no obstacles ({grey} grey pixels)")
 
 if problems:
@@ -305,7 +365,8 @@ if problems:
     print(f"  (files in {out})", file=sys.stderr)
     sys.exit(1)
 print(f"page: ready, {frames} frames of {rows} rows, time shown {t_shown:g} s after #autoplay, no errors, "
-      f"{len(console)} console line(s); API: seek/play/pause ok")
+      f"{len(console)} console line(s); API: seek/play/pause ok"
+      + ("; 3-D view: orbit, wheel zoom and pinch zoom ok" if dim3 else ""))
 PY
 
 ended=$(date +%s.%N)

@@ -2,6 +2,9 @@
 //! ([`forcenav_sim::record`]): trajectory.csv into [`Row`]s and events.csv into
 //! [`EventRow`]s with [`forcenav_sim::record::csv`], and the derived quantities the figures
 //! plot (the record's [`Row::v_nc`] and [`Row::x3`]; [`RowExt`]: ‖ẋ‖₁, ‖f‖, the position).
+//! A run in space (trajectory.csv with `z`, `vz`, …; events.csv with `z_hit`, …) is read the
+//! same way, the simulator's reader taking every column it knows by name, and the z
+//! components added by name into `Row<3>`s and `EventRow<3>`s.
 //!
 //! summary.json and stability.json are read into the record's [`Summary`] and
 //! [`StabilityReport`](forcenav_sim::record::StabilityReport) with
@@ -9,8 +12,8 @@
 //! a `null` where a number is expected as NaN: serde_json writes a non-finite f64 (a speed
 //! ratio 0/0, say) as `null` and would otherwise refuse to read it back.
 //!
-//! What it is not: no parser of its own (the column names and their meaning are the
-//! simulator's), no figure and no check of the run's numbers; the loaded [`crate::RunData`]
+//! What it is not: no parser of its own beyond the z columns (the column names and their
+//! meaning are the simulator's), no figure and no check of the run's numbers; the loaded [`crate::RunData`]
 //! is what the figures, the animation and the report read.
 
 use std::fs;
@@ -22,19 +25,21 @@ use forcenav_sim::record::{EventRow, Row};
 use crate::ReportError;
 
 /// Quantities the figures plot that the record's [`Row`] does not define (V_nc and x₃ are
-/// [`Row::v_nc`] and [`Row::x3`], the simulator's own, as it writes them).
+/// [`Row::v_nc`] and [`Row::x3`], the simulator's own, as it writes them), for a row of any
+/// dimension.
 pub trait RowExt {
-    /// ‖ẋ‖₁ = |vx| + |vy| (m/s), the speed of the paper's Fig. 6.
+    /// ‖ẋ‖₁ = |vx| + |vy| (+ |vz| in space) (m/s), the speed of the paper's Fig. 6.
     fn speed_l1(&self) -> f64;
     /// ‖f‖ of the measured force (N), noise included (the `f` column).
     fn force_norm(&self) -> f64;
-    /// The position as a pair (m).
+    /// The position's first two coordinates (m): the position in the plane, its top view
+    /// (x, y) in space.
     fn xy(&self) -> (f64, f64);
 }
 
-impl RowExt for Row {
+impl<const D: usize> RowExt for Row<D> {
     fn speed_l1(&self) -> f64 {
-        self.v.x.abs() + self.v.y.abs()
+        self.v.iter().map(|c| c.abs()).sum()
     }
 
     fn force_norm(&self) -> f64 {
@@ -42,7 +47,7 @@ impl RowExt for Row {
     }
 
     fn xy(&self) -> (f64, f64) {
-        (self.x.x, self.x.y)
+        (self.x[0], self.x[1])
     }
 }
 
@@ -65,6 +70,146 @@ pub(crate) fn parse_trajectory(path: &Path, text: &str) -> Result<Vec<Row>, Repo
 /// Parses events.csv text into episodes.
 pub(crate) fn parse_events(path: &Path, text: &str) -> Result<Vec<EventRow>, ReportError> {
     forcenav_sim::record::csv::read_events(text).map_err(|e| parse_err(path, e))
+}
+
+/// The columns `names` of a CSV text, by name, one array per record in that order: the
+/// first `required` of them must be in the header, the others read as NaN when absent (an
+/// empty cell is NaN too). Errors name `path`, the line and the column.
+fn z_columns(
+    path: &Path,
+    text: &str,
+    names: &[&str],
+    required: usize,
+) -> Result<Vec<Vec<f64>>, ReportError> {
+    let bad = |line: Option<u64>, message: String| ReportError::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let head = rdr
+        .headers()
+        .map_err(|e| bad(Some(1), e.to_string()))?
+        .clone();
+    let index: Vec<Option<usize>> = names
+        .iter()
+        .map(|n| head.iter().position(|h| h == *n))
+        .collect();
+    let missing: Vec<&str> = names[..required]
+        .iter()
+        .zip(&index)
+        .filter(|(_, i)| i.is_none())
+        .map(|(n, _)| *n)
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(
+            Some(1),
+            format!("missing column(s) {} of a run in space", missing.join(", ")),
+        ));
+    }
+    let mut out = Vec::new();
+    for record in rdr.records() {
+        let record = record.map_err(|e| bad(e.position().map(|p| p.line()), e.to_string()))?;
+        let line = record.position().map(|p| p.line());
+        let mut v = Vec::with_capacity(names.len());
+        for (name, i) in names.iter().zip(&index) {
+            let s = i.and_then(|i| record.get(i)).unwrap_or("").trim();
+            v.push(if s.is_empty() {
+                f64::NAN
+            } else {
+                s.parse()
+                    .map_err(|_| bad(line, format!("column `{name}`: `{s}` is not a number")))?
+            });
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// A planar vector and a z component as a 3-vector.
+fn lift(v: forcenav_control::math::Vec2, z: f64) -> forcenav_control::math::Vec3 {
+    forcenav_control::math::vec3(v.x, v.y, z)
+}
+
+/// Parses a 3-D trajectory.csv (`TRAJECTORY_HEADER_3D`): every column the simulator's
+/// reader knows by name, the z components (`z`, `vz`, `fz`, `grad_z`, `eta_z`, `tau_z`,
+/// `uz`) added by name.
+pub(crate) fn parse_trajectory3(path: &Path, text: &str) -> Result<Vec<Row<3>>, ReportError> {
+    let planar = parse_trajectory(path, text)?;
+    let names = ["z", "vz", "fz", "grad_z", "eta_z", "tau_z", "uz"];
+    let z = z_columns(path, text, &names, 1)?;
+    if z.len() != planar.len() {
+        return Err(ReportError::Parse {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!("{} rows read, {} with z columns", planar.len(), z.len()),
+        });
+    }
+    Ok(planar
+        .iter()
+        .zip(&z)
+        .map(|(r, z)| Row {
+            t: r.t,
+            mode: r.mode,
+            x: lift(r.x, z[0]),
+            v: lift(r.v, z[1]),
+            f: lift(r.f, z[2]),
+            f_true: r.f_true,
+            penetration: r.penetration,
+            phi: r.phi,
+            grad: lift(r.grad, z[3]),
+            force_integral: r.force_integral,
+            curvature_accel: r.curvature_accel,
+            eta: lift(r.eta, z[4]),
+            tau: lift(r.tau, z[5]),
+            u: lift(r.u, z[6]),
+            guards: r.guards,
+            armed: r.armed,
+            episode: r.episode,
+            switched: r.switched,
+            joints: None,
+        })
+        .collect())
+}
+
+/// Parses a 3-D events.csv (`EVENTS_HEADER_3D`): the simulator's reader, the z components
+/// (`z_hit`, required; `z_exit`, `eta_exit_z`) added by name.
+pub(crate) fn parse_events3(path: &Path, text: &str) -> Result<Vec<EventRow<3>>, ReportError> {
+    let planar = parse_events(path, text)?;
+    let z = z_columns(path, text, &["z_hit", "z_exit", "eta_exit_z"], 1)?;
+    if z.len() != planar.len() {
+        return Err(ReportError::Parse {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!("{} episodes read, {} with z columns", planar.len(), z.len()),
+        });
+    }
+    let both = |p: Option<forcenav_control::math::Vec2>, z: f64| {
+        p.filter(|_| z.is_finite()).map(|p| lift(p, z))
+    };
+    Ok(planar
+        .into_iter()
+        .zip(&z)
+        .map(|(e, z)| EventRow {
+            episode: e.episode,
+            t_hit: e.t_hit,
+            x_hit: lift(e.x_hit, z[0]),
+            speed_hit: e.speed_hit,
+            phi_hit: e.phi_hit,
+            t_exit: e.t_exit,
+            x_exit: both(e.x_exit, z[1]),
+            speed_exit: e.speed_exit,
+            phi_exit: e.phi_exit,
+            neg_grad_dot_eta_exit: e.neg_grad_dot_eta_exit,
+            eta_exit: both(e.eta_exit, z[2]),
+            slide_sign: e.slide_sign,
+            tie_break: e.tie_break,
+            exit_cause: e.exit_cause,
+        })
+        .collect())
 }
 
 /// Reads a whole file, naming it in the error; when `path` does not exist but `path.gz`

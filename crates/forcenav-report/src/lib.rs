@@ -51,9 +51,10 @@ mod figures;
 pub mod geometry;
 pub mod paper;
 mod render;
+pub mod space;
 mod text;
 
-pub use animate::animate_run;
+pub use animate::{animate_run, animate_run3};
 pub use data::{read_run_text, RowExt};
 pub use figures::{
     fig_arm_snapshots, fig_coordinates, fig_field, fig_force, fig_joint_series, fig_model_field,
@@ -61,6 +62,7 @@ pub use figures::{
     fig_xy_series, fig_xy_series_scaled, FieldGridView, FIGURE_SIZE, MAX_POINTS,
 };
 pub use figures::{fig_bench_nav, fig_sweep_heatmaps, gain_boundary, load_sweep_summary};
+pub use figures::{fig_space_path, PERSPECTIVE_ELEVATION, SPACE_FIGURE_SIZE};
 pub use forcenav_sim::record::{EventRow, Mode, Row, StabilityReport, Summary, Termination};
 pub use geometry::{polygonize, Outline};
 
@@ -104,24 +106,25 @@ pub enum ReportError {
     },
 }
 
-/// A run directory, read.
+/// A run directory, read: a run in the plane (`RunData`, D = 2, what [`load_run`] reads) or
+/// in space (`RunData<3>`, what [`load_run3`] reads: three components per vector).
 #[derive(Clone, Debug)]
-pub struct RunData {
+pub struct RunData<const D: usize = 2> {
     /// The directory it was read from.
     pub dir: PathBuf,
     /// The resolved scenario (summary.json's `options`).
     pub spec: forcenav_sim::Spec,
     /// trajectory.csv, one row per logged control sample.
-    pub rows: Vec<Row>,
+    pub rows: Vec<Row<D>>,
     /// events.csv, one record per contact episode.
-    pub events: Vec<EventRow>,
+    pub events: Vec<EventRow<D>>,
     /// summary.json.
     pub summary: Summary,
     /// stability.json (the stability monitor's report), when the directory has one.
     pub stability: Option<StabilityReport>,
 }
 
-impl RunData {
+impl<const D: usize> RunData<D> {
     /// Number of joints of an arm run (the `q1…qn` columns), 0 for the point robot.
     pub fn joints(&self) -> usize {
         self.rows
@@ -197,8 +200,12 @@ impl RunData {
     }
 }
 
-/// Force regulation of a trajectory, see [`RunData::force_regulation`].
-pub fn force_regulation(rows: &[Row], f_d: f64, min_len: f64) -> Vec<(f64, f64, f64)> {
+/// Force regulation of a trajectory (in any dimension), see [`RunData::force_regulation`].
+pub fn force_regulation<const D: usize>(
+    rows: &[Row<D>],
+    f_d: f64,
+    min_len: f64,
+) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::new();
     for (t0, t1) in contact_intervals(rows) {
         if t1 - t0 <= min_len {
@@ -271,8 +278,8 @@ pub fn distance_to_path(p: (f64, f64), path: &[(f64, f64)]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Contact intervals of a trajectory, see [`RunData::contact_intervals`].
-pub fn contact_intervals(rows: &[Row]) -> Vec<(f64, f64)> {
+/// Contact intervals of a trajectory (in any dimension), see [`RunData::contact_intervals`].
+pub fn contact_intervals<const D: usize>(rows: &[Row<D>]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut start: Option<f64> = None;
     for r in rows {
@@ -291,13 +298,22 @@ pub fn contact_intervals(rows: &[Row]) -> Vec<(f64, f64)> {
     out
 }
 
-/// Reads trajectory.csv, events.csv, summary.json and (when present) stability.json (or
-/// stability.json.gz, as the report's runs hold it) from `dir`, as the simulator's run record
-/// ([`forcenav_sim::record`]).
-///
-/// The scenario is parsed from summary.json's `options`. Errors name the file (and the
-/// line, for the CSV files).
-pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
+/// The dimension of a scenario: 3 when its start or goal has three components (a scenario
+/// in space), else 2.
+pub fn spec_dim(spec: &forcenav_sim::Spec) -> usize {
+    if spec.start.len() == 3 || spec.goal.len() == 3 {
+        3
+    } else {
+        2
+    }
+}
+
+/// What every run directory holds whatever its dimension: the scenario (summary.json's
+/// `options`), the summary, and stability.json (or stability.json.gz) when present.
+type Record = (forcenav_sim::Spec, Summary, Option<StabilityReport>);
+
+/// Reads summary.json and (when present) stability.json of the run directory `dir`.
+fn load_record(dir: &Path) -> Result<Record, ReportError> {
     if !dir.join("summary.json").is_file() {
         return Err(ReportError::NotARun {
             dir: dir.to_path_buf(),
@@ -343,6 +359,34 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
     } else {
         None
     };
+    Ok((spec, summary, stability))
+}
+
+/// The error of a run read in the wrong dimension: summary.json names what it holds.
+fn wrong_dim(dir: &Path, dim: usize) -> ReportError {
+    ReportError::Parse {
+        path: dir.join("summary.json"),
+        line: None,
+        message: if dim == 3 {
+            "a run in space (start and goal with three components): read it with load_run3 or load_any_run".into()
+        } else {
+            "a run in the plane: read it with load_run or load_any_run".into()
+        },
+    }
+}
+
+/// Reads trajectory.csv, events.csv, summary.json and (when present) stability.json (or
+/// stability.json.gz, as the report's runs hold it) from `dir`, as the simulator's run record
+/// ([`forcenav_sim::record`]).
+///
+/// The scenario is parsed from summary.json's `options`. Errors name the file (and the
+/// line, for the CSV files); a run in space is an error ([`load_run3`] reads it,
+/// [`load_any_run`] either).
+pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
+    let (spec, summary, stability) = load_record(dir)?;
+    if spec_dim(&spec) != 2 {
+        return Err(wrong_dim(dir, spec_dim(&spec)));
+    }
     let (tp, text) = data::read(dir.join("trajectory.csv"))?;
     let rows = data::parse_trajectory(&tp, &text)?;
     drop(text);
@@ -356,6 +400,55 @@ pub fn load_run(dir: &Path) -> Result<RunData, ReportError> {
         summary,
         stability,
     })
+}
+
+/// [`load_run`] for a run in space (a scenario whose start and goal have three components,
+/// as `forcenav run` writes it: trajectory.csv with the columns of
+/// `forcenav_sim::record::csv::TRAJECTORY_HEADER_3D`, events.csv with `z_hit`, …). Errors
+/// as [`load_run`]'s; a planar run, or an obstacle that is not a 3-D shape, is an error.
+pub fn load_run3(dir: &Path) -> Result<RunData<3>, ReportError> {
+    let (spec, summary, stability) = load_record(dir)?;
+    if spec_dim(&spec) != 3 {
+        return Err(wrong_dim(dir, spec_dim(&spec)));
+    }
+    space::obstacles(&spec).map_err(|message| ReportError::Parse {
+        path: dir.join("summary.json"),
+        line: None,
+        message,
+    })?;
+    let (tp, text) = data::read(dir.join("trajectory.csv"))?;
+    let rows = data::parse_trajectory3(&tp, &text)?;
+    drop(text);
+    let (ep, text) = data::read(dir.join("events.csv"))?;
+    let events = data::parse_events3(&ep, &text)?;
+    Ok(RunData {
+        dir: dir.to_path_buf(),
+        spec,
+        rows,
+        events,
+        summary,
+        stability,
+    })
+}
+
+/// A run directory of either dimension, read by [`load_any_run`].
+#[derive(Clone, Debug)]
+pub enum AnyRun {
+    /// A run in the plane.
+    Plane(RunData),
+    /// A run in space.
+    Space(RunData<3>),
+}
+
+/// Reads the run in `dir` in its own dimension ([`spec_dim`] of its scenario): [`load_run`]
+/// or [`load_run3`].
+pub fn load_any_run(dir: &Path) -> Result<AnyRun, ReportError> {
+    let (spec, _, _) = load_record(dir)?;
+    if spec_dim(&spec) == 3 {
+        load_run3(dir).map(AnyRun::Space)
+    } else {
+        load_run(dir).map(AnyRun::Plane)
+    }
 }
 
 /// Draws every figure of a run into `out_dir` (created if needed): `path`, `speed`,
@@ -388,5 +481,19 @@ pub fn plot_run(run: &RunData, out_dir: &Path) -> Result<Vec<PathBuf>, ReportErr
             "θ̇ (rad/s)",
         )?);
     }
+    Ok(files)
+}
+
+/// Draws every figure of a run in space into `out_dir` (created if needed): `path3d` (top,
+/// front and side projections and a perspective view, [`fig_space_path`]), `speed`,
+/// `coordinates` (x, y and z), `force` and `phi`, each as `.svg` and `.png`. Returns the
+/// files written.
+pub fn plot_run3(run: &RunData<3>, out_dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    files.extend(fig_space_path(run, out_dir, "path3d")?);
+    files.extend(fig_speed(run, out_dir, "speed")?);
+    files.extend(fig_coordinates(run, out_dir, "coordinates")?);
+    files.extend(fig_force(run, out_dir, "force")?);
+    files.extend(fig_phi(run, out_dir, "phi")?);
     Ok(files)
 }

@@ -24,7 +24,12 @@ pub(super) fn round_sig(v: f64, sig: usize) -> f64 {
 }
 
 /// One frame column: `f` of the rows `idx`, rounded to `sig` digits, non-finite as null.
-fn column(idx: &[usize], rows: &[Row], sig: usize, f: impl Fn(&Row) -> f64) -> Value {
+pub(super) fn column<const D: usize>(
+    idx: &[usize],
+    rows: &[Row<D>],
+    sig: usize,
+    f: impl Fn(&Row<D>) -> f64,
+) -> Value {
     Value::Array(
         idx.iter()
             .map(|&i| {
@@ -56,13 +61,13 @@ const OUTLINE_DIVISIONS: f64 = 1200.0;
 /// The link radius drawn when the run's spec gives none.
 const DEFAULT_LINK_RADIUS: f64 = 0.01;
 /// Significant digits of positions and joint angles in the page.
-const POSITION_DIGITS: usize = 7;
+pub(super) const POSITION_DIGITS: usize = 7;
 /// Significant digits of the time column.
-const TIME_DIGITS: usize = 8;
+pub(super) const TIME_DIGITS: usize = 8;
 /// Significant digits of forces and φ.
-const FORCE_DIGITS: usize = 5;
+pub(super) const FORCE_DIGITS: usize = 5;
 /// Significant digits of the force scale.
-const FORCE_REF_DIGITS: usize = 4;
+pub(super) const FORCE_REF_DIGITS: usize = 4;
 /// Significant digits of the arm's tip error.
 const TIP_ERROR_DIGITS: usize = 3;
 
@@ -232,21 +237,26 @@ fn obstacle_outlines(shapes: &[Shape], resolution: f64) -> Vec<Value> {
 /// percentile in contact mode, at least `f_d`); without contact, the largest force; 1 when
 /// there is no force at all.
 fn force_scale(rows: &[Row], idx: &[usize], f_d: f64) -> f64 {
-    let mut fc: Vec<f64> = idx
-        .iter()
-        .map(|&i| &rows[i])
-        .filter(|r| r.mode == Mode::Contact)
-        .map(|r| r.f.x.hypot(r.f.y))
-        .filter(|f| f.is_finite())
-        .collect();
+    force_scale_of(
+        idx.iter().map(|&i| {
+            (
+                rows[i].mode == Mode::Contact,
+                rows[i].f.x.hypot(rows[i].f.y),
+            )
+        }),
+        f_d,
+    )
+}
+
+/// The force scale of [`force_scale`] from (in contact mode, ‖f‖) of each frame.
+pub(super) fn force_scale_of(frames: impl Iterator<Item = (bool, f64)>, f_d: f64) -> f64 {
+    let all: Vec<(bool, f64)> = frames.filter(|f| f.1.is_finite()).collect();
+    let mut fc: Vec<f64> = all.iter().filter(|f| f.0).map(|f| f.1).collect();
     fc.sort_by(f64::total_cmp);
     let force_ref = if let Some(&p90) = fc.get(fc.len() * 9 / 10) {
         p90.max(if f_d.is_finite() { f_d } else { 0.0 })
     } else {
-        idx.iter()
-            .map(|&i| rows[i].f.x.hypot(rows[i].f.y))
-            .filter(|f| f.is_finite())
-            .fold(0.0, f64::max)
+        all.iter().map(|f| f.1).fold(0.0, f64::max)
     };
     if force_ref > 0.0 {
         force_ref

@@ -53,9 +53,10 @@ use std::path::{Path, PathBuf};
 use crate::{ReportError, Row, RunData};
 
 mod data;
+mod space;
 mod template;
 
-use template::{fill, html_escape, CAPTURE_JS, CSS, JS, PAGE};
+use template::{fill, html_escape, CAPTURE_JS, CSS, JS, PAGE, VIEWER_CSS, VIEWER_JS, VIEWER_PAGE};
 
 /// At most this many frames go into the page.
 pub const MAX_FRAMES: usize = 20_000;
@@ -83,34 +84,93 @@ pub fn animate_run(run: &RunData, out_html: &Path) -> Result<PathBuf, ReportErro
 /// The animation page of `run` as a string (what [`animate_run`] writes).
 pub fn animation_html(run: &RunData) -> Result<String, ReportError> {
     let data = data::page_data(run)?;
+    let slots = page_slots(&run.spec, run.termination(), &data, JS);
+    Ok(fill(PAGE, &refs(&slots)))
+}
+
+/// Writes the 3-D viewer page of a run in space to `out_html` (its directory is created if
+/// needed) and returns the path written: the page of [`animate_run`] (controls, readout,
+/// `#autoplay`, the error capture, `window.forcenavAnimate`) with the world drawn from an
+/// orbiting camera instead of the plane:
+///
+/// * the obstacles' surfaces (their convex members tessellated, see
+///   [`crate::space::Solid::mesh`]) facing the eye, shaded and painted far to near, over a
+///   floor grid at the scene's lowest z with an axis triad;
+/// * the whole path faint, the path so far coloured by mode, both pale and dashed where an
+///   obstacle hides them from the eye; the hit, exit, start and goal markers; the robot as a
+///   dot (translucent when hidden) with the measured force as an arrow, foreshortened;
+/// * drag to orbit (azimuth and elevation), wheel or two-finger pinch to zoom (the eye's
+///   distance), double-click or the `3-D` button to return to the first view, `top`,
+///   `front`, `side` for the orthographic directions of the figure
+///   ([`crate::fig_space_path`]); the first view is the figure's perspective camera.
+///
+/// For tests, `<body>` also carries `data-dim="3"` and `data-view` (azimuth and elevation in
+/// degrees, distance in m, after every drawing), and `window.forcenavAnimate` also has
+/// `dim: 3`, `view()` (`{azimuth, elevation, distance}`) and `setView(az, el, dist)`; the URL
+/// hash takes `view=top|front|side|3d`, `az=` and `el=` besides the player's keys.
+///
+/// Errors: [`ReportError::Empty`] when the trajectory has no rows, [`ReportError::Parse`]
+/// when an obstacle is not a 3-D one, [`ReportError::Io`] when the file cannot be written.
+pub fn animate_run3(run: &RunData<3>, out_html: &Path) -> Result<PathBuf, ReportError> {
+    let html = animation_html3(run)?;
+    if let Some(parent) = out_html.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|source| ReportError::Io {
+            path: parent.to_path_buf(),
+            source,
+        })?;
+    }
+    std::fs::write(out_html, html).map_err(|source| ReportError::Io {
+        path: out_html.to_path_buf(),
+        source,
+    })?;
+    Ok(out_html.to_path_buf())
+}
+
+/// The 3-D viewer page of `run` as a string (what [`animate_run3`] writes).
+pub fn animation_html3(run: &RunData<3>) -> Result<String, ReportError> {
+    let data = space::page_data3(run)?;
+    let mut slots = page_slots(&run.spec, run.termination(), &data, VIEWER_JS);
+    slots.push(("CSS3", VIEWER_CSS.to_string()));
+    Ok(fill(VIEWER_PAGE, &refs(&slots)))
+}
+
+/// The values of a page's slots: title, description (with the termination), the JSON
+/// blob, the style sheet, the error capture and the script.
+fn page_slots(
+    spec: &forcenav_sim::Spec,
+    termination: crate::Termination,
+    data: &serde_json::Value,
+    js: &str,
+) -> Vec<(&'static str, String)> {
     // `<` only occurs inside JSON strings, where `\u003c` means the same: the blob cannot
     // close its <script> element.
-    let json = serde_json::to_string(&data)
+    let json = serde_json::to_string(data)
         .expect("page data serialises")
         .replace('<', "\\u003c");
-    let name = html_escape(&run.spec.name);
-    let mut desc = run.spec.description.trim().to_string();
+    let mut desc = spec.description.trim().to_string();
     if !desc.is_empty() {
         desc.push_str(" — ");
     }
-    let _ = write!(desc, "termination: {}", run.termination());
-    Ok(fill(
-        PAGE,
-        &[
-            ("TITLE", &name),
-            ("DESC", &html_escape(&desc)),
-            ("DATA", &json),
-            ("CSS", CSS),
-            ("CAPTURE_JS", CAPTURE_JS),
-            ("JS", JS),
-        ],
-    ))
+    let _ = write!(desc, "termination: {termination}");
+    vec![
+        ("TITLE", html_escape(&spec.name)),
+        ("DESC", html_escape(&desc)),
+        ("DATA", json),
+        ("CSS", CSS.to_string()),
+        ("CAPTURE_JS", CAPTURE_JS.to_string()),
+        ("JS", js.to_string()),
+    ]
+}
+
+/// The slots as [`fill`] takes them.
+fn refs<'a>(slots: &'a [(&'static str, String)]) -> Vec<(&'a str, &'a str)> {
+    slots.iter().map(|(k, v)| (*k, v.as_str())).collect()
 }
 
 /// Indices of the rows that become frames: all of them if there are at most `max`, else
 /// every k-th row, the last row and the rows on both sides of each mode switch (at most
 /// `max` in all; when the switch rows alone exceed that they are thinned evenly).
-pub fn frame_indices(rows: &[Row], max: usize) -> Vec<usize> {
+pub fn frame_indices<const D: usize>(rows: &[Row<D>], max: usize) -> Vec<usize> {
     let n = rows.len();
     let max = max.max(2);
     if n <= max {

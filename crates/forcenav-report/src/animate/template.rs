@@ -1,5 +1,6 @@
-//! The page template: the embedded assets (markup, style sheet, scripts) and the two
-//! helpers that fill it, `{{KEY}}` substitution and HTML escaping.
+//! The page templates: the embedded assets (the 2-D player's markup, style sheet and
+//! scripts, and the 3-D viewer's) and the two helpers that fill them, `{{KEY}}`
+//! substitution and HTML escaping.
 //!
 //! What it is not: the page's data (see `data`) or its behaviour (`assets/player.js`).
 
@@ -16,6 +17,16 @@ pub(super) const CAPTURE_JS: &str = include_str!("assets/capture.js");
 
 /// The player: reads the JSON blob, draws the world and plays the frames.
 pub(super) const JS: &str = include_str!("assets/player.js");
+
+/// The 3-D viewer's markup, with the slots of [`PAGE`] and `{{CSS3}}`.
+pub(super) const VIEWER_PAGE: &str = include_str!("assets/viewer3d.html");
+
+/// What the 3-D viewer's style sheet adds to [`CSS`].
+pub(super) const VIEWER_CSS: &str = include_str!("assets/viewer3d.css");
+
+/// The 3-D viewer: reads the JSON blob, draws the scene from an orbiting camera and plays the
+/// frames.
+pub(super) const VIEWER_JS: &str = include_str!("assets/viewer3d.js");
 
 /// Escapes text for HTML element content and attribute values.
 pub(super) fn html_escape(s: &str) -> String {
@@ -79,6 +90,8 @@ mod tests {
     fn every_slot_is_in_the_markup() {
         for key in ["TITLE", "DESC", "CSS", "CAPTURE_JS", "DATA", "JS"] {
             assert!(PAGE.contains(&format!("{{{{{key}}}}}")), "{key}");
+            assert!(VIEWER_PAGE.contains(&format!("{{{{{key}}}}}")), "{key}");
         }
+        assert!(VIEWER_PAGE.contains("{{CSS3}}"));
     }
 }

@@ -13,7 +13,9 @@
 //! | `scales` | a categorical x axis (names under the ticks, wrapped to fit), the zero row of a log y axis |
 //! | `panel` | the framework: `Panel`, `Line`, `Markers`, `Fig`, `draw_panel`, `render_fig` |
 //! | `world` | obstacles from their true geometry, start and goal markers |
-//! | `run` | the figures of a run, of several runs, of a sweep |
+//! | `run` | the figures of a run, of several runs, of a sweep (the time series written over the dimension) |
+//! | `perspective` | the perspective panel of a run in space: shaded faces far to near, the path, a floor grid |
+//! | `space` | the path of a run in space: top, front and side projections and the perspective, one legend |
 //! | `compare` | runs against a reference run: small multiples, deviation from its path |
 //! | `arm` | arm snapshots and joint series |
 //! | `field` | the potential-field figure |
@@ -31,8 +33,10 @@ mod heatmap;
 mod layers;
 mod legend;
 mod panel;
+mod perspective;
 mod run;
 mod scales;
+mod space;
 mod style;
 mod world;
 
@@ -45,6 +49,7 @@ pub use run::{
     fig_coordinates, fig_force, fig_overlay_xy, fig_path, fig_phi, fig_speed, fig_xy_series,
     fig_xy_series_scaled,
 };
+pub use space::{fig_space_path, PERSPECTIVE_ELEVATION, SPACE_FIGURE_SIZE};
 
 /// Size of every figure (pixels; the SVG has the same user units).
 pub const FIGURE_SIZE: (u32, u32) = (800, 600);

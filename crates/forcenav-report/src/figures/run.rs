@@ -10,14 +10,14 @@ use std::path::{Path, PathBuf};
 use super::axis::finite_range;
 use super::legend::MarkerKind;
 use super::panel::{render_fig, Line, Markers, Panel};
-use super::style::{fmt_g, BLUE, GREY, ORANGE, PALETTE, PINK, PURPLE, RED};
+use super::style::{fmt_g, BLUE, GREEN, GREY, ORANGE, PALETTE, PINK, PURPLE, RED};
 use super::world::{obstacle_extent, obstacle_polygons, push_start_goal, smooth_union_note};
 use super::MAX_POINTS;
 use crate::render::{clip_polyline, decimate_minmax, decimate_stride};
 use crate::{Mode, ReportError, Row, RowExt, RunData};
 
 /// Rows where the mode differs from the previous or the next row (kept by decimation).
-pub(super) fn switch_mask(rows: &[Row]) -> Vec<bool> {
+pub(super) fn switch_mask<const D: usize>(rows: &[Row<D>]) -> Vec<bool> {
     let n = rows.len();
     (0..n)
         .map(|i| {
@@ -28,7 +28,11 @@ pub(super) fn switch_mask(rows: &[Row]) -> Vec<bool> {
 }
 
 /// A time series of the run, min/max-decimated to [`MAX_POINTS`].
-pub(super) fn series(rows: &[Row], keep: &[bool], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
+pub(super) fn series<const D: usize>(
+    rows: &[Row<D>],
+    keep: &[bool],
+    f: impl Fn(&Row<D>) -> f64,
+) -> Vec<(f64, f64)> {
     let ys: Vec<f64> = rows.iter().map(&f).collect();
     decimate_minmax(&ys, keep, MAX_POINTS)
         .into_iter()
@@ -37,7 +41,7 @@ pub(super) fn series(rows: &[Row], keep: &[bool], f: impl Fn(&Row) -> f64) -> Ve
 }
 
 /// The run's time span (s); a run of one instant gets a span of 1 s.
-pub(super) fn time_range(run: &RunData) -> Result<(f64, f64), ReportError> {
+pub(super) fn time_range<const D: usize>(run: &RunData<D>) -> Result<(f64, f64), ReportError> {
     let (a, b) = match (run.rows.first(), run.rows.last()) {
         (Some(a), Some(b)) => (a.t, b.t),
         _ => {
@@ -51,12 +55,15 @@ pub(super) fn time_range(run: &RunData) -> Result<(f64, f64), ReportError> {
 }
 
 /// A figure title: the scenario name, then `what`.
-pub(super) fn title(run: &RunData, what: &str) -> String {
+pub(super) fn title<const D: usize>(run: &RunData<D>, what: &str) -> String {
     format!("{}: {what}", run.spec.name)
 }
 
 /// A panel against t (s) over the run, contact intervals shaded.
-pub(super) fn time_panel(run: &RunData, y_desc: &str) -> Result<Panel, ReportError> {
+pub(super) fn time_panel<const D: usize>(
+    run: &RunData<D>,
+    y_desc: &str,
+) -> Result<Panel, ReportError> {
     let mut p = Panel::new("t (s)", y_desc);
     p.x_range = Some(time_range(run)?);
     p.shading = run.contact_intervals();
@@ -68,7 +75,7 @@ pub(super) fn time_panel(run: &RunData, y_desc: &str) -> Result<Panel, ReportErr
 
 /// The line a row of the path belongs to: 0 free motion, 1 contact mode with a measured
 /// force (sliding), 2 contact mode with none (drifting off the surface: `contact_lost`).
-pub(super) fn path_kind(r: &Row) -> usize {
+pub(super) fn path_kind<const D: usize>(r: &Row<D>) -> usize {
     match r.mode {
         Mode::Free => 0,
         Mode::Contact if r.force_norm() > 0.0 => 1,
@@ -191,55 +198,64 @@ pub fn fig_path(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, R
     render_fig(out, base, title(run, &what), vec![(1.0, p)])
 }
 
-/// Speed (paper Fig. 6): ‖ẋ‖₁ = |vx| + |vy| (m/s) against t (s), contact intervals shaded.
-/// Writes `out/base.svg` and `out/base.png`.
-pub fn fig_speed(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
+/// Speed (paper Fig. 6): ‖ẋ‖₁ = |vx| + |vy| (+ |vz| in space) (m/s) against t (s), contact
+/// intervals shaded. Writes `out/base.svg` and `out/base.png`.
+pub fn fig_speed<const D: usize>(
+    run: &RunData<D>,
+    out: &Path,
+    base: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut p = time_panel(run, "‖ẋ‖₁ (m/s)")?;
     p.y_from_zero = true;
     let keep = switch_mask(&run.rows);
     p.lines.push(Line::new(
-        "‖ẋ‖₁ = |ẋ| + |ẏ|",
-        series(&run.rows, &keep, Row::speed_l1),
+        if D == 3 {
+            "‖ẋ‖₁ = |ẋ| + |ẏ| + |ż|"
+        } else {
+            "‖ẋ‖₁ = |ẋ| + |ẏ|"
+        },
+        series(&run.rows, &keep, |r| r.speed_l1()),
         BLUE,
     ));
     render_fig(out, base, title(run, "speed ‖ẋ‖₁"), vec![(1.0, p)])
 }
 
-/// Coordinates (paper Fig. 7): x and y (m) against t (s), the goal's coordinates dashed,
-/// contact intervals shaded. Writes `out/base.svg` and `out/base.png`.
-pub fn fig_coordinates(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
+/// Coordinates (paper Fig. 7): x and y (and z in space) (m) against t (s), the goal's
+/// coordinates dashed, contact intervals shaded. Writes `out/base.svg` and `out/base.png`.
+pub fn fig_coordinates<const D: usize>(
+    run: &RunData<D>,
+    out: &Path,
+    base: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut p = time_panel(run, "position (m)")?;
     let keep = switch_mask(&run.rows);
     let (t0, t1) = time_range(run)?;
-    p.lines
-        .push(Line::new("x", series(&run.rows, &keep, |r| r.x.x), BLUE));
-    p.lines
-        .push(Line::new("y", series(&run.rows, &keep, |r| r.x.y), ORANGE));
+    let axes = [("x", BLUE), ("y", ORANGE), ("z", GREEN)];
+    for (k, (name, color)) in axes.iter().enumerate().take(D) {
+        p.lines.push(Line::new(
+            *name,
+            series(&run.rows, &keep, |r| r.x[k]),
+            *color,
+        ));
+    }
     let g = &run.spec.goal;
-    p.lines.push(
-        Line::new(
-            format!("goal x_D = {}", fmt_g(g[0])),
-            vec![(t0, g[0]), (t1, g[0])],
-            BLUE,
-        )
-        .dashed()
-        .width(1),
-    );
-    p.lines.push(
-        Line::new(
-            format!("goal y_D = {}", fmt_g(g[1])),
-            vec![(t0, g[1]), (t1, g[1])],
-            ORANGE,
-        )
-        .dashed()
-        .width(1),
-    );
-    render_fig(
-        out,
-        base,
-        title(run, "coordinates x(t), y(t)"),
-        vec![(1.0, p)],
-    )
+    for (k, (name, color)) in axes.iter().enumerate().take(D.min(g.len())) {
+        p.lines.push(
+            Line::new(
+                format!("goal {name}_D = {}", fmt_g(g[k])),
+                vec![(t0, g[k]), (t1, g[k])],
+                *color,
+            )
+            .dashed()
+            .width(1),
+        );
+    }
+    let what = if D == 3 {
+        "coordinates x(t), y(t), z(t)"
+    } else {
+        "coordinates x(t), y(t)"
+    };
+    render_fig(out, base, title(run, what), vec![(1.0, p)])
 }
 
 /// Contact force (paper Fig. 10): the measured force f (N) against t (s), f_d
@@ -247,11 +263,15 @@ pub fn fig_coordinates(run: &RunData, out: &Path, base: &str) -> Result<Vec<Path
 /// second panel zooms on [0, 2.5 f_d]; the peak quoted is summary.json's `max_force` (the
 /// true force over plant substeps), not a logged row's. Writes `out/base.svg` and
 /// `out/base.png`.
-pub fn fig_force(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
+pub fn fig_force<const D: usize>(
+    run: &RunData<D>,
+    out: &Path,
+    base: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
     let keep = switch_mask(&run.rows);
     let (t0, t1) = time_range(run)?;
     let f_d = run.spec.controller.f_d;
-    let f = series(&run.rows, &keep, Row::force_norm);
+    let f = series(&run.rows, &keep, |r| r.force_norm());
     // The peak quoted is summary.json's (the true force over plant substeps, the number the
     // report's tables give), never one of the logged (decimated) rows; its time is that of
     // the largest true force among the logged rows.
@@ -306,7 +326,11 @@ pub fn fig_force(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, 
 /// Lyapunov functions: φ(x) and V_nc = ½‖ẋ‖² + φ against t on a log axis, φ at each hit
 /// and exit marked (the guard asks φ(x_e) < φ(x_h)), contact intervals shaded.
 /// Writes `out/base.svg` and `out/base.png`.
-pub fn fig_phi(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, ReportError> {
+pub fn fig_phi<const D: usize>(
+    run: &RunData<D>,
+    out: &Path,
+    base: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut p = time_panel(run, "φ, V_nc")?;
     p.log_y = true;
     let keep = switch_mask(&run.rows);
@@ -315,7 +339,7 @@ pub fn fig_phi(run: &RunData, out: &Path, base: &str) -> Result<Vec<PathBuf>, Re
     p.lines.push(
         Line::new(
             "V_nc = ½‖ẋ‖² + φ",
-            series(&run.rows, &keep, Row::v_nc),
+            series(&run.rows, &keep, |r| r.v_nc()),
             ORANGE,
         )
         .width(1),

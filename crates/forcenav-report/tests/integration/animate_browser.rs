@@ -38,7 +38,7 @@ fn simulate(name: &str, set: &[&str], dir: &Path) -> (PathBuf, RunData) {
 }
 
 /// The page's JSON blob.
-fn page_data(html: &str) -> serde_json::Value {
+pub(crate) fn page_data(html: &str) -> serde_json::Value {
     let open = r#"<script type="application/json" id="forcenav-data">"#;
     let start = html.find(open).expect("the JSON blob") + open.len();
     let len = html[start..].find("</script>").expect("closed");
@@ -46,7 +46,7 @@ fn page_data(html: &str) -> serde_json::Value {
 }
 
 /// Nothing in the page is fetched: no network URL anywhere, every src/href a data: URL.
-fn assert_self_contained(html: &str) {
+pub(crate) fn assert_self_contained(html: &str) {
     for bad in [
         "http://",
         "https://",
@@ -172,7 +172,7 @@ fn chromium() -> Option<PathBuf> {
 
 /// Runs `.ci/browser-test.sh` on the page when it exists and a browser is on PATH (or one
 /// is required); otherwise says that the browser part was skipped.
-fn browser_check(run_dir: &Path, html: &Path, out: &Path) {
+pub(crate) fn browser_check(run_dir: &Path, html: &Path, out: &Path) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.ci/browser-test.sh");
     if !script.exists() {
         println!("browser part skipped: no {}", script.display());

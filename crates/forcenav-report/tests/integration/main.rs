@@ -8,3 +8,4 @@ mod animate_browser;
 mod arm_field_figures;
 mod figures;
 mod gain_map;
+mod space;
