@@ -147,7 +147,8 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
-    /// Draw the figures that fit one run directory (path, speed, coordinates, force, φ).
+    /// Draw the figures that fit one run directory (path, speed, coordinates, force, φ; a run
+    /// in space: its path in top, front, side and perspective views).
     Plot {
         /// A run directory written by `forcenav run`.
         run: PathBuf,
@@ -155,7 +156,8 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Write one self-contained HTML page that plays a run (world, robot or arm, force, mode).
+    /// Write one self-contained HTML page that plays a run (world, robot or arm, force, mode;
+    /// a run in space: an interactive 3-D view to orbit and zoom).
     Animate {
         /// A run directory written by `forcenav run`.
         run: PathBuf,
@@ -231,7 +233,7 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Run every built-in scenario and write the Section 6 report.
+    /// Run every built-in scenario (and the scenarios in space) and write the Section 6 report.
     Paper {
         /// Output directory.
         #[arg(long, default_value = "report")]

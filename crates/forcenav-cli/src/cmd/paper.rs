@@ -1,6 +1,7 @@
-//! `forcenav paper`: every built-in scenario to its full horizon, the fig12 ablations and
-//! the gain-map sweep (`examples/sweeps/gain-map.toml`, stamped with this build), written
-//! atomically as the Section 6 report.
+//! `forcenav paper`: every built-in scenario to its full horizon, the fig12 ablations, the
+//! scenarios in space of [`SPACE_SCENARIOS`] that are not built-ins, and the gain-map sweep
+//! (`examples/sweeps/gain-map.toml`, stamped with this build), written atomically as the
+//! Section 6 report (the runs in space in its section "In three dimensions").
 //!
 //! What it is not: the report (`forcenav_report::paper::write_report` runs the models,
 //! draws the figures and writes the prose).
@@ -10,10 +11,37 @@ use std::process::ExitCode;
 
 use forcenav_report::paper::{write_report, ARM_ABLATIONS};
 use forcenav_sim::scenario;
+use forcenav_sim::scenario::source::Source;
 use forcenav_sim::Model;
 
-use crate::diag::Failure;
+use crate::diag::{scenario_failure, Failure};
 use crate::load::load_model;
+
+/// Scenarios in space (`scenarios/space/`) that the report runs beside the built-ins:
+/// (name, TOML source), embedded in the binary. One that is a built-in too is run once, as
+/// the built-in.
+pub(crate) const SPACE_SCENARIOS: &[(&str, &str)] = &[(
+    "fig05-3d",
+    include_str!("../../../../scenarios/space/fig05-3d.toml"),
+)];
+
+/// The models of [`SPACE_SCENARIOS`] that are not built-ins, with the overrides `set`.
+fn space_models(set: &[String]) -> Result<Vec<Model>, Failure> {
+    SPACE_SCENARIOS
+        .iter()
+        .filter(|(name, _)| scenario::builtin(name).is_none())
+        .map(|(name, text)| {
+            let src = Source {
+                file: format!("<embedded scenarios/space/{name}.toml>"),
+                text: text.to_string(),
+                dir: None,
+            };
+            src.load(set)
+                .map(|(_, m)| m)
+                .map_err(|e| scenario_failure(&src, e))
+        })
+        .collect()
+}
 
 /// `forcenav paper`: the report in `out` (replaced when forcenav wrote it, or with `force`).
 pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
@@ -29,6 +57,7 @@ pub(crate) fn paper(out: &Path, force: bool) -> Result<ExitCode, Failure> {
         m.spec.name = name.to_string();
         models.push(m);
     }
+    models.extend(space_models(std::slice::from_ref(&full))?);
     let t0 = std::time::Instant::now();
     let build = crate::cmd::sweep::build();
     let written = forcenav_sim::output::write_dir_atomically(out, force, |tmp| {

@@ -417,6 +417,39 @@ fn plot_and_animate_on_a_directory_without_a_run_say_so() {
 }
 
 #[test]
+fn plot_and_animate_draw_a_run_in_space_in_space() {
+    // A run in space is read in its dimension: `plot` draws its four-panel path, `animate`
+    // writes the 3-D viewer, not the planar page of its x–y projection.
+    let d = tmp("space");
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/space/fig05-3d.toml");
+    let o = forcenav(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            "run",
+            "--every",
+            "20",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = forcenav(&["plot", "run"], &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(d.join("run/figures/path3d.svg")).unwrap();
+    assert!(
+        svg.contains("front view (x–z, from −y)"),
+        "not the figure in space"
+    );
+    assert!(d.join("run/figures/force.png").is_file());
+    let o = forcenav(&["animate", "run"], &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let html = std::fs::read_to_string(d.join("run/animation.html")).unwrap();
+    assert!(html.contains("data-dim=\"3\"") && html.contains("forcenav-view3d/1"));
+}
+
+#[test]
 fn a_control_rate_too_slow_for_the_gains_fails_check_and_is_warned() {
     // What went wrong: at sim.control_rate = 10 fig05 ended `left_workspace` at 2.6 s while
     // `forcenav check` said "all conditions hold": the loops were only checked in continuous

@@ -42,7 +42,7 @@ pub(super) fn kept_rows(modes: &[Mode], stride: usize) -> Vec<usize> {
 }
 
 /// The rows `keep` of `rows`.
-pub(super) fn pick(rows: &[Row], keep: &[usize]) -> Vec<Row> {
+pub(super) fn pick<const D: usize>(rows: &[Row<D>], keep: &[usize]) -> Vec<Row<D>> {
     keep.iter().map(|&i| rows[i]).collect()
 }
 

@@ -9,7 +9,7 @@ use std::path::Path;
 use super::Section;
 
 /// The report's title and introduction.
-const HEAD: &str = "# forcenav — Section 6 report\n\nRe-creation of the simulation study of Palejiya & Tanner, *Hybrid Velocity/Force Control for Robot Navigation in Compliant Unknown Environments*, from the built-in scenarios. Every number and sentence below is generated from the runs. `index.html` holds the same report with the figures inline; `animations/fig05-disk-pi.html` and `animations/fig12-arm-disk-pi.html` play those runs.\n";
+const HEAD: &str = "# forcenav — Section 6 report\n\nRe-creation of the simulation study of Palejiya & Tanner, *Hybrid Velocity/Force Control for Robot Navigation in Compliant Unknown Environments*, from the built-in scenarios. Every number and sentence below is generated from the runs. `index.html` holds the same report with the figures inline; `animations/fig05-disk-pi.html` and `animations/fig12-arm-disk-pi.html` play those runs, and `animations/<name>.html` each run in space (\"In three dimensions\", at the end) in an interactive 3-D view.\n";
 
 /// The markdown of the report in `dir` (figures are looked up under `dir/figures`).
 pub(super) fn report(dir: &Path, sections: &[Section]) -> String {

@@ -4,7 +4,8 @@
 //!
 //! Output of [`write_report`] in its directory: `report.md` (images linked), `index.html`
 //! (the same markdown converted by pulldown-cmark, figures inline as SVG),
-//! `figures/*.svg|png`, `animations/*.html`, `sweeps/gain-map/` (the gain-map sweep's
+//! `figures/*.svg|png` (a run in space: `figures/<name>/path3d` and the time series),
+//! `animations/*.html` (a run in space: its 3-D viewer), `sweeps/gain-map/` (the gain-map sweep's
 //! sweep.json, runs.csv and summary.json), `bench-nav/` (the benchmark's table.csv, table.md,
 //! runs.csv, worlds.csv and failures/), `presets/default/<name>/` (the preset page's runs
 //! under the new default, compacted as `runs/`) and `runs/<name>/` with each run's files
@@ -17,8 +18,9 @@
 //! 6.1.4), `noise` (6.1.2), `stiffness` (the sweep), `arm` (6.2, Table 3, ablations),
 //! `gain_map` (the K_I × K_F sweep of the literal law and its heat maps), `bench_nav` (every
 //! controller on the canonical and 30 random worlds: table, figure, failures), `presets`
-//! (fig05, fig09, fig11, trap-pi and fig12 under the new default beside paper-robust) — one
-//! function per section, each returning a `Section` — and `tables` (the table type and
+//! (fig05, fig09, fig11, trap-pi and fig12 under the new default beside paper-robust),
+//! `space` (the runs in space: "In three dimensions") — one function per section, each
+//! returning a `Section` — and `tables` (the table type and
 //! the tables several sections share), `words` (counts with their nouns), `compact` (the
 //! run directories made small), `markdown` (sections to report.md), `html` (report.md to
 //! index.html).
@@ -30,7 +32,7 @@
 use std::path::{Path, PathBuf};
 
 use forcenav_lab::sweep::Build;
-use forcenav_sim::output::{run_to_dir, OutputError};
+use forcenav_sim::output::{run_summary_to_dir, OutputError};
 use forcenav_sim::record::Summary;
 use forcenav_sim::Model;
 
@@ -46,6 +48,7 @@ mod mobile;
 mod noise;
 mod overview;
 pub mod presets;
+mod space;
 mod stiffness;
 mod tables;
 mod words;
@@ -152,7 +155,7 @@ fn rep_err(e: ReportError) -> OutputError {
 /// "a of n episodes ended by the guard G_c (33b), each with φ(x_e) < φ(x_h) and
 /// −∇φ(x_e)ᵀη < 0" (or that some guard exit does not meet (33b)), then the episodes that
 /// ended otherwise.
-fn guard_sentence(r: &RunData) -> String {
+fn guard_sentence<const D: usize>(r: &RunData<D>) -> String {
     let n = r.events.len();
     let guard = r.events.iter().filter(|e| e.exit_cause.is_guard()).count();
     let ok = r
@@ -189,41 +192,35 @@ fn guard_sentence(r: &RunData) -> String {
 /// `tmp/sweeps/gain-map` (stamped with `build`, as `forcenav sweep` stamps its sweeps),
 /// the benchmark into `tmp/bench-nav`, [`presets::WORLDS`] under the new default into
 /// `tmp/presets/default`, draws the figures into `tmp/figures`, the animations of fig05 and
-/// fig12 into `tmp/animations`, and writes report.md and index.html. Returns the summaries, in the
-/// order of `models`, and the sweep's size and wall time.
+/// fig12 and the 3-D viewer of every model in space into `tmp/animations`, and writes
+/// report.md and index.html. Returns the summaries, in the order of `models`, and the
+/// sweep's size and wall time.
+///
+/// The models in space ([`Model::dim`] 3) are run beside the planar ones and written up in
+/// their own sections, "In three dimensions", after the planar report, which they leave as
+/// it is (its tables, verdicts and figures are the planar runs').
 ///
 /// A progress bar is drawn on stderr when it is a terminal. Errors: a run, the sweep or a
 /// file that cannot be written ([`OutputError::Io`]; figure errors are reported with the
 /// path `figures`, sweep errors with the sweep's directory).
 pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Written, OutputError> {
-    use rayon::prelude::*;
     let summaries = run_models(models, tmp)?;
     let gain_map = gain_map::run(tmp, build, rayon::current_num_threads())?;
     let bench = bench_nav::run(tmp)?;
     let presets = presets::run(models, tmp)?;
     let figs = tmp.join("figures");
     std::fs::create_dir_all(&figs).map_err(io(&figs))?;
-    let runs: Vec<(String, RunData)> = summaries
-        .par_iter()
-        .map(|s| {
-            crate::load_run(&tmp.join("runs").join(&s.scenario))
-                .map(|r| (s.scenario.clone(), r))
-                .map_err(rep_err)
-        })
-        .collect::<Result<_, _>>()?;
-
-    // Per-run figures (path, speed, coordinates, force, φ) for every run, in parallel.
-    runs.par_iter()
-        .map(|(name, r)| {
-            let out = figs.join(name);
-            std::fs::create_dir_all(&out).map_err(io(&out))?;
-            crate::plot_run(r, &out).map_err(rep_err)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let (plane, space_runs) = read_and_plot(models, &summaries, tmp, &figs)?;
+    let planar: Vec<Summary> = summaries
+        .iter()
+        .zip(models)
+        .filter(|(_, m)| m.dim() != 3)
+        .map(|(s, _)| s.clone())
+        .collect();
 
     let cx = Ctx {
-        summaries: &summaries,
-        runs: &runs,
+        summaries: &planar,
+        runs: &plane,
         figs,
     };
     let mut sections = vec![overview::all_runs(&cx)];
@@ -238,32 +235,9 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     sections.push(gain_map::section(&cx, tmp, &gain_map)?);
     sections.push(bench_nav::section(&bench));
     sections.extend(presets::section(&cx, &presets, tmp));
+    sections.extend(space::sections(&space_runs));
 
-    // The run directories compacted (report/ stays small), then the animations of the two
-    // headline runs from the rows their trajectory.csv keeps (the page plays what is there).
-    let kept: Vec<Vec<usize>> = runs
-        .par_iter()
-        .map(|(name, r)| {
-            let modes: Vec<crate::Mode> = r.rows.iter().map(|x| x.mode).collect();
-            let keep = compact::kept_rows(&modes, compact::COMPACT_STRIDE);
-            compact::compact_run(&tmp.join("runs").join(name), &keep, r.rows.len())?;
-            Ok(keep)
-        })
-        .collect::<Result<_, OutputError>>()?;
-    for name in ["fig05-disk-pi", "fig12-arm-disk-pi"] {
-        if let Some(k) = runs.iter().position(|(n, _)| n == name) {
-            let r = &runs[k].1;
-            let compacted = RunData {
-                rows: compact::pick(&r.rows, &kept[k]),
-                ..r.clone()
-            };
-            crate::animate_run(
-                &compacted,
-                &tmp.join("animations").join(format!("{name}.html")),
-            )
-            .map_err(rep_err)?;
-        }
-    }
+    compact_and_animate(&plane, &space_runs, tmp)?;
     let md = markdown::report(tmp, &sections);
     let p = tmp.join("report.md");
     std::fs::write(&p, &md).map_err(io(&p))?;
@@ -280,8 +254,110 @@ pub fn write_report(models: &[Model], build: &Build, tmp: &Path) -> Result<Writt
     })
 }
 
-/// Runs the models in parallel into `tmp/runs/<name>`, a progress bar on stderr (indicatif
-/// draws nothing when stderr is not a terminal).
+/// The runs in the plane and in space, read back from `tmp/runs` (the summaries are those of
+/// `models`, in order), each with its figures drawn into `figs/<name>` (in parallel).
+type ReadBack = (Vec<(String, RunData)>, Vec<(String, RunData<3>)>);
+
+/// Reads back the runs of `models` (whose summaries are `summaries`) and draws their figures
+/// into `figs/<name>`: [`crate::plot_run`] for a planar run, [`crate::plot_run3`] for one in
+/// space.
+fn read_and_plot(
+    models: &[Model],
+    summaries: &[Summary],
+    tmp: &Path,
+    figs: &Path,
+) -> Result<ReadBack, OutputError> {
+    use rayon::prelude::*;
+    let named = |want: usize| -> Vec<String> {
+        summaries
+            .iter()
+            .zip(models)
+            .filter(|(_, m)| (m.dim() == 3) == (want == 3))
+            .map(|(s, _)| s.scenario.clone())
+            .collect()
+    };
+    let out = |name: &str| -> Result<PathBuf, OutputError> {
+        let out = figs.join(name);
+        std::fs::create_dir_all(&out).map_err(io(&out))?;
+        Ok(out)
+    };
+    let plane: Vec<(String, RunData)> = named(2)
+        .into_par_iter()
+        .map(|name| {
+            let r = crate::load_run(&tmp.join("runs").join(&name)).map_err(rep_err)?;
+            crate::plot_run(&r, &out(&name)?).map_err(rep_err)?;
+            Ok((name, r))
+        })
+        .collect::<Result<_, OutputError>>()?;
+    let space: Vec<(String, RunData<3>)> = named(3)
+        .into_par_iter()
+        .map(|name| {
+            let r = crate::load_run3(&tmp.join("runs").join(&name)).map_err(rep_err)?;
+            crate::plot_run3(&r, &out(&name)?).map_err(rep_err)?;
+            Ok((name, r))
+        })
+        .collect::<Result<_, OutputError>>()?;
+    Ok((plane, space))
+}
+
+/// The run directories compacted (report/ stays small), then the animations of the two
+/// headline runs and the 3-D viewer of every run in space, from the rows their
+/// trajectory.csv keeps (the page plays what is there).
+fn compact_and_animate(
+    plane: &[(String, RunData)],
+    space_runs: &[(String, RunData<3>)],
+    tmp: &Path,
+) -> Result<(), OutputError> {
+    use rayon::prelude::*;
+    fn compact<const D: usize>(
+        tmp: &Path,
+        name: &str,
+        rows: &[crate::Row<D>],
+    ) -> Result<Vec<usize>, OutputError> {
+        let modes: Vec<crate::Mode> = rows.iter().map(|x| x.mode).collect();
+        let keep = compact::kept_rows(&modes, compact::COMPACT_STRIDE);
+        compact::compact_run(&tmp.join("runs").join(name), &keep, rows.len())?;
+        Ok(keep)
+    }
+    let kept: Vec<Vec<usize>> = plane
+        .par_iter()
+        .map(|(name, r)| compact(tmp, name, &r.rows))
+        .collect::<Result<_, OutputError>>()?;
+    for name in ["fig05-disk-pi", "fig12-arm-disk-pi"] {
+        if let Some(k) = plane.iter().position(|(n, _)| n == name) {
+            let r = &plane[k].1;
+            let compacted = RunData {
+                rows: compact::pick(&r.rows, &kept[k]),
+                ..r.clone()
+            };
+            crate::animate_run(
+                &compacted,
+                &tmp.join("animations").join(format!("{name}.html")),
+            )
+            .map_err(rep_err)?;
+        }
+    }
+    space_runs
+        .par_iter()
+        .map(|(name, r)| {
+            let keep = compact(tmp, name, &r.rows)?;
+            let compacted = RunData {
+                rows: compact::pick(&r.rows, &keep),
+                ..r.clone()
+            };
+            crate::animate_run3(
+                &compacted,
+                &tmp.join("animations").join(format!("{name}.html")),
+            )
+            .map_err(rep_err)?;
+            Ok(())
+        })
+        .collect()
+}
+
+/// Runs the models in parallel into `tmp/runs/<name>` (a model in space as such,
+/// [`forcenav_sim::output::run_summary_to_dir`]), a progress bar on stderr (indicatif draws
+/// nothing when stderr is not a terminal).
 fn run_models(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError> {
     use rayon::prelude::*;
     let bar = indicatif::ProgressBar::with_draw_target(
@@ -297,7 +373,7 @@ fn run_models(models: &[Model], tmp: &Path) -> Result<Vec<Summary>, OutputError>
         .par_iter()
         .map(|m| {
             let dir = tmp.join("runs").join(&m.spec.name);
-            let r = run_to_dir(m, &dir, REPORT_EVERY, false).map(|(_, s)| s);
+            let r = run_summary_to_dir(m, &dir, REPORT_EVERY, false);
             bar.set_message(m.spec.name.clone());
             bar.inc(1);
             r

@@ -101,7 +101,7 @@ pub(super) fn exit_table(r: &RunData) -> Table {
 /// Median |f − f_d| over the second half of each contact episode longer than 3 s (the figure
 /// forcenav's force-regulation criterion is stated in, see
 /// [`crate::RunData::force_regulation`]), as "a, b, …" N; "—" when no episode is that long.
-pub(super) fn regulation_cell(d: &RunData) -> String {
+pub(super) fn regulation_cell<const D: usize>(d: &RunData<D>) -> String {
     let reg = d.force_regulation(d.spec.controller.f_d, 3.0);
     if reg.is_empty() || reg.len() > 6 {
         // Noise runs have thousands of short false episodes and a few long ones: show the

@@ -167,10 +167,10 @@ mod tests {
     #[test]
     fn projection_occlusion_and_faces() {
         let cam = Camera::framing(vec3(-1.0, -1.0, -1.0), vec3(1.0, 1.0, 1.0), 0.0, 0.0);
-        // The eye on +x looking at the origin: +y is to the left, +z up.
+        // The eye on +x looking at the origin: +y is to the right, +z up (the side view).
         assert!((cam.eye() - vec3(DISTANCE_FACTOR * 3f64.sqrt(), 0.0, 0.0)).norm() < 1e-12);
         let (x, y) = cam.project(vec3(0.0, 1.0, 1.0)).unwrap();
-        assert!(x < 0.0 && y > 0.0, "{x} {y}");
+        assert!(x > 0.0 && y > 0.0, "{x} {y}");
         assert!(cam.project(cam.eye() + Vec3::x()).is_none());
         let ball = [Shape3::Sphere {
             center: Vec3::zeros(),
