@@ -24,13 +24,20 @@
 //! [`paper::write_report`] the whole Section 6 report (runs, figures, tables, prose) that
 //! `forcenav paper` writes.
 //!
+//! A run in space (a scenario whose start and goal have three components) is read by
+//! [`load_run3`] into a `RunData<3>` ([`load_any_run`] reads either); [`plot_run3`] draws its
+//! path as top, front and side projections and a perspective view ([`fig_space_path`]) and
+//! its time series with the planar figures' functions, written over the dimension;
+//! [`animate_run3`] writes its interactive 3-D viewer (orbit, zoom, time slider).
+//!
 //! The modules:
 //!
 //! | module | what |
 //! |---|---|
-//! | `data` | a run directory read through the record schema; V_nc and x₃ from the record's `Row`; [`RowExt`]: ‖ẋ‖₁, ‖f‖ |
-//! | `figures/` | `panel` (the small plotting framework: axes, ticks, legends), `run`, `arm`, `field`, `world` (obstacle outlines) |
-//! | [`animate`] | the HTML player (its HTML/CSS/JS are assets included at build time) |
+//! | `data` | a run directory read through the record schema (in space: plus the z columns); V_nc and x₃ from the record's `Row`; [`RowExt`]: ‖ẋ‖₁, ‖f‖ |
+//! | `figures/` | `panel` (the small plotting framework: axes, ticks, legends), `run`, `arm`, `field`, `world` (obstacle outlines), `space` and `perspective` (a run in space) |
+//! | [`animate`] | the HTML player and the 3-D viewer (their HTML/CSS/JS are assets included at build time) |
+//! | [`space`] | obstacles in space for drawing: convex solids, their projected outlines and surface meshes, the camera |
 //! | [`paper`] | the Section 6 report: one function per section, markdown → HTML |
 //! | [`geometry`] | obstacle outlines (polygonized signed distance) for drawing |
 //! | `arm_geometry` | the arm's links drawn with `forcenav-control`'s kinematics |

@@ -1,4 +1,7 @@
-//! An animated replay of a run: one self-contained HTML page.
+//! An animated replay of a run: one self-contained HTML page — for a run in space the 3-D
+//! viewer of [`animate_run3`] (the same controls, readout and test hooks, the world drawn
+//! from an orbiting camera; its data are `space`'s, its markup and script
+//! `assets/viewer3d.*`).
 //!
 //! [`animate_run`] writes a single HTML file — inline CSS and JavaScript and a JSON blob of
 //! the decimated trajectory, nothing fetched, so it also works opened as `file://` — that

@@ -45,6 +45,12 @@ pub(super) struct Stroke {
     pub(super) dashed: bool,
 }
 
+/// A polygon of the image with its fill colour.
+pub(super) type Face = (Vec<(f64, f64)>, RGBColor);
+
+/// A text label at an image point.
+pub(super) type Label = (String, (f64, f64));
+
 /// Everything the perspective panel draws, projected: back to front.
 #[derive(Clone, Debug)]
 pub(super) struct Perspective {
@@ -53,24 +59,20 @@ pub(super) struct Perspective {
     /// Floor grid lines and the triad's axes (drawn first).
     pub(super) under: Vec<Stroke>,
     /// The faces facing the eye, far to near, with their shaded colour.
-    pub(super) faces: Vec<(Vec<(f64, f64)>, RGBColor)>,
+    pub(super) faces: Vec<Face>,
     /// The path pieces (over the faces).
     pub(super) path: Vec<Stroke>,
     /// Marked points (over everything): symbol and image point.
     pub(super) marks: Vec<(Symbol, (f64, f64))>,
     /// Text labels (the triad's axis names) at image points.
-    pub(super) labels: Vec<(String, (f64, f64))>,
+    pub(super) labels: Vec<Label>,
     /// The image region to show: x range and y range.
     pub(super) view: ((f64, f64), (f64, f64)),
 }
 
 /// The faces of `solids` that turn toward `cam`, projected and shaded, far to near.
-pub(super) fn faces(
-    cam: &Camera,
-    solids: &[Solid],
-    arc: impl Fn(&Solid) -> usize,
-) -> Vec<(Vec<(f64, f64)>, RGBColor)> {
-    let mut faces: Vec<(f64, Vec<(f64, f64)>, RGBColor)> = Vec::new();
+pub(super) fn faces(cam: &Camera, solids: &[Solid], arc: impl Fn(&Solid) -> usize) -> Vec<Face> {
+    let mut faces: Vec<(f64, Face)> = Vec::new();
     for s in solids {
         for q in s.mesh(arc(s)) {
             let c = (q.corners[0] + q.corners[1] + q.corners[2] + q.corners[3]) / 4.0;
@@ -80,21 +82,17 @@ pub(super) fn faces(
             let pts: Option<Vec<(f64, f64)>> = q.corners.iter().map(|&p| cam.project(p)).collect();
             if let Some(pts) = pts {
                 let color = mix_rgb(FACE_DARK, FACE_LIGHT, cam.shade(q.normal));
-                faces.push((cam.depth(c), pts, color));
+                faces.push((cam.depth(c), (pts, color)));
             }
         }
     }
     faces.sort_by(|a, b| b.0.total_cmp(&a.0));
-    faces.into_iter().map(|(_, p, c)| (p, c)).collect()
+    faces.into_iter().map(|(_, f)| f).collect()
 }
 
 /// The floor grid at height `z0` over `lo`–`hi` (x and y, padded) and the axis triad at its
 /// near corner, projected by `cam`: strokes and the axis labels.
-pub(super) fn floor(
-    cam: &Camera,
-    (lo, hi): (Vec3, Vec3),
-    z0: f64,
-) -> (Vec<Stroke>, Vec<(String, (f64, f64))>) {
+pub(super) fn floor(cam: &Camera, (lo, hi): (Vec3, Vec3), z0: f64) -> (Vec<Stroke>, Vec<Label>) {
     let span = (hi - lo).norm().max(1e-6);
     let pad = 0.08 * span;
     let (x0, x1, y0, y1) = (lo.x - pad, hi.x + pad, lo.y - pad, hi.y + pad);
@@ -130,7 +128,7 @@ pub(super) fn floor(
         .map(|(x, y)| vec3(x, y, z0))
         .min_by(|a, b| (a - eye).norm().total_cmp(&(b - eye).norm()))
         .unwrap_or(lo);
-    let len = 0.18 * span;
+    let len = 0.12 * span;
     let mut labels = Vec::new();
     let into = |v: f64, a: f64, b: f64| if v <= (a + b) / 2.0 { 1.0 } else { -1.0 };
     let axes = [
@@ -202,12 +200,11 @@ pub(super) fn draw<DB: DrawingBackend>(
         .draw_series(v.marks.iter().map(|&(symbol, at)| Glyph { symbol, at }))
         .pe()?;
     let font = (FONT, LEGEND_PX).into_font().color(&TRIAD);
+    // Each label a little right of and above its point, clear of the axis it names.
     chart
-        .draw_series(
-            v.labels
-                .iter()
-                .map(|(t, at)| Text::new(t.clone(), *at, font.clone())),
-        )
+        .draw_series(v.labels.iter().map(|(t, at)| {
+            EmptyElement::at(*at) + Text::new(t.clone(), (5, -(LEGEND_PX as i32)), font.clone())
+        }))
         .pe()?;
     Ok(())
 }

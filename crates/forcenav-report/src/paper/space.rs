@@ -84,7 +84,7 @@ pub(super) fn sections(runs: &[(String, RunData<3>)]) -> Vec<Section> {
         title: "In three dimensions".into(),
         text: vec![
             format!(
-                "The point robot in space: a scenario whose start and goal have three components runs the same hybrid controller with a 3-axis force sensor, sliding along the obstacle's surface, and the same guards decide its exits. {} in space, each to its full horizon: {}.",
+                "The point robot in space: a scenario whose start and goal have three components runs the same hybrid controller with a 3-axis force sensor, sliding along the obstacle's surface, and the same guards decide its exits. {} in space, run to the full horizon: {}.",
                 counted(runs.len(), "run"),
                 names.join(", ")
             ),

@@ -98,7 +98,7 @@ impl Camera {
     pub fn hidden(&self, shapes: &[Shape3], p: Vec3, margin: f64) -> bool {
         let eye = self.eye();
         let len = (p - eye).norm();
-        if !(len > margin) {
+        if len.is_nan() || len <= margin {
             return false;
         }
         let dir = (p - eye) / len;

@@ -224,7 +224,7 @@ impl Solid {
         let n = (c[2] - c[0]).cross(&(c[3] - c[1]));
         let len = n.norm();
         let scale = (c[2] - c[0]).norm().max((c[3] - c[1]).norm());
-        if !(len > 1e-9 * scale * scale) {
+        if len.is_nan() || len <= 1e-9 * scale * scale {
             return None;
         }
         let mut normal = n / len;
@@ -254,7 +254,7 @@ pub fn bounds(shapes: &[Shape3], points: impl IntoIterator<Item = Vec3>) -> (Vec
         add(b);
     }
     points.into_iter().for_each(add);
-    if !(lo.x <= hi.x) {
+    if lo.x > hi.x {
         return (Vec3::repeat(-1.0), Vec3::repeat(1.0));
     }
     (lo, hi)
@@ -410,7 +410,6 @@ pub fn inset(poly: &[(f64, f64)], d: f64) -> Outline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use forcenav_sim::world::shapes::PointQuery;
 
     fn area(o: &[(f64, f64)]) -> f64 {
         crate::geometry::signed_area(o)

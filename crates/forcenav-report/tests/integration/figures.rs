@@ -52,7 +52,12 @@ fn png_stats(path: &Path) -> (u32, u32, usize, usize) {
 
 fn assert_png(path: &Path) {
     let (w, h, ink, colours) = png_stats(path);
-    assert_eq!((w, h), (800, 600), "{}", path.display());
+    let want = if path.file_name().is_some_and(|n| n == "path3d.png") {
+        forcenav_report::SPACE_FIGURE_SIZE
+    } else {
+        forcenav_report::FIGURE_SIZE
+    };
+    assert_eq!((w, h), want, "{}", path.display());
     let frac = ink as f64 / (w * h) as f64;
     assert!(
         frac > 0.02 && frac < 0.9,
@@ -232,8 +237,17 @@ fn builtin_scenarios_in_full() {
     ));
     for (label, name, set) in cases {
         let dir = scratch(&label);
-        let run = simulate(name, &set, &dir);
-        let files = plot_run(&run, &dir.join("figures")).unwrap();
+        let src = builtin(name).unwrap();
+        let model = apply_overrides(src, &[]).unwrap().compile().unwrap();
+        let files = if model.dim() == 3 {
+            // A built-in in space: its own reader and figures.
+            forcenav_sim::output::run_summary_to_dir(&model, &dir.join("run"), 1, true).unwrap();
+            let run = forcenav_report::load_run3(&dir.join("run")).unwrap();
+            forcenav_report::plot_run3(&run, &dir.join("figures")).unwrap()
+        } else {
+            let run = simulate(name, &set, &dir);
+            plot_run(&run, &dir.join("figures")).unwrap()
+        };
         for f in files.iter().filter(|f| f.extension().unwrap() == "png") {
             assert_png(f);
         }

@@ -124,9 +124,10 @@
     DPR = window.devicePixelRatio || 1;
     W = Math.max(60, Math.round(r.width)); H = Math.max(60, Math.round(r.height));
     [canvas, bg].forEach(function (c) { c.width = Math.round(W * DPR); c.height = Math.round(H * DPR); });
-    // The scene's bounding ball fills 92 % of the shorter side from the home distance.
+    // The scene's bounding ball fills 80 % of the shorter side from the home distance (the
+    // floor's margin and the triad round it).
     var tanR = HALF / Math.sqrt(Math.max(1e-12, HOME.dist * HOME.dist - HALF * HALF));
-    K = 0.46 * Math.min(W, H) / tanR;
+    K = 0.4 * Math.min(W, H) / tanR;
     CX = W / 2; CY = H / 2;
     dirty = true;
   }
@@ -166,7 +167,7 @@
       var d = norm(sub([q[0], q[1], z0], E));
       if (!best || d < best.d) best = { d: d, p: [q[0], q[1], z0] };
     });
-    var o = best.p, len = 0.18 * SPAN;
+    var o = best.p, len = 0.12 * SPAN;
     var sx = o[0] <= (x0 + x1) / 2 ? 1 : -1, sy = o[1] <= (y0 + y1) / 2 ? 1 : -1;
     [[[sx, 0, 0], (sx > 0 ? "+" : "\u2212") + "x"], [[0, sy, 0], (sy > 0 ? "+" : "\u2212") + "y"], [[0, 0, 1], "+z"]].forEach(function (a) {
       var p = proj(o), q = proj([o[0] + len * a[0][0], o[1] + len * a[0][1], o[2] + len * a[0][2]]);
