@@ -174,8 +174,11 @@
       if (!p || !q) return;
       c.strokeStyle = C.triad; c.lineWidth = 2;
       c.beginPath(); c.moveTo(p[0], p[1]); c.lineTo(q[0], q[1]); c.stroke();
-      c.fillStyle = C.triad; c.font = FONT; c.textBaseline = "middle";
-      c.fillText(a[1], q[0] + 4, q[1]);
+      // The label just beyond the axis's end, along it.
+      var ux = q[0] - p[0], uy = q[1] - p[1], ul = Math.hypot(ux, uy) || 1;
+      c.fillStyle = C.triad; c.font = FONT; c.textBaseline = "middle"; c.textAlign = "center";
+      c.fillText(a[1], q[0] + 12 * ux / ul, q[1] + 12 * uy / ul);
+      c.textAlign = "left";
     });
   }
   function drawFaces(c) {
