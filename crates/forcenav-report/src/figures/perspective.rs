@@ -12,6 +12,7 @@ use plotters::prelude::*;
 
 use forcenav_control::math::{vec3, Vec3};
 
+use super::layers::thin_to_pixels;
 use super::legend::{Glyph, Symbol};
 use super::style::{mix_rgb, CAPTION_PX, FONT, LEGEND_PX};
 use crate::render::{nice_step, Pe};
@@ -220,14 +221,14 @@ fn stroke<DB: DrawingBackend>(
         .split(|p| !(p.0.is_finite() && p.1.is_finite()))
         .filter(|p| p.len() >= 2)
     {
+        // Thinned to the pixels it changes (the path has thousands of points).
+        let piece = thin_to_pixels(piece.to_vec(), |q| chart.backend_coord(q));
         if st.dashed {
             chart
-                .draw_series(DashedLineSeries::new(piece.to_vec(), 6, 4, style))
+                .draw_series(DashedLineSeries::new(piece, 6, 4, style))
                 .pe()?;
         } else {
-            chart
-                .draw_series(LineSeries::new(piece.to_vec(), style))
-                .pe()?;
+            chart.draw_series(LineSeries::new(piece, style)).pe()?;
         }
     }
     Ok(())

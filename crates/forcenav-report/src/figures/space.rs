@@ -43,7 +43,8 @@ pub const PERSPECTIVE_ELEVATION: f64 = 30.0;
 const MIN_COLUMN: f64 = 0.36;
 const MIN_ROW: f64 = 0.3;
 /// A group's inner edges are covered by its members filled again, moved inward by this many
-/// of the view's span over 1200 (about one and a half edge widths).
+/// outline chords (two to three pixels: clear of the outer edge's stroke, whatever the
+/// rounding to pixels).
 const INSET_DIVISIONS: f64 = 1.6;
 
 /// One orthographic view: the coordinates it shows, the one it looks along (and from which
@@ -304,7 +305,9 @@ fn view_panel(v: &View, solids: &[Solid], path: &[(Vec3, usize)], m: &Marks, spa
     let mut p = Panel::new(v.labels[0], v.labels[1]);
     p.caption = Some(v.caption.into());
     p.equal = true;
-    let res = span / 1200.0;
+    // Chords of about a pixel and a half at the figure's size (the outlines' arcs are the
+    // members' roundings; finer adds bytes, not detail).
+    let res = span / 400.0;
     // Obstacles far to near: by the largest coordinate toward the eye of their members.
     let (k, side) = v.along;
     let mut order: Vec<usize> = solids.iter().map(|s| s.obstacle).collect();
@@ -385,7 +388,8 @@ fn perspective_view(
         .iter()
         .map(|p| cam.hidden(shapes, p.0, margin))
         .collect();
-    let faces = perspective::faces(cam, solids, |s| arc_cells(s.radius, span));
+    // At most 4 cells per 45° of rounding: the panel is a few hundred pixels across.
+    let faces = perspective::faces(cam, solids, |s| arc_cells(s.radius, span).min(4));
     let (under, labels) = perspective::floor(cam, bounds, bounds.0.z);
     let path_strokes: Vec<Stroke> = pieces(path, |i| hidden[i], |q| cam.project(q))
         .into_iter()
