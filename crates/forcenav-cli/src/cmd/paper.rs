@@ -1,5 +1,5 @@
-//! `forcenav paper`: every built-in scenario to its full horizon, the fig12 ablations, the
-//! scenarios in space of [`SPACE_SCENARIOS`] that are not built-ins, and the gain-map sweep
+//! `forcenav paper`: every planar built-in scenario to its full horizon, the fig12 ablations,
+//! the scenarios in space of [`SPACE_SCENARIOS`], and the gain-map sweep
 //! (`examples/sweeps/gain-map.toml`, stamped with this build), written atomically as the
 //! Section 6 report (the runs in space in its section "In three dimensions").
 //!
@@ -17,19 +17,18 @@ use forcenav_sim::Model;
 use crate::diag::{scenario_failure, Failure};
 use crate::load::load_model;
 
-/// Scenarios in space (`scenarios/space/`) that the report runs beside the built-ins:
-/// (name, TOML source), embedded in the binary. One that is a built-in too is run once, as
-/// the built-in.
+/// Scenarios in space (`scenarios/space/`) that the report runs beside the planar built-ins:
+/// (name, TOML source), embedded in the binary (fig05-3d, also a built-in of
+/// `scenario::BUILTIN_3D`, which the report's planar loop does not run).
 pub(crate) const SPACE_SCENARIOS: &[(&str, &str)] = &[(
     "fig05-3d",
     include_str!("../../../../scenarios/space/fig05-3d.toml"),
 )];
 
-/// The models of [`SPACE_SCENARIOS`] that are not built-ins, with the overrides `set`.
+/// The models of [`SPACE_SCENARIOS`], with the overrides `set`.
 fn space_models(set: &[String]) -> Result<Vec<Model>, Failure> {
     SPACE_SCENARIOS
         .iter()
-        .filter(|(name, _)| scenario::builtin(name).is_none())
         .map(|(name, text)| {
             let src = Source {
                 file: format!("<embedded scenarios/space/{name}.toml>"),
