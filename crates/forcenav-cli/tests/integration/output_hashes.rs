@@ -106,7 +106,8 @@ fn builtin_runs_hash_as_recorded() {
         .lines()
         .filter_map(|l| l.split_whitespace().next().map(str::to_string))
         .collect();
-    assert_eq!(names.len(), 18, "the 18 built-ins: {names:?}");
+    // The 18 planar built-ins and the 4 in space (fig05-3d, room-door-3d, shelf-3d, enclosed-3d).
+    assert_eq!(names.len(), 22, "the 22 built-ins: {names:?}");
     let tmp = tempdir("runs");
     let mut got = BTreeMap::new();
     for n in &names {

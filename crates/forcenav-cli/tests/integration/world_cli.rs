@@ -101,7 +101,7 @@ fn bad_input_is_refused_and_nothing_is_written() {
         &d,
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown mix (known: default, arm)"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown mix (known: default, arm, 3d)"));
     assert!(!d.join("x.toml").exists());
     // An existing file is kept unless --force.
     std::fs::write(d.join("mine.toml"), "hand-written").unwrap();
