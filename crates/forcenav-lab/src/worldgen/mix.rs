@@ -67,18 +67,25 @@ pub enum Family {
     /// enclosure for an arm, whose links would cross it).
     ArmEnclosedGoal,
     /// In space: spheres, capsules and boxes between start and goal.
+    #[serde(rename = "clutter_3d")]
     Clutter3d,
     /// In space: a cup (five plates) opening toward the start, away from the goal, tilted.
+    #[serde(rename = "cup_3d")]
     Cup3d,
     /// In space: a U-channel (three plates) opening toward the start, tilted.
+    #[serde(rename = "channel_3d")]
     Channel3d,
     /// In space: a closed room round the goal with one door in a random wall.
+    #[serde(rename = "room_3d")]
     Room3d,
     /// In space: the only way to the goal a square slit of 2–5 cm.
+    #[serde(rename = "slit_3d")]
     Slit3d,
     /// In space: the goal 1–3 cm in front of a wall.
+    #[serde(rename = "goal_at_wall_3d")]
     GoalAtWall3d,
     /// In space: the goal inside a closed box.
+    #[serde(rename = "enclosed_3d")]
     Enclosed3d,
 }
 
